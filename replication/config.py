@@ -1,0 +1,307 @@
+"""Configuration: every number the model and the experiments use, with the paper's values as
+defaults and every unpublished choice as a named, validated field.
+
+Each field's comment says where its default comes from:
+
+* ``paper §N`` -- stated in Grzyb, Castelló & del Pobil (RobotDoC 2012);
+* ``NAO doc`` -- Aldebaran's published NAO H25 figures (``shared/paper/facts.md`` §4);
+* ``OPEN`` -- not published; the value is this replication's choice, justified in the book's
+  chapter "Deviations and open choices" and swept in the sensitivity chapter.
+
+Configs are frozen; derive variants with :func:`override`, which re-validates.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+REWARD_READINGS = ("as_printed", "as_described", "exact_hit")
+OUT_OF_RANGE_RULES = ("error", "edge")
+DECISION_RULES = ("max_q_threshold", "softmax_reach_vs_rest")
+NOISE_MECHANISMS = ("coin", "flip", "none")
+EXP2_REACH_INPUTS = ("pre_walk", "post_walk")
+WALK_REWARDS = ("steps_needed", "shared_reach_reward")
+REACH_ERRORS = ("continuous", "binned")
+
+
+class ConfigError(ValueError):
+    """An impossible or inconsistent configuration value (the message names field and fix)."""
+
+
+def _check(cond: bool, where: str, value: Any, fix: str) -> None:
+    if not cond:
+        raise ConfigError(f"{where} = {value!r} is not allowed: {fix}")
+
+
+def _choice(where: str, value: str, allowed: tuple[str, ...]) -> None:
+    _check(value in allowed, where, value, f"use one of {', '.join(allowed)}")
+
+
+@dataclass(frozen=True)
+class InputCoding:
+    """Familiar-size depth estimate -> one active input unit (the x_i of Eq. 1)."""
+
+    low_cm: float = 13.0  # paper §3: "cover the range of distances from 13cm"
+    high_cm: float = 142.0  # paper §3: "up to 142cm"
+    n_units: int = 62  # paper §3: n = 62
+    # OPEN: what an estimate outside [low, high] does. "edge" maps it to the first/last unit
+    # (saturating receptive fields; every such estimate is counted and reported); "error"
+    # refuses it. "edge" is the default because the paper's nearest test distance, 13 cm, is the
+    # range's lower edge: any estimate error below it would otherwise be unrepresentable.
+    out_of_range: str = "edge"
+
+    def __post_init__(self) -> None:
+        _check(self.n_units >= 2, "coding.n_units", self.n_units, "need at least 2 input units")
+        _check(0 < self.low_cm < self.high_cm, "coding.low_cm/high_cm",
+               (self.low_cm, self.high_cm), "need 0 < low_cm < high_cm")
+        _choice("coding.out_of_range", self.out_of_range, OUT_OF_RANGE_RULES)
+
+    @property
+    def unit_width_cm(self) -> float:
+        return (self.high_cm - self.low_cm) / self.n_units
+
+
+@dataclass(frozen=True)
+class NetworkConfig:
+    """One three-layer Q network (Eqs. 1-5) and its schedules."""
+
+    name: str
+    n_actions: int  # paper §3: 62 reach actions / 4 walk actions
+    action_offset: float  # OPEN (reach: 13 cm, the input range's start; walk: 0 steps)
+    action_bin: float  # paper §3: 1 cm / 1 step
+    reward_radius: float  # paper §3: rho = 4 (reach) / 0 (walk)
+    hidden_units: int = 20  # OPEN: not published; chosen in the model chapter's sweep
+    softmax_temperature0: float = 10.0  # paper §3: tau_0 = 10
+    temperature_decay_steps: int = 50_000  # paper §3: nu_tau
+    # OPEN: Eq. 2's tau(t) reaches 0 at t = nu_tau; it is floored here so that Eq. 2 stays defined.
+    temperature_floor: float = 0.1
+    learning_rate0: float = 0.05  # paper §3: epsilon_0 = 0.05
+    learning_rate_decay_steps: int = 50_000  # paper §3: nu_epsilon
+    # OPEN: Eq. 3 as printed, max(0,(rho-d)^2), rises again outside the radius; the prose
+    # ("zero otherwise") is max(0, rho-d)^2; for rho = 0 neither teaches, "exact_hit" = 1 if d < 0.5.
+    reward_reading: str = "as_described"
+    init_hidden_range: float = 0.1  # paper §3: v ~ U(-0.1, 0.1)
+    init_output_range: float = 1.0  # paper §3: w ~ U(-1, 1)
+
+    def __post_init__(self) -> None:
+        p = f"{self.name}"
+        _check(self.n_actions >= 2, f"{p}.n_actions", self.n_actions, "need >= 2 actions")
+        _check(self.action_bin > 0, f"{p}.action_bin", self.action_bin, "must be > 0")
+        _check(self.hidden_units >= 1, f"{p}.hidden_units", self.hidden_units, "need >= 1 hidden unit")
+        _check(self.reward_radius >= 0, f"{p}.reward_radius", self.reward_radius, "must be >= 0")
+        _check(self.softmax_temperature0 > 0, f"{p}.softmax_temperature0",
+               self.softmax_temperature0, "must be > 0 (Eq. 2 divides by tau)")
+        _check(self.temperature_decay_steps >= 1, f"{p}.temperature_decay_steps",
+               self.temperature_decay_steps, "must be >= 1")
+        _check(self.temperature_floor > 0, f"{p}.temperature_floor", self.temperature_floor,
+               "must be > 0: tau(nu_tau) = 0 would make Eq. 2 undefined")
+        _check(self.learning_rate0 > 0, f"{p}.learning_rate0", self.learning_rate0, "must be > 0")
+        _check(self.learning_rate_decay_steps >= 1, f"{p}.learning_rate_decay_steps",
+               self.learning_rate_decay_steps, "must be >= 1")
+        _choice(f"{p}.reward_reading", self.reward_reading, REWARD_READINGS)
+        _check(self.init_hidden_range >= 0 and self.init_output_range >= 0, f"{p}.init_*_range",
+               (self.init_hidden_range, self.init_output_range), "must be >= 0")
+
+    @property
+    def max_reward(self) -> float:
+        """Largest reward Eq. 3 can give under this reading (at zero error)."""
+        return 1.0 if self.reward_reading == "exact_hit" else float(self.reward_radius) ** 2
+
+    def action_values(self):
+        """What each output unit means (cm for reach, steps for walk)."""
+        import numpy as np
+
+        return self.action_offset + self.action_bin * np.arange(self.n_actions)
+
+
+def default_reach_net() -> NetworkConfig:
+    return NetworkConfig(name="reach", n_actions=62, action_offset=13.0, action_bin=1.0,
+                         reward_radius=4.0, temperature_decay_steps=50_000,
+                         learning_rate_decay_steps=50_000)
+
+
+def default_walk_net() -> NetworkConfig:
+    # Walking: the printed rho = 0 with either printed reading cannot teach (see the model
+    # chapter); the default is the minimal change that does: an exact-hit reward.
+    return NetworkConfig(name="walk", n_actions=4, action_offset=0.0, action_bin=1.0,
+                         reward_radius=0.0, temperature_decay_steps=5_000,
+                         learning_rate_decay_steps=200, reward_reading="exact_hit")
+
+
+@dataclass(frozen=True)
+class BodyStandIn:
+    """The analytic robot: what the model needs to know of a body, without a simulator.
+
+    The simulated NAO (``replication.robot``) measures the same quantities; see
+    :func:`replication.model.trials.RobotTrialSource`.
+    """
+
+    # DERIVED from NAO doc: horizontal shoulder->palm reach to a ball centre 3 cm below the
+    # shoulder, sqrt(21.9^2 - 3^2) ~ 21.7 cm (shoulder->palm 218.7 mm plus the 12.3 mm palm offset).
+    arm_reach_cm: float = 21.7
+    step_length_cm: float = 4.0  # NAO doc: MaxStepX default 0.04 m; OPEN for the paper
+    estimate_rel_bias: float = 0.0  # OPEN: familiar-size estimate's relative bias
+    estimate_rel_sd: float = 0.03  # OPEN: its relative spread (the simulator measures ~1-4 %)
+    hand_error_sd_cm: float = 0.2  # OPEN: reaching controller's residual scatter
+
+    def __post_init__(self) -> None:
+        _check(self.arm_reach_cm > 0, "body.arm_reach_cm", self.arm_reach_cm, "must be > 0")
+        _check(self.step_length_cm > 0, "body.step_length_cm", self.step_length_cm, "must be > 0")
+        _check(self.estimate_rel_sd >= 0, "body.estimate_rel_sd", self.estimate_rel_sd, "must be >= 0")
+        _check(abs(self.estimate_rel_bias) < 0.5, "body.estimate_rel_bias",
+               self.estimate_rel_bias, "use a relative bias between -0.5 and 0.5")
+        _check(self.hand_error_sd_cm >= 0, "body.hand_error_sd_cm", self.hand_error_sd_cm,
+               "must be >= 0")
+
+
+@dataclass(frozen=True)
+class TrainingConfig:
+    reach_steps: int = 50_000  # paper §4.3: "trained during 50000 time steps"
+    # OPEN: Exp. 2's length is unpublished; one reach schedule (nu_tau = 50,000) long.
+    exp2_steps: int = 50_000
+    # OPEN: training distances, uniform over [low, high] cm. Default: the whole input range.
+    distance_low_cm: float = 13.0
+    distance_high_cm: float = 142.0
+    # OPEN: Exp. 2 training distances (uniform); default: what the walk net's 0-3 steps can
+    # bring within reach (13 cm up to reach + 3 steps).
+    exp2_distance_low_cm: float = 13.0
+    exp2_distance_high_cm: float = 33.0
+    # OPEN: the reach network's input in Exp. 2: the estimate taken before walking ("estimate the
+    # distance of an object before it gets close enough to reach for it", paper §4.4) or after.
+    exp2_reach_input: str = "pre_walk"
+    # OPEN: Exp. 2 starts from Exp. 1's reach weights (the developmental path), and restarts the
+    # reach schedules (tau_0 again) as the walking network's training "begins with a high tau".
+    exp2_reach_from_exp1: bool = True
+    exp2_restart_reach_schedule: bool = True
+    # OPEN: walking reward: exact hit on the steps actually needed, or the reach reward it led to.
+    walk_reward: str = "steps_needed"
+    # OPEN: reach error in Eq. 3 as the continuous hand error in bins, or rounded to whole bins.
+    reach_error: str = "continuous"
+    chunk_steps: int = 2_000  # random draws are made per seed in chunks of this many steps
+
+    def __post_init__(self) -> None:
+        _check(self.reach_steps >= 1, "training.reach_steps", self.reach_steps, "must be >= 1")
+        _check(self.exp2_steps >= 1, "training.exp2_steps", self.exp2_steps, "must be >= 1")
+        _check(0 < self.distance_low_cm < self.distance_high_cm, "training.distance_low_cm/high_cm",
+               (self.distance_low_cm, self.distance_high_cm), "need 0 < low < high")
+        _check(0 < self.exp2_distance_low_cm < self.exp2_distance_high_cm,
+               "training.exp2_distance_low_cm/high_cm",
+               (self.exp2_distance_low_cm, self.exp2_distance_high_cm), "need 0 < low < high")
+        _choice("training.exp2_reach_input", self.exp2_reach_input, EXP2_REACH_INPUTS)
+        _choice("training.walk_reward", self.walk_reward, WALK_REWARDS)
+        _choice("training.reach_error", self.reach_error, REACH_ERRORS)
+        _check(self.chunk_steps >= 1, "training.chunk_steps", self.chunk_steps, "must be >= 1")
+
+
+@dataclass(frozen=True)
+class TestProtocol:
+    """Paper §4.2-4.4: the robot decides whether to reach for a ball at each test distance."""
+
+    distances_cm: tuple[float, ...] = (13.0, 15.0, 21.0, 23.0, 26.0)  # paper §4.2
+    trials_per_distance: int = 10  # paper §4.3: "Each test trial is repeated 10 times"
+    # OPEN: decision rule. "max_q_threshold": reach iff max_k Q(x, k) > threshold.
+    decision_rule: str = "max_q_threshold"
+    # OPEN: threshold as a fraction of the reach reward scale. Default: the reward of a reach that
+    # just meets the success criterion (1 cm hand error): (rho - 1)^2 / rho^2 = 9/16.
+    threshold_fraction: float | None = None
+    success_tolerance_cm: float = 1.0  # task spec: palm-to-ball centre < 1 cm is a success
+    decision_temperature: float = 1.0  # only for "softmax_reach_vs_rest"
+    noise_fraction: float = 0.2  # paper §4.2: "random variation on 20% of the robot's decisions"
+    noise_mechanism: str = "coin"  # OPEN: on a noisy trial the decision is a fair coin
+
+    def __post_init__(self) -> None:
+        _check(len(self.distances_cm) >= 1 and all(d > 0 for d in self.distances_cm),
+               "protocol.distances_cm", self.distances_cm, "give positive distances in cm")
+        _check(self.trials_per_distance >= 1, "protocol.trials_per_distance",
+               self.trials_per_distance, "must be >= 1")
+        _choice("protocol.decision_rule", self.decision_rule, DECISION_RULES)
+        if self.threshold_fraction is not None:
+            _check(0 <= self.threshold_fraction <= 1, "protocol.threshold_fraction",
+                   self.threshold_fraction, "a fraction of the maximal reward, in [0, 1], or None")
+        _check(self.success_tolerance_cm > 0, "protocol.success_tolerance_cm",
+               self.success_tolerance_cm, "must be > 0")
+        _check(self.decision_temperature > 0, "protocol.decision_temperature",
+               self.decision_temperature, "must be > 0")
+        _check(0 <= self.noise_fraction <= 1, "protocol.noise_fraction", self.noise_fraction,
+               "a probability in [0, 1]")
+        _choice("protocol.noise_mechanism", self.noise_mechanism, NOISE_MECHANISMS)
+
+
+@dataclass(frozen=True)
+class ReplicationConfig:
+    coding: InputCoding = field(default_factory=InputCoding)
+    reach: NetworkConfig = field(default_factory=default_reach_net)
+    walk: NetworkConfig = field(default_factory=default_walk_net)
+    body: BodyStandIn = field(default_factory=BodyStandIn)
+    training: TrainingConfig = field(default_factory=TrainingConfig)
+    protocol: TestProtocol = field(default_factory=TestProtocol)
+
+    def __post_init__(self) -> None:
+        reach_top = self.reach.action_values()[-1]
+        _check(self.training.distance_low_cm >= self.coding.low_cm
+               and self.training.distance_high_cm <= self.coding.high_cm,
+               "training.distance_low_cm/high_cm",
+               (self.training.distance_low_cm, self.training.distance_high_cm),
+               f"training distances must lie inside the input range "
+               f"[{self.coding.low_cm}, {self.coding.high_cm}] cm")
+        _check(self.training.exp2_distance_low_cm >= self.coding.low_cm
+               and self.training.exp2_distance_high_cm <= self.coding.high_cm,
+               "training.exp2_distance_low_cm/high_cm",
+               (self.training.exp2_distance_low_cm, self.training.exp2_distance_high_cm),
+               f"Exp. 2 distances must lie inside the input range "
+               f"[{self.coding.low_cm}, {self.coding.high_cm}] cm")
+        _check(reach_top > self.body.arm_reach_cm, "reach.n_actions", self.reach.n_actions,
+               f"the reach actions must extend past the arm's reach ({self.body.arm_reach_cm} cm) "
+               "for the border of reachable space to be learnable")
+        if self.protocol.decision_rule == "max_q_threshold" and self.protocol.threshold_fraction is None:
+            _check(self.reach.reward_radius > self.protocol.success_tolerance_cm
+                   or self.reach.reward_reading == "exact_hit",
+                   "reach.reward_radius", self.reach.reward_radius,
+                   "the default threshold needs rho > success tolerance; set "
+                   "protocol.threshold_fraction explicitly")
+
+    @property
+    def reach_threshold(self) -> float:
+        """The Q-value above which the robot reaches (rule ``max_q_threshold``)."""
+        p = self.protocol
+        if p.threshold_fraction is not None:
+            return p.threshold_fraction * self.reach.max_reward
+        from .model.reward import reward
+
+        return float(reward(p.success_tolerance_cm / self.reach.action_bin,
+                            self.reach.reward_radius, self.reach.reward_reading))
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), sort_keys=True)
+
+
+def override(cfg: ReplicationConfig, **changes: Any) -> ReplicationConfig:
+    """Return ``cfg`` with dotted fields replaced, e.g. ``override(cfg, **{"reach.hidden_units": 5})``.
+
+    Unknown field names raise :class:`ConfigError` (no silent typos in a sweep).
+    """
+    grouped: dict[str, dict[str, Any]] = {}
+    top: dict[str, Any] = {}
+    for key, value in changes.items():
+        key = key.replace("__", ".")
+        if "." in key:
+            section, name = key.split(".", 1)
+            grouped.setdefault(section, {})[name] = value
+        else:
+            top[key] = value
+    for section, vals in grouped.items():
+        if not hasattr(cfg, section):
+            raise ConfigError(f"unknown config section {section!r}: use one of "
+                              f"{', '.join(f.name for f in dataclasses.fields(cfg))}")
+        sub = getattr(cfg, section)
+        names = {f.name for f in dataclasses.fields(sub)}
+        bad = set(vals) - names
+        if bad:
+            raise ConfigError(f"unknown field(s) {sorted(bad)} in {section}: use one of {sorted(names)}")
+        top[section] = dataclasses.replace(sub, **vals)
+    return dataclasses.replace(cfg, **top)

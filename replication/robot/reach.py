@@ -1,0 +1,90 @@
+"""The reaching skill: move the palm point to a commanded target.
+
+Damped-least-squares inverse kinematics over the five arm joints (ShoulderPitch, ShoulderRoll,
+ElbowYaw, ElbowRoll, WristYaw) with the documented joint limits, then position control of those
+joints over simulated time.  A target beyond the arm converges to the arm's closest pose, so a
+ball at 23 or 26 cm is missed because the arm is 21.9 cm long, not because of a rule.  The error
+that is always recorded is the palm point's distance to the ball centre at the end of the motion;
+success is that error below 1 cm.  Self-collision is on in the world; any contact between the arm
+and the rest of the body at the end is recorded.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import body
+from .sim import TIME_STEP, World, quiet_native_output
+
+REACH_SECONDS = 1.5
+SUCCESS_TOLERANCE_M = 0.01
+
+
+@dataclass
+class ReachResult:
+    target: np.ndarray
+    palm: np.ndarray
+    hand_error_cm: float  # palm to the commanded target (the ball centre when reaching for it)
+    success: bool
+    horizontal_reach_cm: float  # palm ahead of the shoulder at the end
+    self_contact: bool
+    joint_angles_deg: dict
+
+
+def solve_ik(world: World, target: np.ndarray, side: str = "L", iterations: int = 200,
+             damping: float = 0.02) -> dict[str, float]:
+    """Joint angles that bring the palm point closest to ``target`` within the joint limits."""
+    p = world.p
+    names = [f"{side}{j}" for j in body.ARM_JOINTS]
+    idx = [world.joint[n][0] for n in names]
+    lo = np.array([world.joint[n][1] for n in names])
+    hi = np.array([world.joint[n][2] for n in names])
+    # Start from a forward, slightly bent arm: the DLS iteration then stays on the natural branch.
+    q = np.clip(np.radians([0.0, 5.0 if side == "L" else -5.0, 0.0,
+                            -30.0 if side == "L" else 30.0, 0.0]), lo, hi)
+    n_dof = sum(1 for j in range(p.getNumJoints(world.robot, physicsClientId=world.cid))
+                if p.getJointInfo(world.robot, j, physicsClientId=world.cid)[2] != p.JOINT_FIXED)
+    movable = [j for j in range(p.getNumJoints(world.robot, physicsClientId=world.cid))
+               if p.getJointInfo(world.robot, j, physicsClientId=world.cid)[2] != p.JOINT_FIXED]
+    saved = {j: p.getJointState(world.robot, j, physicsClientId=world.cid)[0] for j in idx}
+    palm = world.link["%sPalm" % side]
+    for _ in range(iterations):
+        for j, qi in zip(idx, q):
+            p.resetJointState(world.robot, j, float(qi), physicsClientId=world.cid)
+        pos = np.array(p.getLinkState(world.robot, palm, computeForwardKinematics=True,
+                                      physicsClientId=world.cid)[4])
+        err = target - pos
+        if np.linalg.norm(err) < 1e-5:
+            break
+        qs = [p.getJointState(world.robot, j, physicsClientId=world.cid)[0] for j in movable]
+        with quiet_native_output():  # Bullet warns (C-level) about the 45-degree hip axis
+            jac_t, _ = p.calculateJacobian(world.robot, palm, [0, 0, 0], qs, [0.0] * n_dof,
+                                           [0.0] * n_dof, physicsClientId=world.cid)
+        J = np.array(jac_t)
+        base = J.shape[1] - n_dof  # a floating base adds 6 leading columns
+        J = J[:, [base + movable.index(j) for j in idx]]
+        dq = J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(3), err)
+        q = np.clip(q + np.clip(dq, -0.2, 0.2), lo, hi)
+    for j, qi in saved.items():
+        p.resetJointState(world.robot, j, qi, physicsClientId=world.cid)
+    return dict(zip(names, q.tolist()))
+
+
+def reach(world: World, target, side: str = "L", seconds: float = REACH_SECONDS) -> ReachResult:
+    """Reach for ``target`` (world coordinates, m) and report where the palm ended up."""
+    target = np.asarray(target, float)
+    angles = solve_ik(world, target, side)
+    world.set_joints(angles, reset=False, force=10.0)
+    world.step(int(round(seconds / TIME_STEP)))
+    palm = world.link_position(f"{side}Palm")
+    sh = world.shoulder_position(side)
+    err = float(np.linalg.norm(palm - target))
+    p = world.p
+    arm_links = {world.link[f"{side}{n}"] for n in ("Bicep", "ForeArm", "Hand")}
+    contact = any(c[3] in arm_links or c[4] in arm_links
+                  for c in p.getContactPoints(world.robot, world.robot, physicsClientId=world.cid))
+    got = world.joint_angles(list(angles))
+    return ReachResult(target, palm, 100 * err, err < SUCCESS_TOLERANCE_M, 100 * float(palm[0] - sh[0]),
+                       bool(contact), {n: math.degrees(a) for n, a in zip(angles, got)})

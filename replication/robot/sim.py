@@ -1,0 +1,217 @@
+"""PyBullet world for the simulated NAO: DIRECT mode, fixed time step, explicit stepping.
+
+Nothing here draws random numbers; callers pass what varies (ball distance, jitter drawn from their
+own Generator).  Two worlds built with the same arguments evolve identically.
+"""
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import body
+
+TIME_STEP = 1.0 / 240.0
+BALL_RADIUS = 0.03  # m; the paper's photographed ball is a few cm across (OPEN)
+BALL_BELOW_SHOULDER = 0.03  # m; the ball centre sits this far below the shoulder joint (OPEN)
+BALL_RGBA = (0.85, 0.08, 0.08, 1.0)
+DOWEL_RGBA = (0.55, 0.42, 0.28, 1.0)
+STAND_TORSO_HEIGHT = 0.31  # m, torso origin above the floor in the stance pose (knees bent)
+
+
+@contextlib.contextmanager
+def quiet_native_output():
+    """Silence C-level stdout/stderr while Bullet talks.
+
+    pybullet prints its build time at import and warnings from native code; executed notebooks
+    treat any stderr as a failure, so fds 1 and 2 are redirected for the duration.
+    """
+    import sys
+
+    for s in (sys.stdout, sys.stderr):
+        try:
+            s.flush()
+        except Exception:  # noqa: BLE001 - a closed stream has nothing to flush
+            pass
+    saved = [os.dup(1), os.dup(2)]
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    os.dup2(devnull, 2)
+    try:
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, devnull):
+            os.close(fd)
+
+
+
+
+def import_pybullet():
+    with quiet_native_output():
+        import pybullet
+        import pybullet_data
+    return pybullet, pybullet_data
+
+
+@dataclass
+class Ball:
+    body_id: int
+    dowel_id: int
+    position: np.ndarray
+
+
+class World:
+    """One DIRECT-mode PyBullet world with the NAO standing on a floor.
+
+    ``fixed_base=True`` bolts the torso in place (reaching trials: the robot does not lean or
+    step); ``False`` leaves it free on its feet (walking).
+    """
+
+    def __init__(self, fixed_base: bool = True, urdf_dir: str | Path | None = None):
+        p, pd = import_pybullet()
+        self.p = p
+        with quiet_native_output():
+            self.cid = p.connect(p.DIRECT)
+        p.resetSimulation(physicsClientId=self.cid)
+        p.setTimeStep(TIME_STEP, physicsClientId=self.cid)
+        p.setGravity(0, 0, -9.81, physicsClientId=self.cid)
+        p.setPhysicsEngineParameter(deterministicOverlappingPairs=1, numSolverIterations=100,
+                                    physicsClientId=self.cid)
+        self._tmp = None
+        if urdf_dir is None:
+            self._tmp = tempfile.TemporaryDirectory(prefix="nao-urdf-")
+            urdf_dir = self._tmp.name
+        urdf = body.write_urdf(Path(urdf_dir))
+        self.floor = p.loadURDF(os.path.join(pd.getDataPath(), "plane.urdf"), physicsClientId=self.cid)
+        p.changeDynamics(self.floor, -1, lateralFriction=1.0, physicsClientId=self.cid)
+        flags = p.URDF_USE_SELF_COLLISION | p.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS
+        with quiet_native_output():
+            self.robot = p.loadURDF(str(urdf), basePosition=(0, 0, STAND_TORSO_HEIGHT),
+                                    useFixedBase=fixed_base, flags=flags, physicsClientId=self.cid)
+        self.joint = {}
+        self.link = {}
+        for j in range(p.getNumJoints(self.robot, physicsClientId=self.cid)):
+            info = p.getJointInfo(self.robot, j, physicsClientId=self.cid)
+            self.link[info[12].decode()] = j
+            if info[2] == p.JOINT_REVOLUTE:
+                self.joint[info[1].decode()] = (j, info[8], info[9])
+        for name in ("LFoot", "RFoot"):
+            p.changeDynamics(self.robot, self.link[name], lateralFriction=1.0, physicsClientId=self.cid)
+        self.ball: Ball | None = None
+        self.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
+
+    def close(self):
+        if self.cid is not None:
+            self.p.disconnect(physicsClientId=self.cid)
+            self.cid = None
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- state ---------------------------------------------------------------------------
+    def set_joints(self, angles: dict[str, float], *, reset: bool = True, force: float = 30.0):
+        p = self.p
+        for name, q in angles.items():
+            j, lo, hi = self.joint[name]
+            if not (lo - 1e-6 <= q <= hi + 1e-6):
+                raise ValueError(f"joint {name} = {math.degrees(q):.2f} deg is outside its limits "
+                                 f"[{math.degrees(lo):.2f}, {math.degrees(hi):.2f}] deg")
+            q = min(max(q, lo), hi)  # only the URDF's 6-decimal rounding of the limit itself
+            if reset:
+                p.resetJointState(self.robot, j, q, physicsClientId=self.cid)
+            p.setJointMotorControl2(self.robot, j, p.POSITION_CONTROL, targetPosition=q, force=force,
+                                    maxVelocity=3.0, physicsClientId=self.cid)
+
+    def joint_angles(self, names) -> np.ndarray:
+        return np.array([self.p.getJointState(self.robot, self.joint[n][0], physicsClientId=self.cid)[0]
+                         for n in names])
+
+    def link_position(self, name: str) -> np.ndarray:
+        if name == "torso":
+            return np.array(self.p.getBasePositionAndOrientation(self.robot, physicsClientId=self.cid)[0])
+        s = self.p.getLinkState(self.robot, self.link[name], computeForwardKinematics=True,
+                                physicsClientId=self.cid)
+        return np.array(s[4])
+
+    def link_pose(self, name: str):
+        s = self.p.getLinkState(self.robot, self.link[name], computeForwardKinematics=True,
+                                physicsClientId=self.cid)
+        return np.array(s[4]), np.array(s[5])
+
+    def shoulder_position(self, side: str = "L") -> np.ndarray:
+        return self.link_position(f"{side}Shoulder")
+
+    def step(self, n: int = 1):
+        for _ in range(n):
+            self.p.stepSimulation(physicsClientId=self.cid)
+
+    def total_mass(self) -> float:
+        p = self.p
+        m = p.getDynamicsInfo(self.robot, -1, physicsClientId=self.cid)[0]
+        for j in range(p.getNumJoints(self.robot, physicsClientId=self.cid)):
+            m += p.getDynamicsInfo(self.robot, j, physicsClientId=self.cid)[0]
+        return m
+
+    # -- scene ---------------------------------------------------------------------------
+    def place_ball(self, distance_m: float, side: str = "L", lateral_m: float = 0.0) -> Ball:
+        """Put the ball on its dowel ``distance_m`` straight ahead (horizontally) of the shoulder.
+
+        The reference point is the reaching shoulder's joint centre; the ball centre is
+        ``BALL_BELOW_SHOULDER`` below it.  Ball and dowel do not collide with the robot: success
+        is judged geometrically (palm point to ball centre), and a knocked ball would hide it.
+        """
+        p = self.p
+        if self.ball is not None:
+            p.removeBody(self.ball.body_id, physicsClientId=self.cid)
+            p.removeBody(self.ball.dowel_id, physicsClientId=self.cid)
+        sh = self.shoulder_position(side)
+        pos = np.array([sh[0] + distance_m, sh[1] + lateral_m, sh[2] - BALL_BELOW_SHOULDER])
+        vs = p.createVisualShape(p.GEOM_SPHERE, radius=BALL_RADIUS, rgbaColor=BALL_RGBA,
+                                 physicsClientId=self.cid)
+        ball = p.createMultiBody(baseMass=0, baseVisualShapeIndex=vs, basePosition=pos.tolist(),
+                                 physicsClientId=self.cid)
+        h = pos[2] - BALL_RADIUS
+        dv = p.createVisualShape(p.GEOM_CYLINDER, radius=0.004, length=h, rgbaColor=DOWEL_RGBA,
+                                 physicsClientId=self.cid)
+        dowel = p.createMultiBody(baseMass=0, baseVisualShapeIndex=dv,
+                                  basePosition=[pos[0], pos[1], h / 2], physicsClientId=self.cid)
+        self.ball = Ball(ball, dowel, pos)
+        return self.ball
+
+    # -- cameras -------------------------------------------------------------------------
+    def camera_image(self, camera: str = "CameraTop", width: int = 320, height: int = 240):
+        """RGB image (H, W, 3) from a head camera with the NAO V4 optics, plus its intrinsics."""
+        p = self.p
+        pos, orn = self.link_pose(camera)
+        rot = np.array(p.getMatrixFromQuaternion(orn.tolist())).reshape(3, 3)
+        fwd, up = rot[:, 0], rot[:, 2]
+        view = p.computeViewMatrix(pos.tolist(), (pos + fwd).tolist(), up.tolist())
+        proj = p.computeProjectionMatrixFOV(fov=body.CAMERA_VFOV_DEG, aspect=width / height,
+                                            nearVal=0.01, farVal=5.0)
+        _, _, rgb, _, _ = p.getCameraImage(width, height, view, proj, renderer=p.ER_TINY_RENDERER,
+                                           shadow=0, flags=p.ER_NO_SEGMENTATION_MASK,
+                                           physicsClientId=self.cid)
+        rgb = np.asarray(rgb, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+        f_px = (height / 2) / math.tan(math.radians(body.CAMERA_VFOV_DEG) / 2)
+        return rgb, {"position": pos, "rotation": rot, "f_px": f_px, "width": width, "height": height}
+
+    def external_image(self, target, distance=0.9, yaw=-60, pitch=-20, width=480, height=360):
+        p = self.p
+        view = p.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0, 2)
+        proj = p.computeProjectionMatrixFOV(fov=40, aspect=width / height, nearVal=0.01, farVal=10)
+        _, _, rgb, _, _ = p.getCameraImage(width, height, view, proj, renderer=p.ER_TINY_RENDERER,
+                                           flags=p.ER_NO_SEGMENTATION_MASK, physicsClientId=self.cid)
+        return np.asarray(rgb, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]

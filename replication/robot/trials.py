@@ -1,0 +1,131 @@
+"""The robot's training data: the simulated NAO run over many ball distances.
+
+The paper trains the networks offline "with the real data collected with the use of our robot".
+:func:`collect` does that in simulation and records, per trial: the true distance, the
+familiar-size depth estimate, the outcome of reaching for the perceived ball (hand error, success,
+how far ahead of the shoulder the palm ended) and the steps of walking the distance needs.  It
+also measures the reach border along the ball line and the achieved step length of the gait.
+
+Results are cached on disk under a content hash of everything that determines them (the data
+config, the seed, the package's source code), written atomically.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..io import atomic_write_json, code_version_hash, content_hash
+from ..model.trials import RobotTrialSource
+from . import perception, reach as reach_mod, walk as walk_mod
+from .sim import World
+
+
+@dataclass(frozen=True)
+class RobotDataConfig:
+    n_trials: int = 160  # trials over the whole input range (OPEN: the paper's count is unknown)
+    distance_low_cm: float = 13.0
+    distance_high_cm: float = 142.0
+    lateral_jitter_cm: float = 1.0  # ball placed up to this far left/right of the line (seeded)
+    reach_up_to_cm: float = 34.0  # reaches are executed for balls up to here (beyond: the arm
+    # ends at its border whatever the target, as the probes below show)
+    border_probe_cm: tuple = (20.0, 21.0, 22.0, 23.0, 24.0, 26.0, 30.0)
+    step_length_cm: float = 4.0  # NAO doc: MaxStepX default
+    walk_probe_steps: int = 3
+
+    def __post_init__(self):
+        if self.n_trials < 8:
+            raise ValueError(f"n_trials = {self.n_trials}: need at least 8 trials")
+        if not (13.0 <= self.distance_low_cm < self.distance_high_cm <= 142.0):
+            raise ValueError(f"distance range {self.distance_low_cm}-{self.distance_high_cm} cm must "
+                             "lie within the camera-tested 13-142 cm")
+
+
+def collect(cfg: RobotDataConfig, rng: np.random.Generator, progress: bool = False) -> dict:
+    """Run the simulator; every random draw (distances, jitter) comes from ``rng``."""
+    u = rng.random((cfg.n_trials, 2))
+    # Stratified over the range so that a few trials cover it evenly; jitter within strata.
+    edges = np.linspace(cfg.distance_low_cm, cfg.distance_high_cm, cfg.n_trials + 1)
+    true_cm = edges[:-1] + (edges[1:] - edges[:-1]) * u[:, 0]
+    lateral_cm = cfg.lateral_jitter_cm * (2 * u[:, 1] - 1)
+    rec = {k: [] for k in ("true_cm", "lateral_cm", "estimate_cm", "camera", "reached",
+                           "hand_error_cm", "success", "palm_ahead_cm", "residual_cm")}
+    it = range(cfg.n_trials)
+    if progress:
+        from tqdm.auto import tqdm
+
+        it = tqdm(it, desc="robot trials", leave=False)
+    from . import body
+
+    with World(fixed_base=True) as w:
+        for i in it:
+            w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
+            w.place_ball(true_cm[i] / 100, lateral_m=lateral_cm[i] / 100)
+            est = perception.estimate_depth(w)
+            rec["true_cm"].append(float(true_cm[i]))
+            rec["lateral_cm"].append(float(lateral_cm[i]))
+            rec["estimate_cm"].append(est.estimate_cm)
+            rec["camera"].append(est.camera)
+            if true_cm[i] <= cfg.reach_up_to_cm:
+                r = reach_mod.reach(w, w.ball.position)
+                rec["reached"].append(True)
+                rec["hand_error_cm"].append(r.hand_error_cm)
+                rec["success"].append(bool(r.success))
+                rec["palm_ahead_cm"].append(r.horizontal_reach_cm)
+                rec["residual_cm"].append(r.horizontal_reach_cm - float(true_cm[i]))
+            else:
+                for k, v in (("reached", False), ("hand_error_cm", None), ("success", False),
+                             ("palm_ahead_cm", None), ("residual_cm", None)):
+                    rec[k].append(v)
+        probes = []
+        for d in cfg.border_probe_cm:
+            w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
+            w.place_ball(d / 100)
+            r = reach_mod.reach(w, w.ball.position)
+            probes.append({"target_cm": d, "palm_ahead_cm": r.horizontal_reach_cm,
+                           "hand_error_cm": r.hand_error_cm, "success": bool(r.success)})
+    with World(fixed_base=False) as w:
+        walk_mod.settle_standing(w)
+        wr = walk_mod.walk(w, cfg.walk_probe_steps, cfg.step_length_cm / 100)
+    border = max(pr["palm_ahead_cm"] for pr in probes)
+    success_d = [pr["target_cm"] for pr in probes if pr["success"]]
+    rec["steps_needed"] = [int(max(0, np.ceil((d - border) / max(wr.achieved_step_cm, 1e-9) - 1e-9)))
+                           for d in rec["true_cm"]]
+    return {
+        "trials": rec,
+        "border_probes": probes,
+        "reach_border_cm": float(border),
+        "largest_successful_probe_cm": float(max(success_d)) if success_d else None,
+        "walk": {"n_steps": wr.n_steps, "commanded_step_cm": wr.commanded_step_cm,
+                 "advance_cm": wr.advance_cm, "achieved_step_cm": wr.achieved_step_cm,
+                 "drift_cm": wr.drift_cm, "heading_change_deg": wr.heading_change_deg, "fell": wr.fell},
+    }
+
+
+def cache_key(cfg: RobotDataConfig, seed: int) -> str:
+    return content_hash("robot-trials", asdict(cfg), seed, code_version_hash())
+
+
+def load_or_collect(cfg: RobotDataConfig, seed: int, cache_dir: Path, progress: bool = False) -> dict:
+    """The robot data for ``(cfg, seed)``: from the cache if its content hash matches, else simulated."""
+    from ..cache import cache_path
+
+    path = cache_path(cache_dir, "robot-trials", cache_key(cfg, seed))
+    if path.exists():
+        return json.loads(path.read_text())
+    data = collect(cfg, np.random.default_rng(seed), progress=progress)
+    data["config"] = asdict(cfg)
+    data["seed"] = seed
+    atomic_write_json(path, data)
+    return data
+
+
+def trial_source(data: dict) -> RobotTrialSource:
+    """A model trial source replaying these robot trials (see :class:`RobotTrialSource`)."""
+    t = data["trials"]
+    res = np.array([r for r, s in zip(t["residual_cm"], t["success"]) if s and r is not None])
+    return RobotTrialSource(true_cm=np.array(t["true_cm"]), estimate_cm=np.array(t["estimate_cm"]),
+                            hand_residual_cm=res, reach_border_cm=data["reach_border_cm"],
+                            step_length_cm=data["walk"]["achieved_step_cm"])

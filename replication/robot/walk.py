@@ -1,0 +1,148 @@
+"""Walking: a slow, position-controlled, quasi-static "step-to" gait with legs that really step.
+
+One step advances the robot by ``step_length`` (default NAO's MaxStepX, 4 cm): the body sways over
+the right foot, the left foot is lifted, carried forward and put down; the body sways over the
+left foot and moves forward; the right foot is brought level with it; the body returns to the
+middle.  Each phase is a smooth interpolation of the torso and foot positions, turned into joint
+angles by an analytic leg inverse kinematics (torso upright, feet flat), executed by position
+control while the base is free on the floor.  Novice walkers' step-to gait is the model here;
+NAO's own built-in walk (a linear-inverted-pendulum controller) is faster and not reproduced.
+
+The achieved advance, lateral drift and heading are measured from the simulation, never assumed.
+:func:`walk_kinematic` is the labelled fast fallback (the torso is moved, not walked).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import body
+from .sim import TIME_STEP, World
+
+ANKLE_HEIGHT = body.FOOT_HEIGHT
+LEG_DROP = 0.19  # hip-to-ankle height in the stance (legs slightly bent)
+SWAY = 0.045  # lateral torso shift over the stance foot (the hip offset is 0.05 m)
+LIFT = 0.02  # NAO's StepHeight 0.02 m
+PHASE_SECONDS = 0.5
+
+
+def leg_ik(side: str, ankle_in_torso: np.ndarray) -> dict[str, float]:
+    """Joint angles (rad) putting the ``side`` ankle at a torso-frame point, foot flat, torso upright."""
+    sy = 1.0 if side == "L" else -1.0
+    hip = np.array([0.0, sy * body.HIP_OFFSET_Y, -body.HIP_OFFSET_Z])
+    dx, dy, dz = np.asarray(ankle_in_torso, float) - hip
+    roll = math.atan2(dy, -dz)
+    h = math.hypot(dy, dz)
+    T, B = body.THIGH_LENGTH, body.TIBIA_LENGTH
+    D = math.hypot(dx, h)
+    if D > T + B - 1e-6:
+        raise ValueError(f"{side} ankle target {D * 100:.2f} cm from the hip is beyond the leg "
+                         f"({(T + B) * 100:.2f} cm): lower the torso or shorten the step")
+    knee = math.acos(max(-1.0, min(1.0, (D * D - T * T - B * B) / (2 * T * B))))
+    beta = math.atan2(B * math.sin(knee), T + B * math.cos(knee))
+    hip_pitch = math.atan2(-dx, h) - beta
+    return {f"{side}HipYawPitch": 0.0, f"{side}HipRoll": roll, f"{side}HipPitch": hip_pitch,
+            f"{side}KneePitch": knee, f"{side}AnklePitch": -(hip_pitch + knee),
+            f"{side}AnkleRoll": -roll}
+
+
+def stance_angles(torso=(0.0, 0.0), left=(0.0, 0.0, 0.0), right=(0.0, 0.0, 0.0)) -> dict[str, float]:
+    """Leg angles for a torso (x, y) over feet at (x, y_offset, lift) each, torso height fixed."""
+    tz = ANKLE_HEIGHT + LEG_DROP + body.HIP_OFFSET_Z
+    out = {}
+    for side, (fx, fy, lift), sy in (("L", left, 1.0), ("R", right, -1.0)):
+        ankle_world = np.array([fx, sy * body.HIP_OFFSET_Y + fy, ANKLE_HEIGHT + lift])
+        out.update(leg_ik(side, ankle_world - np.array([torso[0], torso[1], tz])))
+    return out
+
+
+def standing_height() -> float:
+    return ANKLE_HEIGHT + LEG_DROP + body.HIP_OFFSET_Z
+
+
+def _keyframes(n_steps: int, step: float):
+    """(torso x, torso y, left foot (x, dy, lift), right foot (x, dy, lift)) at each phase end."""
+    tx, ty, lx, rx = 0.0, 0.0, 0.0, 0.0
+    frames = [((tx, ty), (lx, 0, 0), (rx, 0, 0))]
+    for _ in range(n_steps):
+        frames.append(((tx, -SWAY), (lx, 0, 0), (rx, 0, 0)))  # sway over the right foot
+        frames.append(((tx, -SWAY), (lx, 0, LIFT), (rx, 0, 0)))  # lift left
+        frames.append(((tx, -SWAY), (lx + step, 0, LIFT), (rx, 0, 0)))  # carry it forward
+        lx += step
+        frames.append(((tx, -SWAY), (lx, 0, 0), (rx, 0, 0)))  # put it down
+        tx += step
+        frames.append(((tx, SWAY), (lx, 0, 0), (rx, 0, 0)))  # sway over the left foot, forward
+        frames.append(((tx, SWAY), (lx, 0, 0), (rx, 0, LIFT)))  # lift right
+        frames.append(((tx, SWAY), (lx, 0, 0), (rx + step, 0, LIFT)))  # bring it level
+        rx += step
+        frames.append(((tx, SWAY), (lx, 0, 0), (rx, 0, 0)))  # put it down
+        frames.append(((tx, 0.0), (lx, 0, 0), (rx, 0, 0)))  # back to the middle
+    return frames
+
+
+@dataclass
+class WalkResult:
+    n_steps: int
+    commanded_step_cm: float
+    advance_cm: float  # torso displacement along the initial heading
+    drift_cm: float  # sideways displacement
+    heading_change_deg: float
+    fell: bool
+    trace: np.ndarray  # (n, 3) torso positions sampled every phase
+
+    @property
+    def achieved_step_cm(self) -> float:
+        return self.advance_cm / self.n_steps if self.n_steps else 0.0
+
+
+def settle_standing(world: World, seconds: float = 0.5):
+    """Put the free robot into the stance pose on the floor and let it settle."""
+    p = world.p
+    p.resetBasePositionAndOrientation(world.robot, [0, 0, standing_height() + 0.002], [0, 0, 0, 1],
+                                      physicsClientId=world.cid)
+    world.set_joints(stance_angles(), force=25.0)
+    world.step(int(seconds / TIME_STEP))
+
+
+def walk(world: World, n_steps: int, step_length_m: float = 0.04,
+         phase_seconds: float = PHASE_SECONDS) -> WalkResult:
+    """Walk ``n_steps`` step-to steps forward under physics; report what was achieved."""
+    if n_steps < 0:
+        raise ValueError(f"n_steps = {n_steps}: a number of steps is >= 0")
+    p = world.p
+    start, orn0 = p.getBasePositionAndOrientation(world.robot, physicsClientId=world.cid)
+    start = np.array(start)
+    yaw0 = p.getEulerFromQuaternion(orn0)[2]
+    frames = _keyframes(n_steps, step_length_m)
+    ticks = max(1, int(round(phase_seconds / TIME_STEP)))
+    trace = [start]
+    for a, b in zip(frames[:-1], frames[1:]):
+        for i in range(1, ticks + 1):
+            s = 0.5 - 0.5 * math.cos(math.pi * i / ticks)
+            lerp = lambda u, v: tuple(ui + s * (vi - ui) for ui, vi in zip(u, v))  # noqa: E731
+            world.set_joints(stance_angles(lerp(a[0], b[0]), lerp(a[1], b[1]), lerp(a[2], b[2])),
+                             reset=False, force=25.0)
+            world.step()
+        trace.append(np.array(p.getBasePositionAndOrientation(world.robot, physicsClientId=world.cid)[0]))
+    world.step(int(0.3 / TIME_STEP))
+    pos, orn = p.getBasePositionAndOrientation(world.robot, physicsClientId=world.cid)
+    pos = np.array(pos)
+    roll, pitch, yaw = p.getEulerFromQuaternion(orn)
+    d = pos - start
+    fwd = np.array([math.cos(yaw0), math.sin(yaw0)])
+    fell = bool(pos[2] < 0.6 * standing_height() or abs(roll) > 0.5 or abs(pitch) > 0.5)
+    return WalkResult(n_steps, 100 * step_length_m, 100 * float(d[:2] @ fwd),
+                      100 * float(d[0] * -fwd[1] + d[1] * fwd[0]), math.degrees(yaw - yaw0), fell,
+                      np.array(trace))
+
+
+def walk_kinematic(world: World, n_steps: int, step_length_m: float = 0.04) -> WalkResult:
+    """Fast fallback, labelled as such: the torso is moved by n steps; nothing is simulated."""
+    p = world.p
+    pos, orn = p.getBasePositionAndOrientation(world.robot, physicsClientId=world.cid)
+    new = (pos[0] + n_steps * step_length_m, pos[1], pos[2])
+    p.resetBasePositionAndOrientation(world.robot, new, orn, physicsClientId=world.cid)
+    return WalkResult(n_steps, 100 * step_length_m, 100 * n_steps * step_length_m, 0.0, 0.0, False,
+                      np.array([pos, new]))
