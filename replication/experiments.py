@@ -50,6 +50,9 @@ class RunSpec:
     robot_trials: int = 160
     presentation_jitter_cm: float = 1.0  # lateral placement jitter of the test ball (seeded)
     fast_training: bool = False  # quick mode: 10x fewer training steps (labelled in outputs)
+    # Walking-enabled test executed in PyBullet (True) or answered by the trial source's
+    # measured border and step length (False: used for wide sensitivity sweeps, labelled).
+    walking_enabled_in_simulator: bool = True
 
     def __post_init__(self):
         if len(self.seeds) < 1:
@@ -282,7 +285,8 @@ def walking_enabled_test(cfg: ReplicationConfig, trained: Trained, source, estim
         k = greedy_actions(trained.reach_exp2, units0)
     target_cm = cfg.reach.action_offset + cfg.reach.action_bin * k
     if simulate:
-        err, advance = _simulate_walk_and_reach(d, steps.astype(int), target_cm, cache_dir)
+        err, advance = _simulate_walk_and_reach(d, steps.astype(int), target_cm, cache_dir,
+                                                cfg.body.step_length_cm)
     else:
         advance = source.walk(steps)
         remaining = d[None, :, None] - advance
@@ -293,7 +297,7 @@ def walking_enabled_test(cfg: ReplicationConfig, trained: Trained, source, estim
             "steps_needed": steps_needed(d, source)}
 
 
-def _simulate_walk_and_reach(d, steps, target_cm, cache_dir):
+def _simulate_walk_and_reach(d, steps, target_cm, cache_dir, step_cm: float):
     """PyBullet: for each distinct step count walk once, then reach each distinct (d, target)."""
     import json
 
@@ -301,12 +305,12 @@ def _simulate_walk_and_reach(d, steps, target_cm, cache_dir):
     from .io import atomic_write_json, code_version_hash, content_hash
 
     combos = sorted({(int(s), float(di), float(t)) for s, t, di in _iter_cells(steps, target_cm, d)})
-    key = content_hash("walk-reach", combos, code_version_hash())
+    key = content_hash("walk-reach", combos, step_cm, code_version_hash())
     path = cache_path(cache_dir or default_cache_dir(), "walk-reach", key)
     if path.exists():
         table = {tuple(k): v for k, v in json.loads(path.read_text())}
     else:
-        table = _run_walk_reach(combos)
+        table = _run_walk_reach(combos, step_cm)
         atomic_write_json(path, [[list(k), v] for k, v in table.items()])
     err = np.zeros(steps.shape)
     adv = np.zeros(steps.shape)
@@ -321,7 +325,7 @@ def _iter_cells(steps, target_cm, d):
         yield steps[idx], target_cm[idx], d[idx[1]]
 
 
-def _run_walk_reach(combos):
+def _run_walk_reach(combos, step_cm: float):
     from .robot import walk as walk_mod
     from .robot.reach import reach
     from .robot.sim import BALL_BELOW_SHOULDER, World
@@ -337,7 +341,7 @@ def _run_walk_reach(combos):
         sh0 = w.shoulder_position("L")
         for s, cells in sorted(by_steps.items()):
             p.restoreState(start_state, physicsClientId=w.cid)
-            wr = walk_mod.walk(w, s, 0.04)
+            wr = walk_mod.walk(w, s, step_cm / 100)
             walked = p.saveState(physicsClientId=w.cid)
             for di, t in cells:
                 p.restoreState(walked, physicsClientId=w.cid)
@@ -359,7 +363,7 @@ def build_source(cfg: ReplicationConfig, spec: RunSpec, cache_dir=None, progress
 
     data = load_or_collect(RobotDataConfig(n_trials=spec.robot_trials), spec.robot_data_seed,
                            cache_dir or default_cache_dir(), progress=progress)
-    return trial_source(data), data
+    return trial_source(data, cfg.body.step_length_cm), data
 
 
 def run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = None, *, cache_dir=None,
@@ -386,8 +390,9 @@ def run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = None, *, ca
     est = pres["estimate_cm"]
     dec1 = decide_to_reach(cfg, trained.reach_exp1, est, seed_rngs(seeds, "test_exp1"))
     dec2 = decide_to_reach(cfg, trained.reach_exp2, est, seed_rngs(seeds, "test_exp2"))
-    walking = walking_enabled_test(cfg, trained, source, est, simulate=spec.body == "robot",
-                                   cache_dir=cache_dir)
+    simulate = spec.body == "robot" and spec.walking_enabled_in_simulator
+    walking = walking_enabled_test(cfg, trained, source, est, simulate=simulate, cache_dir=cache_dir)
+    q1, q2 = trained.reach_exp1.q_map(), trained.reach_exp2.q_map()
     b1 = border_of_reachable_space(cfg, trained.reach_exp1)
     b2 = border_of_reachable_space(cfg, trained.reach_exp2)
 
@@ -406,14 +411,17 @@ def run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = None, *, ca
         "distances_cm": list(map(float, cfg.protocol.distances_cm)),
         "trials_per_distance": cfg.protocol.trials_per_distance,
         "reach_threshold": cfg.reach_threshold,
-        "exp1": {**_condition(dec1), "border_cm": summary(b1)},
-        "exp2_walking_blocked": {**_condition(dec2), "border_cm": summary(b2)},
+        "exp1": {**_condition(dec1), "border_cm": summary(b1),
+                 "q_map_first_seed": _json(q1[0]), "max_q_per_seed": _json(q1.max(-1))},
+        "exp2_walking_blocked": {**_condition(dec2), "border_cm": summary(b2),
+                                 "q_map_first_seed": _json(q2[0]), "max_q_per_seed": _json(q2.max(-1))},
+        "walk_net_greedy_steps_per_seed": _json(trained.walk.q_map().argmax(-1)),
         "exp2_walking_enabled": {
             "success_percent": summary(succ), "reach_error_cm": summary(err),
             "max_reach_error_cm": float(np.max(walking["hand_error_cm"])),
             "steps_chosen": summary(walking["steps"].mean(axis=-1)),
             "steps_needed": _json(walking["steps_needed"]),
-            "executed_in": "PyBullet" if spec.body == "robot" else "analytic body",
+            "executed_in": "PyBullet" if simulate else "trial source (measured border, step length)",
         },
         "presentations": {
             "source": pres["source"],

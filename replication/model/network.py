@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.special import expit  # the logistic sigmoid, overflow-safe
 
 from ..config import NetworkConfig
 
@@ -38,7 +39,7 @@ class QNetwork:
 
     def hidden(self, unit: np.ndarray) -> np.ndarray:
         """Eq. (1): y_j = 1 / (1 + exp(-sum_i v_ij x_i)) for the active unit of each seed, (S, H)."""
-        return 1.0 / (1.0 + np.exp(-self.v[np.arange(self.n_seeds), unit]))
+        return expit(self.v[np.arange(self.n_seeds), unit])
 
     def q_values(self, y: np.ndarray) -> np.ndarray:
         """z_k = sum_j w_jk y_j, the Q-value estimate of every action, (S, K)."""
@@ -46,7 +47,7 @@ class QNetwork:
 
     def q_map(self) -> np.ndarray:
         """Q(x_i, k) for every input unit i and action k, (S, n_inputs, K)."""
-        return np.matmul(1.0 / (1.0 + np.exp(-self.v)), self.w)
+        return np.matmul(expit(self.v), self.w)
 
     def update(self, unit, y, z, action, reward, lr: float) -> None:
         """Eqs. (4)-(5) for the chosen action only, both from the weights at time t.

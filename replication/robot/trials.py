@@ -122,10 +122,18 @@ def load_or_collect(cfg: RobotDataConfig, seed: int, cache_dir: Path, progress: 
     return data
 
 
-def trial_source(data: dict) -> RobotTrialSource:
-    """A model trial source replaying these robot trials (see :class:`RobotTrialSource`)."""
+def trial_source(data: dict, commanded_step_cm: float | None = None) -> RobotTrialSource:
+    """A model trial source replaying these robot trials (see :class:`RobotTrialSource`).
+
+    The step length is the gait's achieved step; for a ``commanded_step_cm`` other than the one
+    the gait was measured at, it is scaled by the measured achieved/commanded ratio.
+    """
     t = data["trials"]
     res = np.array([r for r, s in zip(t["residual_cm"], t["success"]) if s and r is not None])
+    w = data["walk"]
+    step = w["achieved_step_cm"]
+    if commanded_step_cm is not None:
+        step = commanded_step_cm * w["achieved_step_cm"] / w["commanded_step_cm"]
     return RobotTrialSource(true_cm=np.array(t["true_cm"]), estimate_cm=np.array(t["estimate_cm"]),
                             hand_residual_cm=res, reach_border_cm=data["reach_border_cm"],
-                            step_length_cm=data["walk"]["achieved_step_cm"])
+                            step_length_cm=step)

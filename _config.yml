@@ -1,0 +1,70 @@
+# Jupyter Book 1.x configuration (Sphinx-based). Build: `make book` (see README).
+title: "Reachable by walking — a reference replication"
+author: "Reachable-by-walking replication team"
+copyright: "2026"
+logo: ""
+only_build_toc_files: true
+exclude_patterns:
+  - .venv
+  - venv
+  - .git
+  - .pytest_cache
+  - .cache
+  - _build
+  - data
+  - tests
+  - replication
+  - benchmarks
+  - tools
+  - .ci
+  - out
+  - README.md
+  - "**/.ipynb_checkpoints"
+
+execute:
+  # Every notebook is executed at build time. CI builds from a clean _build. For local drafting
+  # only, `make draft` switches to cache mode (never used for CI: it keys on cell text only).
+  execute_notebooks: force
+  timeout: 1800
+  allow_errors: false
+  stderr_output: error
+
+bibtex_bibfiles:
+  - book/references.bib
+
+parse:
+  myst_enable_extensions:
+    - amsmath
+    - dollarmath
+    - colon_fence
+    - deflist
+    - substitution
+
+sphinx:
+  extra_extensions:
+    - sphinx-mathjax-offline
+  config:
+    bibtex_reference_style: author_year
+    numfig: true
+    numfig_secnum_depth: 0
+    nb_merge_streams: true
+    html_last_updated_fmt: ""
+    mathjax3_config:
+      tex:
+        tags: ams
+
+repository:
+  url: https://github.com/reachable-by-walking/replication
+  path_to_book: .
+  branch: main
+
+html:
+  use_repository_button: false
+  use_issues_button: false
+  use_edit_page_button: false
+  extra_footer: |
+    <p>Code: MIT licence. Book text and figures: CC BY 4.0. Infant data in this book are
+    reconstructed — not the authors' data.</p>
+
+launch_buttons:
+  notebook_interface: none

@@ -1,0 +1,12 @@
+format: jb-book
+root: book/intro
+chapters:
+  - file: book/infants
+  - file: book/statistics
+  - file: book/model
+  - file: book/robot
+  - file: book/experiment1
+  - file: book/experiment2
+  - file: book/scorecard
+  - file: book/deviations
+  - file: book/reproducing

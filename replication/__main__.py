@@ -1,0 +1,77 @@
+"""Command line: ``python -m replication {reproduce,figure,results,infants,list}``."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def _parser() -> argparse.ArgumentParser:
+    from .reproduce import FIGURES
+
+    ids = "\n".join(f"  {k:22s} {v[0]}" for k, v in FIGURES.items())
+    p = argparse.ArgumentParser(
+        prog="python -m replication",
+        description="Reference replication of Grzyb, Castelló & del Pobil, 'Reachable by walking'.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=f"figure ids:\n{ids}")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    def common(sp):
+        sp.add_argument("--out", type=Path, default=Path("out"), help="output folder (default: out/)")
+        sp.add_argument("--seeds", type=_positive, default=20, help="independently trained seeds (default 20)")
+        sp.add_argument("--quick", action="store_true", help="5 seeds, 10x shorter training (smoke run)")
+        sp.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+    r = sub.add_parser("reproduce", help="every figure, results.json and manifest.json")
+    common(r)
+    f = sub.add_parser("figure", help="one figure by id (see the list below)",
+                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog=f"figure ids:\n{ids}")
+    f.add_argument("id", choices=list(FIGURES), metavar="ID", help="figure id, e.g. fig1, fig4a, fig4b")
+    common(f)
+    res = sub.add_parser("results", help="only the results file")
+    common(res)
+    sub.add_parser("infants", help="regenerate the reconstructed infant data files (and SHA256SUMS)")
+    sub.add_parser("list", help="list figure ids")
+    return p
+
+
+def _positive(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--seeds must be a whole number, got {text!r}") from None
+    if v < 2:
+        raise argparse.ArgumentTypeError(f"--seeds = {v}: need at least 2 seeds for a confidence interval")
+    return v
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    from .reproduce import FIGURES, Context, make_figure, reproduce
+
+    if args.command == "list":
+        for k, v in FIGURES.items():
+            print(f"{k:22s} {v[0]}")
+        return 0
+    if args.command == "infants":
+        from .infants.reconstruct import write_reconstructed
+
+        for name, h in write_reconstructed().items():
+            print(f"{h}  {name}")
+        return 0
+    ctx = Context(n_seeds=args.seeds, quick=args.quick, progress=not args.no_progress)
+    if args.command == "reproduce":
+        out = reproduce(args.out, ctx)
+        print(f"wrote {len(out['written'])}, unchanged {len(out['skipped'])}; manifest: {out['manifest']}")
+    elif args.command == "figure":
+        print(make_figure(ctx, args.id, args.out))
+    elif args.command == "results":
+        from .io import atomic_write_json
+
+        print(atomic_write_json(args.out / "results.json", ctx.results))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

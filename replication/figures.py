@@ -1,0 +1,373 @@
+"""One function per figure of the book.  Each returns a matplotlib Figure.
+
+The chapters and ``python -m replication figure <id>`` call the same functions, so the book and
+the reproduced files cannot disagree.  Figures that draw reconstructed infant data say so in their
+title.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from .config import ReplicationConfig  # noqa: E402
+
+plt.rcParams.update({"figure.dpi": 100, "savefig.dpi": 100, "font.size": 9,
+                     "axes.spines.top": False, "axes.spines.right": False})
+
+ROBOT_C, INFANT_C, EXP2_C, SINGLE_C = "#1f77b4", "#7f7f7f", "#d62728", "#2ca02c"
+
+
+def _band(ax, x, summ, color, label, marker="o"):
+    m = np.array(summ["mean"], float)
+    lo = np.array([np.nan if v is None else v for v in summ["ci95_low"]], float)
+    hi = np.array([np.nan if v is None else v for v in summ["ci95_high"]], float)
+    ax.plot(x, m, marker=marker, color=color, label=label)
+    ax.fill_between(x, lo, hi, color=color, alpha=0.2, lw=0)
+
+
+# --- infants ------------------------------------------------------------------------------
+def fig1_far_reach_by_walking_group(s2: dict):
+    """Fig. 1 re-drawn: mean % reaches to far distances by walking group (per-infant dots, 95 % CI)."""
+    from scipy import stats
+
+    groups = ["non_walker", "walker_with_help", "independent_walker"]
+    labels = ["non-walkers", "walkers with help", "independent walkers"]
+    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    for i, g in enumerate(groups):
+        r = np.asarray(s2["per_infant"][g], float)
+        m = r.mean()
+        half = stats.t.ppf(0.975, len(r) - 1) * r.std(ddof=1) / np.sqrt(len(r))
+        ax.bar(i, m, color=["#bbbbbb", "#8fb3d9", "#1f77b4"][i], width=0.6)
+        ax.errorbar(i, m, yerr=half, color="k", capsize=4)
+        jitter = np.linspace(-0.15, 0.15, len(r))
+        ax.scatter(i + jitter, r, s=10, color="k", alpha=0.6, zorder=3)
+    ax.set_xticks(range(3), labels)
+    ax.set_ylabel("% reaches to far distances")
+    ax.set_ylim(0, 105)
+    ax.set_title(f"Far reaching by walking group\n{s2['provenance']}", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def fig_infant_age_curves(s1: dict):
+    """Reach rate by distance for 9- and 12-month-olds (Study 1)."""
+    curve = s1["curve"]
+    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    for g, c in (("9m", "#ff7f0e"), ("12m", "#1f77b4")):
+        ax.plot(curve.index, curve[g], marker="o", color=c, label={"9m": "9 months", "12m": "12 months"}[g])
+    ax.axvspan(42, 72, color="0.9", zorder=0, label="beyond reach (assumed 42 cm)")
+    ax.set_xlabel("ball distance (cm)")
+    ax.set_ylabel("% trials with a reach")
+    ax.set_ylim(-3, 103)
+    ax.legend(frameon=False)
+    ax.set_title(f"Study 1: reaching by age and distance\n{s1['provenance']}", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def fig_power(pw: dict):
+    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    for i, T in enumerate(pw["trials_per_distance"]):
+        ax.plot(pw["odds_ratios"], pw["power"][i], marker=".", label=f"{T} trial(s) per distance")
+    ax.axhline(0.8, color="k", lw=0.8, ls="--")
+    ax.set_xscale("log")
+    ax.set_xlabel("odds ratio of far reaching between two groups")
+    ax.set_ylabel(f"power (alpha = {pw['alpha']})")
+    ax.set_title(f"{pw['n_per_group']} infants per group, {pw['n_sims']} simulated studies per point",
+                 fontsize=8)
+    ax.legend(frameon=False, fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+# --- model --------------------------------------------------------------------------------
+def fig_reward_readings(cfg: ReplicationConfig | None = None):
+    """Eq. (3) under each reading, rho = 4 (reach) and rho = 0 (walk)."""
+    from .model.reward import reward
+
+    d = np.arange(0, 9)
+    fig, axes = plt.subplots(1, 2, figsize=(7.5, 3.0))
+    for ax, rho in zip(axes, (4.0, 0.0)):
+        for reading, ls in (("as_printed", "-"), ("as_described", "--"), ("exact_hit", ":")):
+            ax.plot(d, reward(d, rho, reading), ls, marker="o", label=reading)
+        ax.set_title(f"rho = {rho:g}")
+        ax.set_xlabel("|k - k_t| (bins)")
+        ax.set_ylabel("reward")
+    axes[0].legend(frameon=False)
+    fig.tight_layout()
+    return fig
+
+
+def fig_learning_curves(results: dict):
+    """Exp. 1 training: mean reward and the border of reachable space, across seeds (95 % CI)."""
+    tr = results["training"]
+    x = np.asarray(tr["exp1_steps"])
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
+    _band(axes[0], x, tr["exp1_reward"], ROBOT_C, "reward per step", marker="")
+    axes[0].set_xlabel("training step")
+    axes[0].set_ylabel("mean reward (Eq. 3)")
+    _band(axes[1], x, tr["exp1_border_cm"], ROBOT_C, "border", marker="")
+    axes[1].set_xlabel("training step")
+    axes[1].set_ylabel("border of reachable space (cm)")
+    axes[1].set_ylim(10, 45)
+    fig.suptitle(f"{len(results['meta']['seeds'])} seeds, mean and 95 % CI", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def fig_q_map(cfg: ReplicationConfig, condition: dict, threshold: float):
+    """Q-value map (input distance x reach action) for the first seed, and max-Q against distance
+    across seeds with the decision threshold and the border's spread."""
+    from .model.encoding import unit_centres
+
+    q = np.asarray(condition["q_map_first_seed"], float)
+    mq = np.asarray(condition["max_q_per_seed"], float)
+    c = unit_centres(cfg.coding)
+    a = cfg.reach.action_values()
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    im = axes[0].imshow(q.T, origin="lower", aspect="auto", cmap="viridis",
+                        extent=(cfg.coding.low_cm, cfg.coding.high_cm, a[0] - 0.5, a[-1] + 0.5))
+    fig.colorbar(im, ax=axes[0], label="Q (predicted reward)")
+    axes[0].set_xlabel("depth estimate (cm) -> input unit")
+    axes[0].set_ylabel("reach action (cm)")
+    axes[0].set_xlim(cfg.coding.low_cm, min(80, cfg.coding.high_cm))
+    m, lo, hi = np.mean(mq, 0), np.percentile(mq, 2.5, 0), np.percentile(mq, 97.5, 0)
+    axes[1].plot(c, m, color=ROBOT_C, label="max-Q, mean over seeds")
+    axes[1].fill_between(c, lo, hi, color=ROBOT_C, alpha=0.2, lw=0, label="2.5-97.5 % of seeds")
+    axes[1].axhline(threshold, color="k", ls="--", lw=0.8, label="decision threshold")
+    b = np.asarray([v for v in condition["border_cm"]["per_seed"] if v is not None], float)
+    if b.size:
+        axes[1].axvspan(np.percentile(b, 2.5), np.percentile(b, 97.5), color="orange", alpha=0.3,
+                        label="border (95 % of seeds)")
+    axes[1].set_xlim(cfg.coding.low_cm, min(60, cfg.coding.high_cm))
+    axes[1].set_xlabel("depth estimate (cm)")
+    axes[1].set_ylabel("max_k Q")
+    axes[1].legend(frameon=False, fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+# --- robot --------------------------------------------------------------------------------
+def fig_robot_views(distances_cm=(13, 15, 21, 23, 26)):
+    """The robot and the ball at each test distance, from outside and from its own camera."""
+    from .robot import perception
+    from .robot.sim import World
+
+    n = len(distances_cm)
+    fig, axes = plt.subplots(2, n, figsize=(2.2 * n, 4.2))
+    with World(fixed_base=True) as w:
+        for i, d in enumerate(distances_cm):
+            w.place_ball(d / 100)
+            est = perception.estimate_depth(w)
+            rgb, _ = w.camera_image(est.camera, *perception.IMAGE_SIZE)
+            sh = w.shoulder_position("L")
+            ext = w.external_image(sh + np.array([0.08, 0, -0.1]), distance=0.75, yaw=0, pitch=-10,
+                                   width=320, height=320)
+            axes[0, i].imshow(ext)
+            axes[0, i].set_title(f"{d} cm", fontsize=9)
+            axes[1, i].imshow(rgb)
+            axes[1, i].set_title(f"{est.camera}: est. {est.estimate_cm:.1f} cm", fontsize=7)
+            for ax in axes[:, i]:
+                ax.set_xticks([])
+                ax.set_yticks([])
+    fig.tight_layout()
+    return fig
+
+
+def fig_depth_error(robot_data: dict):
+    t = robot_data["trials"]
+    d = np.asarray(t["true_cm"])
+    e = np.asarray(t["estimate_cm"])
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
+    axes[0].plot(d, e, ".", ms=4)
+    axes[0].plot([13, 142], [13, 142], "k--", lw=0.8)
+    axes[0].set_xlabel("true distance (cm)")
+    axes[0].set_ylabel("familiar-size estimate (cm)")
+    axes[1].plot(d, 100 * (e / d - 1), ".", ms=4)
+    axes[1].axhline(0, color="k", lw=0.8)
+    axes[1].set_xlabel("true distance (cm)")
+    axes[1].set_ylabel("relative error (%)")
+    fig.tight_layout()
+    return fig
+
+
+def fig_reach_envelope(robot_data: dict):
+    """Hand error and how far the palm got, against ball distance, around the 21 cm border."""
+    t = robot_data["trials"]
+    sel = [i for i, r in enumerate(t["reached"]) if r]
+    d = np.asarray(t["true_cm"])[sel]
+    err = np.asarray(t["hand_error_cm"], float)[sel]
+    ahead = np.asarray(t["palm_ahead_cm"], float)[sel]
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
+    axes[0].plot(d, err, "o", ms=3)
+    axes[0].axhline(1.0, color="k", ls="--", lw=0.8, label="success: error < 1 cm")
+    axes[0].set_xlabel("ball distance ahead of the shoulder (cm)")
+    axes[0].set_ylabel("palm-to-ball error (cm)")
+    axes[0].legend(frameon=False)
+    axes[1].plot(d, ahead, "o", ms=3)
+    axes[1].plot([13, 34], [13, 34], "k--", lw=0.8)
+    axes[1].axhline(robot_data["reach_border_cm"], color="orange", lw=1,
+                    label=f"reach border {robot_data['reach_border_cm']:.1f} cm")
+    axes[1].set_xlabel("ball distance (cm)")
+    axes[1].set_ylabel("palm ahead of the shoulder (cm)")
+    axes[1].legend(frameon=False)
+    fig.tight_layout()
+    return fig
+
+
+def fig_walking_strip(n_steps: int = 2, frames: int = 6):
+    """Snapshots of the simulated gait (physics, free base)."""
+    from .robot import walk as walk_mod
+    from .robot.sim import World
+
+    fig, axes = plt.subplots(1, frames, figsize=(2 * frames, 3.2))
+    with World(fixed_base=False) as w:
+        walk_mod.settle_standing(w)
+        kf = walk_mod._keyframes(n_steps, 0.04)
+        per = max(1, (len(kf) - 1) // (frames - 1))
+        shots = []
+        p = w.p
+        ticks = int(round(walk_mod.PHASE_SECONDS / walk_mod.TIME_STEP))
+        import math
+
+        for idx, (a, b) in enumerate(zip(kf[:-1], kf[1:])):
+            if idx % per == 0 and len(shots) < frames:
+                tp = w.link_position("torso")
+                shots.append((w.external_image(np.array([0.05, 0.0, 0.25]), distance=1.1, yaw=0,
+                                               pitch=-5, width=240, height=300), tp[0]))
+            for i in range(1, ticks + 1):
+                s = 0.5 - 0.5 * math.cos(math.pi * i / ticks)
+                lerp = lambda u, v: tuple(ui + s * (vi - ui) for ui, vi in zip(u, v))  # noqa: E731
+                w.set_joints(walk_mod.stance_angles(lerp(a[0], b[0]), lerp(a[1], b[1]),
+                                                    lerp(a[2], b[2])), reset=False, force=25.0)
+                w.step()
+        tp = w.link_position("torso")
+        while len(shots) < frames:
+            shots.append((w.external_image(np.array([0.05, 0.0, 0.25]), distance=1.1, yaw=0,
+                                           pitch=-5, width=240, height=300), tp[0]))
+    for ax, (img, x) in zip(axes, shots):
+        ax.imshow(img)
+        ax.set_title(f"torso x = {100 * x:.1f} cm", fontsize=8)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.tight_layout()
+    return fig
+
+
+# --- experiments ----------------------------------------------------------------------------
+def infant_curve_on_robot_scale(s2: dict, robot_border_cm: float, infant_boundary_cm: float):
+    """12-month non-walkers' reach % per distance, distances scaled by reach border ratio."""
+    curve = s2["curve_non_walkers"]
+    x = np.asarray(curve.index, float) * robot_border_cm / infant_boundary_cm
+    return x, np.asarray(curve.values, float)
+
+
+def fig4a(results: dict, infant_x=None, infant_y=None, infant_label: str = ""):
+    """Fig. 4a: Exp. 1 reach attempts per distance: single run, seeds' mean + CI, infants."""
+    d = np.asarray(results["distances_cm"])
+    e1 = results["exp1"]
+    fig, ax = plt.subplots(figsize=(5.6, 3.8))
+    _band(ax, d, e1["reach_percent"], ROBOT_C,
+          f"robot, {len(results['meta']['seeds'])} seeds (mean, 95 % CI)")
+    ax.plot(d, e1["single_run_percent"], "s--", color=SINGLE_C, ms=4,
+            label=f"robot, one 10-trial run (seed {e1['single_run_seed']})")
+    if infant_x is not None:
+        ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=infant_label)
+    ax.set_xlabel("distance ahead of the shoulder (cm)")
+    ax.set_ylabel("% reach attempts")
+    ax.set_ylim(-3, 103)
+    ax.legend(frameon=False, fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def fig4b(results: dict):
+    """Fig. 4b: Exp. 2 with walking blocked beside Exp. 1."""
+    d = np.asarray(results["distances_cm"])
+    fig, ax = plt.subplots(figsize=(5.6, 3.8))
+    _band(ax, d, results["exp1"]["reach_percent"], ROBOT_C, "Exp. 1: before walking")
+    _band(ax, d, results["exp2_walking_blocked"]["reach_percent"], EXP2_C,
+          "Exp. 2: after walking, walking blocked")
+    ax.plot(d, results["exp2_walking_blocked"]["single_run_percent"], "s--", color=EXP2_C, ms=4,
+            alpha=0.6, label="Exp. 2, one 10-trial run")
+    ax.set_xlabel("distance ahead of the shoulder (cm)")
+    ax.set_ylabel("% reach attempts")
+    ax.set_ylim(-3, 103)
+    ax.legend(frameon=False, fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def fig_walking_enabled(results: dict):
+    d = np.asarray(results["distances_cm"])
+    w = results["exp2_walking_enabled"]
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
+    _band(axes[0], d, w["success_percent"], EXP2_C, "success (palm < 1 cm from ball)")
+    axes[0].set_ylim(-3, 103)
+    axes[0].set_ylabel("% successful walk-and-reach")
+    axes[0].set_xlabel("distance (cm)")
+    _band(axes[1], d, w["reach_error_cm"], EXP2_C, "reach error")
+    axes[1].axhline(1.0, color="k", ls="--", lw=0.8)
+    axes[1].set_ylabel("reach error (cm)")
+    axes[1].set_xlabel("distance (cm)")
+    fig.tight_layout()
+    return fig
+
+
+def fig_sensitivity(table):
+    """Verdicts (rows: open choices and their values; columns: claims) as a coloured grid."""
+    claims = list(table["claims"])
+    rows = table["rows"]
+    colour = {"replicated": 2, "partially": 1, "not replicated": 0}
+    grid = np.array([[colour.get(r["verdicts"][c], np.nan) for c in claims] for r in rows], float)
+    fig, ax = plt.subplots(figsize=(1.3 * len(claims) + 3, 0.28 * len(rows) + 1.2))
+    cmap = matplotlib.colors.ListedColormap(["#e6550d", "#fdd0a2", "#31a354"])
+    ax.imshow(grid, cmap=cmap, vmin=0, vmax=2, aspect="auto")
+    ax.set_yticks(range(len(rows)), [f"{r['choice']} = {r['value']}" for r in rows], fontsize=7)
+    ax.set_xticks(range(len(claims)), [table["claim_labels"][c] for c in claims], fontsize=7,
+                  rotation=20, ha="right")
+    for i in range(len(rows)):
+        for j in range(len(claims)):
+            v = rows[i]["verdicts"][claims[j]]
+            ax.text(j, i, {"replicated": "yes", "partially": "part", "not replicated": "no"}.get(v, "?"),
+                    ha="center", va="center", fontsize=6)
+    fig.tight_layout()
+    return fig
+
+
+def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None):
+    """The robot at the end of a reach for the ball, from the side.
+
+    ``walk_steps``: if given (one per distance), the free-standing robot first walks that many
+    steps (Exp. 2, walking enabled), then reaches for the ball where it was presented.
+    """
+    from .robot import reach as reach_mod, walk as walk_mod
+    from .robot.sim import BALL_BELOW_SHOULDER, World
+
+    n = len(distances_cm)
+    fig, axes = plt.subplots(1, n, figsize=(2.8 * n, 3.0))
+    axes = np.atleast_1d(axes)
+    for i, d in enumerate(distances_cm):
+        with World(fixed_base=walk_steps is None) as w:
+            if walk_steps is not None:
+                walk_mod.settle_standing(w)
+            sh0 = w.shoulder_position("L")
+            w.place_ball(d / 100)
+            title = f"{d} cm"
+            if walk_steps is not None and walk_steps[i]:
+                wr = walk_mod.walk(w, walk_steps[i], 0.04)
+                title += f", {walk_steps[i]} step(s) ({wr.advance_cm:.1f} cm)"
+            ball = np.array([sh0[0] + d / 100, sh0[1], sh0[2] - BALL_BELOW_SHOULDER])
+            r = reach_mod.reach(w, ball)
+            img = w.external_image(sh0 + np.array([0.1, 0, -0.12]), distance=0.7, yaw=0, pitch=-10,
+                                   width=320, height=280)
+            axes[i].imshow(img)
+            axes[i].set_title(f"{title}: error {r.hand_error_cm:.2f} cm", fontsize=8)
+            axes[i].set_xticks([])
+            axes[i].set_yticks([])
+    fig.tight_layout()
+    return fig

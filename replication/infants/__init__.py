@@ -1,0 +1,1 @@
+"""Infant studies: claims, a trial-level schema, reconstructed data, loaders, statistics, power."""

@@ -1,0 +1,226 @@
+"""Every figure of the book and the results file, from one command.
+
+``python -m replication reproduce [--out DIR] [--seeds N] [--quick]`` writes each figure (PNG), the
+results file (``results.json``) and a manifest (sha256 of each output, package versions, seeds,
+config).  Outputs whose inputs (code version, config, seeds, data checksums) are unchanged are
+skipped.  Every file is written atomically.
+"""
+from __future__ import annotations
+
+import io
+import json
+import os
+from dataclasses import asdict, dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+from . import figures
+from .config import ReplicationConfig
+from .io import atomic_write_bytes, atomic_write_json, code_version_hash, content_hash, sha256_file
+
+
+@dataclass
+class Context:
+    """Everything the figures draw, computed lazily and cached (on disk by content hash)."""
+
+    n_seeds: int = 20
+    quick: bool = False
+    cache_dir: Path | None = None
+    progress: bool = False
+    cfg: ReplicationConfig = field(default_factory=ReplicationConfig)
+
+    @classmethod
+    def from_env(cls, **kw) -> "Context":
+        """The book's context: ``REPLICATION_SEEDS`` and ``REPLICATION_QUICK`` override defaults."""
+        n = int(os.environ.get("REPLICATION_SEEDS", kw.pop("n_seeds", 20)))
+        quick = os.environ.get("REPLICATION_QUICK", "0") not in ("", "0", "false", "no")
+        return cls(n_seeds=n, quick=quick, **kw)
+
+    @property
+    def spec(self):
+        from .experiments import RunSpec
+
+        if self.quick:
+            return RunSpec(seeds=tuple(range(min(self.n_seeds, 5))), robot_trials=60, fast_training=True)
+        return RunSpec(seeds=tuple(range(self.n_seeds)))
+
+    def key(self) -> str:
+        return content_hash(asdict(self.spec), self.cfg.to_dict(), self.quick)
+
+    @cached_property
+    def results(self) -> dict:
+        from .experiments import load_or_run
+
+        return load_or_run(self.cfg, self.spec, cache_dir=self.cache_dir, progress=self.progress)
+
+    @cached_property
+    def robot_data(self) -> dict:
+        from .cache import default_cache_dir
+        from .robot.trials import RobotDataConfig, load_or_collect
+
+        return load_or_collect(RobotDataConfig(n_trials=self.spec.robot_trials), self.spec.robot_data_seed,
+                               self.cache_dir or default_cache_dir(), progress=self.progress)
+
+    @cached_property
+    def study1(self) -> dict:
+        from .infants import data, stats
+
+        return stats.study1(data.load_study(1))
+
+    @cached_property
+    def study2(self) -> dict:
+        from .infants import data, stats
+
+        return stats.study2(data.load_study(2))
+
+    @cached_property
+    def power(self) -> dict:
+        import numpy as np
+
+        from .infants.power import simulate_power
+
+        return simulate_power(np.geomspace(1, 40, 21), [1, 2, 3, 5], np.random.default_rng(8),
+                              n_sims=300 if self.quick else 2000)
+
+    @cached_property
+    def sensitivity(self) -> dict:
+        from .scorecard import default_sweeps, sensitivity
+
+        sweeps = default_sweeps()[:2] if self.quick else None
+        return sensitivity(self.cfg, self.spec, sweeps, cache_dir=self.cache_dir, progress=self.progress)
+
+    def variant(self, **overrides) -> dict:
+        """Results with some config fields changed (dotted names), walking-enabled test analytic.
+
+        Cached by content hash, so the model chapter and the sensitivity analysis share runs.
+        """
+        import dataclasses
+
+        from .config import override
+        from .experiments import load_or_run
+
+        cfg = override(self.cfg, **overrides)
+        spec = dataclasses.replace(self.spec, walking_enabled_in_simulator=False)
+        return load_or_run(cfg, spec, cache_dir=self.cache_dir, progress=self.progress)
+
+    def infant_curve_on_robot_scale(self):
+        from .infants.reconstruct import ReconstructionParams
+
+        r = self.results
+        border = r["meta"]["body"]["reach_border_cm"] if "reach_border_cm" in r["meta"]["body"] \
+            else r["meta"]["body"]["arm_reach_cm"]
+        x, y = figures.infant_curve_on_robot_scale(self.study2, border, ReconstructionParams().boundary_cm)
+        from .infants.data import RECONSTRUCTED_LABEL
+
+        label = "12-month non-walkers, scaled by reach border"
+        if self.study2["provenance"].startswith("Reconstructed"):
+            label += f" ({RECONSTRUCTED_LABEL})"
+        return x, y, label
+
+
+def _fig4a(ctx):
+    x, y, label = ctx.infant_curve_on_robot_scale()
+    return figures.fig4a(ctx.results, x, y, label)
+
+
+FIGURES = {
+    "fig1": ("Fig. 1 re-drawn: far reaching by walking group", lambda c: figures.fig1_far_reach_by_walking_group(c.study2)),
+    "fig-age": ("Study 1: 9- vs 12-month reach rate by distance", lambda c: figures.fig_infant_age_curves(c.study1)),
+    "fig-power": ("Power of the infant designs", lambda c: figures.fig_power(c.power)),
+    "fig-reward": ("Eq. 3 under each reading", lambda c: figures.fig_reward_readings()),
+    "fig-learning": ("Exp. 1 learning curves across seeds", lambda c: figures.fig_learning_curves(c.results)),
+    "fig-qmap": ("Q-value map and border of reachable space (Exp. 1)",
+                 lambda c: figures.fig_q_map(c.cfg, c.results["exp1"], c.results["reach_threshold"])),
+    "fig-qmap-exp2": ("Q-value map after walking (Exp. 2)",
+                      lambda c: figures.fig_q_map(c.cfg, c.results["exp2_walking_blocked"], c.results["reach_threshold"])),
+    "fig-robot-views": ("The simulated NAO and the ball at the five test distances", lambda c: figures.fig_robot_views()),
+    "fig-depth": ("Familiar-size depth estimate against true distance", lambda c: figures.fig_depth_error(c.robot_data)),
+    "fig-envelope": ("Reach envelope around the 21 cm border", lambda c: figures.fig_reach_envelope(c.robot_data)),
+    "fig-walk": ("Walking sequence (physics)", lambda c: figures.fig_walking_strip()),
+    "fig-reach-setup": ("Exp. 1 set-up: reaching for balls at 15, 21 and 26 cm",
+                        lambda c: figures.fig_reach_snapshots((15, 21, 26))),
+    "fig-walk-reach-setup": ("Exp. 2 set-up: walking, then reaching, at 21, 23 and 26 cm",
+                             lambda c: figures.fig_reach_snapshots((21, 23, 26), walk_steps=(0, 1, 2))),
+    "fig4a": ("Fig. 4a: Exp. 1 reach attempts per distance", _fig4a),
+    "fig4b": ("Fig. 4b: Exp. 2 (walking blocked) beside Exp. 1", lambda c: figures.fig4b(c.results)),
+    "fig-walking-enabled": ("Exp. 2 with walking enabled: success and reach error",
+                            lambda c: figures.fig_walking_enabled(c.results)),
+    "fig-sensitivity": ("Verdicts under each open choice", lambda c: figures.fig_sensitivity(c.sensitivity)),
+}
+
+
+def figure_command(fig_id: str) -> str:
+    return f"python -m replication figure {fig_id}"
+
+
+def render_png(fig) -> bytes:
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", metadata={"Software": None})
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def _data_checksums() -> dict:
+    from .infants.data import DATA_DIR, ENV_VAR
+
+    out = {p.name: sha256_file(p) for p in sorted(DATA_DIR.glob("*")) if p.is_file()}
+    user = os.environ.get(ENV_VAR)
+    if user:
+        up = Path(user)
+        files = sorted(up.glob("*.csv")) if up.is_dir() else [up]
+        out.update({f"user:{f}": sha256_file(f) for f in files})
+    return out
+
+
+def input_hash(ctx: Context, fig_id: str) -> str:
+    return content_hash(fig_id, code_version_hash(), ctx.key(), _data_checksums())
+
+
+def make_figure(ctx: Context, fig_id: str, out_dir: Path) -> Path:
+    if fig_id not in FIGURES:
+        raise KeyError(f"unknown figure id {fig_id!r}; known: {', '.join(FIGURES)}")
+    path = Path(out_dir) / f"{fig_id}.png"
+    atomic_write_bytes(path, render_png(FIGURES[fig_id][1](ctx)))
+    return path
+
+
+def reproduce(out_dir: Path, ctx: Context, only=None) -> dict:
+    """Write every figure, results.json and manifest.json into ``out_dir``; skip unchanged ones."""
+    from tqdm.auto import tqdm
+
+    from .experiments import versions
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    mpath = out_dir / "manifest.json"
+    old = json.loads(mpath.read_text()) if mpath.exists() else {"outputs": {}}
+    outputs, skipped = {}, []
+    ids = list(only or FIGURES)
+    res_path = out_dir / "results.json"
+    res_hash = content_hash("results", code_version_hash(), ctx.key())
+    prev = old["outputs"].get("results.json", {})
+    if res_path.exists() and prev.get("input_hash") == res_hash and prev.get("sha256") == sha256_file(res_path):
+        skipped.append("results.json")
+    else:
+        atomic_write_json(res_path, ctx.results)
+    outputs["results.json"] = {"input_hash": res_hash, "sha256": sha256_file(res_path)}
+    for fig_id in tqdm(ids, desc="figures", disable=not ctx.progress):
+        path = out_dir / f"{fig_id}.png"
+        h = input_hash(ctx, fig_id)
+        prev = old["outputs"].get(path.name, {})
+        if path.exists() and prev.get("input_hash") == h and prev.get("sha256") == sha256_file(path):
+            skipped.append(path.name)
+        else:
+            make_figure(ctx, fig_id, out_dir)
+        outputs[path.name] = {"input_hash": h, "sha256": sha256_file(path), "title": FIGURES[fig_id][0],
+                              "command": figure_command(fig_id)}
+    from . import __version__
+
+    manifest = {"package_version": __version__, "code_version": code_version_hash(),
+                "seeds": list(ctx.spec.seeds), "quick": ctx.quick, "run_spec": asdict(ctx.spec),
+                "config": ctx.cfg.to_dict(), "versions": versions(), "data": _data_checksums(),
+                "outputs": outputs}
+    atomic_write_json(mpath, manifest)
+    return {"written": [n for n in outputs if n not in skipped], "skipped": skipped, "manifest": str(mpath)}
