@@ -10,7 +10,7 @@ import dataclasses
 from functools import lru_cache
 
 from .config import ReplicationConfig
-from .reproduce import FIGURES, Context, figure_command
+from .reproduce import FIGURES, Context, figure_command, render_png
 
 
 @lru_cache(maxsize=1)
@@ -20,13 +20,12 @@ def context() -> Context:
 
 
 def glue_figure(fig_id: str, fig=None):
-    """Build figure ``fig_id`` (or take ``fig``) and glue it under that name without displaying."""
-    import matplotlib.pyplot as plt
+    """Build figure ``fig_id`` (or take ``fig``) and glue it, as the very PNG the CLI writes."""
+    from IPython.display import Image
     from myst_nb import glue
 
     fig = fig if fig is not None else FIGURES[fig_id][1](context())
-    glue(fig_id, fig, display=False)
-    plt.close(fig)
+    glue(fig_id, Image(data=render_png(fig), format="png"), display=False)
 
 
 def glue_value(name: str, value):

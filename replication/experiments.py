@@ -129,6 +129,17 @@ def border_of_reachable_space(cfg: ReplicationConfig, reach: QNetwork) -> np.nda
     return out
 
 
+def estimate_scale(source) -> float:
+    """Mean ratio estimate / true distance of the body's familiar-size estimates.
+
+    The border is found in the network's input space (depth estimates); dividing by this ratio
+    expresses it as a true distance, comparable with the arm's physical reach.
+    """
+    if isinstance(source, AnalyticBody):
+        return 1.0 + source.body.estimate_rel_bias
+    return float(np.mean(source.estimate_cm / source.true_cm))
+
+
 @dataclass
 class Trained:
     reach_exp1: QNetwork
@@ -393,6 +404,7 @@ def run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = None, *, ca
     simulate = spec.body == "robot" and spec.walking_enabled_in_simulator
     walking = walking_enabled_test(cfg, trained, source, est, simulate=simulate, cache_dir=cache_dir)
     q1, q2 = trained.reach_exp1.q_map(), trained.reach_exp2.q_map()
+    scale = estimate_scale(source)
     b1 = border_of_reachable_space(cfg, trained.reach_exp1)
     b2 = border_of_reachable_space(cfg, trained.reach_exp2)
 
@@ -411,9 +423,11 @@ def run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = None, *, ca
         "distances_cm": list(map(float, cfg.protocol.distances_cm)),
         "trials_per_distance": cfg.protocol.trials_per_distance,
         "reach_threshold": cfg.reach_threshold,
-        "exp1": {**_condition(dec1), "border_cm": summary(b1),
+        "estimate_scale": scale,
+        "exp1": {**_condition(dec1), "border_cm": summary(b1), "border_true_cm": summary(b1 / scale),
                  "q_map_first_seed": _json(q1[0]), "max_q_per_seed": _json(q1.max(-1))},
         "exp2_walking_blocked": {**_condition(dec2), "border_cm": summary(b2),
+                                 "border_true_cm": summary(b2 / scale),
                                  "q_map_first_seed": _json(q2[0]), "max_q_per_seed": _json(q2.max(-1))},
         "walk_net_greedy_steps_per_seed": _json(trained.walk.q_map().argmax(-1)),
         "exp2_walking_enabled": {

@@ -279,8 +279,8 @@ def fig4a(results: dict, infant_x=None, infant_y=None, infant_label: str = ""):
         ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=infant_label)
     ax.set_xlabel("distance ahead of the shoulder (cm)")
     ax.set_ylabel("% reach attempts")
-    ax.set_ylim(-3, 103)
-    ax.legend(frameon=False, fontsize=7)
+    ax.set_ylim(-3, 118)
+    ax.legend(frameon=False, fontsize=7, loc="upper right")
     fig.tight_layout()
     return fig
 

@@ -25,10 +25,12 @@ def _idx(results, d):
 def border_claim(results: dict, unit_width_cm: float) -> dict:
     """Paper §3/§4.2: the border of reachable space emerges at ~21 cm.
 
-    Replicated if the 95 % CI across seeds lies within 21 cm +- one input unit (the resolution of
-    the representation, ~2.08 cm); partially if only the mean does.
+    The border is compared as a true distance (the learned border in depth-estimate space divided
+    by the body's mean estimate/true ratio), since 21 cm is a physical distance.  Replicated if
+    the 95 % CI across seeds lies within 21 cm +- one input unit (the resolution of the
+    representation, ~2.08 cm); partially if only the mean does.
     """
-    b = results["exp1"]["border_cm"]
+    b = results["exp1"]["border_true_cm"]
     m, lo, hi = b["mean"], b["ci95_low"], b["ci95_high"]
     tol = unit_width_cm
     if m is None:
@@ -41,7 +43,8 @@ def border_claim(results: dict, unit_width_cm: float) -> dict:
         v = NOT
     return {"claim": "The border of reachable space emerges at about 21 cm", "source": "§3, §4.2",
             "value": m, "ci": [lo, hi], "unit": "cm", "verdict": v,
-            "rule": f"95 % CI within 21 +- {tol:.2f} cm (one input unit): replicated; mean only: partially"}
+            "rule": f"border as a true distance; 95 % CI within 21 +- {tol:.2f} cm (one input unit): "
+                    "replicated; mean only: partially"}
 
 
 def exp1_pattern_claim(results: dict) -> dict:
@@ -158,7 +161,7 @@ CLAIM_LABELS = {"border": "border ~21 cm", "exp1": "Exp. 1 near/far", "exp2": "E
 def variant_row(results: dict) -> dict:
     """Headline numbers of one run, for the model chapter's tables."""
     tr = results["training"]
-    b1, b2 = results["exp1"]["border_cm"], results["exp2_walking_blocked"]["border_cm"]
+    b1, b2 = results["exp1"]["border_true_cm"], results["exp2_walking_blocked"]["border_true_cm"]
     return {"Exp. 1 border (cm)": b1["mean"], "border CI low": b1["ci95_low"],
             "border CI high": b1["ci95_high"], "Exp. 1 final reward": tr["exp1_reward"]["mean"][-1],
             "Exp. 2 border (cm)": b2["mean"],
@@ -214,8 +217,8 @@ def sensitivity(base_cfg, spec, sweeps=None, cache_dir=None, progress: bool = Fa
     rows = []
     base = load_or_run(base_cfg, spec, cache_dir=cache_dir)
     rows.append({"choice": "defaults", "value": "-", "verdicts": verdicts(base, base_cfg.coding.unit_width_cm),
-                 "exp1_border_cm": base["exp1"]["border_cm"]["mean"],
-                 "exp2_border_cm": base["exp2_walking_blocked"]["border_cm"]["mean"]})
+                 "exp1_border_cm": base["exp1"]["border_true_cm"]["mean"],
+                 "exp2_border_cm": base["exp2_walking_blocked"]["border_true_cm"]["mean"]})
     items = [(lab, ov) for lab, ovs in sweeps for ov in ovs]
     if progress:
         from tqdm.auto import tqdm
@@ -227,6 +230,6 @@ def sensitivity(base_cfg, spec, sweeps=None, cache_dir=None, progress: bool = Fa
         res = load_or_run(cfg, dataclasses.replace(spec, walking_enabled_in_simulator=False), cache_dir=cache_dir)
         rows.append({"choice": label, "value": _describe(ov), "overrides": ov,
                      "verdicts": verdicts(res, cfg.coding.unit_width_cm),
-                     "exp1_border_cm": res["exp1"]["border_cm"]["mean"],
-                     "exp2_border_cm": res["exp2_walking_blocked"]["border_cm"]["mean"]})
+                     "exp1_border_cm": res["exp1"]["border_true_cm"]["mean"],
+                     "exp2_border_cm": res["exp2_walking_blocked"]["border_true_cm"]["mean"]})
     return {"claims": list(CLAIM_LABELS), "claim_labels": CLAIM_LABELS, "rows": rows}

@@ -141,7 +141,11 @@ class World:
 
     def link_position(self, name: str) -> np.ndarray:
         if name == "torso":
-            return np.array(self.p.getBasePositionAndOrientation(self.robot, physicsClientId=self.cid)[0])
+            # PyBullet reports the base's centre of mass; the torso frame sits at the URDF origin.
+            com, orn = self.p.getBasePositionAndOrientation(self.robot, physicsClientId=self.cid)
+            local = self.p.getDynamicsInfo(self.robot, -1, physicsClientId=self.cid)[3]
+            rot = np.array(self.p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+            return np.array(com) - rot @ np.array(local)
         s = self.p.getLinkState(self.robot, self.link[name], computeForwardKinematics=True,
                                 physicsClientId=self.cid)
         return np.array(s[4])

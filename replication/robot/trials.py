@@ -119,7 +119,7 @@ def load_or_collect(cfg: RobotDataConfig, seed: int, cache_dir: Path, progress: 
     data["config"] = asdict(cfg)
     data["seed"] = seed
     atomic_write_json(path, data)
-    return data
+    return json.loads(path.read_text())  # the same object a later cache hit returns
 
 
 def trial_source(data: dict, commanded_step_cm: float | None = None) -> RobotTrialSource:

@@ -1,0 +1,16 @@
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the oracle module
+
+
+@pytest.fixture
+def cache_dir(tmp_path, monkeypatch):
+    """A private, empty cache so tests never reuse (or pollute) the book's cache."""
+    d = tmp_path / "cache"
+    monkeypatch.setenv("REPLICATION_CACHE", str(d))
+    return d

@@ -1,0 +1,100 @@
+"""The strict build fails on a failing cell; the toc and the chapters agree."""
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+JB = Path(sys.executable).parent / "jupyter-book"
+HEADER = """---
+jupytext:
+  text_representation:
+    extension: .md
+    format_name: myst
+kernelspec:
+  display_name: Python 3
+  language: python
+  name: python3
+---
+"""
+
+
+def _mini_book(tmp_path, cell: str) -> Path:
+    (tmp_path / "_config.yml").write_text(
+        "title: t\nonly_build_toc_files: true\nexecute:\n  execute_notebooks: force\n"
+        "  allow_errors: false\n  stderr_output: error\n")
+    (tmp_path / "_toc.yml").write_text("format: jb-book\nroot: index\n")
+    (tmp_path / "index.md").write_text(HEADER + f"\n# T\n\n```{{code-cell}} ipython3\n{cell}\n```\n")
+    return tmp_path
+
+
+def _build(path):
+    return subprocess.run([str(JB), "build", str(path), "-n", "-W", "--keep-going"],
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_a_failing_cell_fails_the_strict_build(tmp_path):
+    r = _build(_mini_book(tmp_path, "1/0"))
+    assert r.returncode != 0
+    assert "ZeroDivisionError" in (r.stdout + r.stderr) or "CellExecutionError" in (r.stdout + r.stderr)
+
+
+def test_stderr_in_a_cell_fails_the_strict_build(tmp_path):
+    r = _build(_mini_book(tmp_path, "import sys; print('oops', file=sys.stderr)"))
+    assert r.returncode != 0
+
+
+def test_a_good_cell_builds(tmp_path):
+    r = _build(_mini_book(tmp_path, "print(1 + 1)"))
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    assert (tmp_path / "_build" / "html" / "index.html").exists()
+
+
+def test_toc_lists_every_chapter_and_each_is_an_executable_myst_notebook():
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    files = [toc["root"]] + [c["file"] for c in toc["chapters"]]
+    expected = ["intro", "infants", "statistics", "model", "robot", "experiment1", "experiment2",
+                "scorecard", "deviations", "reproducing"]
+    assert [Path(f).name for f in files] == expected
+    for f in files:
+        text = (ROOT / f"{f}.md").read_text()
+        assert "format_name: myst" in text, f
+        assert "```{code-cell}" in text and "replication" in text, f
+
+
+def test_config_is_strict_and_offline():
+    cfg = yaml.safe_load((ROOT / "_config.yml").read_text())
+    assert cfg["only_build_toc_files"] is True
+    assert cfg["execute"]["execute_notebooks"] == "force"
+    assert {".venv", ".git", "_build", "data", "tests", "replication"} <= set(cfg["exclude_patterns"])
+    assert "sphinx-mathjax-offline" in cfg["sphinx"]["extra_extensions"]
+
+
+def test_citation_cff_is_valid():
+    import jsonschema
+
+    cff = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    person = {"type": "object", "anyOf": [{"required": ["family-names"]}, {"required": ["name"]}]}
+    schema = {
+        "type": "object",
+        "required": ["cff-version", "message", "title", "authors", "preferred-citation"],
+        "properties": {
+            "cff-version": {"const": "1.2.0"},
+            "message": {"type": "string", "minLength": 1},
+            "title": {"type": "string"},
+            "version": {"type": "string"},
+            "license": {"type": "string"},
+            "authors": {"type": "array", "minItems": 1, "items": person},
+            "preferred-citation": {
+                "type": "object", "required": ["type", "title", "authors"],
+                "properties": {"type": {"enum": ["conference-paper", "article", "proceedings"]},
+                               "authors": {"type": "array", "minItems": 3, "items": person}}},
+            "references": {"type": "array", "items": {"type": "object", "required": ["type", "title", "authors"]}},
+        },
+    }
+    jsonschema.validate(cff, schema)
+    from replication import __version__
+
+    assert cff["version"] == __version__
+    assert "Reachable by walking" in cff["preferred-citation"]["title"]

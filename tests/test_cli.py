@@ -1,0 +1,83 @@
+"""The command line: usage errors, one figure, and byte-identical reproduction."""
+import subprocess
+import sys
+
+import pytest
+
+PY = [sys.executable, "-m", "replication"]
+
+
+def _run(args, env=None, **kw):
+    return subprocess.run(PY + args, capture_output=True, text=True, env=env, **kw)
+
+
+@pytest.mark.parametrize("args,needle", [
+    ([], "usage"),
+    (["frobnicate"], "invalid choice"),
+    (["figure", "fig99"], "invalid choice"),
+    (["reproduce", "--seeds", "1"], "at least 2 seeds"),
+    (["reproduce", "--seeds", "many"], "whole number"),
+])
+def test_bad_arguments_exit_2_with_usage(args, needle):
+    r = _run(args)
+    assert r.returncode == 2
+    assert needle in r.stderr
+
+
+def test_help_documents_the_figure_ids():
+    r = _run(["figure", "--help"])
+    assert r.returncode == 0
+    for fid in ("fig1", "fig4a", "fig4b"):
+        assert fid in r.stdout
+
+
+def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path):
+    import json
+    import os
+
+    outs = []
+    for name in ("a", "b"):
+        env = {**os.environ, "REPLICATION_CACHE": str(tmp_path / f"cache-{name}"), "MPLBACKEND": "Agg"}
+        out = tmp_path / f"out-{name}"
+        r = _run(["reproduce", "--quick", "--no-progress", "--out", str(out)], env=env, timeout=900)
+        assert r.returncode == 0, r.stderr[-2000:]
+        outs.append(out)
+    a, b = outs
+    names = sorted(p.name for p in a.iterdir())
+    assert names == sorted(p.name for p in b.iterdir())
+    assert {"results.json", "manifest.json", "fig1.png", "fig4a.png", "fig4b.png"} <= set(names)
+    for n in names:
+        if n != "manifest.json":
+            assert (a / n).read_bytes() == (b / n).read_bytes(), n
+    m = json.loads((a / "manifest.json").read_text())
+    assert m["outputs"]["fig4a.png"]["command"] == "python -m replication figure fig4a"
+    assert len(m["outputs"]["fig4a.png"]["sha256"]) == 64
+    env = {**os.environ, "REPLICATION_CACHE": str(tmp_path / "cache-a"), "MPLBACKEND": "Agg"}
+    r = _run(["reproduce", "--quick", "--no-progress", "--out", str(a)], env=env, timeout=600)
+    assert r.returncode == 0 and "wrote 0," in r.stdout
+
+
+def test_atomic_write_leaves_no_partial_file(tmp_path):
+    from replication.io import atomic_write_bytes
+
+    target = tmp_path / "x.bin"
+    atomic_write_bytes(target, b"old")
+
+    class Boom(bytes):
+        pass
+
+    import replication.io as io_mod
+
+    real = io_mod.os.replace
+
+    def failing_replace(*a, **k):
+        raise KeyboardInterrupt
+
+    io_mod.os.replace = failing_replace
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            atomic_write_bytes(target, b"new content")
+    finally:
+        io_mod.os.replace = real
+    assert target.read_bytes() == b"old"
+    assert [p.name for p in tmp_path.iterdir()] == ["x.bin"]

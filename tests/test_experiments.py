@@ -1,0 +1,103 @@
+"""The test protocol, the results file, the verdict rules."""
+import json
+
+import numpy as np
+import pytest
+
+from replication import scorecard
+from replication.config import ReplicationConfig, override
+from replication.experiments import RunSpec, decide_to_reach, mean_ci, run, seed_rngs
+from replication.model.network import QNetwork
+
+FAST = override(ReplicationConfig(), **{"training.reach_steps": 3000, "training.exp2_steps": 2000,
+                                        "reach.temperature_decay_steps": 3000,
+                                        "walk.temperature_decay_steps": 1000})
+
+
+@pytest.fixture(scope="module")
+def analytic_results(tmp_path_factory):
+    return run(FAST, RunSpec(seeds=(0, 1, 2, 3), body="analytic"),
+               cache_dir=tmp_path_factory.mktemp("cache"))
+
+
+def test_results_file_has_every_documented_field(analytic_results):
+    r = analytic_results
+    assert r["distances_cm"] == [13.0, 15.0, 21.0, 23.0, 26.0]
+    for cond in ("exp1", "exp2_walking_blocked"):
+        rp = r[cond]["reach_percent"]
+        assert np.array(rp["per_seed"]).shape == (4, 5)
+        assert len(rp["mean"]) == len(rp["ci95_low"]) == 5
+        assert len(r[cond]["border_cm"]["per_seed"]) == 4
+        assert len(r[cond]["border_true_cm"]["per_seed"]) == 4
+        assert len(r[cond]["single_run_percent"]) == 5
+    w = r["exp2_walking_enabled"]
+    assert len(w["success_percent"]["mean"]) == 5 and "max_reach_error_cm" in w
+    assert r["meta"]["seeds"] == [0, 1, 2, 3] and "numpy" in r["meta"]["versions"]
+    assert r["meta"]["config"]["protocol"]["noise_fraction"] == 0.2
+    json.dumps(r, allow_nan=False)  # strict JSON: no NaN
+
+
+def test_same_seeds_same_results(tmp_path):
+    a = run(FAST, RunSpec(seeds=(5, 6), body="analytic"), cache_dir=tmp_path / "a")
+    b = run(FAST, RunSpec(seeds=(5, 6), body="analytic"), cache_dir=tmp_path / "b")
+    assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
+
+
+def test_a_seeds_results_do_not_depend_on_its_neighbours(tmp_path):
+    a = run(FAST, RunSpec(seeds=(5, 6), body="analytic"), cache_dir=tmp_path / "a")
+    b = run(FAST, RunSpec(seeds=(6,), body="analytic"), cache_dir=tmp_path / "b")
+    assert a["exp1"]["reach_percent"]["per_seed"][1] == b["exp1"]["reach_percent"]["per_seed"][0]
+
+
+def _net_with_constant_q(q_value, seeds=(0, 1)):
+    cfg = ReplicationConfig()
+    net = QNetwork.initialise(cfg.reach, 62, seed_rngs(seeds, "reach_init"))
+    net.w[:] = 0
+    net.w[:, :, 0] = 2 * q_value  # y = sigmoid(0) = 0.5 when v = 0
+    net.v[:] = 0
+    return cfg, net
+
+
+def test_decision_rule_and_noise_mechanisms():
+    est = np.full((5, 1000), 20.0)
+    cfg, hi = _net_with_constant_q(16.0)
+    d = decide_to_reach(cfg, hi, est, seed_rngs([0, 1], "test_exp1"))
+    assert d["intended"].all()
+    assert d["reach"].mean() == pytest.approx(0.9, abs=0.02)  # 20 % coin: 10 % flipped to no
+    _, lo = _net_with_constant_q(0.0)
+    d = decide_to_reach(cfg, lo, est, seed_rngs([0, 1], "test_exp1"))
+    assert d["reach"].mean() == pytest.approx(0.1, abs=0.02)
+    flip = override(cfg, **{"protocol.noise_mechanism": "flip"})
+    d = decide_to_reach(flip, lo, est, seed_rngs([0, 1], "test_exp1"))
+    assert d["reach"].mean() == pytest.approx(0.2, abs=0.02)
+    none = override(cfg, **{"protocol.noise_mechanism": "none"})
+    assert not decide_to_reach(none, lo, est, seed_rngs([0, 1], "test_exp1"))["reach"].any()
+
+
+def test_mean_ci_matches_a_t_interval():
+    x = np.array([[1.0], [2.0], [3.0], [4.0]])
+    m, lo, hi = mean_ci(x)
+    assert m[0] == 2.5 and lo[0] == pytest.approx(2.5 - 3.182446 * np.std(x, ddof=1) / 2, rel=1e-5)
+
+
+def _fake(exp1, exp2, border=(21.0, 20.5, 21.5)):
+    seeds = np.array(exp1).shape[0]
+    s = lambda a: {"per_seed": np.array(a).tolist(), "mean": np.mean(a, 0).tolist(),  # noqa: E731
+                   "ci95_low": (np.mean(a, 0) - 1).tolist(), "ci95_high": (np.mean(a, 0) + 1).tolist()}
+    b = {"per_seed": [border[0]] * seeds, "mean": border[0], "ci95_low": border[1], "ci95_high": border[2]}
+    return {"distances_cm": [13.0, 15.0, 21.0, 23.0, 26.0],
+            "exp1": {"reach_percent": s(exp1), "border_cm": b, "border_true_cm": b},
+            "exp2_walking_blocked": {"reach_percent": s(exp2), "border_cm": b}}
+
+
+def test_verdict_rules():
+    e1 = [[90, 90, 90, 10, 10]] * 3
+    e2 = [[90, 90, 90, 80, 70], [90, 90, 90, 85, 60], [90, 90, 90, 90, 65]]
+    r = _fake(e1, e2)
+    assert scorecard.exp1_pattern_claim(r)["verdict"] == "replicated"
+    assert scorecard.exp2_raise_claim(r)["verdict"] == "replicated"
+    assert scorecard.border_claim(r, 2.08)["verdict"] == "replicated"
+    r = _fake(e1, e1, border=(24.0, 22.0, 26.0))
+    assert scorecard.exp2_raise_claim(r)["verdict"] == "not replicated"
+    assert scorecard.border_claim(r, 2.08)["verdict"] == "not replicated"
+    assert scorecard.exp1_infant_match_claim(False)["verdict"] == "untestable"

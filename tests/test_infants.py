@@ -1,0 +1,103 @@
+"""Infant data: loaders that name file, row and problem; reconstruction; user data; statistics."""
+import numpy as np
+import pytest
+
+from replication.infants import data, power, reconstruct, stats
+from replication.io import sha256_file
+
+HEADER = "infant_id,study,age_group,walking_group,distance_cm,trial_index,reached,contact,leaned"
+
+
+def _write(tmp_path, rows, header=HEADER, name="bad.csv"):
+    p = tmp_path / name
+    p.write_text("\n".join([header, *rows]) + "\n")
+    return p
+
+
+@pytest.mark.parametrize("rows,header,needle", [
+    (["a,1,9m,unknown,30,0,1,1,0"], HEADER.replace(",leaned", ""), "missing column(s) ['leaned']"),
+    (["a,1,10m,unknown,30,0,1,1,0"], HEADER, "row 2: unknown age_group '10m'"),
+    (["a,2,12m,crawler,30,0,1,1,0"], HEADER, "unknown walking_group 'crawler'"),
+    (["a,1,9m,unknown,33,0,1,1,0"], HEADER, "distance 33 cm is not in Study 1's design"),
+    (["a,1,9m,unknown,30,0,2,1,0"], HEADER, "column 'reached' must be 0 or 1"),
+    (["a,1,9m,unknown,30,0,1,1,0", "a,1,9m,unknown,30,0,0,0,0"], HEADER, "row 3: duplicate trial"),
+    (["a,1,9m,unknown,30,-1,1,1,0"], HEADER, "'trial_index' must be >= 0"),
+    (["a,1,9m,unknown,30,0,1,1"], HEADER, "8 fields, the header has 9"),
+])
+def test_loader_errors_name_file_row_and_problem(tmp_path, rows, header, needle):
+    p = _write(tmp_path, rows, header)
+    with pytest.raises(data.InfantDataError) as e:
+        data.load_trials(p)
+    assert str(p) in str(e.value) and needle in str(e.value)
+
+
+def test_reconstructed_files_are_labelled_and_match_their_checksums():
+    sums = dict(line.split()[::-1] for line in (data.DATA_DIR / "SHA256SUMS").read_text().splitlines())
+    for study in (1, 2):
+        p = data.reconstructed_path(study)
+        assert "reconstructed_not_authors_data" in p.name
+        assert p.read_text().startswith(f"# {data.RECONSTRUCTED_LABEL}")
+        assert sha256_file(p) == sums[p.name]
+        d = data.load_study(study)
+        assert d.is_reconstructed and d.provenance.startswith("Reconstructed")
+
+
+def test_reconstruction_is_deterministic_and_reproduces_the_shipped_files(tmp_path):
+    sums = reconstruct.write_reconstructed(directory=tmp_path)
+    for name, h in sums.items():
+        assert h == sha256_file(data.DATA_DIR / name)
+
+
+def test_reconstruction_satisfies_the_claims_directions():
+    s1 = stats.study1(data.load_study(1))
+    assert s1["far_rate_by_age"]["difference"] > 0
+    assert s1["alignment_percent_contact"]["9m"] > s1["alignment_percent_contact"]["12m"]
+    s2 = stats.study2(data.load_study(2))
+    assert s2["per_infant_comparison"]["difference"] > 0
+    assert s2["first_trial_far_percent"]["percent"] > 50
+    assert s2["adjustment"]["non_walkers_later_vs_first"]["log_odds"] < 0
+
+
+def test_user_supplied_data_replace_the_reconstruction_everywhere(tmp_path, monkeypatch):
+    rng = np.random.default_rng(0)
+    rows = []
+    for g in ("non_walker", "walker_with_help", "independent_walker"):
+        for i in range(5):
+            for d in (30, 37, 47, 60, 70):
+                for t in range(2):
+                    r = int(rng.random() < (0.8 if g != "non_walker" or d < 42 else 0.2))
+                    rows.append(f"{g}-{i},2,12m,{g},{d},{t},{r},{int(r and d < 42)},0")
+    folder = tmp_path / "real"
+    folder.mkdir()
+    _write(folder, rows, name="study2.csv")
+    monkeypatch.setenv(data.ENV_VAR, str(folder))
+    d2 = data.load_study(2)
+    assert d2.provenance.startswith("User-supplied data") and not d2.is_reconstructed
+    s2 = stats.study2(d2)
+    assert s2["provenance"].startswith("User-supplied")
+    assert s2["per_infant_comparison"]["n_a"] == 5
+    from replication import figures
+
+    fig = figures.fig1_far_reach_by_walking_group(s2)
+    assert "User-supplied" in fig.axes[0].get_title()
+
+
+def test_models_report_their_fit_status():
+    s1 = stats.study1(data.load_study(1))
+    for fit in (s1["gee"], s1["mixed"]):
+        assert fit.table is not None and isinstance(fit.converged, bool)
+        assert set(fit.table.columns) == {"term", "estimate", "ci_low", "ci_high", "p"}
+
+
+def test_power_rises_with_effect_size_and_is_alpha_at_no_effect():
+    p = power.simulate_power([1.0, 3.0, 20.0], [3], np.random.default_rng(2), n_sims=3000)
+    pw = p["power"][0]
+    assert pw[0] == pytest.approx(0.05, abs=0.02)  # seeded tolerance: 3000 sims, SE ~0.004
+    assert pw[0] < pw[1] < pw[2] and pw[2] > 0.9
+
+
+def test_power_rejects_impossible_inputs():
+    with pytest.raises(ValueError, match="odds ratios"):
+        power.simulate_power([0.0], [1], np.random.default_rng(0))
+    with pytest.raises(ValueError, match="base_rate"):
+        power.simulate_power([1.0], [1], np.random.default_rng(0), base_rate=1.5)

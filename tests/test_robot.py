@@ -1,0 +1,106 @@
+"""The simulated NAO: kinematics against the published lengths, limits, mass, perception,
+reaching, walking, determinism of the training data."""
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from replication.robot import body, perception, reach, trials, walk
+from replication.robot.sim import World
+
+
+@pytest.fixture(scope="module")
+def world():
+    w = World(fixed_base=True)
+    yield w
+    w.close()
+
+
+def test_forward_kinematics_matches_published_lengths(world):
+    zero = {f"L{j}": 0.0 for j in body.ARM_JOINTS}
+    world.p.resetJointState(world.robot, world.joint["LElbowRoll"][0], 0.0, physicsClientId=world.cid)
+    for name in zero:
+        world.p.resetJointState(world.robot, world.joint[name][0], 0.0, physicsClientId=world.cid)
+    d = (world.link_position("LPalm") - world.shoulder_position("L")) * 1000
+    assert d[0] == pytest.approx(218.7, abs=1.0)  # 105 + 55.95 + 57.75 mm
+    assert d[1] == pytest.approx(15.0, abs=1.0) and d[2] == pytest.approx(-12.31, abs=1.0)
+    sh = world.shoulder_position("L") - world.link_position("torso")
+    assert sh[1] * 1000 == pytest.approx(98.0, abs=1.0) and sh[2] * 1000 == pytest.approx(100.0, abs=1.0)
+
+
+def test_urdf_joint_limits_are_the_documented_ones():
+    root = ET.fromstring(body.urdf_text())
+    lim = {j.get("name"): j.find("limit") for j in root.iter("joint") if j.get("type") == "revolute"}
+    for name, (lo, hi) in body.ARM_LIMITS_DEG.items():
+        el = lim[f"L{name}"]
+        assert math.degrees(float(el.get("lower"))) == pytest.approx(lo, abs=1e-3)
+        assert math.degrees(float(el.get("upper"))) == pytest.approx(hi, abs=1e-3)
+    r = lim["RShoulderRoll"]
+    assert math.degrees(float(r.get("lower"))) == pytest.approx(-76.0, abs=1e-3)
+    assert len(lim) == 2 + 2 * 5 + 2 * 6  # head, arms, legs: NAO's 24 revolute joints (+ hands)
+
+
+def test_total_mass_is_naos():
+    with World(fixed_base=False) as w:
+        assert 5.2 <= w.total_mass() <= 5.3
+    assert body.total_mass() == pytest.approx(5.2006, abs=1e-3)
+
+
+def test_setting_a_joint_outside_its_limits_is_an_error(world):
+    with pytest.raises(ValueError, match="outside its limits"):
+        world.set_joints({"LElbowRoll": 0.5})
+
+
+@pytest.mark.parametrize("d_cm", [13, 21, 40, 100, 142])
+def test_familiar_size_depth_is_close(world, d_cm):
+    world.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
+    world.place_ball(d_cm / 100)
+    est = perception.estimate_depth(world)
+    assert est.estimate_cm == pytest.approx(d_cm, rel=0.06)
+
+
+@pytest.mark.parametrize("d_cm,ok", [(13, True), (15, True), (21, True), (23, False), (26, False)])
+def test_reaching_succeeds_only_within_the_arm(world, d_cm, ok):
+    world.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
+    b = world.place_ball(d_cm / 100)
+    r = reach.reach(world, b.position)
+    assert r.success is ok
+    if not ok:  # physical: the palm stops at the arm's length, short of the ball
+        assert r.horizontal_reach_cm < 22.5 and r.hand_error_cm > 1.0
+    assert not r.self_contact
+
+
+def test_walking_moves_the_robot_about_a_step_per_step():
+    with World(fixed_base=False) as w:
+        walk.settle_standing(w)
+        r = walk.walk(w, 2, 0.04)
+    assert not r.fell
+    assert 3.0 < r.achieved_step_cm < 4.5
+    assert abs(r.drift_cm) < 1.0 and abs(r.heading_change_deg) < 5
+
+
+def test_walk_rejects_a_negative_step_count():
+    with World(fixed_base=False) as w, pytest.raises(ValueError, match="n_steps"):
+        walk.walk(w, -1)
+
+
+def test_robot_trials_are_identical_for_the_same_seed():
+    cfg = trials.RobotDataConfig(n_trials=8, border_probe_cm=(21.0, 23.0), walk_probe_steps=1)
+    a = trials.collect(cfg, np.random.default_rng(5))
+    b = trials.collect(cfg, np.random.default_rng(5))
+    assert a == b
+    c = trials.collect(cfg, np.random.default_rng(6))
+    assert c["trials"]["true_cm"] != a["trials"]["true_cm"]
+
+
+def test_robot_trials_are_cached_by_content_hash(cache_dir):
+    cfg = trials.RobotDataConfig(n_trials=8, border_probe_cm=(21.0,), walk_probe_steps=1)
+    a = trials.load_or_collect(cfg, 1, cache_dir)
+    files = list(cache_dir.rglob("*.json"))
+    assert len(files) == 1
+    assert trials.load_or_collect(cfg, 1, cache_dir) == a
+    trials.load_or_collect(cfg, 2, cache_dir)
+    assert len(list(cache_dir.rglob("*.json"))) == 2
+    src = trials.trial_source(a)
+    assert src.reach_border_cm == a["reach_border_cm"]

@@ -1,0 +1,71 @@
+"""Training loops: batched == alone (bit for bit), a plain per-step oracle, determinism, learning."""
+import numpy as np
+import pytest
+
+from replication.config import ReplicationConfig, override
+from replication.experiments import border_of_reachable_space, seed_rngs
+from replication.model.network import QNetwork
+from replication.model.training import train
+from replication.model.trials import AnalyticBody, steps_needed
+
+from oracle import plain_loop_exp1
+
+CFG = override(ReplicationConfig(), **{"training.chunk_steps": 500})
+SRC = AnalyticBody(CFG.body)
+
+
+def _train(seeds, steps, walk=False):
+    reach = QNetwork.initialise(CFG.reach, 62, seed_rngs(seeds, "reach_init"))
+    w = QNetwork.initialise(CFG.walk, 62, seed_rngs(seeds, "walk_init")) if walk else None
+    rng = seed_rngs(seeds, "exp2" if walk else "exp1")
+    rngs_range = (13.0, 33.0) if walk else (13.0, 142.0)
+    train(CFG, SRC, reach, rng, steps=steps, walk=w, distance_range=rngs_range)
+    return reach, w
+
+
+@pytest.mark.parametrize("walk", [False, True])
+def test_batched_training_equals_training_each_seed_alone(walk):
+    seeds = [3, 1, 4, 15, 9]
+    batch, bw = _train(seeds, 1500, walk)
+    for i, s in enumerate(seeds):
+        alone, aw = _train([s], 1500, walk)
+        assert np.array_equal(batch.v[i], alone.v[0]) and np.array_equal(batch.w[i], alone.w[0])
+        if walk:
+            assert np.array_equal(bw.v[i], aw.v[0]) and np.array_equal(bw.w[i], aw.w[0])
+
+
+def test_same_seed_same_bits():
+    a, _ = _train([7, 8], 800)
+    b, _ = _train([7, 8], 800)
+    assert a.v.tobytes() == b.v.tobytes() and a.w.tobytes() == b.w.tobytes()
+
+
+def test_batched_trainer_agrees_with_the_plain_oracle():
+    seeds = [0, 5]
+    batch, _ = _train(seeds, 2000)
+    for i, s in enumerate(seeds):
+        v, w = plain_loop_exp1(CFG, SRC, s, 2000)
+        np.testing.assert_allclose(batch.v[i], v, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(batch.w[i], w, rtol=1e-9, atol=1e-12)
+
+
+def test_reach_network_learns_a_border_near_the_arm():
+    """Statistical test, seeded: 8 seeds, full 50,000 steps, analytic body (arm 21.7 cm)."""
+    seeds = list(range(8))
+    reach = QNetwork.initialise(CFG.reach, 62, seed_rngs(seeds, "reach_init"))
+    train(CFG, SRC, reach, seed_rngs(seeds, "exp1"), steps=50_000, distance_range=(13, 142))
+    b = border_of_reachable_space(CFG, reach)
+    assert np.all(np.isfinite(b))
+    assert 19.0 < np.mean(b) < 25.0  # within ~one input unit either side of 21.7 cm
+    q = reach.q_map().max(-1)
+    assert q[:, 0].mean() > 9 and q[:, 10:].max() < 2  # near: high reward predictions; far: none
+
+
+def test_steps_needed_counts_whole_steps():
+    assert steps_needed([20.0, 21.7, 21.8, 25.7, 25.8], SRC).tolist() == [0, 0, 1, 1, 2]
+
+
+def test_generator_count_must_match_seeds():
+    reach = QNetwork.initialise(CFG.reach, 62, seed_rngs([1, 2], "reach_init"))
+    with pytest.raises(ValueError, match="one per seed"):
+        train(CFG, SRC, reach, seed_rngs([1], "exp1"), steps=10, distance_range=(13, 142))
