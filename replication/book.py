@@ -16,6 +16,11 @@ from .reproduce import FIGURES, Context, figure_command, render_png
 @lru_cache(maxsize=1)
 def context() -> Context:
     """The context every chapter shares (results are cached on disk, so chapters agree)."""
+    import pandas as pd
+
+    # Tables carry full claim texts and rules: never truncate a cell.
+    pd.set_option("display.max_colwidth", None)
+    pd.set_option("display.max_columns", None)
     return Context.from_env(progress=False)
 
 

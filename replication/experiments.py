@@ -239,8 +239,8 @@ def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir
     if path.exists():
         out = json.loads(path.read_text())
         return {k: (np.array(v) if isinstance(v, list) else v) for k, v in out.items()}
-    from .robot import body, perception, reach as reach_mod
     from .robot.sim import World
+    from .robot.trials import present_ball
 
     est = np.zeros((len(d), T))
     err = np.zeros((len(d), T))
@@ -252,12 +252,8 @@ def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir
         cells = tqdm(cells, desc="test presentations", leave=False)
     with World(fixed_base=True) as w:
         for i, j in cells:
-            w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
-            w.place_ball(d[i] / 100, lateral_m=lateral[i, j] / 100)
-            est[i, j] = perception.estimate_depth(w).estimate_cm
-            r = reach_mod.reach(w, w.ball.position)
-            err[i, j] = r.hand_error_cm
-            ahead[i, j] = r.horizontal_reach_cm
+            t = present_ball(w, float(d[i]), float(lateral[i, j]))
+            est[i, j], err[i, j], ahead[i, j] = t["estimate_cm"], t["hand_error_cm"], t["palm_ahead_cm"]
     out = {"true_cm": np.broadcast_to(d[:, None], (len(d), T)).copy(), "lateral_cm": lateral,
            "estimate_cm": est, "hand_error_cm": err, "palm_ahead_cm": ahead,
            "success": err < cfg.protocol.success_tolerance_cm, "source": "simulated NAO"}

@@ -12,6 +12,8 @@ fi
 echo "setup-env: installing the locked environment into .venv (lock $want)" >&2
 rm -rf .venv
 "$PY" -m venv .venv
-.venv/bin/python -m pip install --quiet --disable-pip-version-check --require-hashes -r environment.lock >&2
-.venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e . >&2
+# This machine's pip config names local wheel folders that may not exist: drop those notices.
+quiet() { "$@" 2> >(grep -v "is ignored: it is neither a file nor a directory" >&2); }
+quiet .venv/bin/python -m pip install --quiet --disable-pip-version-check --require-hashes -r environment.lock >&2
+quiet .venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e . >&2
 echo "$want" > "$stamp"

@@ -43,6 +43,21 @@ class RobotDataConfig:
                              "lie within the camera-tested 13-142 cm")
 
 
+def present_ball(w: World, distance_cm: float, lateral_cm: float = 0.0, reach: bool = True) -> dict:
+    """One trial: arms at rest, ball placed, camera estimate, and (optionally) a reach for it."""
+    from . import body
+
+    w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
+    w.place_ball(distance_cm / 100, lateral_m=lateral_cm / 100)
+    est = perception.estimate_depth(w)
+    out = {"estimate_cm": est.estimate_cm, "camera": est.camera}
+    if reach:
+        r = reach_mod.reach(w, w.ball.position)
+        out.update(hand_error_cm=r.hand_error_cm, success=bool(r.success),
+                   palm_ahead_cm=r.horizontal_reach_cm)
+    return out
+
+
 def collect(cfg: RobotDataConfig, rng: np.random.Generator, progress: bool = False) -> dict:
     """Run the simulator; every random draw (distances, jitter) comes from ``rng``."""
     u = rng.random((cfg.n_trials, 2))
@@ -57,35 +72,28 @@ def collect(cfg: RobotDataConfig, rng: np.random.Generator, progress: bool = Fal
         from tqdm.auto import tqdm
 
         it = tqdm(it, desc="robot trials", leave=False)
-    from . import body
-
     with World(fixed_base=True) as w:
         for i in it:
-            w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
-            w.place_ball(true_cm[i] / 100, lateral_m=lateral_cm[i] / 100)
-            est = perception.estimate_depth(w)
+            reached = bool(true_cm[i] <= cfg.reach_up_to_cm)
+            t = present_ball(w, float(true_cm[i]), float(lateral_cm[i]), reach=reached)
             rec["true_cm"].append(float(true_cm[i]))
             rec["lateral_cm"].append(float(lateral_cm[i]))
-            rec["estimate_cm"].append(est.estimate_cm)
-            rec["camera"].append(est.camera)
-            if true_cm[i] <= cfg.reach_up_to_cm:
-                r = reach_mod.reach(w, w.ball.position)
+            rec["estimate_cm"].append(t["estimate_cm"])
+            rec["camera"].append(t["camera"])
+            if reached:
                 rec["reached"].append(True)
-                rec["hand_error_cm"].append(r.hand_error_cm)
-                rec["success"].append(bool(r.success))
-                rec["palm_ahead_cm"].append(r.horizontal_reach_cm)
-                rec["residual_cm"].append(r.horizontal_reach_cm - float(true_cm[i]))
+                for k in ("hand_error_cm", "success", "palm_ahead_cm"):
+                    rec[k].append(t[k])
+                rec["residual_cm"].append(t["palm_ahead_cm"] - float(true_cm[i]))
             else:
                 for k, v in (("reached", False), ("hand_error_cm", None), ("success", False),
                              ("palm_ahead_cm", None), ("residual_cm", None)):
                     rec[k].append(v)
         probes = []
         for d in cfg.border_probe_cm:
-            w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
-            w.place_ball(d / 100)
-            r = reach_mod.reach(w, w.ball.position)
-            probes.append({"target_cm": d, "palm_ahead_cm": r.horizontal_reach_cm,
-                           "hand_error_cm": r.hand_error_cm, "success": bool(r.success)})
+            t = present_ball(w, d)
+            probes.append({"target_cm": d, "palm_ahead_cm": t["palm_ahead_cm"],
+                           "hand_error_cm": t["hand_error_cm"], "success": t["success"]})
     with World(fixed_base=False) as w:
         walk_mod.settle_standing(w)
         wr = walk_mod.walk(w, cfg.walk_probe_steps, cfg.step_length_cm / 100)

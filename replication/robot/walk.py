@@ -9,7 +9,6 @@ control while the base is free on the floor.  Novice walkers' step-to gait is th
 NAO's own built-in walk (a linear-inverted-pendulum controller) is faster and not reproduced.
 
 The achieved advance, lateral drift and heading are measured from the simulation, never assumed.
-:func:`walk_kinematic` is the labelled fast fallback (the torso is moved, not walked).
 """
 from __future__ import annotations
 
@@ -137,12 +136,3 @@ def walk(world: World, n_steps: int, step_length_m: float = 0.04,
                       100 * float(d[0] * -fwd[1] + d[1] * fwd[0]), math.degrees(yaw - yaw0), fell,
                       np.array(trace))
 
-
-def walk_kinematic(world: World, n_steps: int, step_length_m: float = 0.04) -> WalkResult:
-    """Fast fallback, labelled as such: the torso is moved by n steps; nothing is simulated."""
-    p = world.p
-    pos, orn = p.getBasePositionAndOrientation(world.robot, physicsClientId=world.cid)
-    new = (pos[0] + n_steps * step_length_m, pos[1], pos[2])
-    p.resetBasePositionAndOrientation(world.robot, new, orn, physicsClientId=world.cid)
-    return WalkResult(n_steps, 100 * step_length_m, 100 * n_steps * step_length_m, 0.0, 0.0, False,
-                      np.array([pos, new]))
