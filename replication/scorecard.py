@@ -13,6 +13,10 @@ REPLICATED, PARTIAL, NOT, UNTESTABLE = "replicated", "partially", "not replicate
 # of trials at a reachable and 10 % at an unreachable distance; halfway to chance (50 %) is 70 / 30.
 HIGH_RATE, LOW_RATE = 70.0, 30.0
 
+# Tolerance for "about 21 cm" and for a "stable" border: one input unit of the paper's coding
+# (62 units over 13-142 cm).  Fixed, so that a sweep of the coding does not move the goalposts.
+PAPER_UNIT_CM = (142.0 - 13.0) / 62
+
 
 def _arr(x):
     return np.array([np.nan if v is None else v for v in x], float)
@@ -22,7 +26,7 @@ def _idx(results, d):
     return results["distances_cm"].index(float(d))
 
 
-def border_claim(results: dict, unit_width_cm: float) -> dict:
+def border_claim(results: dict, unit_width_cm: float = PAPER_UNIT_CM) -> dict:
     """Paper §3/§4.2: the border of reachable space emerges at ~21 cm.
 
     The border is compared as a true distance (the learned border in depth-estimate space divided
@@ -102,7 +106,7 @@ def walking_enabled_claim(results: dict) -> dict:
             "rule": "100 % success at every distance and max error < 1 cm; >= 80 % overall: partially"}
 
 
-def training_length_claim(results: dict, unit_width_cm: float) -> dict:
+def training_length_claim(results: dict, unit_width_cm: float = PAPER_UNIT_CM) -> dict:
     """§4: the reach network needs about 50,000 steps.  Replicated if the border is stable at the
     end (last 10 % of training within one input unit of the final value) but not yet at half the
     training; partially if it was already stable at half; not if it is not stable at the end."""
@@ -145,7 +149,8 @@ def infant_claims(s1: dict | None, s2: dict | None, real: bool) -> list[dict]:
     return rows
 
 
-def scorecard(results: dict, unit_width_cm: float, s1=None, s2=None, infants_real: bool = False) -> list[dict]:
+def scorecard(results: dict, s1=None, s2=None, infants_real: bool = False,
+              unit_width_cm: float = PAPER_UNIT_CM) -> list[dict]:
     return [border_claim(results, unit_width_cm), exp1_pattern_claim(results),
             exp1_infant_match_claim(infants_real), exp2_raise_claim(results),
             walking_enabled_claim(results), training_length_claim(results, unit_width_cm),
@@ -168,7 +173,7 @@ def variant_row(results: dict) -> dict:
             "walk hit rate, end of Exp. 2": tr["exp2_walk_hit"]["mean"][-1]}
 
 
-def verdicts(results: dict, unit_width_cm: float) -> dict:
+def verdicts(results: dict, unit_width_cm: float = PAPER_UNIT_CM) -> dict:
     return {"border": border_claim(results, unit_width_cm)["verdict"],
             "exp1": exp1_pattern_claim(results)["verdict"],
             "exp2": exp2_raise_claim(results)["verdict"],
@@ -216,7 +221,7 @@ def sensitivity(base_cfg, spec, sweeps=None, cache_dir=None, progress: bool = Fa
     sweeps = sweeps or default_sweeps()
     rows = []
     base = load_or_run(base_cfg, spec, cache_dir=cache_dir)
-    rows.append({"choice": "defaults", "value": "-", "verdicts": verdicts(base, base_cfg.coding.unit_width_cm),
+    rows.append({"choice": "defaults", "value": "-", "verdicts": verdicts(base),
                  "exp1_border_cm": base["exp1"]["border_true_cm"]["mean"],
                  "exp2_border_cm": base["exp2_walking_blocked"]["border_true_cm"]["mean"]})
     items = [(lab, ov) for lab, ovs in sweeps for ov in ovs]
@@ -229,7 +234,7 @@ def sensitivity(base_cfg, spec, sweeps=None, cache_dir=None, progress: bool = Fa
         # Same call as Context.variant: the model chapter's runs are reused from the cache.
         res = load_or_run(cfg, dataclasses.replace(spec, walking_enabled_in_simulator=False), cache_dir=cache_dir)
         rows.append({"choice": label, "value": _describe(ov), "overrides": ov,
-                     "verdicts": verdicts(res, cfg.coding.unit_width_cm),
+                     "verdicts": verdicts(res),
                      "exp1_border_cm": res["exp1"]["border_true_cm"]["mean"],
                      "exp2_border_cm": res["exp2_walking_blocked"]["border_true_cm"]["mean"]})
     return {"claims": list(CLAIM_LABELS), "claim_labels": CLAIM_LABELS, "rows": rows}

@@ -96,8 +96,8 @@ def test_verdict_rules():
     r = _fake(e1, e2)
     assert scorecard.exp1_pattern_claim(r)["verdict"] == "replicated"
     assert scorecard.exp2_raise_claim(r)["verdict"] == "replicated"
-    assert scorecard.border_claim(r, 2.08)["verdict"] == "replicated"
+    assert scorecard.border_claim(r)["verdict"] == "replicated"
     r = _fake(e1, e1, border=(24.0, 22.0, 26.0))
     assert scorecard.exp2_raise_claim(r)["verdict"] == "not replicated"
-    assert scorecard.border_claim(r, 2.08)["verdict"] == "not replicated"
+    assert scorecard.border_claim(r)["verdict"] == "not replicated"
     assert scorecard.exp1_infant_match_claim(False)["verdict"] == "untestable"
