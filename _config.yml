@@ -43,7 +43,15 @@ parse:
 sphinx:
   extra_extensions:
     - sphinx-mathjax-offline
+    - sphinx.ext.autodoc
+    - sphinx.ext.viewcode
   config:
+    autodoc_typehints: none
+    autodoc_member_order: bysource
+    # Docstrings cite helpers by short name (:class:`RobotTrialSource`); those are not all on the
+    # API page, so unresolved Python cross-references are not treated as errors.
+    nitpick_ignore_regex:
+      - ["py:.*", ".*"]
     bibtex_reference_style: author_year
     numfig: true
     numfig_secnum_depth: 0

@@ -10,3 +10,4 @@ chapters:
   - file: book/scorecard
   - file: book/deviations
   - file: book/reproducing
+  - file: book/api

@@ -91,6 +91,11 @@ def config_table(cfg: ReplicationConfig | None = None, sections=None):
     return pd.DataFrame(rows)
 
 
+def labelled(df, caption: str, precision: int = 3):
+    """A table with a caption line (e.g. the data's provenance) and no index column."""
+    return df.style.set_caption(caption).hide(axis="index").format(precision=precision)
+
+
 def per_distance_table(results: dict, condition: str, key: str = "reach_percent"):
     import pandas as pd
 

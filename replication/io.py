@@ -1,6 +1,7 @@
 """Atomic file output: a crash or interrupt never leaves a half-written file behind."""
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -46,8 +47,12 @@ def content_hash(*parts) -> str:
     return hashlib.sha256(blob).hexdigest()[:16]
 
 
+@functools.lru_cache(maxsize=1)
 def code_version_hash() -> str:
-    """Hash of the package's own source: any code change invalidates caches."""
+    """Hash of the package's own source: any code change invalidates caches.
+
+    Computed once per process, so that one run keys all its outputs on one code version.
+    """
     root = Path(__file__).resolve().parent
     h = hashlib.sha256()
     for p in sorted(root.rglob("*.py")):

@@ -55,9 +55,9 @@ def test_toc_lists_every_chapter_and_each_is_an_executable_myst_notebook():
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
     files = [toc["root"]] + [c["file"] for c in toc["chapters"]]
     expected = ["intro", "infants", "statistics", "model", "robot", "experiment1", "experiment2",
-                "scorecard", "deviations", "reproducing"]
+                "scorecard", "deviations", "reproducing", "api"]
     assert [Path(f).name for f in files] == expected
-    for f in files:
+    for f in files[:-1]:  # the API page is autodoc, not a notebook
         text = (ROOT / f"{f}.md").read_text()
         assert "format_name: myst" in text, f
         assert "```{code-cell}" in text and "replication" in text, f

@@ -26,6 +26,11 @@ class InfantDataError(ValueError):
     """A data file that does not follow the schema (the message names file, row and problem)."""
 
 
+def provenance_label(provenance: str) -> str:
+    """The label every table and caption carries: the reconstruction notice, or the user's file."""
+    return RECONSTRUCTED_LABEL if provenance.startswith("Reconstructed") else provenance
+
+
 def claims() -> list[dict]:
     return json.loads((DATA_DIR / "claims.json").read_text())["claims"]
 
