@@ -93,7 +93,8 @@ def config_table(cfg: ReplicationConfig | None = None, sections=None):
 
 def labelled(df, caption: str, precision: int = 3):
     """A table with a caption line (e.g. the data's provenance) and no index column."""
-    return df.style.set_caption(caption).hide(axis="index").format(precision=precision)
+    return (df.style.set_caption(caption).hide(axis="index").format(precision=precision)
+            .set_table_attributes('class="table dataframe"'))
 
 
 def per_distance_table(results: dict, condition: str, key: str = "reach_percent"):

@@ -81,3 +81,18 @@ def test_atomic_write_leaves_no_partial_file(tmp_path):
         io_mod.os.replace = real
     assert target.read_bytes() == b"old"
     assert [p.name for p in tmp_path.iterdir()] == ["x.bin"]
+
+
+def test_one_figure_by_id(tmp_path):
+    r = _run(["figure", "fig-reward", "--out", str(tmp_path), "--no-progress"])
+    assert r.returncode == 0, r.stderr
+    png = tmp_path / "fig-reward.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_list_names_every_figure():
+    from replication.reproduce import FIGURES
+
+    r = _run(["list"])
+    assert r.returncode == 0
+    assert all(fid in r.stdout for fid in FIGURES)
