@@ -443,6 +443,7 @@ def run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = None, *, ca
         "training": {
             "exp1_steps": _json(log1["steps"]),
             "exp1_reward": summary(log1["reach_reward"]),
+            "exp1_reach_error_cm": summary(log1["reach_error_cm"]),
             "exp1_border_cm": summary(trained.border_curve_exp1),
             "exp2_steps": _json(log2["steps"]),
             "exp2_reach_reward": summary(log2["reach_reward"]),

@@ -220,35 +220,25 @@ def fig_reach_envelope(robot_data: dict):
 
 
 def fig_walking_strip(n_steps: int = 2, frames: int = 6):
-    """Snapshots of the simulated gait (physics, free base)."""
+    """Snapshots of the simulated gait (physics, free base), taken between gait phases."""
     from .robot import walk as walk_mod
     from .robot.sim import World
+
+    per = max(1, walk_mod.n_phases(n_steps) // (frames - 1))
+    shots = []
+
+    def snap(w, k):
+        if k % per == 0 and len(shots) < frames:
+            img = w.external_image(np.array([0.05, 0.0, 0.25]), distance=1.1, yaw=0, pitch=-5,
+                                   width=240, height=300)
+            shots.append((img, w.link_position("torso")[0]))
 
     fig, axes = plt.subplots(1, frames, figsize=(2 * frames, 3.2))
     with World(fixed_base=False) as w:
         walk_mod.settle_standing(w)
-        kf = walk_mod._keyframes(n_steps, 0.04)
-        per = max(1, (len(kf) - 1) // (frames - 1))
-        shots = []
-        p = w.p
-        ticks = int(round(walk_mod.PHASE_SECONDS / walk_mod.TIME_STEP))
-        import math
-
-        for idx, (a, b) in enumerate(zip(kf[:-1], kf[1:])):
-            if idx % per == 0 and len(shots) < frames:
-                tp = w.link_position("torso")
-                shots.append((w.external_image(np.array([0.05, 0.0, 0.25]), distance=1.1, yaw=0,
-                                               pitch=-5, width=240, height=300), tp[0]))
-            for i in range(1, ticks + 1):
-                s = 0.5 - 0.5 * math.cos(math.pi * i / ticks)
-                lerp = lambda u, v: tuple(ui + s * (vi - ui) for ui, vi in zip(u, v))  # noqa: E731
-                w.set_joints(walk_mod.stance_angles(lerp(a[0], b[0]), lerp(a[1], b[1]),
-                                                    lerp(a[2], b[2])), reset=False, force=25.0)
-                w.step()
-        tp = w.link_position("torso")
+        walk_mod.walk(w, n_steps, 0.04, on_phase=snap)
         while len(shots) < frames:
-            shots.append((w.external_image(np.array([0.05, 0.0, 0.25]), distance=1.1, yaw=0,
-                                           pitch=-5, width=240, height=300), tp[0]))
+            snap(w, 0)
     for ax, (img, x) in zip(axes, shots):
         ax.imshow(img)
         ax.set_title(f"torso x = {100 * x:.1f} cm", fontsize=8)

@@ -61,6 +61,11 @@ def standing_height() -> float:
     return ANKLE_HEIGHT + LEG_DROP + body.HIP_OFFSET_Z
 
 
+def n_phases(n_steps: int) -> int:
+    """How many interpolated phases ``walk`` executes for ``n_steps`` steps."""
+    return len(_keyframes(n_steps, 0.0)) - 1
+
+
 def _keyframes(n_steps: int, step: float):
     """(torso x, torso y, left foot (x, dy, lift), right foot (x, dy, lift)) at each phase end."""
     tx, ty, lx, rx = 0.0, 0.0, 0.0, 0.0
@@ -106,8 +111,11 @@ def settle_standing(world: World, seconds: float = 0.5):
 
 
 def walk(world: World, n_steps: int, step_length_m: float = 0.04,
-         phase_seconds: float = PHASE_SECONDS) -> WalkResult:
-    """Walk ``n_steps`` step-to steps forward under physics; report what was achieved."""
+         phase_seconds: float = PHASE_SECONDS, on_phase=None) -> WalkResult:
+    """Walk ``n_steps`` step-to steps forward under physics; report what was achieved.
+
+    ``on_phase(world, i)`` is called before each of the gait's phases (e.g. to take snapshots).
+    """
     if n_steps < 0:
         raise ValueError(f"n_steps = {n_steps}: a number of steps is >= 0")
     p = world.p
@@ -117,7 +125,9 @@ def walk(world: World, n_steps: int, step_length_m: float = 0.04,
     frames = _keyframes(n_steps, step_length_m)
     ticks = max(1, int(round(phase_seconds / TIME_STEP)))
     trace = [start]
-    for a, b in zip(frames[:-1], frames[1:]):
+    for k, (a, b) in enumerate(zip(frames[:-1], frames[1:])):
+        if on_phase is not None:
+            on_phase(world, k)
         for i in range(1, ticks + 1):
             s = 0.5 - 0.5 * math.cos(math.pi * i / ticks)
             lerp = lambda u, v: tuple(ui + s * (vi - ui) for ui, vi in zip(u, v))  # noqa: E731
