@@ -362,14 +362,21 @@ def _run_walk_reach(combos, step_cm: float):
 
 # ---------------------------------------------------------------------------------------
 # the whole pipeline
+def robot_data(spec: RunSpec, cache_dir=None, progress=False) -> dict:
+    """The simulated robot's training data for ``spec`` (cached by content hash)."""
+    from .cache import default_cache_dir
+    from .robot.trials import RobotDataConfig, load_or_collect
+
+    return load_or_collect(RobotDataConfig(n_trials=spec.robot_trials), spec.robot_data_seed,
+                           cache_dir or default_cache_dir(), progress=progress)
+
+
 def build_source(cfg: ReplicationConfig, spec: RunSpec, cache_dir=None, progress=False):
     if spec.body == "analytic":
         return AnalyticBody(cfg.body), None
-    from .cache import default_cache_dir
-    from .robot.trials import RobotDataConfig, load_or_collect, trial_source
+    from .robot.trials import trial_source
 
-    data = load_or_collect(RobotDataConfig(n_trials=spec.robot_trials), spec.robot_data_seed,
-                           cache_dir or default_cache_dir(), progress=progress)
+    data = robot_data(spec, cache_dir, progress)
     return trial_source(data, cfg.body.step_length_cm), data
 
 

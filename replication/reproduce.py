@@ -55,11 +55,9 @@ class Context:
 
     @cached_property
     def robot_data(self) -> dict:
-        from .cache import default_cache_dir
-        from .robot.trials import RobotDataConfig, load_or_collect
+        from .experiments import robot_data
 
-        return load_or_collect(RobotDataConfig(n_trials=self.spec.robot_trials), self.spec.robot_data_seed,
-                               self.cache_dir or default_cache_dir(), progress=self.progress)
+        return robot_data(self.spec, self.cache_dir, self.progress)
 
     @cached_property
     def study1(self) -> dict:
