@@ -178,3 +178,89 @@ def test_a_hand_driven_into_the_chest_is_reported():
         assert w.arm_touches_torso("L")
         w.set_joints({**body.rest_arm_angles("L")})
         assert not w.arm_touches_torso("L")
+
+
+def test_urdf_actuators_and_centres_of_mass_are_the_published_ones():
+    xml = ET.fromstring(body.urdf_text())
+    for j in xml.iter("joint"):
+        if j.get("type") != "revolute":
+            continue
+        lim = j.find("limit")
+        effort, velocity = body.actuator(j.get("name"))
+        assert float(lim.get("effort")) == effort and float(lim.get("velocity")) == velocity
+    links = {link.get("name"): link for link in xml.iter("link")}
+    for ours, kind in (("torso", "torso"), ("LBicep", "biceps"), ("RBicep", "biceps"), ("LHand", "hand"),
+                       ("RThigh", "thigh"), ("LFoot", "foot")):
+        com = [float(x) for x in links[ours].find("inertial/origin").get("xyz").split()]
+        want = list(body.COM[kind])
+        if ours.startswith("R"):
+            want[1] = -want[1]
+        assert com == pytest.approx(want, abs=1e-9), ours
+
+
+def test_no_reach_or_walk_exceeds_naos_actuator_limits():
+    from replication.robot.sim import LoadMonitor
+
+    with World(fixed_base=True) as w:
+        w.load_monitor = LoadMonitor()
+        w.place_ball(0.26)  # past the border: the arm is driven to full stretch
+        reach.reach(w, w.ball.position, dynamics=True)
+        w.place_ball(0.14)
+        reach.reach(w, w.ball.position, dynamics=True)
+        assert w.load_monitor.torque["LShoulderPitch"] > 0.1  # it did measure something
+        assert w.load_monitor.excess(w) == []
+    with World(fixed_base=False) as w:
+        walk.settle_standing(w)
+        w.load_monitor = LoadMonitor()
+        r = walk.walk(w, 1)
+        assert not r.fell
+        assert w.load_monitor.excess(w) == []
+
+
+def test_a_load_monitor_reports_a_joint_past_its_limit():
+    from replication.robot.sim import LoadMonitor
+
+    with World(fixed_base=True) as w:
+        m = LoadMonitor()
+        m.torque["LShoulderPitch"] = 2.0
+        assert m.excess(w) == ["LShoulderPitch: torque 2.000 > 1.329 N m"]
+
+
+@pytest.mark.parametrize("lateral_cm", [-1.0, 0.0, 1.0])
+def test_kinematic_reach_matches_the_dynamic_reach_on_a_grid(lateral_cm):
+    grid = (13.0, 17.0, 21.0, 22.5, 23.0, 26.0, 34.0)
+    with World(fixed_base=True) as w:
+        for d in grid:
+            w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
+            w.place_ball(d / 100, lateral_m=lateral_cm / 100)
+            state = w.snapshot()
+            kin = reach.reach(w, w.ball.position, dynamics=False)
+            w.restore(state)
+            w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
+            dyn = reach.reach(w, w.ball.position, dynamics=True)
+            assert 100 * np.linalg.norm(kin.palm - dyn.palm) < 0.05, d
+            assert kin.success == dyn.success and kin.self_contact == dyn.self_contact
+
+
+def test_reach_margins_bracket_the_border_and_grow_with_the_ball_height():
+    from replication.robot import margins
+
+    rows = margins.reach_margins(below_cm=(0.0, 3.0, 6.0))
+    for r in rows:
+        assert 21.0 < r["success_border_cm"] < 23.5
+        assert r["best_error_cm"] <= r["robot_error_cm"] + 1e-9
+    borders = [r["success_border_cm"] for r in rows]
+    assert borders == sorted(borders, reverse=True)  # a lower ball is harder to reach
+    with World(fixed_base=True) as w:
+        b = margins.success_border_cm(w)
+        assert margins.hand_error_cm(w, b) < 1.0 <= margins.hand_error_cm(w, b + 0.02)
+        with pytest.raises(ValueError, match="lo_cm"):
+            margins.success_border_cm(w, lo_cm=25.0, hi_cm=30.0)
+        with pytest.raises(ValueError, match="hi_cm"):
+            margins.success_border_cm(w, lo_cm=15.0, hi_cm=20.0)
+
+
+def test_the_estimate_needs_a_full_size_image(world):
+    world.place_ball(0.3)
+    with pytest.raises(ValueError, match="servo_iterations"):
+        perception.estimate_depth(world, servo_iterations=0)

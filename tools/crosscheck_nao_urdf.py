@@ -78,7 +78,7 @@ def main(path):
     ref_j, ref_l = parse(ET.parse(path).getroot())
     our_j, our_l = parse(ET.fromstring(body.urdf_text()))
     print(f"reference: {path}\n\njoints (revolute, in both): origin mm | axis | limits deg | effort, velocity")
-    worst = {"origin_mm": 0.0, "limit_deg": 0.0}
+    worst = {"origin_mm": 0.0, "limit_deg": 0.0, "actuator_rel": 0.0, "com_mm": 0.0}
     for name in sorted(set(ref_j) & set(our_j)):
         a, b = our_j[name], ref_j[name]
         if a["type"] != "revolute":
@@ -88,11 +88,15 @@ def main(path):
                   abs(math.degrees((a["upper"] or 0) - (b["upper"] or 0))))
         worst["origin_mm"] = max(worst["origin_mm"], d)
         worst["limit_deg"] = max(worst["limit_deg"], lim)
+        if a["effort"] and b["effort"] and a["velocity"] and b["velocity"]:
+            worst["actuator_rel"] = max(worst["actuator_rel"], abs(a["effort"] / b["effort"] - 1),
+                                        abs(a["velocity"] / b["velocity"] - 1))
         print(f"  {name:16s} {d:7.3f} | {'same' if np.allclose(a['axis'], b['axis'], atol=1e-3) else 'DIFF':4s} | "
               f"{lim:6.2f} | ours {a['effort']}, {a['velocity']}; ref {b['effort']}, {b['velocity']}")
     print("\nlinks (in both): mass kg ours / ref | CoM difference mm")
     for name in sorted(set(ref_l) & set(our_l)):
         a, b = our_l[name], ref_l[name]
+        worst["com_mm"] = max(worst["com_mm"], 1000 * float(np.linalg.norm(a["com"] - b["com"])))
         print(f"  {name:16s} {a['mass']:.4f} / {b['mass']:.4f} | {1000 * np.linalg.norm(a['com'] - b['com']):6.1f}")
     print("\nforward kinematics at the zero pose (mm from the torso frame), frames in both:")
     for name in sorted((set(our_l) | {j['child'] for j in our_j.values()}) & ({j['child'] for j in ref_j.values()})):
@@ -104,6 +108,8 @@ def main(path):
     print(f"\nworst joint-origin difference {worst['origin_mm']:.3f} mm; worst limit difference "
           f"{worst['limit_deg']:.2f} deg; total mass ours {sum(v['mass'] for v in our_l.values()):.3f} kg, "
           f"ref {sum(v['mass'] for v in ref_l.values()):.3f} kg")
+    print(f"worst centre-of-mass difference {worst['com_mm']:.2f} mm; worst actuator (effort, velocity) "
+          f"difference {100 * worst['actuator_rel']:.2f} %")
     return 0
 
 

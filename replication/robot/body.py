@@ -8,6 +8,10 @@ primitives -- SoftBank's meshes are licensed and are not used.
 
 Frames follow Aldebaran's convention: x forward, y left, z up, the torso frame at the robot's
 trunk origin; all joint angles zero is the "arms straight forward" zero pose of the documentation.
+
+The module runs over 300 lines because it holds the published tables (lengths, masses, centres
+of mass, actuators, limits) beside the generator that turns them into the URDF: one place to read
+and cite every physical number of the robot.
 """
 from __future__ import annotations
 
@@ -43,11 +47,56 @@ CAMERA_VFOV_DEG = 47.6
 CAMERA_RESOLUTION = (640, 480)
 
 # --- masses, kg (Aldebaran "masses" page, V4) -----------------------------------------------
+# V4: the NAO sold from December 2011, so the version a 2012 study most likely used (the paper does
+# not say; a V3.3 is the other candidate, 4.996 kg).  V5 (2014, 5.305 kg) is not used.
 MASS = {
     "torso": 1.0496, "neck": 0.064, "head": 0.605,
     "shoulder": 0.075, "biceps": 0.158, "elbow": 0.065, "forearm": 0.078, "hand": 0.185,
     "pelvis": 0.071, "hip": 0.131, "thigh": 0.390, "tibia": 0.292, "ankle": 0.134, "foot": 0.162,
 }
+
+# --- centres of mass, m, in each link's own frame (left side; the right side mirrors y) --------
+# Aldebaran's published table as SoftBank's NAO model carries it (qibullet 1.4.6 ``nao.urdf``,
+# read as XML by ``tools/crosscheck_nao_urdf.py``); the torso and shoulder entries were checked
+# against Aldebaran's V4 "masses" page (doc.aldebaran.com/2-4/family/robots/masses_robot_v4.html):
+# identical.  Each link frame sits on the joint that moves it, as in Aldebaran's convention.
+COM = {
+    "torso": (-0.00413, 0.0, 0.04342), "neck": (-0.00001, 0.0, -0.02742), "head": (-0.00112, 0.0, 0.05258),
+    "shoulder": (-0.00165, -0.02663, 0.00014), "biceps": (0.02455, 0.00563, 0.0033),
+    "elbow": (-0.02744, 0.0, -0.00014), "forearm": (0.02556, 0.00281, 0.00076),
+    "hand": (0.03434, -0.00088, 0.00308),
+    "pelvis": (-0.00781, -0.01114, 0.02661), "hip": (-0.01549, 0.00029, -0.00515),
+    "thigh": (0.00138, 0.00221, -0.05373), "tibia": (0.00453, 0.00225, -0.04936),
+    "ankle": (0.00045, 0.00029, 0.00685), "foot": (0.02542, 0.0033, -0.03239),
+}
+COM_SOURCE = ("Aldebaran's published CoM table (as in SoftBank's nao.urdf, qibullet 1.4.6; torso and "
+              "shoulder checked against the V4 masses page)")
+
+# --- actuators: joint torque limit (N m) and velocity limit (rad/s), per joint kind ------------
+# SoftBank's NAO model (qibullet 1.4.6 ``nao.urdf`` <limit effort velocity>, NAO's motor and
+# reduction tables).  Every motor in the simulation is capped at these values.
+ACTUATORS = {
+    "HeadYaw": (1.547, 8.26797), "HeadPitch": (1.532, 7.19407),
+    "ShoulderPitch": (1.329, 8.26797), "ShoulderRoll": (1.7835, 7.19407),
+    "ElbowYaw": (1.547, 8.26797), "ElbowRoll": (1.532, 7.19407), "WristYaw": (0.4075, 24.6229),
+    "HipYawPitch": (3.348, 4.16174), "HipRoll": (3.348, 4.16174), "HipPitch": (3.023, 6.40239),
+    "KneePitch": (3.023, 6.40239), "AnklePitch": (3.023, 6.40239), "AnkleRoll": (3.348, 4.16174),
+}
+ACTUATOR_SOURCE = "SoftBank's NAO model (qibullet 1.4.6 nao.urdf, <limit effort velocity>)"
+#: The speed every position-controlled motion is commanded at (rad/s): below every joint's limit,
+#: as ALMotion's ``fractionMaxSpeed`` keeps NAO's motions below the motors' maximum.
+COMMAND_SPEED_RAD_S = 3.0
+
+
+def joint_kind(name: str) -> str:
+    """``"LShoulderPitch"`` -> ``"ShoulderPitch"``; head joints have no side prefix."""
+    return name if name.startswith("Head") else name[1:]
+
+
+def actuator(name: str) -> tuple[float, float]:
+    """(torque limit N m, velocity limit rad/s) of joint ``name``."""
+    return ACTUATORS[joint_kind(name)]
+
 
 # --- joint limits, degrees: (lower, upper), left side; right side mirrored for roll/yaw ------
 ARM_LIMITS_DEG = {  # Aldebaran doc (fact sheet §4)
@@ -106,6 +155,8 @@ PARAMETER_TABLE = [
      "ElbowRoll -88.5..-2, WristYaw +-104.5", "deg", "Aldebaran doc"),
     ("Leg joint limits", "V4 table", "deg", "approx. (recalled Aldebaran values, not in fact sheet)"),
     ("Link masses", "V4 table, total %.3f kg" % 0.0, "kg", "Aldebaran doc"),
+    ("Centres of mass", "published per-link table", "mm", COM_SOURCE),
+    ("Actuator limits", "arm 0.41-1.78 N m, legs 3.02-3.35 N m; 4.2-24.6 rad/s", "", ACTUATOR_SOURCE),
     ("Collision shapes", "boxes, capsules, spheres", "", "this replication (meshes are licensed)"),
 ]
 
@@ -117,7 +168,7 @@ def total_mass() -> float:
     return m["torso"] + m["neck"] + m["head"] + 2 * arm + 2 * leg
 
 
-PARAMETER_TABLE[-2] = ("Link masses", f"V4 table, total {total_mass():.3f} kg", "kg", "Aldebaran doc")
+PARAMETER_TABLE[-4] = ("Link masses", f"V4 table, total {total_mass():.3f} kg", "kg", "Aldebaran doc")
 
 
 # --- URDF generation -------------------------------------------------------------------------
@@ -179,16 +230,21 @@ def _v(t) -> str:
     return " ".join(f"{x:.10g}" for x in t)
 
 
-def _joint_xml(name, parent, child, xyz, axis, limits_deg=None, rpy=(0, 0, 0), effort=20.0,
-               velocity=8.0) -> str:
+def _joint_xml(name, parent, child, xyz, axis, limits_deg=None, rpy=(0, 0, 0)) -> str:
     if limits_deg is None:
         return (f'  <joint name="{name}" type="fixed"><parent link="{parent}"/><child link="{child}"/>'
                 f'<origin xyz="{_v(xyz)}" rpy="{_v(rpy)}"/></joint>')
     lo, hi = (math.radians(a) for a in limits_deg)
+    effort, velocity = actuator(name)
     return (f'  <joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
             f'<origin xyz="{_v(xyz)}" rpy="{_v(rpy)}"/><axis xyz="{_v(axis)}"/>'
             f'<limit lower="{lo:.6f}" upper="{hi:.6f}" effort="{effort}" velocity="{velocity}"/>'
             f'<dynamics damping="0.05"/></joint>')
+
+
+def _com(kind: str, side: str = "L") -> tuple:
+    x, y, z = COM[kind]
+    return (x, y if side == "L" else -y, z)
 
 
 def _mirror(limits, side):
@@ -203,11 +259,11 @@ def urdf_text() -> str:
     joints: list[str] = []
     m = MASS
     (tx, ty, tz), tc = TORSO_BOX
-    links.append(_Link("torso", m["torso"], _inertia_box(m["torso"], tx, ty, tz), com=tc,
+    links.append(_Link("torso", m["torso"], _inertia_box(m["torso"], tx, ty, tz), com=_com("torso"),
                        shape="box", size=(tx, ty, tz), origin=tc, colour="0.95 0.95 0.95 1"))
-    links.append(_Link("Neck", m["neck"], _inertia_sphere(m["neck"], 0.02)))
+    links.append(_Link("Neck", m["neck"], _inertia_sphere(m["neck"], 0.02), com=_com("neck")))
     hr, hc = HEAD_SPHERE
-    links.append(_Link("Head", m["head"], _inertia_sphere(m["head"], hr), com=hc, shape="sphere",
+    links.append(_Link("Head", m["head"], _inertia_sphere(m["head"], hr), com=_com("head"), shape="sphere",
                        size=(hr,), origin=hc, colour="0.95 0.95 0.95 1"))
     joints.append(_joint_xml("HeadYaw", "torso", "Neck", (0, 0, NECK_OFFSET_Z), (0, 0, 1),
                              HEAD_LIMITS_DEG["HeadYaw"]))
@@ -220,18 +276,18 @@ def urdf_text() -> str:
     for side, sy in (("L", 1.0), ("R", -1.0)):
         p = side
         links += [
-            _Link(f"{p}Shoulder", m["shoulder"], _inertia_sphere(m["shoulder"], 0.02)),
+            _Link(f"{p}Shoulder", m["shoulder"], _inertia_sphere(m["shoulder"], 0.02), com=_com("shoulder", p)),
             _Link(f"{p}Bicep", m["biceps"], _inertia_cyl(m["biceps"], UPPER_ARM_RADIUS, UPPER_ARM_LENGTH, "x"),
-                  com=(UPPER_ARM_LENGTH / 2, 0, 0), shape="capsule",
+                  com=_com("biceps", p), shape="capsule",
                   size=(UPPER_ARM_RADIUS, UPPER_ARM_LENGTH - 2 * UPPER_ARM_RADIUS),
                   origin=(UPPER_ARM_LENGTH / 2, 0, 0), rpy=(0, math.pi / 2, 0)),
-            _Link(f"{p}Elbow", m["elbow"], _inertia_sphere(m["elbow"], 0.015)),
+            _Link(f"{p}Elbow", m["elbow"], _inertia_sphere(m["elbow"], 0.015), com=_com("elbow", p)),
             _Link(f"{p}ForeArm", m["forearm"], _inertia_cyl(m["forearm"], FOREARM_RADIUS, LOWER_ARM_LENGTH, "x"),
-                  com=(LOWER_ARM_LENGTH / 2, 0, 0), shape="capsule",
+                  com=_com("forearm", p), shape="capsule",
                   size=(FOREARM_RADIUS, LOWER_ARM_LENGTH - 2 * FOREARM_RADIUS + 0.01),
                   origin=(LOWER_ARM_LENGTH / 2, 0, 0), rpy=(0, math.pi / 2, 0)),
             _Link(f"{p}Hand", m["hand"], _inertia_box(m["hand"], *HAND_BOX),
-                  com=(HAND_OFFSET_X / 2, 0, -HAND_OFFSET_Z / 2), shape="box", size=HAND_BOX,
+                  com=_com("hand", p), shape="box", size=HAND_BOX,
                   origin=(HAND_OFFSET_X * 0.55, 0, -HAND_OFFSET_Z / 2), colour="0.3 0.3 0.35 1"),
             _Link(f"{p}Palm", 1e-4, (1e-8, 1e-8, 1e-8)),
         ]
@@ -249,16 +305,16 @@ def urdf_text() -> str:
         ]
         (fx, fy, fz), fc = FOOT_BOX
         links += [
-            _Link(f"{p}Pelvis", m["pelvis"], _inertia_sphere(m["pelvis"], 0.02)),
-            _Link(f"{p}Hip", m["hip"], _inertia_sphere(m["hip"], 0.025)),
+            _Link(f"{p}Pelvis", m["pelvis"], _inertia_sphere(m["pelvis"], 0.02), com=_com("pelvis", p)),
+            _Link(f"{p}Hip", m["hip"], _inertia_sphere(m["hip"], 0.025), com=_com("hip", p)),
             _Link(f"{p}Thigh", m["thigh"], _inertia_cyl(m["thigh"], THIGH_RADIUS, THIGH_LENGTH),
-                  com=(0, 0, -THIGH_LENGTH / 2), shape="capsule",
+                  com=_com("thigh", p), shape="capsule",
                   size=(THIGH_RADIUS, THIGH_LENGTH - 2 * THIGH_RADIUS), origin=(0, 0, -THIGH_LENGTH / 2)),
             _Link(f"{p}Tibia", m["tibia"], _inertia_cyl(m["tibia"], TIBIA_RADIUS, TIBIA_LENGTH),
-                  com=(0, 0, -TIBIA_LENGTH / 2), shape="capsule",
+                  com=_com("tibia", p), shape="capsule",
                   size=(TIBIA_RADIUS, TIBIA_LENGTH - 2 * TIBIA_RADIUS), origin=(0, 0, -TIBIA_LENGTH / 2)),
-            _Link(f"{p}Ankle", m["ankle"], _inertia_sphere(m["ankle"], 0.02)),
-            _Link(f"{p}Foot", m["foot"], _inertia_box(m["foot"], fx, fy, fz), com=fc, shape="box",
+            _Link(f"{p}Ankle", m["ankle"], _inertia_sphere(m["ankle"], 0.02), com=_com("ankle", p)),
+            _Link(f"{p}Foot", m["foot"], _inertia_box(m["foot"], fx, fy, fz), com=_com("foot", p), shape="box",
                   size=(fx, fy, fz), origin=fc, colour="0.95 0.95 0.95 1"),
         ]
         leg = {k: _mirror(v, side) if k in ("HipRoll", "AnkleRoll") else v for k, v in LEG_LIMITS_DEG.items()}
@@ -266,13 +322,13 @@ def urdf_text() -> str:
         joints += [
             _joint_xml(f"{p}HipYawPitch", "torso", f"{p}Pelvis", (0, sy * HIP_OFFSET_Y, -HIP_OFFSET_Z), yp_axis,
                        leg["HipYawPitch"]),
-            _joint_xml(f"{p}HipRoll", f"{p}Pelvis", f"{p}Hip", (0, 0, 0), (1, 0, 0), leg["HipRoll"], effort=40),
-            _joint_xml(f"{p}HipPitch", f"{p}Hip", f"{p}Thigh", (0, 0, 0), (0, 1, 0), leg["HipPitch"], effort=40),
+            _joint_xml(f"{p}HipRoll", f"{p}Pelvis", f"{p}Hip", (0, 0, 0), (1, 0, 0), leg["HipRoll"]),
+            _joint_xml(f"{p}HipPitch", f"{p}Hip", f"{p}Thigh", (0, 0, 0), (0, 1, 0), leg["HipPitch"]),
             _joint_xml(f"{p}KneePitch", f"{p}Thigh", f"{p}Tibia", (0, 0, -THIGH_LENGTH), (0, 1, 0),
-                       leg["KneePitch"], effort=40),
+                       leg["KneePitch"]),
             _joint_xml(f"{p}AnklePitch", f"{p}Tibia", f"{p}Ankle", (0, 0, -TIBIA_LENGTH), (0, 1, 0),
-                       leg["AnklePitch"], effort=40),
-            _joint_xml(f"{p}AnkleRoll", f"{p}Ankle", f"{p}Foot", (0, 0, 0), (1, 0, 0), leg["AnkleRoll"], effort=40),
+                       leg["AnklePitch"]),
+            _joint_xml(f"{p}AnkleRoll", f"{p}Ankle", f"{p}Foot", (0, 0, 0), (1, 0, 0), leg["AnkleRoll"]),
         ]
     body = "\n".join([_link_xml(link) for link in links] + joints)
     return f'<?xml version="1.0"?>\n<robot name="nao_h25_replication">\n{body}\n</robot>\n'

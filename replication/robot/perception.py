@@ -27,6 +27,9 @@ from .sim import BALL_RADIUS, World
 SEARCH_POSES = (("CameraTop", 0.0), ("CameraTop", 20.0), ("CameraBottom", 0.0),
                 ("CameraBottom", 25.0))
 IMAGE_SIZE = (320, 240)  # half NAO resolution: the estimate's spread is reported at this size
+# The search for the ball looks at quarter-size images (a 3 cm ball at 142 cm still covers ~6
+# pixels); centring and the estimate itself use IMAGE_SIZE.  Saves ~9 ms per search render.
+SEARCH_IMAGE_SIZE = (80, 60)
 EDGE_MARGIN_PX = 2
 
 
@@ -83,14 +86,17 @@ def _look(world: World, yaw_deg: float, pitch_deg: float):
 
 def estimate_depth(world: World, side: str = "L", servo_iterations: int = 3) -> DepthEstimate:
     """Find the ball, centre it, and estimate its distance ahead of the ``side`` shoulder (cm)."""
+    if servo_iterations < 1:
+        raise ValueError(f"servo_iterations = {servo_iterations}: the estimate needs at least one "
+                         "full-size image of the centred ball (give 1 or more)")
     W, H = IMAGE_SIZE
     blob = None
     for cam, pitch0 in SEARCH_POSES:
         for yaw0 in (15.0, 0.0, 30.0):
             yaw, pitch = _look(world, yaw0, pitch0)
-            rgb, K = world.camera_image(cam, W, H)
+            rgb, K = world.camera_image(cam, *SEARCH_IMAGE_SIZE)
             blob = find_ball(rgb, K["f_px"])
-            if blob is None or blob.n_pixels < 4:
+            if blob is None:
                 continue
             for _ in range(servo_iterations):
                 # Small-angle servo: pixel offset / focal length is the angle to turn.

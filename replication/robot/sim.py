@@ -93,6 +93,31 @@ def icosphere_obj(subdivisions: int = BALL_MESH_SUBDIVISIONS) -> str:
     return "\n".join(lines) + "\n"
 
 
+class LoadMonitor:
+    """The largest applied torque (N m) and joint speed (rad/s) each joint reached while attached
+    (``world.load_monitor = LoadMonitor()``): checks that no motion exceeds NAO's actuators."""
+
+    def __init__(self):
+        self.torque: dict[str, float] = {}
+        self.speed: dict[str, float] = {}
+
+    def record(self, world: "World") -> None:
+        for name, (j, _, _) in world.joint.items():
+            _, v, _, tau = world.p.getJointState(world.robot, j, physicsClientId=world.cid)
+            self.torque[name] = max(self.torque.get(name, 0.0), abs(tau))
+            self.speed[name] = max(self.speed.get(name, 0.0), abs(v))
+
+    def excess(self, world: "World", tol: float = 1e-6) -> list[str]:
+        """Joints whose recorded torque or speed went past the URDF's limit (empty if none)."""
+        out = []
+        for name, (effort, velocity) in world.actuator.items():
+            if self.torque.get(name, 0.0) > effort + tol:
+                out.append(f"{name}: torque {self.torque[name]:.3f} > {effort} N m")
+            if self.speed.get(name, 0.0) > velocity + tol:
+                out.append(f"{name}: speed {self.speed[name]:.3f} > {velocity} rad/s")
+        return out
+
+
 @dataclass
 class Ball:
     body_id: int
@@ -135,19 +160,21 @@ class World:
             self.robot = p.loadURDF(str(urdf), basePosition=(0, 0, stance.standing_height()),
                                     useFixedBase=fixed_base, flags=flags, physicsClientId=self.cid)
         self.joint = {}
+        self.actuator = {}
         self.link = {}
         for j in range(p.getNumJoints(self.robot, physicsClientId=self.cid)):
             info = p.getJointInfo(self.robot, j, physicsClientId=self.cid)
             self.link[info[12].decode()] = j
             if info[2] == p.JOINT_REVOLUTE:
                 self.joint[info[1].decode()] = (j, info[8], info[9])
+                # (torque limit N m, velocity limit rad/s) as the URDF states them
+                self.actuator[info[1].decode()] = (info[10], info[11])
         for name in ("LFoot", "RFoot"):
             p.changeDynamics(self.robot, self.link[name], lateralFriction=1.0, physicsClientId=self.cid)
         self.ball: Ball | None = None
         # The stance (knees slightly bent) with the torso at its standing height: the soles rest on
         # the floor, also when the base is bolted in place.
-        self.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R"), **stance.stance_angles()},
-                        force=25.0)
+        self.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R"), **stance.stance_angles()})
 
     def close(self):
         if self.cid is not None:
@@ -164,7 +191,10 @@ class World:
         self.close()
 
     # -- state ---------------------------------------------------------------------------
-    def set_joints(self, angles: dict[str, float], *, reset: bool = True, force: float = 30.0):
+    def set_joints(self, angles: dict[str, float], *, reset: bool = True):
+        """Command joint angles (radians) under position control; ``reset`` also puts the joints
+        there at once.  Every motor is capped at its joint's published torque limit and moves at
+        ``body.COMMAND_SPEED_RAD_S`` at most (below every published velocity limit)."""
         p = self.p
         for name, q in angles.items():
             j, lo, hi = self.joint[name]
@@ -174,8 +204,10 @@ class World:
             q = min(max(q, lo), hi)  # only the URDF's 6-decimal rounding of the limit itself
             if reset:
                 p.resetJointState(self.robot, j, q, physicsClientId=self.cid)
-            p.setJointMotorControl2(self.robot, j, p.POSITION_CONTROL, targetPosition=q, force=force,
-                                    maxVelocity=3.0, physicsClientId=self.cid)
+            effort, velocity = self.actuator[name]
+            p.setJointMotorControl2(self.robot, j, p.POSITION_CONTROL, targetPosition=q, force=effort,
+                                    maxVelocity=min(body.COMMAND_SPEED_RAD_S, velocity),
+                                    physicsClientId=self.cid)
 
     def joint_angles(self, names) -> np.ndarray:
         return np.array([self.p.getJointState(self.robot, self.joint[n][0], physicsClientId=self.cid)[0]
@@ -218,6 +250,11 @@ class World:
     def step(self, n: int = 1):
         for _ in range(n):
             self.p.stepSimulation(physicsClientId=self.cid)
+            if self.load_monitor is not None:
+                self.load_monitor.record(self)
+
+    #: Set to a :class:`LoadMonitor` to record every joint's torque and speed after each step.
+    load_monitor = None
 
     def total_mass(self) -> float:
         """The robot's mass; a fixed base has mass 0 in PyBullet, so the torso's URDF mass is used."""
@@ -235,7 +272,11 @@ class World:
         ahead of the shoulder (the current one, or ``shoulder`` given), ``lateral_cm`` sideways,
         ``BALL_BELOW_SHOULDER`` below it (world coordinates, m)."""
         sh = self.shoulder_position(side) if shoulder is None else np.asarray(shoulder, float)
-        return np.array([sh[0] + distance_cm / 100, sh[1] + lateral_cm / 100, sh[2] - BALL_BELOW_SHOULDER])
+        return np.array([sh[0] + distance_cm / 100, sh[1] + lateral_cm / 100, sh[2] - self.ball_below_m])
+
+    #: How far (m) below the shoulder joint the ball centre sits: ``BALL_BELOW_SHOULDER`` unless a
+    #: caller (the ball-height sweep of :mod:`.margins`) sets another height on its world.
+    ball_below_m = BALL_BELOW_SHOULDER
 
     def place_ball(self, distance_m: float, side: str = "L", lateral_m: float = 0.0) -> Ball:
         """Put the ball on its dowel ``distance_m`` straight ahead (horizontally) of the shoulder.

@@ -35,6 +35,9 @@ class RobotDataConfig:
     border_probe_cm: tuple = (20.0, 21.0, 22.0, 23.0, 24.0, 26.0, 30.0)
     step_length_cm: float = 4.0  # NAO doc: MaxStepX default
     walk_probe_steps: int = 3
+    # These fixed-base trials evaluate each reach kinematically (IK solution set, palm by forward
+    # kinematics): identical to the dynamic reach within 0.05 cm (test); True runs the dynamics.
+    reach_dynamics: bool = False
 
     def __post_init__(self):
         if self.n_trials < 8:
@@ -44,7 +47,8 @@ class RobotDataConfig:
                              "lie within the camera-tested 13-142 cm")
 
 
-def present_ball(w: World, distance_cm: float, lateral_cm: float = 0.0, reach: bool = True) -> dict:
+def present_ball(w: World, distance_cm: float, lateral_cm: float = 0.0, reach: bool = True,
+                 dynamics: bool = False) -> dict:
     """One trial: arms at rest, ball placed, camera estimate, and (optionally) a reach for it."""
     from . import body
 
@@ -53,7 +57,7 @@ def present_ball(w: World, distance_cm: float, lateral_cm: float = 0.0, reach: b
     est = perception.estimate_depth(w)
     out = {"estimate_cm": est.estimate_cm, "camera": est.camera}
     if reach:
-        r = reach_mod.reach(w, w.ball.position)
+        r = reach_mod.reach(w, w.ball.position, dynamics=dynamics)
         out.update(hand_error_cm=r.hand_error_cm, success=bool(r.success),
                    palm_ahead_cm=r.horizontal_reach_cm)
     return out
@@ -76,7 +80,8 @@ def collect(cfg: RobotDataConfig, rng: np.random.Generator, progress: bool = Fal
     with World(fixed_base=True) as w:
         for i in it:
             reached = bool(true_cm[i] <= cfg.reach_up_to_cm)
-            t = present_ball(w, float(true_cm[i]), float(lateral_cm[i]), reach=reached)
+            t = present_ball(w, float(true_cm[i]), float(lateral_cm[i]), reach=reached,
+                             dynamics=cfg.reach_dynamics)
             rec["true_cm"].append(float(true_cm[i]))
             rec["lateral_cm"].append(float(lateral_cm[i]))
             rec["estimate_cm"].append(t["estimate_cm"])
@@ -92,7 +97,7 @@ def collect(cfg: RobotDataConfig, rng: np.random.Generator, progress: bool = Fal
                     rec[k].append(v)
         probes = []
         for d in cfg.border_probe_cm:
-            t = present_ball(w, d)
+            t = present_ball(w, d, dynamics=cfg.reach_dynamics)
             probes.append({"target_cm": d, "palm_ahead_cm": t["palm_ahead_cm"],
                            "hand_error_cm": t["hand_error_cm"], "success": t["success"]})
     with World(fixed_base=False) as w:

@@ -70,7 +70,7 @@ def settle_standing(world: World, seconds: float = 0.5):
     p = world.p
     p.resetBasePositionAndOrientation(world.robot, [0, 0, standing_height() + 0.002], [0, 0, 0, 1],
                                       physicsClientId=world.cid)
-    world.set_joints(stance_angles(), force=25.0)
+    world.set_joints(stance_angles())
     world.step(int(seconds / TIME_STEP))
 
 
@@ -96,7 +96,7 @@ def walk(world: World, n_steps: int, step_length_m: float = 0.04,
             s = 0.5 - 0.5 * math.cos(math.pi * i / ticks)
             lerp = lambda u, v: tuple(ui + s * (vi - ui) for ui, vi in zip(u, v))  # noqa: E731
             world.set_joints(stance_angles(lerp(a[0], b[0]), lerp(a[1], b[1]), lerp(a[2], b[2])),
-                             reset=False, force=25.0)
+                             reset=False)
             world.step()
         trace.append(np.array(p.getBasePositionAndOrientation(world.robot, physicsClientId=world.cid)[0]))
     world.step(int(0.3 / TIME_STEP))
