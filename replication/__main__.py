@@ -43,7 +43,7 @@ def _parser() -> argparse.ArgumentParser:
     inf = sub.add_parser("infants", help="infant data: analyse a lab's file, or regenerate the reconstruction")
     isub = inf.add_subparsers(dest="infants_command", required=True)
     an = isub.add_parser("analyse", help="run every pre-declared infant test on a file or folder")
-    an.add_argument("path", type=Path, help="a CSV in the schema of data/infants/schema.json, or a "
+    an.add_argument("path", type=Path, help="a CSV in the Table Schema data/infants/trials.schema.json, or a "
                     "folder with study1.csv and/or study2.csv")
     an.add_argument("--json", action="store_true", help="print the result as JSON")
     isub.add_parser("reconstruct", help="regenerate the reconstructed infant data files (and SHA256SUMS)")

@@ -16,21 +16,28 @@ def _write(tmp_path, rows, header=HEADER, name="bad.csv"):
 
 @pytest.mark.parametrize("rows,header,needle", [
     (["a,1,9m,unknown,30,0,1,1,0"], HEADER.replace(",leaned", ""), "missing column(s) ['leaned']"),
-    (["a,1,10m,unknown,30,0,1,1,0"], HEADER, "row 2, column 'age_group': unknown age_group '10m'"),
-    (["a,2,12m,crawler,30,0,1,1,0"], HEADER, "unknown walking_group 'crawler'"),
+    (["a,1,10m,unknown,30,0,1,1,0"], HEADER, "row 2, column 'age_group': constraint error in cell '10m': constraint \"enum\""),
+    (["a,2,12m,crawler,30,0,1,1,0"], HEADER, "row 2, column 'walking_group': constraint error in cell 'crawler'"),
     (["a,1,9m,unknown,33,0,1,1,0"], HEADER, "distance 33 cm is not in Study 1's design"),
-    (["a,1,9m,unknown,30,0,2,1,0"], HEADER, "column 'reached': must be 0 or 1"),
-    (["a,1,9m,unknown,30,0,1,1,0", "a,1,9m,unknown,30,0,0,0,0"], HEADER, "row 3: duplicate trial"),
-    (["a,1,9m,unknown,30,-1,1,1,0"], HEADER, "'trial_index': must be >= 0"),
-    (["a,1,9m,unknown,30,0,1,1"], HEADER, "8 fields, the header has 9"),
+    (["a,1,9m,unknown,30,0,2,1,0"], HEADER, "row 2, column 'reached': constraint error in cell '2': constraint \"enum\" is \"[0, 1]\""),
+    (["a,1,9m,unknown,30,0,1,1,0", "a,1,9m,unknown,30,0,0,0,0"], HEADER, "row 3: Row at position \"3\" violates the primary key: the same as in the row at position 2"),
+    (["a,1,9m,unknown,30,-1,1,1,0"], HEADER, "row 2, column 'trial_index': constraint error in cell '-1': constraint \"minimum\" is \"0\""),
+    (["a,1,9m,unknown,30,0,1,1"], HEADER, "row 2, column 'leaned': Row at position \"2\" has a missing cell"),
     # schema v2 / faults: every case names file, row and column
     (["a,1,9m,unknown,30,0,1,1,0", "a,1,12m,unknown,37,0,1,1,0"], HEADER, "row 3, columns 'age_group'/'walking_group': infant a"),
-    ([",1,9m,unknown,30,0,1,1,0"], HEADER, "row 2, column 'infant_id': empty identifier"),
+    ([",1,9m,unknown,30,0,1,1,0"], HEADER, "row 2, column 'infant_id': constraint error in cell '': constraint \"required\""),
     (["a,2,9m,non_walker,30,0,1,1,0"], HEADER, "row 2, column 'age_group': Study 2 infants are 12-month-olds"),
     (["a,1,9m,unknown,30,0,0,1,0"], HEADER, "row 2, column 'contact': contact = 1 with reached = 0"),
     (["a,1,9m,unknown,30,0,1,1,0,1,0"], HEADER + ",leaned,x", "duplicate column name(s) ['leaned']"),
     (["a;1;9m;unknown;30;0;1;1;0"], HEADER.replace(",", ";"), "separated by semicolons"),
     (["a,1,9m,unknown,30,0,1,1,0,1,"], HEADER + ",excluded,exclusion_reason", "an excluded row needs a reason"),
+    (["a,1,9m,unknown,30cm,0,1,1,0"], HEADER, "row 2, column 'distance_cm': type error in cell '30cm'"),
+    (["a,x,9m,unknown,30,0,1,1,0"], HEADER, "row 2, column 'study': type error in cell 'x'"),
+    (["a,1,9m,unknown,30,0,1,1,0,7"], HEADER, "row 2: Row at position \"2\" has an extra value"),
+    (["a,1,9m,unknown,30,0,1,1,0,x"], HEADER + ",age_days", "row 2, column 'age_days': type error in cell 'x'"),
+    (["a,1,9m,unknown,30,0,1,1,0,3"], HEADER + ",communicated", "row 2, column 'communicated': constraint error"),
+    (["a,1,9m,unknown,30,0,1,1,0", "a,1,9m,unknown,37,0,1,1,0", "a,1,9m,unknown,30,0,1,1,0"], HEADER,
+     "row 4: Row at position \"4\" violates the primary key"),
 ])
 def test_loader_errors_name_file_row_and_problem(tmp_path, rows, header, needle):
     p = _write(tmp_path, rows, header)
@@ -54,6 +61,8 @@ def test_reconstruction_is_deterministic_and_reproduces_the_shipped_files(tmp_pa
     sums = reconstruct.write_reconstructed(directory=tmp_path)
     for name, h in sums.items():
         assert h == sha256_file(data.DATA_DIR / name)
+    # the Data Package's hashes, header rows and generating parameters are those of the files
+    assert (tmp_path / "datapackage.json").read_text() == (data.DATA_DIR / "datapackage.json").read_text()
 
 
 def test_reconstruction_satisfies_the_claims_directions():
@@ -142,3 +151,50 @@ def test_the_same_infant_id_may_appear_in_both_studies(tmp_path):
 def test_cohen_kappa():
     assert data.cohen_kappa([1, 0, 1, 0], [1, 0, 1, 0]) == 1.0
     assert data.cohen_kappa([1, 1, 0, 0], [1, 0, 1, 0]) == 0.0
+
+
+def test_the_data_package_passes_frictionless_validation():
+    from replication.infants import package
+
+    assert package.validate() == []
+    desc = data.package_descriptor()
+    for res in desc["resources"]:
+        if res["name"].startswith("study"):
+            assert data.RECONSTRUCTED_LABEL in res["title"] and data.RECONSTRUCTED_LABEL in res["description"]
+            assert res["schema"] == "trials.schema.json"
+            assert res["x-generating-parameters"]["seed"] == reconstruct.ReconstructionParams().seed
+    assert desc["licenses"] and desc["sources"]
+
+
+def test_a_broken_data_package_is_reported_by_resource_row_and_field(tmp_path):
+    import shutil
+
+    from replication.infants import package
+
+    for f in ("datapackage.json", "trials.schema.json", "claims.json", reconstruct.reconstructed_path(2).name):
+        shutil.copy(data.DATA_DIR / f, tmp_path / f)
+    p1 = reconstruct.reconstructed_path(1).name
+    text = (data.DATA_DIR / p1).read_text().replace("\ns1-9m-01,1,9m,unknown,30,0,", "\ns1-9m-01,1,9m,unknown,3O,0,", 1)
+    (tmp_path / p1).write_text(text)
+    errors = package.validate(tmp_path / "datapackage.json")
+    cells = [e for e in errors if e["type"] == "type-error"]
+    assert cells and cells[0]["resource"] == "study1" and cells[0]["row"] == 6 and cells[0]["field"] == "distance_cm"
+    assert any(e["type"] == "hash-count" or "hash" in e["type"] for e in errors)  # the checksum no longer matches
+
+
+def test_the_loader_reads_its_column_rules_from_the_table_schema(tmp_path, monkeypatch):
+    p = _write(tmp_path, ["a,1,15m,unknown,30,0,1,1,0"])
+    with pytest.raises(data.InfantDataError, match="age_group"):
+        data.load_trials(p)
+    ts = data.table_schema()
+    next(f for f in ts["fields"] if f["name"] == "age_group")["constraints"]["enum"].append("15m")
+    monkeypatch.setattr(data, "table_schema", lambda: ts)
+    assert data.load_trials(p)["age_group"].tolist() == ["15m"]
+
+
+def test_the_shipped_files_carry_every_schema_column():
+    names = [f["name"] for f in data.table_schema()["fields"]]
+    for study in (1, 2):
+        header = next(line for line in data.reconstructed_path(study).read_text().splitlines()
+                      if not line.startswith("#"))
+        assert header.split(",") == names

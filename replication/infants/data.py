@@ -40,8 +40,21 @@ def claims() -> list[dict]:
     return claims_document()["claims"]
 
 
-def schema() -> dict:
-    return json.loads((DATA_DIR / "schema.json").read_text())
+def table_schema() -> dict:
+    """``data/infants/trials.schema.json``: the Frictionless Table Schema of the trial files -- the
+    one source of the column rules (names, types, allowed values, requirements, primary key)."""
+    return json.loads((DATA_DIR / "trials.schema.json").read_text())
+
+
+def package_descriptor() -> dict:
+    """``data/infants/datapackage.json``: the Data Package (resources, licence, provenance, and the
+    rules across rows that a Table Schema cannot state: ``x-design-distances-cm``, ...)."""
+    return json.loads((DATA_DIR / "datapackage.json").read_text())
+
+
+def design_distances_cm() -> dict[int, set[float]]:
+    """Each study's design distances (cm), from the Data Package."""
+    return {int(k): set(map(float, v)) for k, v in package_descriptor()["x-design-distances-cm"].items()}
 
 
 @dataclass
@@ -79,12 +92,6 @@ class InfantData:
         return self.provenance.startswith("Reconstructed")
 
 
-def _parse_binary(value: str, where: str, col: str) -> int:
-    if value not in ("0", "1"):
-        raise InfantDataError(f"{where}, column '{col}': must be 0 or 1, got {value!r}")
-    return int(value)
-
-
 def cohen_kappa(a, b) -> float:
     """Cohen's kappa of two binary codings of the same trials (NaN if undefined)."""
     a, b = np.asarray(a, int), np.asarray(b, int)
@@ -95,14 +102,58 @@ def cohen_kappa(a, b) -> float:
     return float("nan") if pe == 1 else (po - pe) / (1 - pe)
 
 
-def parse_csv(text: str, path: str, provenance: str | None = None) -> InfantData:
-    """Parse and validate CSV text against the schema; errors name the file, row and column.
+def _describe(e, where: str) -> str:
+    """One frictionless error as ``FILE, row R, column 'C': <frictionless title and note>``."""
+    field_name = getattr(e, "field_name", None)
+    if not field_name:
+        return f"{where}: {e.message}"
+    if e.type in ("missing-cell", "extra-cell"):
+        return f"{where}, column '{field_name}': {e.message}"
+    note = f": {e.note}" if e.note else ""
+    return f"{where}, column '{field_name}': {e.title.lower()} in cell {e.cell!r}{note}"
 
-    Rows are numbered as a spreadsheet shows them (the first line of the file is row 1).
+
+def _frictionless_rows(text: str, header: list[str], header_row: int, ts: dict, path: str):
+    """Validate the table against the Table Schema with ``frictionless`` and yield
+    ``(row number, typed values)``; the first error is raised naming file, row and field."""
+    import frictionless as fl
+
+    spec = {f["name"]: f for f in ts["fields"]}
+    fields = [spec.get(h, {"name": h, "type": "string"}) for h in header]  # extra columns: text
+    descriptor = {"fields": fields, "missingValues": ts.get("missingValues", [""]),
+                  "primaryKey": [k for k in ts["primaryKey"] if k in header]}
+    resource = fl.Resource(text.encode("utf-8"), format="csv", schema=fl.Schema.from_descriptor(descriptor),
+                           dialect=fl.Dialect.from_descriptor({"headerRows": [header_row]}))
+    errors, rows = [], []
+    with resource:
+        for e in resource.header.errors:
+            errors.append(f"{path}, row {header_row}: {e.message}")
+        for row in resource.row_stream:
+            if any(e.type == "blank-row" for e in row.errors):  # a spreadsheet's empty line: no trial
+                continue
+            # A row's shape first (a missing or extra cell explains the cell errors after it).
+            for e in sorted(row.errors, key=lambda e: e.type not in ("missing-cell", "extra-cell")):
+                errors.append(_describe(e, f"{path}, row {row.row_number}"))
+            rows.append((row.row_number, row.to_dict()))
+    if errors:
+        more = f" ({len(errors) - 1} more error(s); `frictionless validate` lists them all)" if len(errors) > 1 else ""
+        raise InfantDataError(errors[0] + more)
+    return rows
+
+
+def parse_csv(text: str, path: str, provenance: str | None = None) -> InfantData:
+    """Parse and validate CSV text; errors name the file, row and column.
+
+    The column rules come from the Table Schema (:func:`table_schema`), checked by ``frictionless``;
+    this function adds only what a Table Schema cannot say: the file's layout (comment block,
+    separator), the rules across rows (design distances per study, Study 2's age group, groups
+    constant per infant, contact implies a reach, a reason for each exclusion) and the
+    primary/second coder split.  Rows are numbered as a spreadsheet shows them (line 1 = row 1).
     """
-    sch = schema()
-    spec = {c["name"]: c for c in sch["columns"]}
-    required = [c["name"] for c in sch["columns"] if c.get("required", True)]
+    ts = table_schema()
+    spec = {f["name"]: f for f in ts["fields"]}
+    names = [f["name"] for f in ts["fields"]]
+    required = [f["name"] for f in ts["fields"] if f.get("constraints", {}).get("required")]
     if text.startswith("\ufeff"):
         text = text[1:]  # Excel's "CSV UTF-8" byte-order mark
     lines = text.splitlines()
@@ -114,9 +165,8 @@ def parse_csv(text: str, path: str, provenance: str | None = None) -> InfantData
             n_lead += 1
         else:
             break
-    reader = csv.reader(io.StringIO("\n".join(lines[n_lead:])))
     try:
-        header = next(reader)
+        header = next(csv.reader(io.StringIO("\n".join(lines[n_lead:n_lead + 1]))))
     except StopIteration:
         raise InfantDataError(f"{path}: the file has no header row; expected columns {required}") from None
     header = [h.strip() for h in header]
@@ -131,78 +181,38 @@ def parse_csv(text: str, path: str, provenance: str | None = None) -> InfantData
     missing = [n for n in required if n not in header]
     if missing:
         raise InfantDataError(f"{path}: missing column(s) {missing}; the schema needs {required} "
-                              f"(data/infants/schema.json)")
-    names = [c["name"] for c in sch["columns"]]
+                              f"(data/infants/trials.schema.json)")
     extra = [h for h in header if h not in spec]
-    pos = {n: header.index(n) for n in names if n in header}
-    design = {int(k): set(map(float, v)) for k, v in sch["design_distances_cm"].items()}
+    design = design_distances_cm()
     cols = {n: [] for n in names + extra}
     second = []  # (key, reached, contact, leaned) of rows by another coder
-    seen, attrs = {}, {}
+    attrs = {}
     primary_coder = None
     n_excluded = 0
-    for r, row in enumerate(reader, start=hrow + 1):
-        if not row or all(not c.strip() for c in row):
-            continue
+    absent = {n: spec[n].get("x-default-when-absent") for n in names}
+    for r, v in _frictionless_rows("\n".join(lines), header, hrow, ts, path):
         where = f"{path}, row {r}"
-        if len(row) != len(header):
-            raise InfantDataError(f"{where}: {len(row)} fields, the header has {len(header)}")
-        v = {n: (row[pos[n]].strip() if n in pos else spec[n].get("default", "")) for n in names}
-        if not v["infant_id"]:
-            raise InfantDataError(f"{where}, column 'infant_id': empty identifier")
-        try:
-            study = int(v["study"])
-        except ValueError:
-            raise InfantDataError(f"{where}, column 'study': must be 1 or 2, got {v['study']!r}") from None
-        if study not in spec["study"]["allowed"]:
-            raise InfantDataError(f"{where}, column 'study': must be 1 or 2, got {study}")
-        for col in ("age_group", "walking_group"):
-            if v[col] not in spec[col]["allowed"]:
-                raise InfantDataError(f"{where}, column '{col}': unknown {col} {v[col]!r}; allowed: "
-                                      f"{spec[col]['allowed']}")
+        study, dist = v["study"], float(v["distance_cm"])
         if study == 2 and v["age_group"] != "12m":
             raise InfantDataError(f"{where}, column 'age_group': Study 2 infants are 12-month-olds, got "
                                   f"{v['age_group']!r}")
-        try:
-            dist = float(v["distance_cm"])
-        except ValueError:
-            raise InfantDataError(f"{where}, column 'distance_cm': not a number: {v['distance_cm']!r}") from None
         if dist not in design[study]:
             raise InfantDataError(f"{where}, column 'distance_cm': distance {dist:g} cm is not in Study "
                                   f"{study}'s design {sorted(design[study])} cm")
-        try:
-            trial = int(v["trial_index"])
-        except ValueError:
-            raise InfantDataError(f"{where}, column 'trial_index': must be a whole number, got "
-                                  f"{v['trial_index']!r}") from None
-        if trial < 0:
-            raise InfantDataError(f"{where}, column 'trial_index': must be >= 0, got {trial}")
-        b = {col: _parse_binary(v[col], where, col) for col in ("reached", "contact", "leaned")}
+        b = {col: int(v[col]) for col in ("reached", "contact", "leaned")}
         if b["contact"] and not b["reached"]:
             raise InfantDataError(f"{where}, column 'contact': contact = 1 with reached = 0 (contact "
                                   "implies a reach)")
-        opt = {}
-        opt["communicated"] = _parse_binary(v["communicated"], where, "communicated") if v["communicated"] else -1
-        for col, cast in (("age_days", int), ("walking_experience_weeks", float)):
-            if v[col]:
-                try:
-                    opt[col] = cast(v[col])
-                except ValueError:
-                    raise InfantDataError(f"{where}, column '{col}': not a {cast.__name__}: {v[col]!r}") from None
-                if opt[col] < 0:
-                    raise InfantDataError(f"{where}, column '{col}': must be >= 0, got {opt[col]}")
-            else:
-                opt[col] = np.nan
-        excluded = _parse_binary(v["excluded"] or "0", where, "excluded")
-        if excluded and not v["exclusion_reason"]:
+        opt = {"communicated": -1 if v.get("communicated") is None else int(v["communicated"]),
+               "age_days": np.nan if v.get("age_days") is None else int(v["age_days"]),
+               "walking_experience_weeks": np.nan if v.get("walking_experience_weeks") is None
+               else float(v["walking_experience_weeks"])}
+        excluded = int(v["excluded"]) if v.get("excluded") is not None else int(absent["excluded"])
+        if excluded and not v.get("exclusion_reason"):
             raise InfantDataError(f"{where}, column 'exclusion_reason': an excluded row needs a reason")
-        coder = v["coder_id"] or "1"
+        coder = v.get("coder_id") or absent["coder_id"]
         primary_coder = primary_coder or coder
-        key = (study, v["infant_id"], dist, trial, coder)
-        if key in seen:
-            raise InfantDataError(f"{where}: duplicate trial (study {study}, infant {key[1]}, {dist:g} cm, "
-                                  f"trial {trial}, coder {coder}); first seen at row {seen[key]}")
-        seen[key] = r
+        key = (study, v["infant_id"], dist, int(v["trial_index"]), coder)
         ident = (study, v["infant_id"])
         a = (v["age_group"], v["walking_group"])
         if ident in attrs and attrs[ident][0] != a:
@@ -228,9 +238,9 @@ def parse_csv(text: str, path: str, provenance: str | None = None) -> InfantData
         cols["age_group"].append(v["age_group"])
         cols["walking_group"].append(v["walking_group"])
         cols["distance_cm"].append(dist)
-        cols["trial_index"].append(trial)
+        cols["trial_index"].append(int(v["trial_index"]))
         for col in extra:
-            cols[col].append(row[header.index(col)])
+            cols[col].append("" if v[col] is None else v[col])
     if not cols["infant_id"]:
         raise InfantDataError(f"{path}: no data rows (after {n_excluded} excluded)")
     if provenance is None:
@@ -297,7 +307,7 @@ def load_path(path) -> dict:
     p = Path(path)
     if not p.exists():
         raise InfantDataError(f"{p}: no such file or folder; give a CSV in the schema of "
-                              "data/infants/schema.json, or a folder with study1.csv / study2.csv")
+                              "data/infants/trials.schema.json, or a folder with study1.csv / study2.csv")
     if p.is_dir():
         out = {}
         for s in (1, 2):

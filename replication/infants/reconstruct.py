@@ -56,8 +56,16 @@ class ReconstructionParams:
     })
 
 
-COLUMNS = ("infant_id", "study", "age_group", "walking_group", "distance_cm", "trial_index",
-           "reached", "contact", "leaned")
+SIMULATED = ("infant_id", "study", "age_group", "walking_group", "distance_cm", "trial_index",
+             "reached", "contact", "leaned")
+
+
+def _unsimulated_values() -> list[str]:
+    """The values written for the schema's columns the model does not simulate: each column's
+    value-when-absent from the Table Schema (``excluded`` 0, ``coder_id`` 1), else empty."""
+    from .data import table_schema
+
+    return [f.get("x-default-when-absent", "") for f in table_schema()["fields"] if f["name"] not in SIMULATED]
 
 
 def simulate_group(params: ReconstructionParams, g: GroupParams, n_infants: int, rng,
@@ -100,8 +108,13 @@ def render_csv(study: int, params: ReconstructionParams) -> str:
             "# parameters follow the published directions of effect, not any published number.",
             f"# seed={params.seed} boundary_cm={params.boundary_cm} trials_per_distance="
             f"{params.trials_per_distance} infant_sd={params.infant_sd}"]
-    lines = head + [",".join(COLUMNS)]
-    lines += [",".join(map(str, row)) for row in _rows(study, groups, params, rng)]
+    from .data import table_schema
+
+    names = [f["name"] for f in table_schema()["fields"]]
+    assert tuple(names[:len(SIMULATED)]) == SIMULATED, "the Table Schema's column order changed"
+    rest = _unsimulated_values()
+    lines = head + [",".join(names)]
+    lines += [",".join([*map(str, row), *rest]) for row in _rows(study, groups, params, rng)]
     return "\n".join(lines) + "\n"
 
 
@@ -117,6 +130,9 @@ def write_reconstructed(params: ReconstructionParams | None = None, directory=No
         sums[path.name] = sha256_file(path)
     atomic_write_text(directory / "SHA256SUMS",
                       "".join(f"{h}  {n}\n" for n, h in sorted(sums.items())))
+    from .package import update_descriptor
+
+    update_descriptor(directory, sums, params_dict(params))
     return sums
 
 
