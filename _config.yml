@@ -57,6 +57,10 @@ sphinx:
     bibtex_reference_style: author_year
     numfig: true
     numfig_secnum_depth: 0
+    # The book's own numbers read "Figure N"; the paper's figures are named "Paper Fig. 4a" in
+    # the captions of their reproductions, so the two numbering schemes cannot be confused.
+    numfig_format:
+      figure: "Figure %s"
     nb_merge_streams: true
     html_last_updated_fmt: ""
     mathjax3_config:

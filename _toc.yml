@@ -8,7 +8,10 @@ chapters:
   - file: book/experiment1
   - file: book/experiment2
   - file: book/scorecard
+  - file: book/explorer
+  - file: book/limitations
   - file: book/deviations
   - file: book/reproducing
   - file: book/configuration
   - file: book/api
+  - file: CHANGELOG

@@ -1,2 +1,2 @@
 """Reference replication of Grzyb, Castelló & del Pobil, "Reachable by walking" (RobotDoC 2012)."""
-__version__ = "0.1.0"
+__version__ = "0.2.0"

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 from functools import lru_cache
+from pathlib import Path
 
 from .config import ReplicationConfig
 from .reproduce import FIGURES, Context, figure_command, render_png
@@ -41,6 +42,22 @@ def glue_figure(fig_id: str, fig=None):
 
     fig = fig if fig is not None else FIGURES[fig_id][1](context())
     glue(fig_id, Image(data=render_png(fig), format="png"), display=False)
+
+
+GENERATED = Path(__file__).resolve().parent.parent / "book" / "_generated"
+
+
+@lru_cache(maxsize=1)
+def generated_outputs() -> dict:
+    """Write the book's downloadable outputs (``results.json``, ``scorecard.json``, Paper Fig. 4a
+    and their ``manifest.json``) into ``book/_generated`` exactly as ``reproduce`` writes them, and
+    return the manifest.  The pages link them with the ``{download}`` role."""
+    import json
+
+    from .reproduce import reproduce
+
+    reproduce(GENERATED, context(), only=["fig4a"], with_results=True)
+    return json.loads((GENERATED / "manifest.json").read_text())
 
 
 def glue_value(name: str, value):

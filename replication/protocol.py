@@ -154,3 +154,46 @@ def resolution_bound_cm(cfg: ReplicationConfig, source, distances_cm) -> list:
                  for n in steps]
         out.append(float(min(worst)))
     return out
+
+
+def border_table(results: dict, robot_data: dict, margins_row: dict, paper_border_cm: float,
+                 infant_boundary_cm: float) -> list[dict]:
+    """Every border figure the book shows, side by side, each with what it measures and where it
+    comes from -- so that 21.7, 21.9, 22.7 and 137.6 cm are not mistaken for one number.
+
+    ``margins_row`` is the ball height's row of :func:`replication.robot.margins.reach_margins`;
+    ``paper_border_cm`` is the paper's stated value (a claim, not a result);
+    ``infant_boundary_cm`` the reconstruction's assumed infant border (an OPEN parameter).
+    """
+    e1, e2 = results["exp1"], results["exp2_walking_blocked"]
+    b = e1["border_at_resolution"]
+    lo, hi = np.asarray(b["low_true_cm"], float), np.asarray(b["high_true_cm"], float)
+    ok = np.isfinite(lo) & np.isfinite(hi)
+    hi_range = results["meta"]["config"]["coding"]["high_cm"]
+    e2_mean = float(np.mean(e2["border_true_cm"]["mean"]))
+
+    def row(what, value, measures, source):
+        return {"border": what, "value (cm)": value, "what it measures": measures, "source": source}
+
+    return [
+        row("paper: border of reachable space", f"≈ {paper_border_cm:g}", "the paper's statement",
+            "paper §3, §4.2 (a claim, not a result)"),
+        row("arm: farthest palm along the ball line", round(float(robot_data["reach_border_cm"]), 2),
+            "how far ahead of the shoulder the palm gets (geometry)", "simulated NAO, border probes"),
+        row("arm: success border (1 cm rule)", round(float(margins_row["success_border_cm"]), 2),
+            "farthest ball reached within 1 cm", "simulated NAO, bisection (robot chapter)"),
+        row("Exp. 1: learned border, true distance (mean of seeds)",
+            round(float(np.mean(e1["border_true_cm"]["mean"])), 2),
+            "where max-Q crosses the threshold, interpolated", "model, results.json exp1.border_true_cm"),
+        row("Exp. 1: learned border at the model's resolution",
+            f"{np.mean(lo[ok]):.2f}–{np.mean(hi[ok]):.2f}" if ok.any() else "—",
+            "the farthest input unit predicted reachable (its receptive field)",
+            "model, exp1.border_at_resolution (the scorecard's rule)"),
+        row("Exp. 2 (walking blocked): learned border", round(e2_mean, 2),
+            "as for Exp. 1" + (f"; at the range's end ({hi_range:g} cm): everything is reachable"
+                               if e2_mean >= 0.95 * hi_range else ""),
+            "model, exp2_walking_blocked.border_true_cm"),
+        row("infants: assumed reachable border", f"{infant_boundary_cm:g}",
+            "the reconstruction's border for a seated infant (leaning allowed)",
+            "OPEN parameter of the reconstruction (not the authors' data)"),
+    ]

@@ -169,7 +169,7 @@ def _fig4a(ctx):
 
 
 FIGURES = {
-    "fig1": ("Fig. 1 re-drawn: far reaching by walking group", lambda c: figures.fig1_far_reach_by_walking_group(c.study2)),
+    "fig1": ("Paper Fig. 1 (re-drawn, reconstructed data): far reaching by walking group", lambda c: figures.fig1_far_reach_by_walking_group(c.study2)),
     "fig-age": ("Study 1: 9- vs 12-month reach rate by distance", lambda c: figures.fig_infant_age_curves(c.study1)),
     "fig-power": ("Power of the infant designs", lambda c: figures.fig_power(c.power)),
     "fig-reward": ("Eq. 3 under each reading", lambda c: figures.fig_reward_readings()),
@@ -187,8 +187,8 @@ FIGURES = {
     "fig-walk-reach-setup": ("Exp. 2 set-up (scripted: the steps each distance needs), walking, then "
                              "reaching, at 21, 23 and 26 cm",
                              lambda c: figures.fig_reach_snapshots((21, 23, 26), walk_steps=c.steps_needed_at((21, 23, 26)))),
-    "fig4a": ("Fig. 4a: Exp. 1 reach attempts per distance", _fig4a),
-    "fig4b": ("Fig. 4b: Exp. 2 (walking blocked) beside Exp. 1", lambda c: figures.fig4b(c.results)),
+    "fig4a": ("Paper Fig. 4a (reproduced): Exp. 1 reach attempts per distance", _fig4a),
+    "fig4b": ("Paper Fig. 4b (reproduced): Exp. 2 (walking blocked) beside Exp. 1", lambda c: figures.fig4b(c.results)),
     "fig-walking-enabled": ("Exp. 2 with walking enabled: success and reach error",
                             lambda c: figures.fig_walking_enabled(c.results)),
     "fig-sensitivity": ("Verdicts under each open choice", lambda c: figures.fig_sensitivity(c.sensitivity)),
@@ -263,10 +263,14 @@ def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True)
     it, and an interrupted run leaves no manifest (its partial outputs are detectable).  Entries
     of outputs this run did not touch are kept only if their file still matches them.
     """
+    import time
+
     from tqdm.auto import tqdm
 
     from .results import versions
     from .settings import writable_dir
+
+    started = time.perf_counter()
 
     out_dir = writable_dir(out_dir, "--out")
     with _out_lock(out_dir):
@@ -309,7 +313,11 @@ def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True)
                 outputs[name] = entry
         from . import __version__
 
+        from .citation import git_commit
+
+        # git commit and runtime describe this run; they are not inputs of any output file.
         manifest = {"package_version": __version__, "code_version": code_version_hash(),
+                    "git": git_commit(), "runtime_s": round(time.perf_counter() - started, 1),
                     "seeds": list(ctx.spec.seeds), "quick": ctx.quick, "run_spec": asdict(ctx.spec),
                     "config": ctx.cfg.to_dict(), "config_hash": content_hash(ctx.cfg.to_dict()),
                     "versions": versions(), "data": _data_checksums(),

@@ -3,6 +3,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -55,9 +56,10 @@ def test_toc_lists_every_chapter_and_each_is_an_executable_myst_notebook():
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
     files = [toc["root"]] + [c["file"] for c in toc["chapters"]]
     expected = ["intro", "infants", "statistics", "model", "robot", "experiment1", "experiment2",
-                "scorecard", "deviations", "reproducing", "configuration", "api"]
+                "scorecard", "explorer", "limitations", "deviations", "reproducing", "configuration",
+                "api", "CHANGELOG"]
     assert [Path(f).name for f in files] == expected
-    for f in files[:-1]:  # the API page is autodoc, not a notebook
+    for f in files[:-2]:  # the API page is autodoc and the changelog plain text, not notebooks
         text = (ROOT / f"{f}.md").read_text()
         assert "format_name: myst" in text, f
         assert "```{code-cell}" in text and "replication" in text, f
@@ -97,6 +99,8 @@ def test_citation_cff_is_valid():
     from replication import __version__
 
     assert cff["version"] == __version__
+    first = next(line for line in (ROOT / "CHANGELOG.md").read_text().splitlines() if line.startswith("## "))
+    assert first.startswith(f"## {__version__} "), "the changelog's newest entry is this version"
     assert "Reachable by walking" in cff["preferred-citation"]["title"]
 
 
@@ -136,3 +140,20 @@ def test_lab_extra_lock_is_hashed_and_pins_the_books_versions():
     assert {"jupyterlab", "jupytext"} <= set(lab)
     assert all(lab[k] == v for k, v in main.items()), "the lab extra must not move the book's pins"
     assert "lab:" in (root / "Makefile").read_text()
+
+
+@pytest.mark.browser
+def test_the_pdf_conversion_prints_a_single_page_build(tmp_path):
+    from replication.pdf import html_to_pdf
+
+    (tmp_path / "b").mkdir()
+    book = _mini_book(tmp_path / "b", "print('PDF check', 6 * 7)")
+    r = subprocess.run([str(JB), "build", str(book), "--builder", "singlehtml", "-n", "-W", "--keep-going"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    pdf = html_to_pdf(book / "_build" / "singlehtml" / "index.html", tmp_path / "out" / "book.pdf")
+    data = pdf.read_bytes()
+    assert data.startswith(b"%PDF-") and len(data) > 2000
+    assert [p.name for p in pdf.parent.iterdir()] == ["book.pdf"]  # no temporary file left
+    with pytest.raises(FileNotFoundError, match="single-page book"):
+        html_to_pdf(tmp_path / "missing.html", tmp_path / "x.pdf")

@@ -21,25 +21,55 @@ ROOT = Path(__file__).resolve().parent.parent
 HTML = ROOT / "_build" / "html"
 SHOTS = ROOT / "_build" / "screenshots"
 PAGES = ["book/intro", "book/infants", "book/statistics", "book/model", "book/robot",
-         "book/experiment1", "book/experiment2", "book/scorecard", "book/deviations", "book/reproducing", "book/configuration",
-         "book/api"]
+         "book/experiment1", "book/experiment2", "book/scorecard", "book/explorer", "book/limitations",
+         "book/deviations", "book/reproducing", "book/configuration", "book/api", "CHANGELOG"]
 
 pytestmark = pytest.mark.browser
 
 HARNESS = """<!doctype html><html><body><pre id="result">pending</pre><script>
-const page = new URLSearchParams(location.search).get("page");
+const q = new URLSearchParams(location.search);
+const page = q.get("page");
 const f = document.createElement("iframe");
-f.style.width = "1200px"; f.style.height = "900px";
+f.style.width = (q.get("w") || "1280") + "px"; f.style.height = (q.get("h") || "800") + "px";
+f.style.border = "0";
 f.src = page;
 f.onload = async () => {
   const w = f.contentWindow, d = f.contentDocument;
   try { if (w.MathJax && w.MathJax.startup) { await w.MathJax.startup.promise; } } catch (e) {}
   await new Promise(r => setTimeout(r, 500));
-  const imgs = [...d.images].map(i => ({src: i.getAttribute("src"), ok: i.complete && i.naturalWidth > 0}));
+  const imgs = [...d.images].map(i => ({src: (i.getAttribute("src") || "").slice(0, 120),
+                                        ok: i.complete && i.naturalWidth > 0}));
   const mathSrc = d.querySelectorAll(".math, span.math, div.math").length;
   const mathOut = d.querySelectorAll("mjx-container").length;
   const text = d.body.innerText;
-  const out = {imgs, mathSrc, mathOut, mathjax: !!(w.MathJax && w.MathJax.version),
+  const col = d.querySelector("article.bd-article") || d.querySelector("main") || d.body;
+  const right = col.getBoundingClientRect().right;
+  const scrolls = el => { for (let e = el.parentElement; e && e !== col; e = e.parentElement) {
+      const o = w.getComputedStyle(e).overflowX; if (o === "auto" || o === "scroll" || o === "hidden") return true; }
+    return false; };
+  const wide = [...col.querySelectorAll("*")].filter(e => e.getBoundingClientRect().width > 0 &&
+      e.getBoundingClientRect().right > right + 1 && !scrolls(e))
+    .slice(0, 10).map(e => e.tagName + "." + e.className + ": " + (e.textContent || "").slice(0, 40));
+  const figimgs = [...col.querySelectorAll("figure img, img.explorer-panels")].map(i => ({
+      src: (i.getAttribute("src") || "").slice(0, 80), natural: i.naturalWidth, shown: i.clientWidth}));
+  const captions = [...col.querySelectorAll("figure")].map(fg => {
+      const c = fg.querySelector("figcaption"); return c ? c.textContent : ""; });
+  const tables = [...col.querySelectorAll("table")];
+  const firstTableTop = tables.length ? tables[0].getBoundingClientRect().top + w.scrollY : null;
+  let explorer = null;
+  const root = d.getElementById("sensitivity-explorer");
+  if (root) {
+    const img = root.querySelector("img.explorer-panels"), sel = root.querySelectorAll("select");
+    const before = img.src, s1 = sel[sel.length - 1];
+    s1.value = s1.options[1].value; s1.dispatchEvent(new w.Event("change"));
+    await new Promise(r => setTimeout(r, 800));
+    explorer = {selects: sel.length, changed: img.src !== before, loaded: img.complete && img.naturalWidth > 0,
+      label: root.querySelector(".explorer-current").textContent,
+      rows: root.querySelectorAll("tbody.explorer-verdicts tr").length};
+  }
+  const downloads = [...d.querySelectorAll("a.download")].map(a => a.getAttribute("href"));
+  const out = {imgs, mathSrc, mathOut, mathjax: !!(w.MathJax && w.MathJax.version), wide, figimgs,
+    captions, firstTableTop, explorer, downloads,
     traceback: /Traceback \\(most recent call last\\)/.test(text),
     stderr: d.querySelectorAll(".stderr, .output.stderr, [data-mime-type='application/vnd.jupyter.stderr']").length};
   document.getElementById("result").textContent = "RESULT" + JSON.stringify(out) + "END";
@@ -103,8 +133,13 @@ def checks(server):
         out[page] = json.loads(m.group(1).replace("&quot;", '"').replace("&amp;", "&"))
         with tempfile.TemporaryDirectory() as tmp:
             subprocess.run([exe, *_flags(tmp), "--window-size=1280,2400", "--virtual-time-budget=20000",
+                            "--hide-scrollbars",
                             f"--screenshot={SHOTS / (Path(page).name + '.png')}", f"{server}/{page}.html"],
                            capture_output=True, text=True, timeout=180)
+    with tempfile.TemporaryDirectory() as tmp:  # what a reader sees first on the landing page
+        subprocess.run([exe, *_flags(tmp), "--window-size=1280,800", "--virtual-time-budget=20000",
+                        "--hide-scrollbars", f"--screenshot={SHOTS / 'intro-first-screen.png'}",
+                        f"{server}/book/intro.html"], capture_output=True, text=True, timeout=180)
     return out
 
 
@@ -188,3 +223,46 @@ def test_no_numpy_scalar_reprs_on_any_page():
         text = (HTML / f"{page}.html").read_text(encoding="utf-8")
         found = re.findall(r"np\.(?:float|int)\d+\(", text)
         assert not found, f"{page}: {found[:3]}"
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_nothing_is_wider_than_the_content_column_outside_a_scroll_box(checks, page):
+    assert not checks[page]["wide"], f"{page}: {checks[page]['wide']}"
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_figure_images_are_drawn_at_least_one_and_a_half_times_their_displayed_width(checks, page):
+    small = [f for f in checks[page]["figimgs"] if f["shown"] and f["natural"] < 1.5 * f["shown"]]
+    assert not small, f"{page}: {small}"
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_every_figure_caption_names_its_command(checks, page):
+    missing = [c[:80] for c in checks[page]["captions"] if "python -m replication" not in c]
+    assert not missing, f"{page}: captions without a command: {missing}"
+
+
+def test_the_landing_page_shows_the_verdict_table_on_its_first_screen(checks):
+    top = checks["book/intro"]["firstTableTop"]
+    assert top is not None and top < 800 - 60, f"the verdict table starts at {top} px (screen: 800 px)"
+
+
+def test_the_explorer_swaps_the_panels_and_the_verdict_row(checks):
+    e = checks["book/explorer"]["explorer"]
+    assert e is not None, "no explorer on the explorer page"
+    assert e["selects"] >= 5 and e["changed"] and e["loaded"], e
+    assert e["label"] != "defaults" and e["rows"] >= 5, e
+
+
+def test_every_download_link_resolves_to_a_file():
+    n = 0
+    for page in PAGES:
+        path = HTML / f"{page}.html"
+        parser = _Links()
+        parser.feed(path.read_text(encoding="utf-8"))
+        for href in parser.hrefs:
+            if "_downloads/" in href:
+                target = (path.parent / unquote(urlparse(href).path)).resolve()
+                assert target.is_file() and target.stat().st_size > 0, f"{page}: {href}"
+                n += 1
+    assert n >= 10, f"only {n} download links in the book"

@@ -96,3 +96,22 @@ def test_list_names_every_figure():
     r = _run(["list"])
     assert r.returncode == 0
     assert all(fid in r.stdout for fid in FIGURES)
+
+
+def test_cite_figure_names_version_commit_command_seeds_and_sha():
+    from replication.citation import cite_figure, git_commit
+
+    entry = {"sha256": "ab" * 32, "command": "python -m replication figure fig4a", "seeds": list(range(20)),
+             "quick": False}
+    m = {"package_version": "9.9.9", "runtime_s": 12.5, "git": {"commit": "0123456789abcdef", "dirty": True},
+         "outputs": {"fig4a.png": entry}}
+    text = cite_figure(m, "fig4a")
+    for part in ("9.9.9", "git commit 0123456789ab (with local changes)", "`python -m replication figure fig4a`",
+                 "seeds 0-19", "sha256 " + "ab" * 32, "12.5 s"):
+        assert part in text, part
+    m["git"] = {"commit": None}
+    assert "no git checkout" in cite_figure(m, "fig4a")
+    with pytest.raises(KeyError, match="figure fig4b"):
+        cite_figure(m, "fig4b")
+    g = git_commit()
+    assert g["commit"] is None or len(g["commit"]) == 40

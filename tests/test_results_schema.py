@@ -77,9 +77,39 @@ def test_figures_text_is_at_least_9_pt_at_the_displayed_size(res):
 
     table = {"claims": ["border"], "claim_labels": {"border": "border"},
              "rows": [{"choice": "defaults", "value": "-", "verdicts": {"border": "replicated"}}]}
+    from replication import explorer
+
+    row = {"exp1_reach_percent": [90.0, 80.0, 70.0, 60.0, 10.0],
+           "exp2_reach_percent": {"13": 90.0, "15": 85.0, "21": 90.0, "23": 90.0, "26": 90.0}}
     for fig in (figures.fig_reward_readings(), figures.fig_learning_curves(res), figures.fig4b(res),
-                figures.fig_walking_enabled(res), figures.fig_sensitivity(table)):
+                figures.fig_walking_enabled(res), figures.fig_sensitivity(table),
+                explorer.panels(dict(row), row)):
         scale = min(1.0, 7.7 / fig.get_figwidth())
         sizes = [t.get_fontsize() for t in fig.findobj(matplotlib.text.Text) if t.get_text().strip()]
         assert sizes and min(sizes) * scale >= figures.MIN_FONT_PT, (fig.get_suptitle(), min(sizes), scale)
         assert fig.get_figwidth() <= 8.0
+
+
+def test_the_explorer_has_a_select_box_per_choice_and_a_view_per_row():
+    from replication import explorer
+
+    def row(choice, value, verdict, exp1):
+        return {"choice": choice, "value": value, "verdicts": {"border": verdict, "exp1_pattern": "partially"},
+                "exp1_border_true_cm": 22.0, "exp1_reach_percent": exp1,
+                "exp2_reach_percent": {"13": 90.0, "23": 50.0}}
+
+    table = {"claims": ["border", "exp1_pattern"], "claim_labels": {"border": "border", "exp1_pattern": "pattern"},
+             "rows": [row("defaults", "-", "replicated", [90.0, 10.0]),
+                      row("step length (cm)", "3.0", "replicated", [90.0, 20.0]),
+                      row("step length (cm)", "5.0", "not replicated", [90.0, 30.0]),
+                      row("decision rule", "softmax", "replicated", [80.0, 10.0])]}
+    data = explorer.explorer_data(table)
+    assert data["choices"] == {"step length (cm)": ["3.0", "5.0"], "decision rule": ["softmax"]}
+    assert set(data["views"]) == {"defaults", "step length (cm) = 3.0", "step length (cm) = 5.0",
+                                  "decision rule = softmax"}
+    moved = data["views"]["step length (cm) = 5.0"]["verdicts"]
+    assert moved[0] == {"claim": "border", "verdict": "not replicated", "moved": True}
+    assert not moved[1]["moved"]
+    assert all(v["image"].startswith("data:image/png;base64,") for v in data["views"].values())
+    page = explorer.explorer_html(table)
+    assert page.count("<select") == 2 and "</script>" in page and "http" not in page.split("<script>")[1]

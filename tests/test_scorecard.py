@@ -129,3 +129,19 @@ def test_sensitivity_helpers_are_rules_with_both_branches():
     assert sensitivity.moved_verdicts(table) == {"border": [("H", 50, "partially")]}
     hit = lambda h: {"training": {"exp2_walk_hit": {"mean": [0.2, h]}}}  # noqa: E731
     assert sensitivity.walk_net_learns(hit(0.51)) and not sensitivity.walk_net_learns(hit(0.5))
+
+
+def test_the_border_table_lists_every_border_with_its_source():
+    from replication.protocol import border_table
+
+    res = {"exp1": {"border_true_cm": {"mean": 22.7},
+                    "border_at_resolution": {"low_true_cm": [21.3, 21.3, None], "high_true_cm": [23.4, 23.4, None]}},
+           "exp2_walking_blocked": {"border_true_cm": {"mean": 140.0}},
+           "meta": {"config": {"coding": {"high_cm": 142.0}}}}
+    res["exp1"]["border_at_resolution"]["low_true_cm"][2] = float("nan")
+    res["exp1"]["border_at_resolution"]["high_true_cm"][2] = float("nan")
+    rows = border_table(res, {"reach_border_cm": 21.9}, {"success_border_cm": 22.69}, 21.0, 42.0)
+    values = [r["value (cm)"] for r in rows]
+    assert values == ["≈ 21", 21.9, 22.69, 22.7, "21.30–23.40", 140.0, "42"]
+    assert "everything is reachable" in rows[5]["what it measures"]
+    assert "claim, not a result" in rows[0]["source"] and "OPEN" in rows[6]["source"]

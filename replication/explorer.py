@@ -1,0 +1,136 @@
+"""The sensitivity explorer: one select box per open choice swaps precomputed Fig. 4a/4b panels
+and the verdict row.  Plain HTML and JavaScript, images embedded as data URIs: it works offline,
+with no server, in the built book and as a saved page.
+
+Only one choice changes at a time (that is what the sensitivity analysis computed), so choosing a
+value in one box sets every other box back to its default.
+"""
+from __future__ import annotations
+
+import base64
+import html
+import json
+
+from . import figures
+
+
+def _key(choice: str, value: str) -> str:
+    return "defaults" if choice == "defaults" else f"{choice} = {value}"
+
+
+def panels(row: dict, base: dict):
+    """Paper Fig. 4a and 4b (reproduced) for one sensitivity row, the defaults in grey beside it."""
+    import matplotlib.pyplot as plt
+
+    d = [float(k) for k in row["exp2_reach_percent"]]
+    fig, axes = plt.subplots(1, 2, figsize=(7.6, 3.6), sharey=True)
+    for ax, title, key in ((axes[0], "Paper Fig. 4a (reproduced): Exp. 1", "exp1"),
+                           (axes[1], "Paper Fig. 4b (reproduced): Exp. 2, walking blocked", "exp2")):
+        get = (lambda r: r["exp1_reach_percent"]) if key == "exp1" else \
+            (lambda r: list(r["exp2_reach_percent"].values()))
+        if row is not base:
+            ax.plot(d, get(base), "o--", color=figures.INFANT_C, label="defaults")
+        ax.plot(d, get(row), "o-", color=figures.ROBOT_C if key == "exp1" else figures.EXP2_C,
+                label="this reading" if row is not base else "defaults")
+        ax.set_title(title, fontsize=10)
+        ax.set_xticks(d, [f"{x:g}" for x in d])
+        ax.set_xlabel("distance (cm)")
+        ax.set_ylim(-3, 103)
+        ax.legend(frameon=False, fontsize=10, loc="lower left")
+    axes[0].set_ylabel("% reach attempts (mean of seeds)")
+    fig.tight_layout()
+    return fig
+
+
+def _png_data_uri(fig) -> str:
+    from .reproduce import render_png
+
+    return "data:image/png;base64," + base64.b64encode(render_png(fig)).decode()
+
+
+def explorer_data(table: dict) -> dict:
+    """Everything the page shows, keyed by ``"choice = value"`` (``"defaults"`` for the base)."""
+    rows = table["rows"]
+    base = rows[0]
+    choices: dict[str, list[str]] = {}
+    for r in rows[1:]:
+        choices.setdefault(r["choice"], []).append(r["value"])
+    views = {}
+    for r in rows:
+        v = r["verdicts"]
+        views[_key(r["choice"], r["value"])] = {
+            "image": _png_data_uri(panels(r, base)),
+            "verdicts": [{"claim": table["claim_labels"][c], "verdict": v[c],
+                          "moved": v[c] != base["verdicts"][c]} for c in table["claims"]],
+            "border_cm": round(float(r["exp1_border_true_cm"]), 2),
+            "exp1": [round(float(x), 1) for x in r["exp1_reach_percent"]],
+            "exp2": [round(float(x), 1) for x in r["exp2_reach_percent"].values()]}
+    return {"choices": choices, "views": views,
+            "distances_cm": [float(k) for k in base["exp2_reach_percent"]]}
+
+
+_SCRIPT = """
+(function () {
+  var root = document.getElementById("sensitivity-explorer");
+  var data = JSON.parse(root.querySelector("script[type='application/json']").textContent);
+  var img = root.querySelector("img.explorer-panels");
+  var body = root.querySelector("tbody.explorer-verdicts");
+  var label = root.querySelector(".explorer-current");
+  var selects = root.querySelectorAll("select");
+  function show(key) {
+    var v = data.views[key];
+    img.src = v.image;
+    img.alt = "Paper Fig. 4a and 4b (reproduced) for " + key;
+    label.textContent = key + " (Exp. 1 border " + v.border_cm + " cm)";
+    body.innerHTML = "";
+    v.verdicts.forEach(function (r) {
+      var tr = document.createElement("tr");
+      if (r.moved) { tr.className = "explorer-moved"; }
+      [r.claim, r.verdict + (r.moved ? " (moved)" : "")].forEach(function (t) {
+        var td = document.createElement("td"); td.textContent = t; tr.appendChild(td);
+      });
+      body.appendChild(tr);
+    });
+  }
+  selects.forEach(function (s) {
+    s.addEventListener("change", function () {
+      selects.forEach(function (o) { if (o !== s) { o.value = "defaults"; } });
+      show(s.value === "defaults" ? "defaults" : s.dataset.choice + " = " + s.value);
+    });
+  });
+  show("defaults");
+})();
+"""
+
+_STYLE = """
+#sensitivity-explorer .explorer-controls { display: grid; grid-template-columns: minmax(12em, 22em) 1fr;
+  gap: 0.3em 1em; align-items: center; margin-bottom: 1em; }
+#sensitivity-explorer select { max-width: 100%; }
+#sensitivity-explorer img.explorer-panels { width: 100%; height: auto; }
+#sensitivity-explorer tr.explorer-moved td { font-weight: bold; }
+"""
+
+
+def explorer_html(table: dict) -> str:
+    """The explorer as one self-contained HTML fragment (data, style and script inline)."""
+    data = explorer_data(table)
+    controls = []
+    for i, (choice, values) in enumerate(data["choices"].items()):
+        opts = ['<option value="defaults">default</option>'] + [
+            f'<option value="{html.escape(v)}">{html.escape(v)}</option>' for v in values]
+        controls.append(f'<label for="explorer-choice-{i}">{html.escape(choice)}</label>'
+                        f'<select id="explorer-choice-{i}" data-choice="{html.escape(choice)}">{"".join(opts)}</select>')
+    payload = json.dumps(data).replace("</", "<\\/")
+    base = data["views"]["defaults"]
+    rows = "".join(f"<tr><td>{html.escape(r['claim'])}</td><td>{html.escape(r['verdict'])}</td></tr>"
+                   for r in base["verdicts"])
+    return (f'<div id="sensitivity-explorer"><style>{_STYLE}</style>'
+            f'<div class="explorer-controls">{"".join(controls)}</div>'
+            f'<p>Showing: <span class="explorer-current">defaults</span></p>'
+            f'<img class="explorer-panels" src="{base["image"]}" alt="Paper Fig. 4a and 4b (reproduced) for the defaults"/>'
+            f'<table class="explorer-table"><thead><tr><th>claim</th><th>verdict</th></tr></thead>'
+            f'<tbody class="explorer-verdicts">{rows}</tbody></table>'
+            f'<noscript><p>The explorer needs JavaScript; the same rows are in the scorecard\'s '
+            f'sensitivity table.</p></noscript>'
+            f'<script type="application/json">{payload}</script><script>{_SCRIPT}</script></div>')
+
