@@ -24,8 +24,8 @@ def panels(row: dict, base: dict):
 
     d = [float(k) for k in row["exp2_reach_percent"]]
     fig, axes = plt.subplots(1, 2, figsize=(7.6, 3.6), sharey=True)
-    for ax, title, key in ((axes[0], "Paper Fig. 4a (reproduced): Exp. 1", "exp1"),
-                           (axes[1], "Paper Fig. 4b (reproduced): Exp. 2, walking blocked", "exp2")):
+    for ax, title, key in ((axes[0], "Paper Fig. 4a (reproduced)\nExp. 1, before walking", "exp1"),
+                           (axes[1], "Paper Fig. 4b (reproduced)\nExp. 2, walking blocked", "exp2")):
         get = (lambda r: r["exp1_reach_percent"]) if key == "exp1" else \
             (lambda r: list(r["exp2_reach_percent"].values()))
         if row is not base:

@@ -178,12 +178,13 @@ def fig_robot_views(distances_cm=(13, 15, 21, 23, 26)):
             est = perception.estimate_depth(w)
             rgb, _ = w.camera_image(est.camera, *perception.IMAGE_SIZE)
             sh = w.shoulder_position("L")
-            ext = w.external_image(sh + np.array([0.08, 0, -0.1]), distance=0.75, yaw=0, pitch=-10,
+            ext = w.external_image(sh + np.array([0.13, 0, -0.07]), distance=0.5, yaw=0, pitch=-5,
                                    width=320, height=320)
             axes[0, i].imshow(ext)
-            axes[0, i].set_title(f"{d} cm", fontsize=10)
+            axes[0, i].set_title(f"ball at {d} cm", fontsize=10)
             axes[1, i].imshow(rgb)
-            axes[1, i].set_title(f"{est.camera}: est. {est.estimate_cm:.1f} cm", fontsize=10)
+            cam = "top" if est.camera == "CameraTop" else "bottom"
+            axes[1, i].set_title(f"{cam} camera\nestimate {est.estimate_cm:.1f} cm", fontsize=10)
             for ax in axes[:, i]:
                 ax.set_xticks([])
                 ax.set_yticks([])

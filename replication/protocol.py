@@ -165,10 +165,10 @@ def border_table(results: dict, robot_data: dict, margins_row: dict, paper_borde
     ``paper_border_cm`` is the paper's stated value (a claim, not a result);
     ``infant_boundary_cm`` the reconstruction's assumed infant border (an OPEN parameter).
     """
+    from .scorecard import border_claim
+
     e1, e2 = results["exp1"], results["exp2_walking_blocked"]
-    b = e1["border_at_resolution"]
-    lo, hi = np.asarray(b["low_true_cm"], float), np.asarray(b["high_true_cm"], float)
-    ok = np.isfinite(lo) & np.isfinite(hi)
+    modal = border_claim(results)["value"]["modal border unit (true cm)"]  # as the scorecard shows it
     hi_range = results["meta"]["config"]["coding"]["high_cm"]
     e2_mean = float(np.mean(e2["border_true_cm"]["mean"]))
 
@@ -186,8 +186,8 @@ def border_table(results: dict, robot_data: dict, margins_row: dict, paper_borde
             round(float(np.mean(e1["border_true_cm"]["mean"])), 2),
             "where max-Q crosses the threshold, interpolated", "model, results.json exp1.border_true_cm"),
         row("Exp. 1: learned border at the model's resolution",
-            f"{np.mean(lo[ok]):.2f}–{np.mean(hi[ok]):.2f}" if ok.any() else "—",
-            "the farthest input unit predicted reachable (its receptive field)",
+            f"{modal[0]:.2f}–{modal[1]:.2f}" if modal else "—",
+            "the farthest input unit predicted reachable (its receptive field), the seeds' modal unit",
             "model, exp1.border_at_resolution (the scorecard's rule)"),
         row("Exp. 2 (walking blocked): learned border", round(e2_mean, 2),
             "as for Exp. 1" + (f"; at the range's end ({hi_range:g} cm): everything is reachable"

@@ -135,7 +135,8 @@ def test_the_border_table_lists_every_border_with_its_source():
     from replication.protocol import border_table
 
     res = {"exp1": {"border_true_cm": {"mean": 22.7},
-                    "border_at_resolution": {"low_true_cm": [21.3, 21.3, None], "high_true_cm": [23.4, 23.4, None]}},
+                    "border_at_resolution": {"low_true_cm": [21.3, 21.3, None], "high_true_cm": [23.4, 23.4, None],
+                                             "unit_index": [4, 4, -1]}},
            "exp2_walking_blocked": {"border_true_cm": {"mean": 140.0}},
            "meta": {"config": {"coding": {"high_cm": 142.0}}}}
     res["exp1"]["border_at_resolution"]["low_true_cm"][2] = float("nan")
