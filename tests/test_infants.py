@@ -15,12 +15,12 @@ def _write(tmp_path, rows, header=HEADER, name="bad.csv"):
 
 
 @pytest.mark.parametrize("rows,header,needle", [
-    (["a,1,9m,unknown,30,0,1,1,0"], HEADER.replace(",leaned", ""), "missing column(s) ['leaned']"),
+    (["a,1,9m,unknown,30,0,1,1,0"], HEADER.replace(",leaned", ""), "row 1 (the header): missing column(s) ['leaned']"),
     (["a,1,10m,unknown,30,0,1,1,0"], HEADER, "row 2, column 'age_group': constraint error in cell '10m': constraint \"enum\""),
     (["a,2,12m,crawler,30,0,1,1,0"], HEADER, "row 2, column 'walking_group': constraint error in cell 'crawler'"),
     (["a,1,9m,unknown,33,0,1,1,0"], HEADER, "distance 33 cm is not in Study 1's design"),
     (["a,1,9m,unknown,30,0,2,1,0"], HEADER, "row 2, column 'reached': constraint error in cell '2': constraint \"enum\" is \"[0, 1]\""),
-    (["a,1,9m,unknown,30,0,1,1,0", "a,1,9m,unknown,30,0,0,0,0"], HEADER, "row 3: Row at position \"3\" violates the primary key: the same as in the row at position 2"),
+    (["a,1,9m,unknown,30,0,1,1,0", "a,1,9m,unknown,30,0,0,0,0"], HEADER, "row 3, columns 'study'/'infant_id'/'distance_cm'/'trial_index' (the trial key): Row at position \"3\" violates the primary key: the same as in the row at position 2"),
     (["a,1,9m,unknown,30,-1,1,1,0"], HEADER, "row 2, column 'trial_index': constraint error in cell '-1': constraint \"minimum\" is \"0\""),
     (["a,1,9m,unknown,30,0,1,1"], HEADER, "row 2, column 'leaned': Row at position \"2\" has a missing cell"),
     # schema v2 / faults: every case names file, row and column
@@ -37,7 +37,7 @@ def _write(tmp_path, rows, header=HEADER, name="bad.csv"):
     (["a,1,9m,unknown,30,0,1,1,0,x"], HEADER + ",age_days", "row 2, column 'age_days': type error in cell 'x'"),
     (["a,1,9m,unknown,30,0,1,1,0,3"], HEADER + ",communicated", "row 2, column 'communicated': constraint error"),
     (["a,1,9m,unknown,30,0,1,1,0", "a,1,9m,unknown,37,0,1,1,0", "a,1,9m,unknown,30,0,1,1,0"], HEADER,
-     "row 4: Row at position \"4\" violates the primary key"),
+     "row 4, columns 'study'/'infant_id'/'distance_cm'/'trial_index' (the trial key): Row at position \"4\" violates"),
 ])
 def test_loader_errors_name_file_row_and_problem(tmp_path, rows, header, needle):
     p = _write(tmp_path, rows, header)

@@ -102,9 +102,12 @@ def cohen_kappa(a, b) -> float:
     return float("nan") if pe == 1 else (po - pe) / (1 - pe)
 
 
-def _describe(e, where: str) -> str:
-    """One frictionless error as ``FILE, row R, column 'C': <frictionless title and note>``."""
+def _describe(e, where: str, key: list[str]) -> str:
+    """One frictionless error as ``FILE, row R, column 'C': <frictionless title and note>``
+    (a duplicate trial names the key's columns)."""
     field_name = getattr(e, "field_name", None)
+    if e.type == "primary-key":
+        return f"{where}, columns {'/'.join(repr(k) for k in key)} (the trial key): {e.message}"
     if not field_name:
         return f"{where}: {e.message}"
     if e.type in ("missing-cell", "extra-cell"):
@@ -133,7 +136,7 @@ def _frictionless_rows(text: str, header: list[str], header_row: int, ts: dict, 
                 continue
             # A row's shape first (a missing or extra cell explains the cell errors after it).
             for e in sorted(row.errors, key=lambda e: e.type not in ("missing-cell", "extra-cell")):
-                errors.append(_describe(e, f"{path}, row {row.row_number}"))
+                errors.append(_describe(e, f"{path}, row {row.row_number}", descriptor["primaryKey"]))
             rows.append((row.row_number, row.to_dict()))
     if errors:
         more = f" ({len(errors) - 1} more error(s); `frictionless validate` lists them all)" if len(errors) > 1 else ""
@@ -180,7 +183,7 @@ def parse_csv(text: str, path: str, provenance: str | None = None) -> InfantData
         raise InfantDataError(f"{path}, row {hrow}: duplicate column name(s) {dup}")
     missing = [n for n in required if n not in header]
     if missing:
-        raise InfantDataError(f"{path}: missing column(s) {missing}; the schema needs {required} "
+        raise InfantDataError(f"{path}, row {hrow} (the header): missing column(s) {missing}; the schema needs {required} "
                               f"(data/infants/trials.schema.json)")
     extra = [h for h in header if h not in spec]
     design = design_distances_cm()
