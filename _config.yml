@@ -63,6 +63,8 @@ sphinx:
       figure: "Figure %s"
     nb_merge_streams: true
     html_last_updated_fmt: ""
+    html_static_path: ["_static"]
+    html_css_files: ["print.css"]  # make pdf: no permalink markers or page navigation in print
     mathjax3_config:
       tex:
         tags: ams

@@ -1,7 +1,7 @@
 """The book as one PDF: a single-page HTML build printed by headless Chromium, offline.
 
-``make pdf`` builds ``_build/singlehtml`` (the same strict, executed build as the HTML book) and
-calls :func:`html_to_pdf`; Chromium comes from Debian's packages (``tools/ensure-chromium.sh``).
+``make pdf`` builds ``_build/singlehtml`` (the same strict, executed build as the HTML book),
+picks its page (:func:`single_page`) and calls :func:`html_to_pdf`; Chromium comes from Debian's packages (``tools/ensure-chromium.sh``).
 """
 from __future__ import annotations
 
@@ -11,6 +11,31 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+
+def single_page(singlehtml_dir: Path) -> Path:
+    """The page of a ``singlehtml`` build to print.
+
+    With the root document in a subfolder (``book/intro``) Sphinx writes the one page there but
+    its asset paths (``_static/``, ``_images/``) relative to the build root, and ``index.html``
+    only redirects to it.  The page is then copied to the root as ``book.html``, where its paths
+    resolve; otherwise ``index.html`` is the page.
+    """
+    import re
+    import shutil as _shutil
+
+    root = Path(singlehtml_dir)
+    index = root / "index.html"
+    if not index.is_file():
+        raise FileNotFoundError(f"{index}: no single-page build here; run "
+                                "`jupyter-book build . --builder singlehtml` first (`make pdf` does)")
+    m = re.search(r'http-equiv="Refresh" content="0; url=([^"]+)"', index.read_text(encoding="utf-8"))
+    if not m:
+        return index
+    target = root / m.group(1)
+    out = root / "book.html"
+    _shutil.copyfile(target, out)
+    return out
 
 
 def html_to_pdf(html: Path, pdf: Path, chromium: str | None = None, timeout_s: float = 600) -> Path:
@@ -49,9 +74,9 @@ def html_to_pdf(html: Path, pdf: Path, chromium: str | None = None, timeout_s: f
 def main(argv=None) -> int:
     args = sys.argv[1:] if argv is None else argv
     if len(args) != 2:
-        print("usage: python -m replication.pdf BOOK.html OUT.pdf", file=sys.stderr)
+        print("usage: python -m replication.pdf SINGLEHTML_DIR OUT.pdf", file=sys.stderr)
         return 2
-    out = html_to_pdf(Path(args[0]), Path(args[1]))
+    out = html_to_pdf(single_page(Path(args[0])), Path(args[1]))
     print(f"pdf: {out} ({out.stat().st_size // 1024} KiB)")
     return 0
 

@@ -144,16 +144,25 @@ def test_lab_extra_lock_is_hashed_and_pins_the_books_versions():
 
 @pytest.mark.browser
 def test_the_pdf_conversion_prints_a_single_page_build(tmp_path):
-    from replication.pdf import html_to_pdf
+    from replication.pdf import html_to_pdf, single_page
 
     (tmp_path / "b").mkdir()
     book = _mini_book(tmp_path / "b", "print('PDF check', 6 * 7)")
+    # the root document in a subfolder, as the real book's book/intro
+    (book / "sub").mkdir()
+    (book / "index.md").rename(book / "sub" / "page.md")
+    (book / "_toc.yml").write_text("format: jb-book\nroot: sub/page\n")
     r = subprocess.run([str(JB), "build", str(book), "--builder", "singlehtml", "-n", "-W", "--keep-going"],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
-    pdf = html_to_pdf(book / "_build" / "singlehtml" / "index.html", tmp_path / "out" / "book.pdf")
+    page = single_page(book / "_build" / "singlehtml")
+    assert page.name == "book.html" and (page.parent / "_static").is_dir()
+    assert 'href="_static/' in page.read_text(encoding="utf-8")  # resolves from where the page now is
+    pdf = html_to_pdf(page, tmp_path / "out" / "book.pdf")
     data = pdf.read_bytes()
     assert data.startswith(b"%PDF-") and len(data) > 2000
     assert [p.name for p in pdf.parent.iterdir()] == ["book.pdf"]  # no temporary file left
     with pytest.raises(FileNotFoundError, match="single-page book"):
         html_to_pdf(tmp_path / "missing.html", tmp_path / "x.pdf")
+    with pytest.raises(FileNotFoundError, match="no single-page build"):
+        single_page(tmp_path / "nothing")
