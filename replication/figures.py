@@ -91,7 +91,7 @@ def fig_power(pw: dict):
     ax.set_ylim(0, 1)
     ax.set_title(f"base rate {c['base_rate']:g}, infant SD {c['infant_sd']:g}; {c['n_sims']} simulated "
                  "studies per point", fontsize=10)
-    ax.legend(frameon=False, fontsize=10, loc="upper left")
+    ax.legend(frameon=False, fontsize=10, loc="lower right", bbox_to_anchor=(1.0, 0.1))  # the empty corner: off the curves and lines
     fig.tight_layout()
     return fig
 
