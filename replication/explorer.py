@@ -62,11 +62,8 @@ def explorer_data(table: dict) -> dict:
             "image": _png_data_uri(panels(r, base)),
             "verdicts": [{"claim": table["claim_labels"][c], "verdict": v[c],
                           "moved": v[c] != base["verdicts"][c]} for c in table["claims"]],
-            "border_cm": round(float(r["exp1_border_true_cm"]), 2),
-            "exp1": [round(float(x), 1) for x in r["exp1_reach_percent"]],
-            "exp2": [round(float(x), 1) for x in r["exp2_reach_percent"].values()]}
-    return {"choices": choices, "views": views,
-            "distances_cm": [float(k) for k in base["exp2_reach_percent"]]}
+            "border_cm": round(float(r["exp1_border_true_cm"]), 2)}
+    return {"choices": choices, "views": views}
 
 
 _SCRIPT = """

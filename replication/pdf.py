@@ -22,7 +22,6 @@ def single_page(singlehtml_dir: Path) -> Path:
     resolve; otherwise ``index.html`` is the page.
     """
     import re
-    import shutil as _shutil
 
     root = Path(singlehtml_dir)
     index = root / "index.html"
@@ -34,7 +33,7 @@ def single_page(singlehtml_dir: Path) -> Path:
         return index
     target = root / m.group(1)
     out = root / "book.html"
-    _shutil.copyfile(target, out)
+    shutil.copyfile(target, out)
     return out
 
 

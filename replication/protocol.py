@@ -170,7 +170,7 @@ def border_table(results: dict, robot_data: dict, margins_row: dict, paper_borde
     e1, e2 = results["exp1"], results["exp2_walking_blocked"]
     modal = border_claim(results)["value"]["modal border unit (true cm)"]  # as the scorecard shows it
     hi_range = results["meta"]["config"]["coding"]["high_cm"]
-    e2_mean = float(np.mean(e2["border_true_cm"]["mean"]))
+    e2_mean = float(e2["border_true_cm"]["mean"])
 
     def row(what, value, measures, source):
         return {"border": what, "value (cm)": value, "what it measures": measures, "source": source}
@@ -183,7 +183,7 @@ def border_table(results: dict, robot_data: dict, margins_row: dict, paper_borde
         row("arm: success border (1 cm rule)", round(float(margins_row["success_border_cm"]), 2),
             "farthest ball reached within 1 cm", "simulated NAO, bisection (robot chapter)"),
         row("Exp. 1: learned border, true distance (mean of seeds)",
-            round(float(np.mean(e1["border_true_cm"]["mean"])), 2),
+            round(float(e1["border_true_cm"]["mean"]), 2),
             "where max-Q crosses the threshold, interpolated", "model, results.json exp1.border_true_cm"),
         row("Exp. 1: learned border at the model's resolution",
             f"{modal[0]:.2f}–{modal[1]:.2f}" if modal else "—",

@@ -228,18 +228,14 @@ def test_a_load_monitor_reports_a_joint_past_its_limit():
 
 @pytest.mark.parametrize("lateral_cm", [-1.0, 0.0, 1.0])
 def test_kinematic_reach_matches_the_dynamic_reach_on_a_grid(lateral_cm):
-    grid = (13.0, 17.0, 21.0, 22.5, 23.0, 26.0, 34.0)
-    with World(fixed_base=True) as w:
-        for d in grid:
-            w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
-            w.place_ball(d / 100, lateral_m=lateral_cm / 100)
-            state = w.snapshot()
-            kin = reach.reach(w, w.ball.position, dynamics=False)
-            w.restore(state)
-            w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
-            dyn = reach.reach(w, w.ball.position, dynamics=True)
-            assert 100 * np.linalg.norm(kin.palm - dyn.palm) < 0.05, d
-            assert kin.success == dyn.success and kin.self_contact == dyn.self_contact
+    from replication.robot import margins
+
+    rows = margins.compare_reach_paths(lateral_cm=(lateral_cm,))
+    assert [r["distance_cm"] for r in rows] == [13.0, 17.0, 21.0, 22.5, 23.0, 26.0, 34.0]
+    for r in rows:
+        d = r["distance_cm"]
+        assert r["palm_difference_cm"] < 0.05, d
+        assert r["same_success"] and r["same_contact"]
 
 
 def test_reach_margins_bracket_the_border_and_grow_with_the_ball_height():

@@ -117,8 +117,8 @@ def _describe(e, where: str, key: list[str]) -> str:
 
 
 def _frictionless_rows(text: str, header: list[str], header_row: int, ts: dict, path: str):
-    """Validate the table against the Table Schema with ``frictionless`` and yield
-    ``(row number, typed values)``; the first error is raised naming file, row and field."""
+    """Validate the table against the Table Schema with ``frictionless`` and return
+    ``[(row number, typed values), ...]``; the first error is raised naming file, row and field."""
     import frictionless as fl
 
     spec = {f["name"]: f for f in ts["fields"]}

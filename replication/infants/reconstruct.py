@@ -60,12 +60,10 @@ SIMULATED = ("infant_id", "study", "age_group", "walking_group", "distance_cm", 
              "reached", "contact", "leaned")
 
 
-def _unsimulated_values() -> list[str]:
+def _unsimulated_values(fields: list[dict]) -> list[str]:
     """The values written for the schema's columns the model does not simulate: each column's
     value-when-absent from the Table Schema (``excluded`` 0, ``coder_id`` 1), else empty."""
-    from .data import table_schema
-
-    return [f.get("x-default-when-absent", "") for f in table_schema()["fields"] if f["name"] not in SIMULATED]
+    return [f.get("x-default-when-absent", "") for f in fields if f["name"] not in SIMULATED]
 
 
 def simulate_group(params: ReconstructionParams, g: GroupParams, n_infants: int, rng,
@@ -110,9 +108,10 @@ def render_csv(study: int, params: ReconstructionParams) -> str:
             f"{params.trials_per_distance} infant_sd={params.infant_sd}"]
     from .data import table_schema
 
-    names = [f["name"] for f in table_schema()["fields"]]
+    fields = table_schema()["fields"]
+    names = [f["name"] for f in fields]
     assert tuple(names[:len(SIMULATED)]) == SIMULATED, "the Table Schema's column order changed"
-    rest = _unsimulated_values()
+    rest = _unsimulated_values(fields)
     lines = head + [",".join(names)]
     lines += [",".join([*map(str, row), *rest]) for row in _rows(study, groups, params, rng)]
     return "\n".join(lines) + "\n"

@@ -98,6 +98,17 @@ def actuator(name: str) -> tuple[float, float]:
     return ACTUATORS[joint_kind(name)]
 
 
+def actuator_summary() -> str:
+    """The actuator table in one line (arm and leg torque ranges, velocity range)."""
+    def span(values, fmt):
+        return f"{fmt.format(min(values))}-{fmt.format(max(values))}"
+
+    arm = [ACTUATORS[k][0] for k in ARM_JOINTS]
+    leg = [ACTUATORS[k][0] for k in LEG_JOINTS]
+    vel = [v for _, v in ACTUATORS.values()]
+    return f"arm {span(arm, '{:.2f}')} N m, legs {span(leg, '{:.2f}')} N m; {span(vel, '{:.1f}')} rad/s"
+
+
 # --- joint limits, degrees: (lower, upper), left side; right side mirrored for roll/yaw ------
 ARM_LIMITS_DEG = {  # Aldebaran doc (fact sheet §4)
     "ShoulderPitch": (-119.5, 119.5), "ShoulderRoll": (-18.0, 76.0),
@@ -156,7 +167,7 @@ PARAMETER_TABLE = [
     ("Leg joint limits", "V4 table", "deg", "approx. (recalled Aldebaran values, not in fact sheet)"),
     ("Link masses", "V4 table, total %.3f kg" % 0.0, "kg", "Aldebaran doc"),
     ("Centres of mass", "published per-link table", "mm", COM_SOURCE),
-    ("Actuator limits", "arm 0.41-1.78 N m, legs 3.02-3.35 N m; 4.2-24.6 rad/s", "", ACTUATOR_SOURCE),
+    ("Actuator limits", actuator_summary(), "", ACTUATOR_SOURCE),
     ("Collision shapes", "boxes, capsules, spheres", "", "this replication (meshes are licensed)"),
 ]
 

@@ -20,18 +20,44 @@ _BEST_STARTS = [reach_mod.IK_START_DEG] + [
     (0.0, sr, ey, er, 0.0) for sr, ey, er in itertools.product((-10.0, 20.0), (-60.0, 60.0), (-5.0, -60.0))]
 
 
+#: The ball heights below the shoulder (cm) the robot chapter sweeps.
+BALL_HEIGHTS_CM = (0.0, 1.5, 3.0, 4.5, 6.0)
+
+#: The grid on which the kinematic reach is checked against the dynamic one (cm ahead, cm lateral).
+PATH_CHECK_DISTANCES_CM = (13.0, 17.0, 21.0, 22.5, 23.0, 26.0, 34.0)
+PATH_CHECK_LATERAL_CM = (-1.0, 0.0, 1.0)
+
+
 def _rest(w: World) -> None:
     w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
 
 
 def hand_error_cm(w: World, distance_cm: float, start_deg=reach_mod.IK_START_DEG) -> float:
-    """The palm's error (cm) when the robot's IK (from ``start_deg``) reaches for a ball
-    ``distance_cm`` ahead of the shoulder (at the world's ball height)."""
+    """The palm's error (cm) when the robot reaches (kinematically, IK from ``start_deg``) for a
+    ball ``distance_cm`` ahead of the shoulder (at the world's ball height)."""
     _rest(w)
-    target = w.ball_point(distance_cm)
-    q = reach_mod.solve_ik(w, target, start_deg=start_deg)
-    w.set_joints(q)
-    return 100 * float(np.linalg.norm(w.link_position("LPalm") - target))
+    return reach_mod.reach(w, w.ball_point(distance_cm), dynamics=False, start_deg=start_deg).hand_error_cm
+
+
+def compare_reach_paths(distances_cm=PATH_CHECK_DISTANCES_CM, lateral_cm=PATH_CHECK_LATERAL_CM) -> list[dict]:
+    """For each ball on the grid, the kinematic and the dynamic reach from the same state on the
+    fixed base: the palm difference (cm) and whether success and self-contact agree."""
+    rows = []
+    with World(fixed_base=True) as w:
+        for lat in lateral_cm:
+            for d in distances_cm:
+                _rest(w)
+                w.place_ball(d / 100, lateral_m=lat / 100)
+                state = w.snapshot()
+                kin = reach_mod.reach(w, w.ball.position, dynamics=False)
+                w.restore(state)
+                _rest(w)
+                dyn = reach_mod.reach(w, w.ball.position, dynamics=True)
+                rows.append({"distance_cm": d, "lateral_cm": lat,
+                             "palm_difference_cm": 100 * float(np.linalg.norm(kin.palm - dyn.palm)),
+                             "same_success": kin.success == dyn.success,
+                             "same_contact": kin.self_contact == dyn.self_contact})
+    return rows
 
 
 def best_error_cm(w: World, distance_cm: float) -> float:
@@ -56,7 +82,7 @@ def success_border_cm(w: World, tolerance_cm: float = 1.0, lo_cm: float = 18.0, 
     return lo
 
 
-def reach_margins(below_cm=(0.0, 1.5, 3.0, 4.5, 6.0), at_cm: float = 23.0,
+def reach_margins(below_cm=BALL_HEIGHTS_CM, at_cm: float = 23.0,
                   tolerance_cm: float = 1.0) -> list[dict]:
     """One row per ball height: the success border, the robot's error and the best achievable
     error at ``at_cm``, and the geometric border (palm ahead of the shoulder for a far target)."""
@@ -73,3 +99,19 @@ def reach_margins(below_cm=(0.0, 1.5, 3.0, 4.5, 6.0), at_cm: float = 23.0,
                          "best_error_cm": best_error_cm(w, at_cm),
                          "geometric_border_cm": far.horizontal_reach_cm})
     return rows
+
+
+def cached_reach_margins(cache_dir=None) -> list[dict]:
+    """:func:`reach_margins` at :data:`BALL_HEIGHTS_CM`, computed once and cached on disk (the robot
+    and Experiment 1 chapters share it)."""
+    from ..cache import cached_json
+
+    return cached_json("reach-margins", [list(BALL_HEIGHTS_CM)], reach_margins, cache_dir)
+
+
+def cached_reach_paths(cache_dir=None) -> list[dict]:
+    """:func:`compare_reach_paths` on the check grid, cached on disk."""
+    from ..cache import cached_json
+
+    return cached_json("reach-paths", [list(PATH_CHECK_DISTANCES_CM), list(PATH_CHECK_LATERAL_CM)],
+                       compare_reach_paths, cache_dir)

@@ -77,7 +77,8 @@ def solve_ik(world: World, target: np.ndarray, side: str = "L", iterations: int 
 
 
 def reach(world: World, target, side: str = "L", seconds: float = REACH_SECONDS,
-          success_tolerance_cm: float | None = None, dynamics: bool = True) -> ReachResult:
+          success_tolerance_cm: float | None = None, dynamics: bool = True,
+          start_deg=IK_START_DEG) -> ReachResult:
     """Reach for ``target`` (world coordinates, m) and report where the palm ended up.
 
     ``dynamics=True`` executes the IK solution under position control for ``seconds`` of simulated
@@ -85,14 +86,14 @@ def reach(world: World, target, side: str = "L", seconds: float = REACH_SECONDS,
     solution directly and reads the palm by forward kinematics -- on a fixed base the two agree
     (tested on a grid of distances: within 0.05 cm; measured ~0.0001 cm), at a fraction of the
     cost.  On a free base the torso sways while the arm moves, so walking trials keep dynamics.
-    ``success`` uses ``success_tolerance_cm`` (default: the config's ``protocol.success_tolerance_cm``).
+    ``start_deg`` is the IK's start (:func:`solve_ik`).  ``success`` uses ``success_tolerance_cm`` (default: the config's ``protocol.success_tolerance_cm``).
     """
     if success_tolerance_cm is None:
         from ..config import TestProtocol
 
         success_tolerance_cm = TestProtocol().success_tolerance_cm
     target = np.asarray(target, float)
-    angles = solve_ik(world, target, side)
+    angles = solve_ik(world, target, side, start_deg=start_deg)
     p = world.p
     world.set_joints(angles, reset=not dynamics)
     if dynamics:
