@@ -56,6 +56,9 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--config", type=Path, default=None, metavar="FILE.toml", help="base config file")
     sw.add_argument("--set", action="append", default=[], required=True, metavar="SECTION.FIELD=V1,V2",
                     help="a field and its values (repeatable; the grid is every combination)")
+    sw.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="run the readings on an existing dask.distributed cluster, e.g. "
+                         "tcp://127.0.0.1:8786 (default: in this process, batched)")
     cf = sub.add_parser("config", help="show the configuration, or what differs from the defaults")
     cf.add_argument("what", choices=["show", "diff"])
     variant(cf)
@@ -74,7 +77,8 @@ def _positive(text: str) -> int:
 
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
-    from .reproduce import FIGURES, Context, reproduce
+    from .context import Context
+    from .reproduce import FIGURES, reproduce
 
     if args.command == "list":
         for k, v in FIGURES.items():
@@ -122,7 +126,15 @@ def _sweep(ctx, args) -> int:
     from .sensitivity import sensitivity
 
     grid = sweep_grid(args.set)
-    table = sensitivity(ctx.cfg, ctx.spec, [("sweep", grid)], cache_dir=ctx.cache_dir, progress=ctx.progress)
+    scheduler = _scheduler(args.scheduler)
+    try:
+        table = sensitivity(ctx.cfg, ctx.spec, [("sweep", grid)], cache_dir=ctx.cache_dir,
+                            progress=ctx.progress, scheduler=scheduler)
+    except OSError as exc:  # the cluster could not be reached (or went away)
+        if scheduler is None:
+            raise
+        print(f"error: --scheduler {scheduler}: {exc}", file=sys.stderr)
+        return 2
     rows = table["rows"]
     flat = [{"variant": r["value"], **{f"verdict: {c}": r["verdicts"][c] for c in table["claims"]},
              "exp1_border_true_cm": r["exp1_border_true_cm"],
@@ -140,6 +152,24 @@ def _sweep(ctx, args) -> int:
     atomic_write_bytes(args.out / "sweep.png", render_png(fig_sensitivity(table)))
     print(f"wrote {args.out / 'sweep.csv'}, sweep.json, sweep.png ({len(rows)} rows incl. the base)")
     return 0
+
+
+def _scheduler(address):
+    """``--scheduler``: a dask.distributed address, checked (scheme and port) before any work."""
+    if address is None:
+        return None
+    from .settings import SettingsError
+
+    import re
+
+    if not re.fullmatch(r"(tcp|tls|inproc|ucx)://[^\s:/]+:\d{1,5}", address):
+        raise SettingsError(f"--scheduler {address!r}: give a dask scheduler address such as "
+                            "tcp://127.0.0.1:8786 (start one with `dask scheduler`)")
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise SettingsError("--scheduler needs the 'distributed' package (in environment.lock)") from None
+    return address
 
 
 def _infants(args) -> int:

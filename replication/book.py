@@ -11,7 +11,8 @@ from functools import lru_cache
 from pathlib import Path
 
 from .config import ReplicationConfig
-from .reproduce import FIGURES, Context, figure_command, render_png
+from .context import Context
+from .reproduce import FIGURES, figure_command, render_png
 
 
 @lru_cache(maxsize=1)

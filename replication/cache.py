@@ -41,32 +41,71 @@ def _normalise(parts):
     return json.loads(json.dumps(parts, sort_keys=True, default=str))
 
 
+_MISSING = object()
+
+
+def _entry_path(kind: str, key_parts, cache_dir):
+    from .io import code_version_hash, content_hash
+
+    parts = _normalise([key_parts, code_version_hash()])
+    return cache_path(cache_dir or default_cache_dir(), kind, content_hash(kind, parts)), parts
+
+
+def _lookup(path: Path, kind: str, parts):
+    """The cached value at ``path``, or ``_MISSING`` (a bad entry is reported, then missing)."""
+    if not path.exists():
+        return _MISSING
+    problem = None
+    try:
+        entry = json.loads(path.read_text())
+        if not isinstance(entry, dict) or entry.get("schema") != ENTRY_SCHEMA:
+            problem = "not a cache entry of this version"
+        elif entry.get("kind") != kind or entry.get("key_parts") != parts:
+            problem = "its key parts do not match"
+        elif entry.get("sha256") != _checksum(entry.get("value")):
+            problem = "its checksum does not match (edited or corrupt)"
+        else:
+            return entry["value"]
+    except (OSError, ValueError) as exc:
+        problem = f"unreadable ({type(exc).__name__}: {exc})"
+    warnings.warn(f"cache entry {path} is {problem}; recomputing it", CacheWarning, stacklevel=3)
+    return _MISSING
+
+
+def _store(path: Path, kind: str, parts, value):
+    from .io import atomic_write_json
+
+    value = json.loads(json.dumps(value, allow_nan=False))
+    atomic_write_json(path, {"schema": ENTRY_SCHEMA, "kind": kind, "key_parts": parts,
+                             "sha256": _checksum(value), "value": value})
+    return value
+
+
 def cached_json(kind: str, key_parts, compute: Callable[[], Any], cache_dir=None) -> Any:
     """``compute()``'s JSON-serialisable value, cached under a hash of ``key_parts``.
 
     The returned value is always the JSON round-trip of what was computed, so a cache hit and a
     fresh computation give identical objects.
     """
-    from .io import atomic_write_json, code_version_hash, content_hash
+    path, parts = _entry_path(kind, key_parts, cache_dir)
+    value = _lookup(path, kind, parts)
+    return _store(path, kind, parts, compute()) if value is _MISSING else value
 
-    parts = _normalise([key_parts, code_version_hash()])
-    path = cache_path(cache_dir or default_cache_dir(), kind, content_hash(kind, parts))
-    if path.exists():
-        problem = None
-        try:
-            entry = json.loads(path.read_text())
-            if not isinstance(entry, dict) or entry.get("schema") != ENTRY_SCHEMA:
-                problem = "not a cache entry of this version"
-            elif entry.get("kind") != kind or entry.get("key_parts") != parts:
-                problem = "its key parts do not match"
-            elif entry.get("sha256") != _checksum(entry.get("value")):
-                problem = "its checksum does not match (edited or corrupt)"
-            else:
-                return entry["value"]
-        except (OSError, ValueError) as exc:
-            problem = f"unreadable ({type(exc).__name__}: {exc})"
-        warnings.warn(f"cache entry {path} is {problem}; recomputing it", CacheWarning, stacklevel=2)
-    value = json.loads(json.dumps(compute(), allow_nan=False))
-    atomic_write_json(path, {"schema": ENTRY_SCHEMA, "kind": kind, "key_parts": parts,
-                             "sha256": _checksum(value), "value": value})
-    return value
+
+def cached_json_many(kind: str, key_parts_list, compute_many: Callable[[list], list], cache_dir=None) -> list:
+    """:func:`cached_json` for many entries at once: ``compute_many(indices)`` computes, in one
+    call (e.g. one batched training), the values of the entries that are not cached, in order.
+
+    Every entry is keyed, checked and written exactly as :func:`cached_json` does it, so a value
+    computed here is a cache hit for :func:`cached_json` and the other way round.
+    """
+    slots = [_entry_path(kind, k, cache_dir) for k in key_parts_list]
+    out = [_lookup(path, kind, parts) for path, parts in slots]
+    missing = [i for i, v in enumerate(out) if v is _MISSING]
+    if missing:
+        values = list(compute_many(missing))
+        if len(values) != len(missing):
+            raise ValueError(f"compute_many returned {len(values)} values for {len(missing)} entries")
+        for i, v in zip(missing, values):
+            out[i] = _store(slots[i][0], kind, slots[i][1], v)
+    return out

@@ -26,21 +26,52 @@ NOISE_MECHANISMS = ("coin", "flip", "none")
 EXP2_REACH_INPUTS = ("pre_walk", "post_walk")
 WALK_REWARDS = ("steps_needed", "shared_reach_reward")
 REACH_ERRORS = ("continuous", "binned")
+DISTANCE_ANCHORS = ("border", "printed")
+#: paper §4.2: the distance "precisely at the border of reachable space" for the paper's own NAO.
+PAPER_BORDER_CM = 21.0
 
 
 class ConfigError(ValueError):
     """An impossible or inconsistent configuration value (the message names field and fix)."""
 
 
-def _src(default, source: str):
-    """A config field with its default and the provenance of that default (paper section, NAO
-    documentation, or OPEN); the book's configuration table reads it from the field's metadata."""
-    return field(default=default, metadata={"source": source})
+def _src(default, source: str, plausible=None, why: str = ""):
+    """A config field with its default, the provenance of that default (paper section, NAO
+    documentation, or OPEN) and, for an OPEN choice, the values it could plausibly take with a
+    one-line reason (``plausible``; a dict by network name for :class:`NetworkConfig` fields).
+    The book's configuration table and the sensitivity sweep read them from the field's metadata,
+    so the plausible values are declared here, before any sweep is run."""
+    meta = {"source": source}
+    if plausible is not None:
+        meta.update(plausible=plausible, why=why)
+    return field(default=default, metadata=meta)
 
 
-def source_of(cls_or_obj, name: str) -> str:
-    """The provenance of a config field's default."""
-    return next(f.metadata.get("source", "") for f in dataclasses.fields(cls_or_obj) if f.name == name)
+def plausible_values(section: str, name: str, net: str | None = None) -> tuple:
+    """The declared plausible values of an OPEN field (empty if none are declared)."""
+    cls = {"coding": InputCoding, "reach": NetworkConfig, "walk": NetworkConfig, "body": BodyStandIn,
+           "training": TrainingConfig, "protocol": TestProtocol}[section]
+    f = next(f for f in dataclasses.fields(cls) if f.name == name)
+    vals = f.metadata.get("plausible", ())
+    if isinstance(vals, dict):
+        vals = vals.get(net or section, ())
+    return tuple(vals)
+
+
+def open_choices() -> list[dict]:
+    """Every OPEN field with declared plausible values: ``{"field", "default", "plausible", "why"}``,
+    in the order of the configuration (one entry per network for network fields)."""
+    base = ReplicationConfig()
+    out = []
+    for sec in dataclasses.fields(base):
+        sub = getattr(base, sec.name)
+        for f in dataclasses.fields(sub):
+            if "plausible" not in f.metadata:
+                continue
+            vals = plausible_values(sec.name, f.name)
+            out.append({"field": f"{sec.name}.{f.name}", "default": getattr(sub, f.name),
+                        "plausible": vals, "why": f.metadata.get("why", "")})
+    return out
 
 
 def _check_types(obj, section: str) -> None:
@@ -92,7 +123,9 @@ class InputCoding:
     # (saturating receptive fields; every such estimate is counted and reported); "error"
     # refuses it. "edge" is the default because the paper's nearest test distance, 13 cm, is the
     # range's lower edge: any estimate error below it would otherwise be unrepresentable.
-    out_of_range: str = _src("edge", "OPEN")
+    out_of_range: str = _src("edge", "OPEN", ("edge",),
+                             "'error' refuses the estimates just under 13 cm that the 13 cm test ball "
+                             "gives: not a runnable alternative")
 
     def __post_init__(self) -> None:
         _check_types(self, "coding")
@@ -112,22 +145,31 @@ class NetworkConfig:
 
     name: str
     n_actions: int = field(metadata={"source": "paper §3"})  # paper §3: 62 reach actions / 4 walk actions
-    action_offset: float = field(metadata={"source": "OPEN"})  # OPEN (reach: 13 cm, the input range's start; walk: 0 steps)
+    action_offset: float = field(metadata={  # OPEN (reach: 13 cm, the input range's start; walk: 0 steps)
+        "source": "OPEN", "plausible": {"reach": (13.0,), "walk": (0.0,)},
+        "why": "actions start where the input range starts (reach) and at no step (walk); a later "
+               "start removes commands the near balls need"})
     action_bin: float = field(metadata={"source": "paper §3"})  # paper §3: 1 cm / 1 step
     reward_radius: float = field(metadata={"source": "paper §3"})  # paper §3: rho = 4 (reach) / 0 (walk)
-    hidden_units: int = _src(20, "OPEN")  # OPEN: not published; chosen in the model chapter's sweep
+    hidden_units: int = _src(20, "OPEN", {"reach": (5, 20, 50), "walk": (5, 20, 50)},
+                             "unpublished; 5-50 spans a small to a generous layer for 62 one-hot inputs")  # OPEN: not published; chosen in the model chapter's sweep
     softmax_temperature0: float = _src(10.0, "paper §3")  # paper §3: tau_0 = 10
     temperature_decay_steps: int = _src(50_000, "paper §3")  # paper §3: nu_tau
     # OPEN: Eq. 2's tau(t) reaches 0 at t = nu_tau; it is floored so that Eq. 2 stays defined.
     # The floor is a fraction of the network's reward scale, so that both networks end equally
     # greedy: at 0.005, an action 5 % of the reward scale worse than the best is chosen e^-10 as
     # often.  (A fixed floor of 0.1 is 10 % of the walking net's 0-1 scale: it never settles.)
-    temperature_floor_fraction: float = _src(0.005, "OPEN")
+    temperature_floor_fraction: float = _src(
+        0.005, "OPEN", {"reach": (0.005, 0.02, 0.1), "walk": (0.005, 0.02, 0.1)},
+        "tau(t) reaches 0 at nu_tau: floors from nearly greedy (0.5 %) to 10 % of the reward scale")
     learning_rate0: float = _src(0.05, "paper §3")  # paper §3: epsilon_0 = 0.05
     learning_rate_decay_steps: int = _src(50_000, "paper §3")  # paper §3: nu_epsilon
     # OPEN: Eq. 3 as printed, max(0,(rho-d)^2), rises again outside the radius; the prose
     # ("zero otherwise") is max(0, rho-d)^2; for rho = 0 neither teaches, "exact_hit" = 1 if d < 0.5.
-    reward_reading: str = _src("as_described", "OPEN (Eq. 3)")
+    reward_reading: str = _src("as_described", "OPEN (Eq. 3)",
+                               {"reach": ("as_described", "as_printed"),
+                                "walk": ("exact_hit", "as_printed", "as_described")},
+                               "Eq. 3 as printed vs its prose; for rho = 0 only an exact-hit reward teaches")
     init_hidden_range: float = _src(0.1, "paper §3")  # paper §3: v ~ U(-0.1, 0.1)
     init_output_range: float = _src(1.0, "paper §3")  # paper §3: w ~ U(-1, 1)
 
@@ -199,14 +241,20 @@ class BodyStandIn:
     # DERIVED from NAO doc: horizontal shoulder->palm reach to a ball centre 3 cm below the
     # shoulder, sqrt(21.9^2 - 3^2) ~ 21.7 cm (shoulder->palm 218.7 mm plus the 12.3 mm palm offset).
     arm_reach_cm: float = _src(21.7, "NAO doc (derived)")
-    step_length_cm: float = _src(4.0, "NAO doc / OPEN")  # NAO doc: MaxStepX default 0.04 m; OPEN for the paper
-    estimate_rel_bias: float = _src(0.0, "OPEN")  # OPEN: familiar-size estimate's relative bias
-    estimate_rel_sd: float = _src(0.03, "OPEN")  # OPEN: its relative spread (the simulator measures ~1-4 %)
-    hand_error_sd_cm: float = _src(0.2, "OPEN")  # OPEN: reaching controller's residual scatter
+    step_length_cm: float = _src(4.0, "NAO doc / OPEN", (3.0, 4.0, 5.0),
+                                 "NAO's default MaxStepX is 4 cm, the paper's step is unpublished; "
+                                 "6 cm is past the gait's leg reach")  # NAO doc: MaxStepX default 0.04 m; OPEN for the paper
+    estimate_rel_bias: float = _src(0.0, "OPEN", (0.0,), "analytic stand-in only: the simulated "
+                                    "NAO measures its own (see estimate_calibration)")  # OPEN: familiar-size estimate's relative bias
+    estimate_rel_sd: float = _src(0.03, "OPEN", (0.03,), "analytic stand-in only: the simulated NAO "
+                                  "measures its own")  # OPEN: its relative spread (the simulator measures ~1-4 %)
+    hand_error_sd_cm: float = _src(0.2, "OPEN", (0.2,), "analytic stand-in only: the simulated "
+                                   "reach has no motor noise")  # OPEN: reaching controller's residual scatter
     # OPEN: a relative miscalibration applied to every simulated familiar-size estimate, in
     # training and at test alike (one body).  0: the camera as simulated (bias ~ +0.2 %); +0.03
     # reproduces the previous renderer's ~+3 % bias, to show what a camera bias does to the verdicts.
-    estimate_calibration: float = _src(0.0, "OPEN")
+    estimate_calibration: float = _src(0.0, "OPEN", (0.0, 0.03),
+                                       "the camera as simulated, or the previous renderer's +3 % bias")
 
     def __post_init__(self) -> None:
         _check_types(self, "body")
@@ -225,25 +273,34 @@ class BodyStandIn:
 class TrainingConfig:
     reach_steps: int = _src(50_000, "paper §4.3")  # paper §4.3: "trained during 50000 time steps"
     # OPEN: Exp. 2's length is unpublished; one reach schedule (nu_tau = 50,000) long.
-    exp2_steps: int = _src(50_000, "OPEN")
+    exp2_steps: int = _src(50_000, "OPEN", (25_000, 50_000),
+                           "one reach schedule long, or half (the walk net's schedule is 5,000)")
     # OPEN: training distances, uniform over [low, high] cm. Default: the whole input range.
-    distance_low_cm: float = _src(13.0, "OPEN")
-    distance_high_cm: float = _src(142.0, "OPEN")
+    distance_low_cm: float = _src(13.0, "OPEN", (13.0,), "the input range's start, the nearest test ball")
+    distance_high_cm: float = _src(142.0, "OPEN", (142.0, 40.0),
+                                   "the whole input range, or the near room a seated robot sees")
     # OPEN: Exp. 2 training distances (uniform); default: what the walk net's 0-3 steps can
     # bring within reach (13 cm up to reach + 3 steps).
-    exp2_distance_low_cm: float = _src(13.0, "OPEN")
-    exp2_distance_high_cm: float = _src(33.0, "OPEN")
+    exp2_distance_low_cm: float = _src(13.0, "OPEN", (13.0,), "the input range's start")
+    exp2_distance_high_cm: float = _src(33.0, "OPEN", (33.0, 60.0, 142.0),
+                                        "what 0-3 steps bring within reach; a wider room; the whole "
+                                        "input range as in Exp. 1")
     # OPEN: the reach network's input in Exp. 2: the estimate taken before walking ("estimate the
     # distance of an object before it gets close enough to reach for it", paper §4.4) or after.
-    exp2_reach_input: str = _src("pre_walk", "OPEN")
+    exp2_reach_input: str = _src("pre_walk", "OPEN", EXP2_REACH_INPUTS,
+                                 "§4.4 reads as the estimate before walking; after walking is the alternative")
     # OPEN: Exp. 2 starts from Exp. 1's reach weights (the developmental path), and restarts the
     # reach schedules (tau_0 again) as the walking network's training "begins with a high tau".
-    exp2_reach_from_exp1: bool = _src(True, "OPEN")
-    exp2_restart_reach_schedule: bool = _src(True, "OPEN")
+    exp2_reach_from_exp1: bool = _src(True, "OPEN", (True, False),
+                                      "the developmental path, or Exp. 2 from fresh weights")
+    exp2_restart_reach_schedule: bool = _src(True, "OPEN", (True, False),
+                                             "'begins with a high tau' (§4.4), or Exp. 1's schedules continued")
     # OPEN: walking reward: exact hit on the steps actually needed, or the reach reward it led to.
-    walk_reward: str = _src("steps_needed", "OPEN")
+    walk_reward: str = _src("steps_needed", "OPEN", WALK_REWARDS,
+                            "the steps the ball needs, or the reach reward the walk led to")
     # OPEN: reach error in Eq. 3 as the continuous hand error in bins, or rounded to whole bins.
-    reach_error: str = _src("continuous", "OPEN")
+    reach_error: str = _src("continuous", "OPEN", REACH_ERRORS,
+                            "the hand error in bins as measured, or rounded to whole bins (Eq. 3's |k - k_t|)")
     chunk_steps: int = _src(2_000, "implementation")  # random draws are made per seed in chunks of this many steps
 
     def __post_init__(self) -> None:
@@ -266,16 +323,30 @@ class TestProtocol:
     """Paper §4.2-4.4: the robot decides whether to reach for a ball at each test distance."""
 
     distances_cm: tuple[float, ...] = _src((13.0, 15.0, 21.0, 23.0, 26.0), "paper §4.2")  # paper §4.2
+    # OPEN: where the test distances stand.  The paper printed 13/15/21/23/26 cm and says why:
+    # two "easily" reachable, one "precisely at the border", two "clearly outside", chosen "to
+    # reflect [its robot's] size".  "border" keeps that design on this body: the printed offsets
+    # from the paper's border (-8/-6/0/+2/+5 cm) added to this robot's measured success border;
+    # "printed" uses the printed numbers as they stand.
+    distance_anchor: str = _src("printed", "OPEN", DISTANCE_ANCHORS,
+                                "the paper's design (offsets from its robot's border) on this body, "
+                                "or its printed numbers")
     trials_per_distance: int = _src(10, "paper §4.3")  # paper §4.3: "Each test trial is repeated 10 times"
     # OPEN: decision rule. "max_q_threshold": reach iff max_k Q(x, k) > threshold.
-    decision_rule: str = _src("max_q_threshold", "OPEN")
+    decision_rule: str = _src("max_q_threshold", "OPEN", DECISION_RULES,
+                              "unpublished: a threshold on the best Q, or a soft choice around it")
     # OPEN: threshold as a fraction of the reach reward scale. Default: the reward of a reach that
     # just meets the success criterion (1 cm hand error): (rho - 1)^2 / rho^2 = 9/16.
-    threshold_fraction: float | None = _src(None, "OPEN")
-    success_tolerance_cm: float = _src(1.0, "task definition")  # task spec: palm-to-ball centre < 1 cm is a success
-    decision_temperature: float = _src(1.0, "OPEN")  # only for "softmax_reach_vs_rest"
+    threshold_fraction: float | None = _src(None, "OPEN", (None, 0.25, 0.75),
+                                            "the reward of a just-successful reach (9/16), or a quarter "
+                                            "and three quarters of the maximal reward")
+    success_tolerance_cm: float = _src(1.0, "task definition / OPEN", (0.75, 1.0, 1.25),
+                                       "the paper's < 1 cm; what the body counts as within reach "
+                                       "(the steps a ball needs) is a modelling choice either side")  # task spec: palm-to-ball centre < 1 cm is a success
+    decision_temperature: float = _src(1.0, "OPEN", (1.0,), "only for the softmax decision rule")  # only for "softmax_reach_vs_rest"
     noise_fraction: float = _src(0.2, "paper §4.2")  # paper §4.2: "random variation on 20% of the robot's decisions"
-    noise_mechanism: str = _src("coin", "OPEN")  # OPEN: on a noisy trial the decision is a fair coin
+    noise_mechanism: str = _src("coin", "OPEN", NOISE_MECHANISMS,
+                                "the 20 % 'random variation' as a fair coin, an inverted decision, or none")  # OPEN: on a noisy trial the decision is a fair coin
 
     def __post_init__(self) -> None:
         _check_types(self, "protocol")
@@ -294,6 +365,23 @@ class TestProtocol:
         _check(0 <= self.noise_fraction <= 1, "protocol.noise_fraction", self.noise_fraction,
                "a probability in [0, 1]")
         _choice("protocol.noise_mechanism", self.noise_mechanism, NOISE_MECHANISMS)
+        _choice("protocol.distance_anchor", self.distance_anchor, DISTANCE_ANCHORS)
+
+    def test_distances_cm(self, success_border_cm: float) -> tuple[float, ...]:
+        """The distances the robot is tested at (cm ahead of the shoulder), on a body whose
+        measured success border is ``success_border_cm``: the printed ones, or (``border``) their
+        offsets from the paper's 21 cm added to this border, rounded to 0.01 cm."""
+        if self.distance_anchor == "printed":
+            return tuple(float(d) for d in self.distances_cm)
+        import math
+
+        if not math.isfinite(success_border_cm) or success_border_cm <= 0:
+            raise ConfigError(f"protocol.distance_anchor = 'border' needs the body's success border, "
+                              f"got {success_border_cm!r}: use distance_anchor = 'printed'")
+        out = tuple(round(float(success_border_cm) + d - PAPER_BORDER_CM, 2) for d in self.distances_cm)
+        _check(all(d > 0 for d in out), "protocol.distances_cm", self.distances_cm,
+               f"with the border anchor ({success_border_cm:.2f} cm) every distance must stay > 0")
+        return out
 
 
 @dataclass(frozen=True)

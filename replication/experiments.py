@@ -198,6 +198,17 @@ def trajectory(cfg: ReplicationConfig, trained: Trained, estimates_cm: np.ndarra
             "note": "expected reach rate under the protocol's noise (exact), walking blocked"}
 
 
+def at_test_distances(cfg: ReplicationConfig, source) -> ReplicationConfig:
+    """``cfg`` with ``protocol.distances_cm`` replaced by the distances the robot is tested at
+    (:meth:`~replication.config.TestProtocol.test_distances_cm`: the printed ones, or the paper's
+    offsets from its border added to this body's measured success border).  Training does not
+    depend on the test distances, so one training serves both anchors."""
+    from .config import override
+
+    d = cfg.protocol.test_distances_cm(source.success_border_cm)
+    return override(cfg, **{"protocol.distances_cm": d})
+
+
 def run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = None, *, cache_dir=None,
         progress: bool = False) -> dict:
     """Train, test, and return the results dictionary (the content of the results file)."""
@@ -208,6 +219,15 @@ def run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = None, *, ca
     seeds = list(spec.seeds)
     source, robot_data, wtable = build_source(cfg, spec, cache_dir, progress)
     trained = train_both(cfg, source, seeds, progress=progress)
+    return evaluate(cfg, spec, source, robot_data, wtable, trained, cache_dir=cache_dir, progress=progress)
+
+
+def evaluate(cfg: ReplicationConfig, spec: RunSpec, source, robot_data, wtable, trained: Trained, *,
+             cache_dir=None, progress: bool = False) -> dict:
+    """Test trained networks under ``cfg``'s protocol and build the results dictionary."""
+    given = cfg
+    cfg = at_test_distances(cfg, source)
+    seeds = list(spec.seeds)
     pres_rng = np.random.default_rng([spec.robot_data_seed, STREAMS["presentations"]])
     if spec.body == "robot":
         pres = robot_presentations(cfg, pres_rng, spec.presentation_jitter_cm, cache_dir, progress)
@@ -222,7 +242,8 @@ def run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = None, *, ca
     walking = walking_enabled_test(cfg, trained, source, est, wtable)
 
     traj = trajectory(cfg, trained, est, estimate_scale(source))
-    return build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walking, traj)
+    return build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walking, traj,
+                         given_cfg=given)
 
 
 def load_or_run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = None, *, cache_dir=None,
@@ -232,5 +253,47 @@ def load_or_run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = Non
 
     cfg = cfg or ReplicationConfig()
     spec = spec or RunSpec()
+    # The same key as replication.readings.run_many: a reading computed either way is a cache hit.
     return cached_json("results", [cfg.to_dict(), asdict(spec)],
                        lambda: run(cfg, spec, cache_dir=cache_dir, progress=progress), cache_dir)
+
+
+# ---------------------------------------------------------------------------------------
+# many readings at once
+def training_group(cfg: ReplicationConfig) -> tuple:
+    """Readings with equal keys here have equal array shapes and step counts: they train as rows
+    of one batch (:func:`train_both_many`)."""
+    return (cfg.coding.n_units, cfg.reach.hidden_units, cfg.reach.n_actions, cfg.walk.hidden_units,
+            cfg.walk.n_actions, cfg.training.reach_steps, cfg.training.exp2_steps,
+            cfg.training.chunk_steps)
+
+
+def train_both_many(readings, seeds, progress: bool = False) -> list[Trained]:
+    """:func:`train_both` for many ``(cfg, source)`` readings: readings that share a training
+    (:func:`training_key`) train once; the rest train grouped by shape (:func:`training_group`).
+    A reading's networks do not depend on which other readings train beside it."""
+    keys = [training_key(cfg, src, seeds) for cfg, src in readings]
+    todo = {}
+    for k, (cfg, src) in zip(keys, readings):
+        if k not in _TRAINED and k not in todo:
+            todo[k] = (cfg, src)
+    groups: dict = {}
+    for k, (cfg, src) in todo.items():
+        groups.setdefault(training_group(cfg), []).append(k)
+    done = {}
+    for members in groups.values():
+        for k, tr in zip(members, _train_both_batch([todo[k] for k in members], seeds, progress)):
+            done[k] = tr
+    out = []
+    for k in keys:
+        out.append(_TRAINED[k] if k in _TRAINED else done[k])
+    for k, tr in list(done.items())[-2:]:  # keep the in-process memo small (the latest two)
+        while len(_TRAINED) >= 2:
+            _TRAINED.pop(next(iter(_TRAINED)))
+        _TRAINED[k] = tr
+    return out
+
+
+def _train_both_batch(readings, seeds, progress: bool = False) -> list[Trained]:
+    """Readings of one :func:`training_group`, trained together."""
+    return [_train_both(cfg, src, seeds, progress) for cfg, src in readings]

@@ -131,3 +131,80 @@ def explorer_html(table: dict) -> str:
             f'sensitivity table.</p></noscript>'
             f'<script type="application/json">{payload}</script><script>{_SCRIPT}</script></div>')
 
+
+
+# ---------------------------------------------------------------------------------------
+# the factorial design: every factor set at once
+_DESIGN_SCRIPT = """
+(function () {
+  var root = document.getElementById("design-explorer");
+  var data = JSON.parse(root.querySelector("script[type='application/json']").textContent);
+  var selects = root.querySelectorAll("select");
+  var body = root.querySelector("tbody.design-verdicts");
+  var label = root.querySelector(".design-current");
+  function show() {
+    var key = Array.prototype.map.call(selects, function (s) { return s.value; }).join("");
+    var v = data.readings[key];
+    label.textContent = v.label;
+    body.innerHTML = "";
+    v.verdicts.forEach(function (r) {
+      var tr = document.createElement("tr");
+      if (r.moved) { tr.className = "design-moved"; }
+      [r.claim, r.verdict + (r.moved ? " (differs from the headline)" : "")].forEach(function (t) {
+        var td = document.createElement("td"); td.textContent = t; tr.appendChild(td);
+      });
+      body.appendChild(tr);
+    });
+  }
+  selects.forEach(function (s) { s.addEventListener("change", show); });
+  show();
+})();
+"""
+
+_DESIGN_STYLE = """
+#design-explorer .design-controls { display: grid; grid-template-columns: minmax(12em, 22em) 1fr;
+  gap: 0.3em 1em; align-items: center; margin-bottom: 1em; }
+#design-explorer select { max-width: 100%; }
+#design-explorer tr.design-moved td { font-weight: bold; }
+"""
+
+
+def design_data(summary: dict, claim_labels: dict) -> dict:
+    """The design's readings keyed by their factor levels ("010011": factor i at its alternative
+    where the i-th digit is 1), each with its verdicts and whether they differ from the headline."""
+    fields = [f["field"] for f in summary["factors"]]
+    headline = {c: s["headline_verdict"] for c, s in summary["claims"].items()}
+    readings = {}
+    for r in summary["readings"]:
+        key = "".join("1" if f in r["overrides"] else "0" for f in fields)
+        changed = [f"{f} = {r['overrides'][f]}" for f in fields if f in r["overrides"]]
+        readings[key] = {"label": "; ".join(changed) if changed else "every factor at its default",
+                         "verdicts": [{"claim": claim_labels.get(c, c), "verdict": r["verdicts"][c],
+                                       "moved": r["verdicts"][c] != headline[c]}
+                                      for c in headline if c in r["verdicts"]]}
+    return {"factors": summary["factors"], "readings": readings}
+
+
+def design_explorer_html(summary: dict, claim_labels: dict) -> str:
+    """A select box per factor of the robustness design; any combination shows its verdicts.
+
+    The design is a full factorial, so every combination of the boxes is a computed reading."""
+    data = design_data(summary, claim_labels)
+    controls = []
+    for i, f in enumerate(data["factors"]):
+        opts = (f'<option value="0">{html.escape(str(f["default"]))} (default)</option>'
+                f'<option value="1">{html.escape(str(f["alternative"]))}</option>')
+        controls.append(f'<label for="design-factor-{i}">{html.escape(f["field"])}</label>'
+                        f'<select id="design-factor-{i}">{opts}</select>')
+    payload = json.dumps(data).replace("</", "<\\/")
+    first = data["readings"]["0" * len(data["factors"])]
+    rows = "".join(f"<tr><td>{html.escape(r['claim'])}</td><td>{html.escape(r['verdict'])}</td></tr>"
+                   for r in first["verdicts"])
+    return (f'<div id="design-explorer"><style>{_DESIGN_STYLE}</style>'
+            f'<div class="design-controls">{"".join(controls)}</div>'
+            f'<p>Showing: <span class="design-current">{html.escape(first["label"])}</span></p>'
+            f'<table class="explorer-table"><thead><tr><th>claim</th><th>verdict</th></tr></thead>'
+            f'<tbody class="design-verdicts">{rows}</tbody></table>'
+            f'<noscript><p>The explorer needs JavaScript; the same readings are in the scorecard\'s '
+            f'robustness table.</p></noscript>'
+            f'<script type="application/json">{payload}</script><script>{_DESIGN_SCRIPT}</script></div>')

@@ -431,3 +431,34 @@ def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None):
             axes[i].set_yticks([])
     fig.tight_layout()
     return fig
+
+
+def fig_far_input_drift(results: dict):
+    """The Exp. 2 reach net's max-Q over the whole input range, beside Exp. 1's (true distances).
+
+    Exp. 2 trains only inside its own room (``training.exp2_*_cm``); inputs never presented there
+    keep their hidden activity, but the output weights they share with the trained inputs move,
+    so their max-Q drifts too -- here upward past the decision threshold.
+    """
+    from .config import InputCoding
+    from .model.encoding import unit_centres
+
+    cfg = results["meta"]["config"]
+    coding = InputCoding(**cfg["coding"])
+    x = unit_centres(coding) / results["estimate_scale"]
+    lo, hi = cfg["training"]["exp2_distance_low_cm"], cfg["training"]["exp2_distance_high_cm"]
+    fig, ax = plt.subplots(figsize=(7.4, 3.6))
+    for key, color, label in (("exp1", ROBOT_C, "Exp. 1 (trained 13-"
+                               f"{cfg['training']['distance_high_cm']:g} cm)"),
+                              ("exp2_walking_blocked", EXP2_C, f"Exp. 2 (trained {lo:g}-{hi:g} cm)")):
+        mq = np.asarray(results[key]["max_q_per_seed"], float)
+        ax.plot(x, mq.mean(axis=0), color=color, label=label + ", mean of seeds")
+        ax.fill_between(x, np.percentile(mq, 2.5, 0), np.percentile(mq, 97.5, 0), color=color,
+                        alpha=0.2, lw=0)
+    ax.axvspan(lo, hi, color=EXP2_C, alpha=0.08, lw=0, label="Exp. 2 training room")
+    ax.axhline(results["reach_threshold"], color="k", ls="--", lw=0.8, label="decision threshold")
+    ax.set_xlabel("true distance of the input unit's centre (cm)")
+    ax.set_ylabel("max_k Q")
+    ax.legend(frameon=False, fontsize=9, loc="upper right")
+    fig.tight_layout()
+    return fig

@@ -11,156 +11,12 @@ import contextlib
 import io
 import json
 import os
-from dataclasses import asdict, dataclass, field
-from functools import cached_property
+from dataclasses import asdict
 from pathlib import Path
 
 from . import figures
-from .config import ReplicationConfig
+from .context import Context
 from .io import atomic_write_bytes, atomic_write_json, code_version_hash, content_hash, sha256_file
-
-
-@dataclass
-class Context:
-    """Everything the figures draw, computed lazily and cached (on disk by content hash)."""
-
-    n_seeds: int | None = None  # None: 20, or 5 in quick mode
-    quick: bool = False
-    cache_dir: Path | None = None
-    progress: bool = False
-    cfg: ReplicationConfig = field(default_factory=ReplicationConfig)
-
-    @classmethod
-    def from_env(cls, **kw) -> "Context":
-        """The book's context: ``REPLICATION_SEEDS`` and ``REPLICATION_QUICK`` override defaults
-        (parsed strictly: a bad value is an error naming the variable)."""
-        from .settings import cache_dir_from_env, env_bool, env_seeds, infant_data_from_env
-
-        n = env_seeds()
-        n = kw.pop("n_seeds", None) if n is None else n
-        quick = env_bool("REPLICATION_QUICK")
-        cache_dir_from_env()
-        infant_data_from_env()
-        return cls(n_seeds=n, quick=quick, **kw)
-
-    @property
-    def spec(self):
-        from .experiments import RunSpec
-
-        if self.quick:
-            return RunSpec(seeds=tuple(range(self.n_seeds or 5)), robot_trials=60, fast_training=True)
-        return RunSpec(seeds=tuple(range(self.n_seeds or 20)))
-
-    def key(self) -> str:
-        return content_hash(asdict(self.spec), self.cfg.to_dict(), self.quick)
-
-    @cached_property
-    def results(self) -> dict:
-        from .experiments import load_or_run
-
-        return load_or_run(self.cfg, self.spec, cache_dir=self.cache_dir, progress=self.progress)
-
-    @cached_property
-    def robot_data(self) -> dict:
-        from .experiments import robot_data
-
-        return robot_data(self.spec, self.cache_dir, self.progress)
-
-    @cached_property
-    def study1(self) -> dict:
-        from .infants import data, stats
-
-        return stats.study1(data.load_study(1))
-
-    @cached_property
-    def study2(self) -> dict:
-        from .infants import data, stats
-
-        return stats.study2(data.load_study(2))
-
-    @cached_property
-    def power(self) -> dict:
-        """Power of the primary tests (design sizes, swept assumptions) and a sample-size table."""
-        import numpy as np
-
-        from .infants import power
-
-        n = 150 if self.quick else 400
-        return {"curve": power.power_curve(np.random.default_rng(8), n_sims=n),
-                "table": power.primary_power_table(np.random.default_rng(9), n_sims=n),
-                "sample_size": power.sample_size_table(np.random.default_rng(10), n_sims=n),
-                "assumptions": power.POWER_ASSUMPTIONS}
-
-    @cached_property
-    def null_sizes(self) -> dict:
-        """Each primary test's rejection rate on data with no effect (its size), by simulation."""
-        import numpy as np
-
-        from .infants.claims_analysis import null_rejection_rates
-
-        n = 200 if self.quick else 1000
-        return {"n_sims": n, "rates": null_rejection_rates(np.random.default_rng(11), n)}
-
-    @cached_property
-    def sensitivity(self) -> dict:
-        from .sensitivity import default_sweeps, sensitivity
-
-        sweeps = default_sweeps()[:2] if self.quick else None
-        return sensitivity(self.cfg, self.spec, sweeps, cache_dir=self.cache_dir, progress=self.progress)
-
-    @property
-    def infants_real(self) -> bool:
-        return not self.study2["provenance"].startswith("Reconstructed")
-
-    @cached_property
-    def infant_analysis(self) -> list[dict]:
-        """Every infant effect claim's pre-declared test (:mod:`replication.infants.claims_analysis`)."""
-        from .infants import claims_analysis, data
-
-        return claims_analysis.analyse({1: data.load_study(1), 2: data.load_study(2)})
-
-    @cached_property
-    def scorecard_rows(self) -> list[dict]:
-        """Every claim's row: robot claims from the results file, then the infant claims."""
-        from .infants.data import claims
-        from .scorecard import infant_rows, scorecard
-
-        texts = {c["id"]: (c["text"], f"{c['source']} {c['page']}") for c in claims()}
-        infant_curve = None
-        if self.infants_real:
-            infant_curve = [float(v) for v in self.study2["curve_non_walkers"].to_numpy()]
-        return scorecard(self.results, infant_rows(self.infant_analysis, texts, self.infants_real),
-                         infant_curve, None if infant_curve is None else "user-supplied non-walkers")
-
-    def steps_needed_at(self, distances_cm) -> tuple:
-        r = self.results
-        return tuple(int(r["exp2_walking_enabled"]["steps_needed"][r["distances_cm"].index(float(d))])
-                     for d in distances_cm)
-
-    def variant(self, **overrides) -> dict:
-        """Results with some config fields changed (dotted names), measured like the base run.
-
-        Cached by content hash, so the model chapter and the sensitivity analysis share runs.
-        """
-        from .config import override
-        from .experiments import load_or_run
-
-        cfg = override(self.cfg, **overrides)
-        return load_or_run(cfg, self.spec, cache_dir=self.cache_dir, progress=self.progress)
-
-    def infant_curve_on_robot_scale(self):
-        from .infants.reconstruct import ReconstructionParams
-
-        r = self.results
-        border = r["meta"]["body"]["reach_border_cm"] if "reach_border_cm" in r["meta"]["body"] \
-            else r["meta"]["body"]["arm_reach_cm"]
-        x, y = figures.infant_curve_on_robot_scale(self.study2, border, ReconstructionParams().boundary_cm)
-        from .infants.data import RECONSTRUCTED_LABEL
-
-        label = "12-month non-walkers, scaled by reach border"
-        if self.study2["provenance"].startswith("Reconstructed"):
-            label += f" ({RECONSTRUCTED_LABEL})"
-        return x, y, label
 
 
 def _fig4a(ctx):
@@ -178,20 +34,24 @@ FIGURES = {
                  lambda c: figures.fig_q_map(c.cfg, c.results["exp1"], c.results["reach_threshold"])),
     "fig-qmap-exp2": ("Q-value map after walking (Exp. 2)",
                       lambda c: figures.fig_q_map(c.cfg, c.results["exp2_walking_blocked"], c.results["reach_threshold"])),
-    "fig-robot-views": ("The simulated NAO and the ball at the five test distances", lambda c: figures.fig_robot_views()),
+    "fig-robot-views": ("The simulated NAO and the ball at the five test distances",
+                        lambda c: figures.fig_robot_views(tuple(c.results["distances_cm"]))),
     "fig-depth": ("Familiar-size depth estimate against true distance", lambda c: figures.fig_depth_error(c.robot_data)),
     "fig-envelope": ("Reach envelope around the 21 cm border", lambda c: figures.fig_reach_envelope(c.robot_data)),
     "fig-walk": ("Walking sequence (physics)", lambda c: figures.fig_walking_strip()),
-    "fig-reach-setup": ("Exp. 1 set-up: reaching for balls at 15, 21 and 26 cm",
-                        lambda c: figures.fig_reach_snapshots((15, 21, 26))),
+    "fig-reach-setup": ("Exp. 1 set-up: reaching for balls at the second, third and fifth test distances",
+                        lambda c: figures.fig_reach_snapshots(c.setup_distances((1, 2, 4)))),
     "fig-walk-reach-setup": ("Exp. 2 set-up (scripted: the steps each distance needs), walking, then "
-                             "reaching, at 21, 23 and 26 cm",
-                             lambda c: figures.fig_reach_snapshots((21, 23, 26), walk_steps=c.steps_needed_at((21, 23, 26)))),
+                             "reaching, at the border and the two far test distances",
+                             lambda c: figures.fig_reach_snapshots(
+                                 c.setup_distances((2, 3, 4)), walk_steps=c.steps_needed_at(c.setup_distances((2, 3, 4))))),
     "fig4a": ("Paper Fig. 4a (reproduced): Exp. 1 reach attempts per distance", _fig4a),
     "fig4b": ("Paper Fig. 4b (reproduced): Exp. 2 (walking blocked) beside Exp. 1", lambda c: figures.fig4b(c.results)),
     "fig-walking-enabled": ("Exp. 2 with walking enabled: success and reach error",
                             lambda c: figures.fig_walking_enabled(c.results)),
     "fig-sensitivity": ("Verdicts under each open choice", lambda c: figures.fig_sensitivity(c.sensitivity)),
+    "fig-far-drift": ("Exp. 2 reach net's max-Q over the whole input range (the far-input drift)",
+                      lambda c: figures.fig_far_input_drift(c.results)),
     "fig-trajectory": ("Beyond the paper: reach rates and border along walking experience",
                        lambda c: figures.fig_trajectory(c.results, c.study2)),
 }

@@ -125,8 +125,12 @@ def versions() -> dict:
     return out
 
 
-def build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walking, trajectory) -> dict:
-    """The results dictionary (the content of ``results.json``), validated against the schema."""
+def build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walking, trajectory,
+                  given_cfg=None) -> dict:
+    """The results dictionary (the content of ``results.json``), validated against the schema.
+
+    ``cfg`` carries the distances the robot was tested at; ``given_cfg`` (default ``cfg``) is the
+    configuration as the user gave it (recorded in ``meta.config``)."""
     from dataclasses import asdict
 
     from . import __version__
@@ -155,6 +159,9 @@ def build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walk
     results = {
         "schema": SCHEMA_ID,
         "distances_cm": list(map(float, cfg.protocol.distances_cm)),
+        "distance_anchor": {"anchor": (given_cfg or cfg).protocol.distance_anchor,
+                            "printed_cm": list(map(float, (given_cfg or cfg).protocol.distances_cm)),
+                            "success_border_cm": float(source.success_border_cm)},
         "trials_per_distance": cfg.protocol.trials_per_distance,
         "reach_threshold": cfg.reach_threshold,
         "success_tolerance_cm": cfg.protocol.success_tolerance_cm,
@@ -205,7 +212,7 @@ def build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walk
             "package_version": __version__,
             "seeds": seeds,
             "run_spec": asdict(spec),
-            "config": cfg.to_dict(),
+            "config": (given_cfg or cfg).to_dict(),
             "body": source.describe(),
             "robot_data": None if robot_data is None else {
                 k: robot_data[k] for k in ("reach_border_cm", "largest_successful_probe_cm", "walk",

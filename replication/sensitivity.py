@@ -9,35 +9,42 @@ from __future__ import annotations
 from .scorecard import CLAIMS, verdicts
 
 CLAIM_LABELS = {"border": "border ~21 cm", "exp1_pattern": "Exp. 1 near/far",
-                "exp2_became_reachable": "23/26 cm became reachable",
+                "exp2_became_reachable": "far became reachable",
                 "exp2_near_space_kept": "near space kept",
                 "exp2_walking_enabled": "walk+reach < 1 cm", "training_length": "needs ~50k steps"}
 assert set(CLAIM_LABELS) <= set(CLAIMS)
 
 
+#: Sweeps that change several fields together, each with its reason (the one-field sweeps come
+#: from the plausible values declared in the config, :func:`replication.config.open_choices`).
+JOINT_SWEEPS = [
+    ("hidden units H (both nets)", "one layer size for both networks",
+     [{"reach.hidden_units": h, "walk.hidden_units": h} for h in (5, 50)]),
+    ("temperature floor (both nets)", "both networks equally greedy at the end",
+     [{"reach.temperature_floor_fraction": f, "walk.temperature_floor_fraction": f} for f in (0.02, 0.1)]),
+    ("input units 1 cm (13-75 cm)", "Eq. 1's 62 inputs at the 1 cm of the 62 reach outputs",
+     [{"coding.high_cm": 75.0, "training.distance_high_cm": 75.0}]),
+    ("walk.learning_rate_decay_steps", "beyond the paper's 200: the walk net's rate as the reach net's",
+     [{"walk.learning_rate_decay_steps": 50_000}]),
+]
+
+
 def default_sweeps() -> list[tuple[str, list[dict]]]:
     """(choice, [overrides, ...]) for every open choice the sensitivity analysis sweeps.
 
-    Each overrides dict maps dotted config fields to values and is one rerun of the pipeline.
+    One row per declared plausible value of every OPEN field other than its default (declared in
+    :mod:`replication.config` before any sweep is run), then :data:`JOINT_SWEEPS`.  Each
+    overrides dict maps dotted config fields to values and is one rerun of the pipeline.
     """
-    one = lambda f, *vals: [{f: v} for v in vals]  # noqa: E731
-    return [
-        ("Exp. 2 reach input", one("training.exp2_reach_input", "post_walk")),
-        ("walk reward reading (Eq. 3, rho = 0)", one("walk.reward_reading", "as_printed", "as_described")),
-        ("temperature floor (fraction of reward scale)",
-         [{"reach.temperature_floor_fraction": f, "walk.temperature_floor_fraction": f} for f in (0.1, 0.02)]),
-        ("walk nu_epsilon", one("walk.learning_rate_decay_steps", 50_000)),
-        ("walk hidden units", one("walk.hidden_units", 5, 50)),
-        ("input units 1 cm (13-75 cm)", [{"coding.high_cm": 75.0, "training.distance_high_cm": 75.0}]),
-        ("hidden units H (both nets)", [{"reach.hidden_units": h, "walk.hidden_units": h} for h in (5, 50)]),
-        ("reach reward reading", one("reach.reward_reading", "as_printed")),
-        ("decision threshold (fraction of max reward)", one("protocol.threshold_fraction", 0.25, 0.75)),
-        ("decision rule", one("protocol.decision_rule", "softmax_reach_vs_rest")),
-        ("noise mechanism", one("protocol.noise_mechanism", "flip", "none")),
-        ("step length (cm)", one("body.step_length_cm", 3.0, 5.0)),  # 6 cm: beyond the gait's leg reach
-        ("camera miscalibration (relative)", one("body.estimate_calibration", 0.03)),
-        ("training distances, upper end (cm)", one("training.distance_high_cm", 40.0)),
-    ]
+    from .config import open_choices
+
+    out = []
+    for c in open_choices():
+        alt = [v for v in c["plausible"] if v != c["default"]]
+        if alt:
+            out.append((c["field"], [{c["field"]: v} for v in alt]))
+    out += [(label, ovs) for label, _why, ovs in JOINT_SWEEPS]
+    return out
 
 
 def _describe(overrides: dict) -> str:
@@ -64,24 +71,20 @@ def headline(results: dict) -> dict:
             "exp1_reach_percent": results["exp1"]["reach_percent"]["mean"]}
 
 
-def sensitivity(base_cfg, spec, sweeps=None, cache_dir=None, progress: bool = False) -> dict:
-    """Verdicts and headline numbers for the defaults and for each swept choice."""
+def sensitivity(base_cfg, spec, sweeps=None, cache_dir=None, progress: bool = False,
+                scheduler=None) -> dict:
+    """Verdicts and headline numbers for the defaults and for each swept choice (all readings
+    computed together by :func:`replication.readings.run_many`: batched training, or a dask
+    cluster with ``scheduler``)."""
     from .config import override
-    from .experiments import load_or_run
+    from .readings import run_many
 
     sweeps = default_sweeps() if sweeps is None else sweeps
-    base = load_or_run(base_cfg, spec, cache_dir=cache_dir)
-    rows = [{"choice": "defaults", "value": "-", "overrides": {}, "verdicts": verdicts(base),
-             **headline(base)}]
-    items = [(lab, ov) for lab, ovs in sweeps for ov in ovs]
-    if progress:
-        from tqdm.auto import tqdm
-
-        items = tqdm(items, desc="sensitivity", leave=False)
-    for label, ov in items:
-        res = load_or_run(override(base_cfg, **ov), spec, cache_dir=cache_dir)
-        rows.append({"choice": label, "value": _describe(ov), "overrides": ov,
-                     "verdicts": verdicts(res), **headline(res)})
+    items = [("defaults", {})] + [(lab, ov) for lab, ovs in sweeps for ov in ovs]
+    runs = run_many([override(base_cfg, **ov) for _lab, ov in items], spec, cache_dir=cache_dir,
+                    progress=progress, scheduler=scheduler)
+    rows = [{"choice": label, "value": "-" if not ov else _describe(ov), "overrides": ov,
+             "verdicts": verdicts(res), **headline(res)} for (label, ov), res in zip(items, runs)]
     return {"claims": list(CLAIM_LABELS), "claim_labels": CLAIM_LABELS, "rows": rows}
 
 
@@ -110,8 +113,10 @@ def walk_net_learns(results: dict) -> bool:
     return bool(results["training"]["exp2_walk_hit"]["mean"][-1] > WALK_LEARNS_HIT_RATE)
 
 
-EXP2_READINGS = ("defaults", "camera miscalibration (relative)", "Exp. 2 reach input", "walk reward reading (Eq. 3, rho = 0)",
-                 "temperature floor (fraction of reward scale)", "walk nu_epsilon", "walk hidden units",
+EXP2_READINGS = ("defaults", "body.estimate_calibration", "training.exp2_reach_input", "walk.reward_reading",
+                 "training.exp2_distance_high_cm", "training.exp2_reach_from_exp1",
+                 "training.exp2_restart_reach_schedule", "training.walk_reward",
+                 "temperature floor (both nets)", "walk.learning_rate_decay_steps", "walk.hidden_units",
                  "input units 1 cm (13-75 cm)")
 
 

@@ -43,7 +43,7 @@ def test_seeds_from_the_environment_are_checked_like_the_option(monkeypatch, tex
 
 
 def test_quick_with_seeds_honours_both():
-    from replication.reproduce import Context
+    from replication.context import Context
 
     assert len(Context(n_seeds=7, quick=True).spec.seeds) == 7
     assert len(Context(quick=True).spec.seeds) == 5 and len(Context().spec.seeds) == 20
@@ -74,7 +74,7 @@ def test_bad_out_folders_fail_before_any_computation(tmp_path, setup, needle):
 def test_bad_environment_fails_before_any_computation(tmp_path, var, value, needle):
     r = _run(["results", "--out", str(tmp_path / "o")], **{var: value}) if var != "REPLICATION_QUICK" else None
     if r is None:
-        from replication.reproduce import Context
+        from replication.context import Context
 
         os.environ[var] = value
         try:

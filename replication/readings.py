@@ -1,0 +1,84 @@
+"""Many readings at once: every reading of a sweep or of the robustness design in one run.
+
+A *reading* is one configuration measured exactly like the base run (:func:`.experiments.run`).
+:func:`run_many` looks every reading up in the results cache (the key :func:`.experiments.load_or_run`
+uses), trains the missing ones as rows of one batch per array shape
+(:func:`.experiments.train_both_many`), and tests each; with a dask.distributed ``scheduler`` the
+work is split into units of one shape and body and run on the cluster's workers.  A reading's
+results are the same whichever way, and whatever is computed beside it: every seed has its own
+Generators per purpose (tested, :mod:`tests.test_readings`).
+"""
+from __future__ import annotations
+
+from dataclasses import asdict
+
+from .experiments import (RunSpec, build_source, evaluate, quick_config, train_both_many,
+                          training_group)
+
+
+def _run_batch(cfgs, spec: RunSpec, cache_dir=None, progress: bool = False) -> list[dict]:
+    """Results for each config, computed in this process with one batched training."""
+    cfgs = [quick_config(c) if spec.fast_training else c for c in cfgs]
+    built = [build_source(c, spec, cache_dir, progress) for c in cfgs]
+    trained = train_both_many([(c, b[0]) for c, b in zip(cfgs, built)], list(spec.seeds), progress)
+    return [evaluate(c, spec, src, data, table, tr, cache_dir=cache_dir, progress=progress)
+            for c, (src, data, table), tr in zip(cfgs, built, trained)]
+
+
+def _work_units(cfgs, spec: RunSpec, n_units: int) -> list[list[int]]:
+    """Indices of ``cfgs`` split into about ``n_units`` parts, each within one training group (so
+    every part still trains as a batch) and with readings of one body together."""
+    groups: dict = {}
+    for i, c in enumerate(cfgs):
+        c = quick_config(c) if spec.fast_training else c
+        groups.setdefault((training_group(c), c.body.step_length_cm), []).append(i)
+    per = max(1, -(-len(cfgs) // max(1, n_units)))
+    return [g[j:j + per] for g in groups.values() for j in range(0, len(g), per)]
+
+
+def run_many(cfgs, spec: RunSpec | None = None, *, cache_dir=None, progress: bool = False,
+             scheduler=None) -> list[dict]:
+    """Results for every config (one reading each), each cached exactly as :func:`load_or_run`
+    caches it.  Readings not cached are computed in one batched training per shape, here, or --
+    with ``scheduler`` (a dask.distributed address such as ``tcp://127.0.0.1:8786``, or a
+    ``distributed.Client``) -- on a cluster's workers.  A reading's results are the same whichever
+    way, and whatever else is computed beside it (seeded per seed and purpose; tested)."""
+    from .cache import cached_json_many
+
+    spec = spec or RunSpec()
+    cfgs = list(cfgs)
+
+    def compute(missing):
+        todo = [cfgs[i] for i in missing]
+        if scheduler is None:
+            return _run_batch(todo, spec, cache_dir, progress)
+        return _run_on_cluster(todo, spec, cache_dir, scheduler, progress)
+
+    return cached_json_many("results", [[c.to_dict(), asdict(spec)] for c in cfgs], compute, cache_dir)
+
+
+def _run_on_cluster(cfgs, spec: RunSpec, cache_dir, scheduler, progress: bool = False) -> list[dict]:
+    """:func:`_run_batch` on a dask.distributed cluster, one task per work unit."""
+    from distributed import Client
+
+    own = not isinstance(scheduler, Client)
+    client = Client(scheduler, timeout="20s") if own else scheduler
+    try:
+        n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+        units = _work_units(cfgs, spec, 2 * n_workers)
+        futures = [client.submit(_run_batch, [cfgs[i] for i in u], spec, cache_dir, False, pure=False)
+                   for u in units]
+        if progress:
+            from distributed import as_completed
+            from tqdm.auto import tqdm
+
+            for _ in tqdm(as_completed(futures), total=len(futures), desc="readings on the cluster", leave=False):
+                pass
+        out: list = [None] * len(cfgs)
+        for u, res in zip(units, client.gather(futures)):
+            for i, r in zip(u, res):
+                out[i] = r
+        return out
+    finally:
+        if own:
+            client.close()

@@ -1,0 +1,110 @@
+"""Many readings at once: batched runs equal single runs, a dask cluster equals the process, the
+distance anchor, and the robustness design's bookkeeping (each branch of its summary)."""
+import json
+
+import pytest
+
+from replication.cache import cached_json, cached_json_many
+from replication.config import ConfigError, ReplicationConfig, override
+from replication.experiments import RunSpec, run
+from replication.readings import run_many
+from replication import robustness
+
+SPEC = RunSpec(seeds=(0, 1, 2), body="analytic", fast_training=True)
+READINGS = [{"protocol.distance_anchor": "border"}, {"protocol.distance_anchor": "printed"}, {"reach.hidden_units": 5},
+            {"training.exp2_restart_reach_schedule": False}]
+
+
+def _cfgs():
+    return [override(ReplicationConfig(), **r) for r in READINGS]
+
+
+def _same(a, b) -> bool:
+    return json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
+
+
+def test_a_reading_run_with_others_equals_the_reading_run_alone(tmp_path):
+    together = run_many(_cfgs(), SPEC, cache_dir=tmp_path / "many")
+    for i, cfg in enumerate(_cfgs()):
+        alone = json.loads(json.dumps(run(cfg, SPEC, cache_dir=tmp_path / f"one{i}")))
+        assert _same(together[i], alone), READINGS[i]
+
+
+def test_run_many_reads_and_writes_the_same_cache_entries_as_one_run(tmp_path):
+    calls = []
+    first = cached_json("k", ["a"], lambda: calls.append("a") or {"v": 1}, tmp_path)
+    out = cached_json_many("k", [["a"], ["b"]], lambda idx: calls.append(idx) or [{"v": 2}], tmp_path)
+    assert out == [first, {"v": 2}] and calls == ["a", [1]]
+    assert cached_json("k", ["b"], lambda: pytest.fail("recomputed"), tmp_path) == {"v": 2}
+
+
+def test_a_dask_cluster_gives_the_results_of_the_process(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    here = run_many(_cfgs(), SPEC, cache_dir=tmp_path / "here")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None,
+                                  processes=True) as cluster, distributed.Client(cluster) as client:
+        there = run_many(_cfgs(), SPEC, cache_dir=tmp_path / "there", scheduler=client)
+    assert all(_same(a, b) for a, b in zip(here, there))
+
+
+def test_the_border_anchor_adds_the_papers_offsets_to_the_measured_border():
+    p = override(ReplicationConfig(), **{"protocol.distance_anchor": "border"}).protocol
+    assert p.test_distances_cm(22.69) == (14.69, 16.69, 22.69, 24.69, 27.69)
+    printed = override(ReplicationConfig(), **{"protocol.distance_anchor": "printed"}).protocol
+    assert printed.test_distances_cm(22.69) == (13.0, 15.0, 21.0, 23.0, 26.0)
+    with pytest.raises(ConfigError, match="distance_anchor"):
+        p.test_distances_cm(float("nan"))
+    with pytest.raises(ConfigError, match="distance_anchor"):
+        override(ReplicationConfig(), **{"protocol.distance_anchor": "shoulder"})
+
+
+def test_results_record_where_the_distances_came_from(tmp_path):
+    r = run_many(_cfgs()[:2], SPEC, cache_dir=tmp_path)
+    border = r[0]["distance_anchor"]["success_border_cm"]
+    assert r[0]["distances_cm"] == [round(border + d - 21.0, 2) for d in (13, 15, 21, 23, 26)]
+    assert r[1]["distances_cm"] == [13.0, 15.0, 21.0, 23.0, 26.0]
+    assert r[0]["meta"]["config"]["protocol"]["distances_cm"] == [13.0, 15.0, 21.0, 23.0, 26.0]
+
+
+# --- robustness: the design and its summary ----------------------------------------------
+FACTORS = (("a.x", 1, ""), ("b.y", 2, ""), ("c.z", 3, ""))
+
+
+def _verdicts(rule):
+    readings = robustness.design(FACTORS)
+    return readings, [{"claim": rule(r)} for r in readings]
+
+
+def test_the_design_is_the_full_factorial():
+    d = robustness.design()
+    assert len(d) == 2 ** len(robustness.FACTORS) >= 64
+    assert len({json.dumps(r, sort_keys=True) for r in d}) == len(d) and {} in d
+
+
+@pytest.mark.parametrize("rule, share, flipped", [
+    (lambda r: "replicated", 1.0, []),                                          # never moves
+    (lambda r: "not" if "b.y" in r else "replicated", 0.5, ["b.y"]),            # one factor decides
+    (lambda r: "not" if {"a.x", "c.z"} <= set(r) else "replicated", 0.75, ["a.x", "c.z"]),  # a pair
+])
+def test_summary_share_and_flips(rule, share, flipped):
+    readings, verdicts = _verdicts(rule)
+    s = robustness.summarise(readings, verdicts, {"claim": "replicated"}, FACTORS)["claim"]
+    assert s["share_same_verdict"] == share and s["readings"] == 8
+    assert sorted(s["flipped_by"]) == flipped
+    if flipped == ["a.x", "c.z"]:
+        assert s["flip_share"] == {"a.x": 0.5, "b.y": 0.0, "c.z": 0.5}
+
+
+def test_summary_refuses_an_incomplete_design():
+    readings, verdicts = _verdicts(lambda r: "replicated")
+    with pytest.raises(ValueError, match="full factorial"):
+        robustness.summarise(readings[:-1], verdicts[:-1], {"claim": "replicated"}, FACTORS)
+
+
+def test_outside_design_lists_movers_that_are_not_factors():
+    table = {"claims": ["c"], "rows": [
+        {"choice": "defaults", "value": "-", "overrides": {}, "verdicts": {"c": "replicated"}},
+        {"choice": "a.x", "value": "1", "overrides": {"a.x": 1}, "verdicts": {"c": "not"}},
+        {"choice": "q.q", "value": "2", "overrides": {"q.q": 2}, "verdicts": {"c": "not"}},
+        {"choice": "r.r", "value": "3", "overrides": {"r.r": 3}, "verdicts": {"c": "replicated"}}]}
+    assert robustness.outside_design(table, FACTORS) == [{"choice": "q.q", "value": "2", "claims moved": ["c"]}]
