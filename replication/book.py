@@ -152,3 +152,67 @@ def scroll_table(df):
     from IPython.display import HTML
 
     return HTML(_table_html(df.reset_index(drop=True)))
+
+
+def open_choices_table():
+    """Every OPEN field with the values it could plausibly take and why (declared in the config
+    before any sweep; the sensitivity analysis reruns the pipeline at each non-default value)."""
+    import pandas as pd
+
+    from .config import open_choices
+
+    return pd.DataFrame([{"field": c["field"], "default": str(c["default"]),
+                          "plausible values": ", ".join(map(str, c["plausible"])),
+                          "swept": "yes" if len(c["plausible"]) > 1 else "no (one value)", "why": c["why"]}
+                         for c in open_choices()])
+
+
+def design_table(summary: dict):
+    """The robustness design's factors: default, alternative and why each is a factor."""
+    import pandas as pd
+
+    return pd.DataFrame([{"factor": f["field"], "default": str(f["default"]),
+                          "alternative": str(f["alternative"]), "why": f["why"]} for f in summary["factors"]])
+
+
+def robustness_text(entry: dict | None) -> str:
+    """One cell: the share of design readings with this verdict and what flips it."""
+    if entry is None:
+        return "—"
+    share = f"{100 * entry['share_same_verdict']:.0f} % of {entry['readings']}"
+    flips = ", ".join(f"{f} ({100 * entry['flip_share'][f]:.0f} %)" for f in entry["flipped_by"])
+    return share + ("; flipped by " + flips if flips else "; no factor flips it")
+
+
+def robustness_table(summary: dict, claim_labels: dict):
+    """Per claim: the headline verdict, the share of design readings that give it, every verdict
+    seen, and the share of one-factor changes that flip it, per factor."""
+    import pandas as pd
+
+    rows = []
+    for c, s in summary["claims"].items():
+        rows.append({"claim": claim_labels.get(c, c), "headline verdict": s["headline_verdict"],
+                     "same verdict (% of readings)": round(100 * s["share_same_verdict"], 1),
+                     "verdicts seen": ", ".join(s["verdicts_seen"]),
+                     **{f"flips: {f}": f"{100 * x:.0f} %" for f, x in s["flip_share"].items()}})
+    return pd.DataFrame(rows)
+
+
+def landing_verdicts(ctx):
+    """The landing page's table: each claim's verdict with the distances anchored at this body's
+    border and at the printed numbers, its robustness over the design, and the reproduced value."""
+    import pandas as pd
+
+    from .scorecard import CLAIMS, robot_rows
+
+    other = "printed" if ctx.cfg.protocol.distance_anchor == "border" else "border"
+    alt = {r["id"]: r["verdict"] for r in robot_rows(ctx.variant(**{"protocol.distance_anchor": other}))}
+    rows = []
+    for r in ctx.scorecard_rows:
+        if r["id"] not in CLAIMS:
+            continue
+        rows.append({"claim": r["claim"],
+                     f"verdict ({ctx.cfg.protocol.distance_anchor} distances)": r["verdict"],
+                     f"verdict ({other} distances)": alt.get(r["id"], "—"),
+                     "robustness (readings with this verdict)": robustness_text(r.get("robustness"))})
+    return pd.DataFrame(rows)

@@ -197,3 +197,59 @@ def border_table(results: dict, robot_data: dict, margins_row: dict, paper_borde
             "the reconstruction's border for a seated infant (leaning allowed)",
             "OPEN parameter of the reconstruction (not the authors' data)"),
     ]
+
+
+def distance_placement(runs: dict) -> list[dict]:
+    """Where each test distance stands on this body, under each distance anchor.
+
+    ``runs`` maps an anchor name to its results.  Per protocol position: the distance, how far
+    it lies past this body's success border (negative: inside), the input unit its true distance
+    falls in (as true distances) and whether that is the unit the border itself falls in, and the
+    Exp. 1 reach rate -- the numbers that say whether "clearly outside" holds on this robot.
+    """
+    from .config import InputCoding
+    from .model.encoding import unit_edges
+
+    out = []
+    for anchor, r in runs.items():
+        coding = InputCoding(**r["meta"]["config"]["coding"])
+        e = unit_edges(coding) / r["estimate_scale"]
+        border = r["distance_anchor"]["success_border_cm"]
+
+        def unit_of(d):
+            return int(np.clip(np.searchsorted(e, d, side="right") - 1, 0, coding.n_units - 1))
+
+        jb = unit_of(border)
+        for i, d in enumerate(r["distances_cm"]):
+            j = unit_of(d)
+            out.append({"anchor": anchor, "position": i + 1,
+                        "printed (cm)": r["distance_anchor"]["printed_cm"][i], "tested at (cm)": d,
+                        "past the success border (cm)": round(d - border, 2),
+                        "input unit (true cm)": f"{e[j]:.2f}–{e[j + 1]:.2f}",
+                        "in the border's unit": j == jb,
+                        "Exp. 1 reach (% mean)": round(float(r["exp1"]["reach_percent"]["mean"][i]), 1)})
+    return out
+
+
+def far_input_drift(results: dict) -> dict:
+    """How far the Exp. 2 reach net's max-Q drifts at inputs Exp. 2 never presented.
+
+    Over the input units whose true distance lies beyond Exp. 2's training room: the mean max-Q
+    after Exp. 1 and after Exp. 2, and the share of (seed, unit) pairs above the decision
+    threshold after each -- inputs that no training step in Exp. 2 touched, whose Q still moved.
+    """
+    from .config import InputCoding
+    from .model.encoding import unit_centres
+
+    cfg = results["meta"]["config"]
+    x = unit_centres(InputCoding(**cfg["coding"])) / results["estimate_scale"]
+    far = x > cfg["training"]["exp2_distance_high_cm"]
+    thr = results["reach_threshold"]
+    q1 = np.asarray(results["exp1"]["max_q_per_seed"], float)[:, far]
+    q2 = np.asarray(results["exp2_walking_blocked"]["max_q_per_seed"], float)[:, far]
+    return {"far_from_cm": float(cfg["training"]["exp2_distance_high_cm"]), "n_units": int(far.sum()),
+            "mean_max_q_exp1": float(q1.mean()) if q1.size else float("nan"),
+            "mean_max_q_exp2": float(q2.mean()) if q2.size else float("nan"),
+            "share_above_threshold_exp1": float((q1 > thr).mean()) if q1.size else float("nan"),
+            "share_above_threshold_exp2": float((q2 > thr).mean()) if q2.size else float("nan"),
+            "threshold": float(thr)}
