@@ -93,6 +93,70 @@ def summary(x: np.ndarray) -> dict:
     return {"per_seed": _json(x), "mean": _json(m), "ci95_low": _json(lo), "ci95_high": _json(hi)}
 
 
+def cluster_wilson(per_seed: np.ndarray, trials: int, level: float = 0.95):
+    """Pooled proportion and its Wilson interval over seeds x trials, for trials clustered in seeds.
+
+    ``per_seed``: each seed's proportion of successes over its ``trials`` trials, (S, ...).  The
+    trials of one seed share a network, so they are not independent: the one-way ANOVA estimate
+    of the intra-seed correlation (ICC, clipped to [0, 1]) gives the design effect
+    ``1 + (trials - 1) ICC``, and the Wilson score interval is taken with the pooled n divided by
+    it (n = seeds when seeds differ completely, n = seeds x trials when they do not differ).  The
+    interval lies inside [0, 1] and has positive width for any n; with one seed only the trials'
+    variation is counted.
+    """
+    p_s = np.asarray(per_seed, float)
+    S, T = p_s.shape[0], int(trials)
+    p = p_s.mean(axis=0)
+    icc = np.zeros_like(p)
+    if S > 1 and T > 1:
+        msb = T * ((p_s - p) ** 2).sum(axis=0) / (S - 1)
+        msw = T * (p_s * (1 - p_s)).sum(axis=0) / (S * (T - 1))
+        den = msb + (T - 1) * msw
+        with np.errstate(invalid="ignore", divide="ignore"):
+            icc = np.clip(np.where(den > 0, (msb - msw) / np.where(den > 0, den, 1.0), 0.0), 0.0, 1.0)
+    n = S * T / (1 + (T - 1) * icc)
+    z = stats.norm.ppf(0.5 + level / 2)
+    centre = (p + z ** 2 / (2 * n)) / (1 + z ** 2 / n)
+    half = z * np.sqrt(p * (1 - p) / n + z ** 2 / (4 * n ** 2)) / (1 + z ** 2 / n)
+    return p, np.clip(centre - half, 0.0, 1.0), np.clip(centre + half, 0.0, 1.0)
+
+
+def percent_summary(hits: np.ndarray) -> dict:
+    """A trial-level percentage, (S, D, T) of 0/1: per-seed %, the pooled % and its 95 % interval
+    over seeds x trials (:func:`cluster_wilson`), with the keys of :func:`summary`."""
+    h = np.asarray(hits, float)
+    per_seed = h.mean(axis=-1)
+    p, lo, hi = cluster_wilson(per_seed, h.shape[-1])
+    return {"per_seed": _json(100 * per_seed), "mean": _json(100 * p), "ci95_low": _json(100 * lo),
+            "ci95_high": _json(100 * hi)}
+
+
+#: The paper's test design (§4.2): five distances around its robot's border, 21 cm "precisely at
+#: the border"; the nearer two reachable, the farther two "clearly outside".  A distance's role is
+#: the sign of its offset from the border distance (-8, -6, 0, +2, +5 cm in the paper).
+PAPER_DISTANCES_CM = (13.0, 15.0, 21.0, 23.0, 26.0)
+PAPER_BORDER_CM = 21.0
+DISTANCE_ROLES = ("near", "border", "far")
+
+
+def distance_roles(distances_cm, border_cm: float = PAPER_BORDER_CM) -> list[str]:
+    """Each test distance's role in the protocol: ``near`` before the border distance, ``border``
+    at it (to 1 mm), ``far`` past it.  The paper's design gives near, near, border, far, far.
+
+    Roles come from the *design* (the distances as the protocol states them, in the paper's frame
+    with its 21 cm border); a protocol that moves every distance by one amount (the ``border``
+    distance anchor: this robot's border plus the paper's offsets) keeps each offset, hence each
+    role.  Pass ``border_cm`` when the distances are given in another frame.
+    """
+    off = np.asarray(distances_cm, float) - float(border_cm)
+    return ["border" if abs(o) < 0.1 else "near" if o < 0 else "far" for o in off]
+
+
+def design_distance_roles(cfg) -> list[str]:
+    """:func:`distance_roles` of the run's protocol (``results.json`` key ``distance_roles``)."""
+    return distance_roles(cfg.protocol.distances_cm)
+
+
 def _json(a):
     """Array -> nested lists, rounded to 1e-6, NaN -> None (JSON has no NaN)."""
     a = np.asarray(a)
@@ -143,7 +207,7 @@ def build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walk
     def _condition(dec):
         rate = 100.0 * dec["reach"].mean(axis=-1)  # (S, D) percent
         intended = 100.0 * dec["intended"].mean(axis=-1)
-        return {"reach_percent": summary(rate), "intended_reach_percent": summary(intended),
+        return {"reach_percent": percent_summary(dec["reach"]), "intended_reach_percent": summary(intended),
                 "single_run_percent": _json(rate[0]), "single_run_seed": int(seeds[0]),
                 "max_q": summary(dec["max_q"].mean(axis=-1))}
 
@@ -155,6 +219,7 @@ def build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walk
     results = {
         "schema": SCHEMA_ID,
         "distances_cm": list(map(float, cfg.protocol.distances_cm)),
+        "distance_roles": design_distance_roles(cfg),
         "trials_per_distance": cfg.protocol.trials_per_distance,
         "reach_threshold": cfg.reach_threshold,
         "success_tolerance_cm": cfg.protocol.success_tolerance_cm,

@@ -1,13 +1,23 @@
 """Claim-by-claim verdicts: pure rules over a results file (and the infant analyses).
 
 Verdicts are one of ``replicated``, ``partially``, ``not replicated`` or ``untestable``.  Every
-rule was fixed in code before the results it judges were looked at, is stated in one sentence in
-its row (``rule``), and has a table-driven test for each branch (``tests/test_scorecard.py``).
-No verdict is typed anywhere.  Sensitivity sweeps live in :mod:`replication.sensitivity`.
+rule is stated in one sentence in its row (``rule``) and has a table-driven test for each branch
+(``tests/test_scorecard.py``); no verdict is typed anywhere.  The rules were written and rewritten
+while results were being looked at: ``CHANGELOG.md`` ("Rule history") records, for each rule, the
+version that set it, what it changed and the verdicts before and after; every later change is
+recorded there the same way.  The rules find their test distances by role (near / border / far,
+:func:`replication.results.distance_roles`), not by typed numbers; a protocol without the role a
+rule needs makes that rule *untestable under this protocol*.  Tolerances are the run's own input
+unit.  Sensitivity sweeps live in :mod:`replication.sensitivity`.
+
+The module is over 300 lines because each of the seven rules keeps its reason, its role lookup and
+the sentence that states it together, so that a rule is read in one place.
 """
 from __future__ import annotations
 
 import numpy as np
+
+from .results import DISTANCE_ROLES, PAPER_BORDER_CM, distance_roles
 
 REPLICATED, PARTIAL, NOT, UNTESTABLE = "replicated", "partially", "not replicated", "untestable"
 INCONCLUSIVE = "inconclusive"  # infant claims: the pre-declared test decides neither way
@@ -18,16 +28,16 @@ VERDICTS = (REPLICATED, PARTIAL, NOT, UNTESTABLE, INCONCLUSIVE)
 HIGH_RATE, LOW_RATE = 70.0, 30.0
 # "Reachable" for a decision: reached on more than half of the trials.
 DECISION_LEVEL = 50.0
-# Tolerance for "about 21 cm" and for a "stable" border: one input unit of the paper's coding
-# (62 units over 13-142 cm).  Fixed, so that a sweep of the coding does not move the goalposts.
+# The paper's own input unit (62 units over 13-142 cm), for text that quotes the paper; the rules
+# use the run's unit (input_unit_cm), i.e. what the model can resolve.
 PAPER_UNIT_CM = (142.0 - 13.0) / 62
-PAPER_BORDER_CM = 21.0
-# Shares of seeds for the border rule; of distances for the walking-enabled rule.
+# Shares of seeds for the border rule.
 MOST, HALF = 0.8, 0.5
-ALL_CASES_PERCENT = 95.0  # "in all cases" with 10 noisy-free trials x seeds: >= 95 % success
+ALL_CASES_PERCENT = 95.0  # "in all cases" at one distance, over seeds x trials: >= 95 % success
 # Exp. 1 vs infants: largest absolute difference in reach rate at matched distances.
 MATCH_CLOSE, MATCH_LOOSE = 20.0, 35.0
-# Training length: the paper needs "approximately 50,000" steps.
+# Training length: the paper needs "approximately 50,000" steps; a seed that settles before half
+# of that did not need them.
 LENGTH_LOW = 25_000
 SETTLED_BEFORE = 0.9  # a border that only "settles" in the last 10 % of training has not settled
 
@@ -47,11 +57,11 @@ CLAIMS = {
 
 
 def _arr(x):
+    if x is None:
+        return np.array([], float)
+    if np.isscalar(x):
+        x = [x]
     return np.array([np.nan if v is None else v for v in x], float)
-
-
-def _idx(results, d):
-    return results["distances_cm"].index(float(d))
 
 
 def _row(cid, value, ci95, verdict, rule, **extra):
@@ -61,38 +71,102 @@ def _row(cid, value, ci95, verdict, rule, **extra):
             "verdict": verdict, "rule": rule, **extra}
 
 
-def border_claim(results: dict, unit_width_cm: float = PAPER_UNIT_CM) -> dict:
+def roles(results: dict) -> list[str]:
+    """Each test distance's role: the results' ``distance_roles`` if it has one per distance, else
+    derived from ``distances_cm`` in the paper's frame (:func:`replication.results.distance_roles`)."""
+    d = results["distances_cm"]
+    r = results.get("distance_roles")
+    if isinstance(r, list) and len(r) == len(d) and all(x in DISTANCE_ROLES for x in r):
+        return list(r)
+    return distance_roles(d)
+
+
+def _role_idx(results: dict, role: str) -> list[int]:
+    return [j for j, r in enumerate(roles(results)) if r == role]
+
+
+def _untestable(cid: str, results: dict, needs: str) -> dict:
+    d = ", ".join(f"{x:g}" for x in results["distances_cm"])
+    return _row(cid, None, None, UNTESTABLE,
+                f"untestable under this protocol: the rule needs {needs}; the protocol's distances "
+                f"({d} cm) have the roles {', '.join(roles(results))}")
+
+
+def _coding(results: dict):
+    c = ((results.get("meta") or {}).get("config") or {}).get("coding") or {}
+    return c if all(isinstance(c.get(k), (int, float)) for k in ("low_cm", "high_cm", "n_units")) else None
+
+
+def input_unit_cm(results: dict, true_distance: bool = True) -> float:
+    """One input unit of the run's coding, (high - low) / n_units, in cm of depth estimate, or as a
+    true distance (divided by ``estimate_scale``).  Falls back to the border record's unit width,
+    then to the paper's unit, for results files without the coding config."""
+    coding = _coding(results)
+    scale = results.get("estimate_scale") or 1.0
+    if coding:
+        w = (coding["high_cm"] - coding["low_cm"]) / coding["n_units"]
+    else:
+        wt = (results.get("exp1", {}).get("border_at_resolution") or {}).get("unit_width_true_cm")
+        w = wt * scale if wt else PAPER_UNIT_CM
+    return float(w / scale if true_distance else w)
+
+
+def _accepted_span(results: dict, u: float):
+    """The true distances covered by the input units the border rule accepts (None: grid unknown)."""
+    coding = _coding(results)
+    if not coding:
+        return None
+    scale = results.get("estimate_scale") or 1.0
+    e = (coding["low_cm"] + (coding["high_cm"] - coding["low_cm"]) / coding["n_units"]
+         * np.arange(coding["n_units"] + 1)) / scale
+    ok = np.abs((e[:-1] + e[1:]) / 2 - PAPER_BORDER_CM) <= u
+    return (float(e[:-1][ok].min()), float(e[1:][ok].max())) if ok.any() else None
+
+
+def border_claim(results: dict, unit_width_cm: float | None = None) -> dict:
     """§3/§4.2: the border of reachable space emerges at ~21 cm, judged at the model's resolution.
 
     Per seed the border is the receptive field (as a true distance) of the farthest input unit
-    whose max-Q is above the decision threshold; no sub-unit precision is claimed.
+    whose max-Q is above the decision threshold; no sub-unit precision is claimed.  "About 21 cm"
+    means: that unit's centre lies within one input unit (the run's own, as a true distance) of
+    21 cm -- the unit holding 21 cm or its nearer neighbour.
     """
+    u = input_unit_cm(results) if unit_width_cm is None else float(unit_width_cm)
     b = results["exp1"]["border_at_resolution"]
     lo, hi = _arr(b["low_true_cm"]), _arr(b["high_true_cm"])
-    near = (hi >= PAPER_BORDER_CM - unit_width_cm) & (lo <= PAPER_BORDER_CM + unit_width_cm)
-    share = float(np.mean(near & np.isfinite(lo)))
+    with np.errstate(invalid="ignore"):
+        near = np.abs((lo + hi) / 2 - PAPER_BORDER_CM) <= u
+    share = float(np.mean(near)) if near.size else 0.0
     v = REPLICATED if share >= MOST else PARTIAL if share >= HALF else NOT
-    units = np.asarray(b["unit_index"])
+    units = np.asarray(b["unit_index"], int)
     mode = int(np.bincount(units[units >= 0]).argmax()) if np.any(units >= 0) else -1
-    sel = units == mode
-    value = {"modal border unit (true cm)": [float(np.nanmean(lo[sel])), float(np.nanmean(hi[sel]))]
-             if mode >= 0 else None, "share of seeds near 21 cm": share}
+    sel = (units == mode) & np.isfinite(lo) & np.isfinite(hi)
+    value = {"modal border unit (true cm)": [float(np.mean(lo[sel])), float(np.mean(hi[sel]))]
+             if sel.any() else None, "share of seeds near 21 cm": share, "input unit (true cm)": u}
+    span = _accepted_span(results, u)
+    accepts = f" (under this coding: units spanning {span[0]:.1f}-{span[1]:.1f} cm)" if span else ""
     return _row("border", value, None, v,
-                f"per-seed border unit overlaps 21 +- {unit_width_cm:.2f} cm (one input unit) in >= "
-                f"{MOST:.0%} of seeds: replicated; >= {HALF:.0%}: partially; else not replicated")
+                f"per seed, the border unit's centre lies within one input unit ({u:.2f} cm as a true "
+                f"distance) of 21 cm{accepts}, in >= {MOST:.0%} of seeds: replicated; >= {HALF:.0%}: "
+                "partially; else not replicated")
 
 
 def exp1_pattern_claim(results: dict) -> dict:
-    """§4.3: before walking the robot reaches at 13, 15 cm and not at 23, 26 cm (like non-walkers)."""
+    """§4.3: before walking the robot reaches at the near distances (the paper's 13, 15 cm) and not
+    at the far ones (23, 26 cm), like non-walkers.  Distances by role, not by number."""
+    jn, jf = _role_idx(results, "near"), _role_idx(results, "far")
+    if not jn or not jf:
+        return _untestable("exp1_pattern", results, "a near and a far distance")
     r = _arr(results["exp1"]["reach_percent"]["mean"])
-    near = [float(r[_idx(results, d)]) for d in (13, 15)]
-    far = [float(r[_idx(results, d)]) for d in (23, 26)]
+    d = results["distances_cm"]
+    near, far = [float(r[j]) for j in jn], [float(r[j]) for j in jf]
     ok_near = all(x >= HIGH_RATE for x in near)
     ok_far = all(x <= LOW_RATE for x in far)
     v = REPLICATED if ok_near and ok_far else PARTIAL if ok_near or ok_far else NOT
-    return _row("exp1_pattern", {"13, 15 cm": near, "23, 26 cm": far}, None, v,
-                f"mean >= {HIGH_RATE:g} % at 13 and 15 cm and <= {LOW_RATE:g} % at 23 and 26 cm; "
-                "one of the two: partially")
+    dn, df = ", ".join(f"{d[j]:g}" for j in jn), ", ".join(f"{d[j]:g}" for j in jf)
+    return _row("exp1_pattern", {f"near ({dn} cm)": near, f"far ({df} cm)": far}, None, v,
+                f"mean >= {HIGH_RATE:g} % at every near distance ({dn} cm) and <= {LOW_RATE:g} % at "
+                f"every far one ({df} cm): replicated; one of the two: partially; else not replicated")
 
 
 def exp1_infant_match_claim(results: dict, infant_percent=None, label: str | None = None) -> dict:
@@ -100,7 +174,8 @@ def exp1_infant_match_claim(results: dict, infant_percent=None, label: str | Non
 
     ``infant_percent``: the real infants' reach rates at their five distances, matched to the
     robot's five by order (nearest to nearest; the paper pairs them in one figure).  Without real
-    data the claim is untestable: the paper's Fig. 4a values are not published.
+    data the claim is untestable: the paper's Fig. 4a values are not published; with a protocol of
+    another number of distances it is untestable under that protocol.
     """
     if infant_percent is None:
         return _row("exp1_infant_match", None, None, UNTESTABLE,
@@ -109,7 +184,9 @@ def exp1_infant_match_claim(results: dict, infant_percent=None, label: str | Non
     r = _arr(results["exp1"]["reach_percent"]["mean"])
     inf = _arr(infant_percent)
     if len(inf) != len(r):
-        raise ValueError(f"infant curve has {len(inf)} distances, the robot {len(r)}: match them by order")
+        return _row("exp1_infant_match", None, None, UNTESTABLE,
+                    f"untestable under this protocol: the infant curve has {len(inf)} distances, the "
+                    f"robot's protocol {len(r)}; they are matched by order")
     diff = float(np.nanmax(np.abs(r - inf)))
     v = REPLICATED if diff <= MATCH_CLOSE else PARTIAL if diff <= MATCH_LOOSE else NOT
     return _row("exp1_infant_match", {"largest difference (percentage points)": diff}, None, v,
@@ -123,22 +200,28 @@ def _ci(block, j):
 
 
 def became_reachable_claim(results: dict) -> dict:
-    """§4.4: after walking (blocked), distances previously unreachable (23, 26 cm) became reachable:
-    below the decision level (50 %) in Exp. 1 and above it in Exp. 2, both CIs clear of 50 %."""
+    """§4.4: after walking (blocked), the far distances (the paper's 23, 26 cm), unreachable before,
+    became reachable: below the decision level (50 %) in Exp. 1 and above it in Exp. 2, both 95 %
+    intervals (seeds x trials) clear of 50 %."""
+    jf = _role_idx(results, "far")
+    if not jf:
+        return _untestable("exp2_became_reachable", results, "a far distance")
     e1, e2 = results["exp1"]["reach_percent"], results["exp2_walking_blocked"]["reach_percent"]
+    d = results["distances_cm"]
     out, ok = {}, []
-    for d in (23, 26):
-        j = _idx(results, d)
+    for j in jf:
         lo1, hi1 = _ci(e1, j)
         lo2, hi2 = _ci(e2, j)
         before = hi1 is not None and hi1 < DECISION_LEVEL
         after = lo2 is not None and lo2 > DECISION_LEVEL
-        out[f"{d} cm"] = {"Exp. 1": e1["mean"][j], "Exp. 2": e2["mean"][j], "Exp. 2 CI": [lo2, hi2]}
+        out[f"{d[j]:g} cm"] = {"Exp. 1": e1["mean"][j], "Exp. 1 CI": [lo1, hi1], "Exp. 2": e2["mean"][j],
+                               "Exp. 2 CI": [lo2, hi2]}
         ok.append(before and after)
     v = REPLICATED if all(ok) else PARTIAL if any(ok) else NOT
+    df = ", ".join(f"{d[j]:g}" for j in jf)
     return _row("exp2_became_reachable", out, None, v,
-                f"at 23 and 26 cm: Exp. 1 CI below {DECISION_LEVEL:g} % and Exp. 2 CI above it: "
-                "replicated; at one of them: partially; else not replicated")
+                f"at every far distance ({df} cm): Exp. 1 CI below {DECISION_LEVEL:g} % and Exp. 2 CI above "
+                "it: replicated; at some of them: partially; else not replicated")
 
 
 def near_space_kept_claim(results: dict) -> dict:
@@ -146,10 +229,11 @@ def near_space_kept_claim(results: dict) -> dict:
     given up in Exp. 2.  Replicated if every such distance keeps an Exp. 2 CI above 50 %; not
     replicated if any such distance falls to a mean below 50 %; partially otherwise."""
     e1, e2 = results["exp1"]["reach_percent"], results["exp2_walking_blocked"]["reach_percent"]
+    m1, m2, lo2 = _arr(e1["mean"]), _arr(e2["mean"]), _arr(e2["ci95_low"])
     d = results["distances_cm"]
-    kept = [j for j in range(len(d)) if e1["mean"][j] is not None and e1["mean"][j] > DECISION_LEVEL]
-    lost = [d[j] for j in kept if e2["mean"][j] < DECISION_LEVEL]
-    shaky = [d[j] for j in kept if e2["ci95_low"][j] is None or e2["ci95_low"][j] <= DECISION_LEVEL]
+    kept = [j for j in range(len(d)) if m1[j] > DECISION_LEVEL]
+    lost = [d[j] for j in kept if not m2[j] >= DECISION_LEVEL]
+    shaky = [d[j] for j in kept if not lo2[j] > DECISION_LEVEL]
     v = NOT if lost or not kept else PARTIAL if shaky else REPLICATED
     return _row("exp2_near_space_kept", {"reached in Exp. 1 (cm)": [d[j] for j in kept],
                                          "given up in Exp. 2 (cm)": lost, "uncertain (cm)": shaky}, None, v,
@@ -158,53 +242,81 @@ def near_space_kept_claim(results: dict) -> dict:
 
 
 def walking_enabled_claim(results: dict) -> dict:
-    """§4.4: with walking enabled the robot walked, reached and grasped in all cases, error < 1 cm.
+    """§4.4: with walking enabled the robot walked, reached and grasped "in all cases", error < 1 cm.
 
-    Per distance, success (< tolerance, executed in the simulator) >= 95 % everywhere: replicated.
-    Where the coding's resolution bound (the best worst-case error of any policy) exceeds the
-    tolerance, success is impossible for any network; if the claim holds at every other distance
-    (and there is one), partially; otherwise not replicated.
+    The claim holds at a distance when >= 95 % of its trials (seeds x trials, executed in the
+    simulator) end within the tolerance.  At every distance: replicated ("in all cases"); at more
+    than half of them: partially ("in most cases"); else not replicated.  The coding's resolution
+    bound (the best worst-case error over every ball an input unit covers) is reported, not used:
+    it bounds the error over a whole unit, not the success at the test balls (success is 100 %
+    at distances whose bound exceeds 1 cm).
     """
     w = results["exp2_walking_enabled"]
     succ = _arr(w["success_percent"]["mean"])
-    bound = _arr(w["resolution_bound_cm"])
     tol = results["success_tolerance_cm"]
     ok = succ >= ALL_CASES_PERCENT
-    possible = bound < tol
-    if np.all(ok):
-        v = REPLICATED
-    elif np.any(possible) and np.all(ok[possible]):
-        v = PARTIAL
-    else:
-        v = NOT
+    share = float(np.mean(ok)) if ok.size else 0.0
+    v = REPLICATED if ok.size and ok.all() else PARTIAL if share > HALF else NOT
     d = results["distances_cm"]
     return _row("exp2_walking_enabled",
-                {"success % per distance": succ.tolist(), "resolution bound (cm)": bound.tolist(),
-                 "distances": d}, None, v,
-                f">= {ALL_CASES_PERCENT:g} % success (< {tol:g} cm) at every distance: replicated; at "
-                "every distance where the resolution bound permits it: partially; else not replicated")
+                {"success % per distance": succ.tolist(), "distances": d,
+                 "distances where it holds": [d[j] for j in np.flatnonzero(ok)],
+                 "worst case over each input unit's balls (cm)": w.get("resolution_bound_cm")}, None, v,
+                f">= {ALL_CASES_PERCENT:g} % success (< {tol:g} cm) at every distance: replicated; at more "
+                f"than {100 * HALF:g} % of the distances: partially; else not replicated")
 
 
-def training_length_claim(results: dict, unit_width_cm: float = PAPER_UNIT_CM) -> dict:
-    """§4: the reach network needs about 50,000 steps.  The border "settles" at the first recorded
-    step after which it stays within one input unit of its final value."""
+def settle_steps(steps, curves, unit_cm: float) -> np.ndarray:
+    """Per seed: the first recorded step after which its border stays finite and within
+    ``unit_cm`` of its final value (inf: never, or no final border)."""
+    steps = np.asarray(steps, float)
+    out = []
+    for b in curves:
+        b = _arr(b)
+        final = b[-1] if b.size else np.nan
+        if not np.isfinite(final):
+            out.append(np.inf)
+            continue
+        with np.errstate(invalid="ignore"):
+            bad = np.flatnonzero(~(np.abs(b - final) <= unit_cm))
+        out.append(float(steps[bad[-1] + 1]) if bad.size else float(steps[0]))
+    return np.asarray(out, float)
+
+
+def median_ci(x, level: float = 0.95):
+    """Median and its distribution-free CI (order statistics, binomial(n, 1/2)); with too few
+    values for the level, the range (its coverage is then 1 - 2^(1-n))."""
+    from scipy import stats
+
+    x = np.sort(np.asarray(x, float))
+    n = x.size
+    k = 1
+    while k + 1 <= n // 2 and stats.binom.cdf(k, n, 0.5) <= (1 - level) / 2:
+        k += 1
+    return float(np.median(x)), float(x[k - 1]), float(x[n - k])
+
+
+def training_length_claim(results: dict, unit_width_cm: float | None = None) -> dict:
+    """§4: the reach network needs about 50,000 steps.  Per seed the border "settles" at the first
+    recorded step after which it stays within one input unit (the run's) of its final value; a seed
+    settling only in the last 10 % of training has not settled.  The median over seeds decides."""
     tr = results["training"]
+    u = input_unit_cm(results, true_distance=False) if unit_width_cm is None else float(unit_width_cm)
     steps = np.asarray(tr["exp1_border_steps"], float)
-    b = _arr(tr["exp1_border_cm"]["mean"])
-    final = b[-1]
-    within = np.abs(b - final) <= unit_width_cm
-    settle = next((int(steps[i]) for i in range(len(b)) if np.all(within[i:])), None)
     total = int(steps[-1])
-    if settle is None or not np.isfinite(final) or settle > SETTLED_BEFORE * total:
-        v = NOT  # not stable over (at least) the last 10 % of training
-    elif settle >= min(LENGTH_LOW, total // 2):
-        v = REPLICATED
-    else:
-        v = PARTIAL
-    return _row("training_length", {"border settles after (steps)": settle, "of": total}, None, v,
-                f"the border settles (stays within one input unit of its end value) after >= "
-                f"{LENGTH_LOW:,} steps: replicated; earlier: partially (fewer suffice); not before the last "
-                f"{1 - SETTLED_BEFORE:.0%} of training: not replicated")
+    s = settle_steps(steps, tr["exp1_border_cm"]["per_seed"], u)
+    s[s > SETTLED_BEFORE * total] = np.inf
+    low = min(LENGTH_LOW, total // 2)
+    m, lo, hi = median_ci(s)
+    v = NOT if not np.isfinite(m) else REPLICATED if m >= low else PARTIAL
+    fin = lambda x: float(x) if np.isfinite(x) else None  # noqa: E731
+    value = {"median settle step": fin(m), "share of seeds settled by " + f"{low:,}": float(np.mean(s <= low)),
+             "seeds never settled": int(np.sum(~np.isfinite(s))), "seeds": int(s.size), "of": total}
+    return _row("training_length", value, [fin(lo), fin(hi)], v,
+                f"per seed, the border settles (stays within one input unit, {u:.2f} cm, of its end value); "
+                f"median over seeds >= {low:,} steps: replicated; earlier: partially (fewer suffice); "
+                f"more than half of the seeds not settled before the last {1 - SETTLED_BEFORE:.0%} of "
+                "training: not replicated")
 
 
 def robot_rows(results: dict, infant_percent=None, infant_label=None) -> list[dict]:

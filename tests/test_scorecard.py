@@ -1,10 +1,14 @@
 """Every verdict rule, table-driven: each branch and its boundaries (replicated / partially /
-not replicated / untestable)."""
+not replicated / untestable), the roles that find the distances, and the reach-rate intervals."""
+import numpy as np
 import pytest
 
+from replication import results as rs
 from replication import scorecard as sc
 
 D = [13.0, 15.0, 21.0, 23.0, 26.0]
+CODING = {"low_cm": 13.0, "high_cm": 142.0, "n_units": 62, "out_of_range": "edge"}  # unit 2.0806 cm
+STEPS = [250 * i for i in range(1, 41)] + [12_000 + 2_000 * i for i in range(20)]  # as the runs record
 
 
 def _summ(mean, lo=None, hi=None):
@@ -14,33 +18,82 @@ def _summ(mean, lo=None, hi=None):
 
 
 def _res(e1=(90, 90, 90, 10, 10), e2=(90, 90, 90, 90, 90), e2_lo=None, e1_hi=None, border_lo=None,
-         border_hi=None, success=(100,) * 5, bound=(0.5,) * 5, border_curve=None, steps=None):
+         border_hi=None, success=(100,) * 5, bound=(0.5,) * 5, curves=None, steps=None, d=D, coding=CODING,
+         scale=1.0):
     border_lo = [20.0] * 10 if border_lo is None else border_lo
     border_hi = [b + 2.0 for b in border_lo] if border_hi is None else border_hi
-    steps = steps or [250 * i for i in range(1, 41)] + [12_000 + 2_000 * i for i in range(20)]
-    curve = border_curve or [22.0] * len(steps)
-    return {"distances_cm": D, "success_tolerance_cm": 1.0,
+    steps = steps or STEPS
+    curves = curves or [[22.0] * len(steps)] * 3
+    return {"distances_cm": list(map(float, d)), "distance_roles": rs.distance_roles(d),
+            "success_tolerance_cm": 1.0, "estimate_scale": scale, "meta": {"config": {"coding": coding}},
             "exp1": {"reach_percent": _summ(e1, hi=e1_hi),
                      "border_at_resolution": {"unit_index": [4] * len(border_lo), "low_true_cm": border_lo,
                                               "high_true_cm": border_hi}},
             "exp2_walking_blocked": {"reach_percent": _summ(e2, lo=e2_lo)},
             "exp2_walking_enabled": {"success_percent": _summ(success), "resolution_bound_cm": list(bound)},
-            "training": {"exp1_border_steps": steps, "exp1_border_cm": _summ(curve)}}
+            "training": {"exp1_border_steps": steps,
+                         "exp1_border_cm": {"per_seed": curves, "mean": None, "ci95_low": None, "ci95_high": None}}}
 
 
+# --- roles ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize("d,border,roles", [
+    (rs.PAPER_DISTANCES_CM, 21.0, ["near", "near", "border", "far", "far"]),  # the paper's design
+    ([22.7 - 8, 22.7 - 6, 22.7, 22.7 + 2, 22.7 + 5], 22.7, ["near", "near", "border", "far", "far"]),
+    ([13, 21], 21.0, ["near", "border"]),
+    ([19, 20.95, 21.05, 40], 21.0, ["near", "border", "border", "far"]),  # border to 1 mm
+])
+def test_roles_come_from_the_offset_to_the_border_distance(d, border, roles):
+    assert rs.distance_roles(d, border) == roles
+
+
+def test_rules_read_the_results_roles_and_fall_back_to_the_paper_frame():
+    r = _res(d=[30, 40, 50, 60, 70])  # all "far" in the paper's frame ...
+    assert sc.exp1_pattern_claim(r)["verdict"] == sc.UNTESTABLE
+    r["distance_roles"] = ["near", "near", "border", "far", "far"]  # ... unless the results say otherwise
+    assert sc.exp1_pattern_claim(r)["verdict"] == sc.REPLICATED
+    r["distance_roles"] = ["near"]  # a list that does not fit the distances is not trusted
+    assert sc.roles(r) == ["far"] * 5
+
+
+def test_a_protocol_without_a_role_is_untestable_never_a_traceback():
+    r = _res(d=[13, 21], e1=(90, 90), e2=(90, 90), success=(100, 100), bound=(0.5, 0.5))
+    v = sc.verdicts(r)
+    assert v["exp1_pattern"] == v["exp2_became_reachable"] == sc.UNTESTABLE
+    assert v["exp2_near_space_kept"] == sc.REPLICATED and v["exp2_walking_enabled"] == sc.REPLICATED
+    assert "untestable under this protocol" in sc.exp1_pattern_claim(r)["rule"]
+    assert "near, border" in sc.became_reachable_claim(r)["rule"]
+    one = _res(d=[26], e1=(10,), e2=(90,), success=(0,), bound=(2.0,))
+    assert sc.verdicts(one)["exp1_pattern"] == sc.UNTESTABLE
+
+
+# --- border --------------------------------------------------------------------------------------
 @pytest.mark.parametrize("lows,verdict", [
-    ([20.0] * 10, sc.REPLICATED),                      # overlaps 21 +- 2.08 everywhere
+    ([20.0] * 10, sc.REPLICATED),                      # unit 20-22, centre 21
     ([20.0] * 8 + [30.0] * 2, sc.REPLICATED),          # 80 %: boundary of "most"
     ([20.0] * 7 + [30.0] * 3, sc.PARTIAL),             # 70 %
     ([20.0] * 5 + [30.0] * 5, sc.PARTIAL),             # 50 %: boundary of "half"
     ([20.0] * 4 + [30.0] * 6, sc.NOT),
-    ([23.09] * 10, sc.NOT),                            # unit starts just past 21 + 2.08
-    ([23.07] * 10, sc.REPLICATED),                     # ... and just inside
+    ([22.09] * 10, sc.NOT),                            # centre 23.09: just past 21 + 2.0806
+    ([22.07] * 10, sc.REPLICATED),                     # centre 23.07: just inside
+    ([17.91] * 10, sc.NOT),                            # centre 18.91: just before 21 - 2.0806
+    ([17.93] * 10, sc.REPLICATED),                     # centre 18.93: just inside
+    ([float("nan")] * 10, sc.NOT),                     # no border at all
 ])
 def test_border_rule(lows, verdict):
     assert sc.border_claim(_res(border_lo=lows))["verdict"] == verdict
 
 
+def test_border_tolerance_is_the_runs_input_unit_as_a_true_distance():
+    fine = {**CODING, "high_cm": 75.0}  # 1-cm units: a border centred 22.35 cm is no longer "about 21"
+    assert sc.border_claim(_res(border_lo=[21.3] * 10, border_hi=[23.4] * 10))["verdict"] == sc.REPLICATED
+    assert sc.border_claim(_res(border_lo=[21.3] * 10, border_hi=[23.4] * 10, coding=fine))["verdict"] == sc.NOT
+    assert sc.input_unit_cm(_res(scale=1.04)) == pytest.approx(129 / 62 / 1.04)
+    assert sc.input_unit_cm(_res(scale=1.04), true_distance=False) == pytest.approx(129 / 62)
+    rule = sc.border_claim(_res())["rule"]
+    assert "2.08 cm" in rule and "units spanning 19.2-23.4 cm" in rule  # says what it accepts
+
+
+# --- Exp. 1 pattern, infants --------------------------------------------------------------------
 @pytest.mark.parametrize("e1,verdict", [
     ((90, 90, 90, 10, 10), sc.REPLICATED), ((70, 70, 90, 30, 30), sc.REPLICATED),
     ((69.9, 90, 90, 10, 10), sc.PARTIAL), ((90, 90, 90, 30.1, 10), sc.PARTIAL),
@@ -53,13 +106,13 @@ def test_exp1_pattern_rule(e1, verdict):
 @pytest.mark.parametrize("infant,verdict", [
     (None, sc.UNTESTABLE), ([90, 90, 90, 10, 10], sc.REPLICATED), ([70, 90, 90, 10, 10], sc.REPLICATED),
     ([69, 90, 90, 10, 10], sc.PARTIAL), ([55, 90, 90, 10, 10], sc.PARTIAL), ([54, 90, 90, 10, 10], sc.NOT),
+    ([1, 2, 3], sc.UNTESTABLE),  # another number of distances: untestable under this protocol, no error
 ])
 def test_infant_match_rule_can_fail_on_real_data(infant, verdict):
     assert sc.exp1_infant_match_claim(_res(), infant)["verdict"] == verdict
-    with pytest.raises(ValueError, match="match them by order"):
-        sc.exp1_infant_match_claim(_res(), [1, 2, 3])
 
 
+# --- Exp. 2 ---------------------------------------------------------------------------------------
 @pytest.mark.parametrize("kw,verdict", [
     ({}, sc.REPLICATED),
     ({"e2": (90, 90, 90, 90, 40), "e2_lo": [85, 85, 85, 85, 35]}, sc.PARTIAL),
@@ -72,6 +125,13 @@ def test_became_reachable_rule(kw, verdict):
     assert sc.became_reachable_claim(_res(**kw))["verdict"] == verdict
 
 
+def test_became_reachable_judges_the_far_distances_of_any_protocol():
+    r = _res(d=[14.7, 16.7, 22.7, 24.7, 27.7], e2=(90, 90, 90, 90, 40), e2_lo=[85, 85, 85, 85, 35])
+    r["distance_roles"] = rs.distance_roles(r["distances_cm"], 22.7)  # the border anchor
+    row = sc.became_reachable_claim(r)
+    assert row["verdict"] == sc.PARTIAL and set(row["value"]) == {"24.7 cm", "27.7 cm"}
+
+
 @pytest.mark.parametrize("kw,verdict", [
     ({}, sc.REPLICATED),
     ({"e2": (90, 90, 31, 90, 90), "e2_lo": [85, 85, 26, 85, 85]}, sc.NOT),      # 21 cm given up
@@ -82,34 +142,108 @@ def test_near_space_kept_rule(kw, verdict):
     assert sc.near_space_kept_claim(_res(**kw))["verdict"] == verdict
 
 
-@pytest.mark.parametrize("success,bound,verdict", [
-    ((100,) * 5, (0.5,) * 5, sc.REPLICATED),
-    ((95,) * 5, (0.5,) * 5, sc.REPLICATED),                         # boundary of "all cases"
-    ((0, 0, 100, 100, 100), (1.2, 1.4, 0.5, 0.6, 0.7), sc.PARTIAL),  # fails only where impossible
-    ((0, 0, 100, 0, 100), (1.2, 1.4, 0.5, 0.6, 0.7), sc.NOT),        # fails where possible
-    ((0,) * 5, (2.0,) * 5, sc.NOT),                                  # nowhere possible
-    ((94.9, 100, 100, 100, 100), (0.5,) * 5, sc.NOT),
+@pytest.mark.parametrize("success,verdict", [
+    ((100,) * 5, sc.REPLICATED),
+    ((95,) * 5, sc.REPLICATED),                      # boundary of "all cases"
+    ((94.9, 100, 100, 100, 100), sc.PARTIAL),        # 4 of 5 distances
+    ((0, 100, 100, 0, 100), sc.PARTIAL),             # 3 of 5: "in most cases" (the 0.2.0 data)
+    ((0, 100, 100, 0, 80), sc.NOT),                  # 2 of 5
+    ((0,) * 5, sc.NOT),
 ])
-def test_walking_enabled_rule(success, bound, verdict):
-    assert sc.walking_enabled_claim(_res(success=success, bound=bound))["verdict"] == verdict
+def test_walking_enabled_rule(success, verdict):
+    # the resolution bound is reported, not used: bounds over 1 cm do not change the verdict
+    for bound in ((0.5,) * 5, (1.2, 1.4, 0.5, 0.6, 0.7), (2.0,) * 5):
+        assert sc.walking_enabled_claim(_res(success=success, bound=bound))["verdict"] == verdict
 
 
-def _curve_settling_at(steps, t):
-    return [40.0 if s < t else 22.0 for s in steps]
+def test_walking_enabled_half_of_an_even_protocol_is_not_most():
+    r = _res(d=[13, 15, 23, 26], success=(100, 100, 0, 0), bound=(0.5,) * 4)
+    assert sc.walking_enabled_claim(r)["verdict"] == sc.NOT
 
 
-@pytest.mark.parametrize("settle,verdict", [(30_000, sc.REPLICATED), (25_000, sc.REPLICATED),
-                                            (24_000, sc.PARTIAL), (2_000, sc.PARTIAL)])
-def test_training_length_rule(settle, verdict):
-    steps = [250 * i for i in range(1, 41)] + [12_000 + 2_000 * i for i in range(20)]
-    r = _res(steps=steps, border_curve=_curve_settling_at(steps, settle))
-    assert sc.training_length_claim(r)["verdict"] == verdict
+# --- training length ------------------------------------------------------------------------------
+def _settling_at(t, steps=STEPS, start=40.0, end=22.0):
+    return [start if s < t else end for s in steps]
+
+
+@pytest.mark.parametrize("settles,verdict", [
+    ([30_000] * 3, sc.REPLICATED), ([25_000] * 3, sc.REPLICATED),   # boundary: 25,000
+    ([24_000] * 3, sc.PARTIAL), ([2_000] * 3, sc.PARTIAL),
+    ([2_000, 30_000, 30_000], sc.REPLICATED),                        # the median decides, not the mean
+    ([2_000, 2_000, 30_000], sc.PARTIAL),
+    ([30_000, 46_000, 48_000], sc.NOT),                              # median only in the last 10 %
+    ([2_000, 46_000, 48_000], sc.NOT),
+])
+def test_training_length_rule_per_seed(settles, verdict):
+    row = sc.training_length_claim(_res(curves=[_settling_at(t) for t in settles]))
+    assert row["verdict"] == verdict
+
+
+def test_training_length_is_per_seed_not_a_mean_curve():
+    # two seeds with borders far apart, each settled from 2,000 steps on, one dropping out (NaN)
+    # early: the NaN-ignoring mean curve jumps when it drops out, each seed's own curve does not
+    a = [30.0] * len(STEPS)
+    b = [float("nan") if s < 20_000 else 50.0 for s in STEPS]
+    c = [30.0] * len(STEPS)
+    row = sc.training_length_claim(_res(curves=[a, b, c]))
+    assert row["value"]["median settle step"] == 250 and row["verdict"] == sc.PARTIAL
+    assert row["value"]["share of seeds settled by 25,000"] == 1.0
+
+
+def test_training_length_tolerance_is_one_input_unit():
+    wobble = [22.0 + (2.0 if i % 2 else 0.0) for i in range(len(STEPS))]  # < 2.08 cm: stable
+    assert sc.training_length_claim(_res(curves=[wobble] * 3))["value"]["median settle step"] == 250
+    fine = {**CODING, "high_cm": 75.0}  # 1-cm units: the same wobble never settles
+    assert sc.training_length_claim(_res(curves=[wobble] * 3, coding=fine))["verdict"] == sc.NOT
 
 
 def test_training_length_never_settles():
     steps = [1000 * i for i in range(1, 51)]
     curve = [22.0 + (10.0 if i % 2 else 0.0) for i in range(50)]
-    assert sc.training_length_claim(_res(steps=steps, border_curve=curve))["verdict"] == sc.NOT
+    assert sc.training_length_claim(_res(steps=steps, curves=[curve] * 3))["verdict"] == sc.NOT
+    nan_end = [22.0] * 49 + [float("nan")]
+    assert sc.training_length_claim(_res(steps=steps, curves=[nan_end] * 3))["verdict"] == sc.NOT
+
+
+@pytest.mark.parametrize("n,ranks", [(20, (6, 15)), (10, (2, 9)), (5, (1, 5)), (1, (1, 1))])
+def test_median_ci_is_the_order_statistic_interval(n, ranks):
+    x = np.arange(1, n + 1) * 1000.0
+    m, lo, hi = sc.median_ci(x)
+    assert m == np.median(x) and (lo, hi) == (ranks[0] * 1000.0, ranks[1] * 1000.0)
+
+
+# --- intervals of reach rates -----------------------------------------------------------------------
+@pytest.mark.parametrize("per_seed,trials,expect", [
+    ([[0.0]] * 1, 10, (0.0, 0.0, 0.2775)),     # Wilson 0/10
+    ([[0.5]] * 1, 10, (0.5, 0.2366, 0.7634)),  # Wilson 5/10
+    ([[0.5]] * 20, 10, (0.5, 0.4314, 0.5686)),  # identical seeds: 100/200, trials independent
+    ([[1.0]] * 20, 10, (1.0, 0.9812, 1.0)),    # all reached: not zero-width, not over 100 %
+])
+def test_cluster_wilson_matches_the_wilson_interval_without_clustering(per_seed, trials, expect):
+    p, lo, hi = rs.cluster_wilson(np.array(per_seed), trials)
+    assert (float(p[0]), float(lo[0]), float(hi[0])) == pytest.approx(expect, abs=1e-4)
+
+
+def test_cluster_wilson_widens_with_between_seed_differences_and_stays_in_0_1():
+    same = rs.cluster_wilson(np.array([[0.5]] * 20), 10)
+    split = rs.cluster_wilson(np.array([[0.0]] * 10 + [[1.0]] * 10), 10)  # ICC 1: n = 20 seeds
+    assert split[2] - split[1] > same[2] - same[1]
+    assert (split[1][0], split[2][0]) == pytest.approx((0.2993, 0.7007), abs=1e-4)  # Wilson 10/20
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        S, T = rng.integers(1, 30), rng.integers(1, 20)
+        hits = rng.random((S, 3, T)) < rng.random((S, 3, 1))
+        out = rs.percent_summary(hits)
+        lo, hi, m = map(np.array, (out["ci95_low"], out["ci95_high"], out["mean"]))
+        assert np.all((0 <= lo) & (lo < hi) & (hi <= 100) & (lo <= m) & (m <= hi))
+
+
+def test_verdicts_never_raise_on_odd_but_valid_results():
+    odd = [_res(border_lo=[float("nan")] * 3, curves=[[float("nan")] * len(STEPS)] * 3),
+           _res(d=[40.0], e1=(50,), e2=(50,), success=(50,), bound=(1.0,)),
+           _res(curves=[_settling_at(2_000)])]
+    for r in odd:
+        assert set(sc.verdicts(r).values()) <= set(sc.VERDICTS)
 
 
 def test_rows_carry_id_claim_value_ci_verdict_rule():
