@@ -152,9 +152,14 @@ def distance_roles(distances_cm, border_cm: float = PAPER_BORDER_CM) -> list[str
     return ["border" if abs(o) < 0.1 else "near" if o < 0 else "far" for o in off]
 
 
-def design_distance_roles(cfg) -> list[str]:
-    """:func:`distance_roles` of the run's protocol (``results.json`` key ``distance_roles``)."""
-    return distance_roles(cfg.protocol.distances_cm)
+def design_distance_roles(cfg, border_cm: float = PAPER_BORDER_CM) -> list[str]:
+    """:func:`distance_roles` of the run's protocol (``results.json`` key ``distance_roles``).
+
+    ``cfg.protocol.distances_cm`` is read as the design, in the paper's frame.  A caller that has
+    already moved the distances to another border (e.g. this robot's measured one) passes that
+    border as ``border_cm``, so that each distance keeps its offset's role.
+    """
+    return distance_roles(cfg.protocol.distances_cm, border_cm)
 
 
 def _json(a):

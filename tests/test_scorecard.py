@@ -46,6 +46,15 @@ def test_roles_come_from_the_offset_to_the_border_distance(d, border, roles):
     assert rs.distance_roles(d, border) == roles
 
 
+def test_results_carry_the_design_roles_of_the_runs_protocol():
+    from replication.config import ReplicationConfig, override
+
+    assert rs.design_distance_roles(ReplicationConfig()) == ["near", "near", "border", "far", "far"]
+    moved = override(ReplicationConfig(), **{"protocol.distances_cm": (14.7, 16.7, 22.7, 24.7, 27.7)})
+    assert rs.design_distance_roles(moved, border_cm=22.7) == ["near", "near", "border", "far", "far"]
+    assert rs.design_distance_roles(moved)[2] == "far"  # read in the paper's frame, 22.7 cm is past 21
+
+
 def test_rules_read_the_results_roles_and_fall_back_to_the_paper_frame():
     r = _res(d=[30, 40, 50, 60, 70])  # all "far" in the paper's frame ...
     assert sc.exp1_pattern_claim(r)["verdict"] == sc.UNTESTABLE
