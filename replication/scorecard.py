@@ -147,7 +147,7 @@ def border_claim(results: dict, unit_width_cm: float | None = None) -> dict:
     accepts = f" (under this coding: units spanning {span[0]:.1f}-{span[1]:.1f} cm)" if span else ""
     return _row("border", value, None, v,
                 f"per seed, the border unit's centre lies within one input unit ({u:.2f} cm as a true "
-                f"distance) of 21 cm{accepts}, in >= {MOST:.0%} of seeds: replicated; >= {HALF:.0%}: "
+                f"distance) of 21 cm{accepts}, in >= {100 * MOST:g} % of seeds: replicated; >= {100 * HALF:g} %: "
                 "partially; else not replicated")
 
 
