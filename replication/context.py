@@ -129,8 +129,15 @@ class Context:
         infant_curve = None
         if self.infants_real:
             infant_curve = [float(v) for v in self.study2["curve_non_walkers"].to_numpy()]
-        return scorecard(self.results, infant_rows(self.infant_analysis, texts, self.infants_real),
+        from .robustness import robustness_entry
+
+        rows = scorecard(self.results, infant_rows(self.infant_analysis, texts, self.infants_real),
                          infant_curve, None if infant_curve is None else "user-supplied non-walkers")
+        for row in rows:  # robot rows: how the verdict fares over the robustness design
+            entry = robustness_entry(self.robustness, row["id"])
+            if entry is not None:
+                row["robustness"] = entry
+        return rows
 
     def test_distance(self, i: int) -> float:
         """The ``i``-th test distance of the headline run (cm; the protocol's order)."""
