@@ -134,23 +134,25 @@ def _train_both(cfg: ReplicationConfig, source, seeds, progress: bool = False) -
 
 # ---------------------------------------------------------------------------------------
 # the whole pipeline
-def robot_data(spec: RunSpec, cache_dir=None, progress=False) -> dict:
-    """The simulated robot's training data for ``spec`` (cached by content hash)."""
+def robot_data(spec: RunSpec, cache_dir=None, progress=False, *, success_tolerance_cm: float) -> dict:
+    """The simulated robot's training data for ``spec`` (cached by content hash, errors only),
+    with success derived at the run's ``success_tolerance_cm``."""
     from .robot.training_data import RobotDataConfig, load_or_collect
 
     return load_or_collect(RobotDataConfig(n_trials=spec.robot_trials), spec.robot_data_seed,
-                           cache_dir, progress=progress)
+                           cache_dir, progress=progress, success_tolerance_cm=success_tolerance_cm)
 
 
-def walk_table(cfg: ReplicationConfig, cache_dir=None, progress=False) -> dict:
-    """The free robot's walk-then-reach measurements for every walk and reach command."""
+def walk_table(cfg: ReplicationConfig, cache_dir=None, progress=False, *, lateral_jitter_cm: float) -> dict:
+    """The free robot's walk-then-reach measurements for every walk and reach command, on the
+    lateral grid spanning the test presentations' sideways jitter (one body)."""
     from .robot.training_data import walk_then_reach
 
     steps = cfg.walk.action_values()
     if np.any(steps != np.rint(steps)) or steps.min() < 0:
         raise ValueError(f"walk actions {steps.tolist()} must be whole, non-negative step counts")
     return walk_then_reach(cfg.body.step_length_cm, int(steps.max()), cfg.reach.action_values(),
-                           cache_dir, progress)
+                           cache_dir, progress, lateral_jitter_cm=lateral_jitter_cm)
 
 
 def build_source(cfg: ReplicationConfig, spec: RunSpec, cache_dir=None, progress=False):
@@ -161,8 +163,8 @@ def build_source(cfg: ReplicationConfig, spec: RunSpec, cache_dir=None, progress
         return AnalyticBody(cfg.body, tol, n_max), None, None
     from .robot.training_data import measured_body
 
-    data = robot_data(spec, cache_dir, progress)
-    table = walk_table(cfg, cache_dir, progress)
+    data = robot_data(spec, cache_dir, progress, success_tolerance_cm=tol)
+    table = walk_table(cfg, cache_dir, progress, lateral_jitter_cm=spec.presentation_jitter_cm)
     return measured_body(data, table, tol, cfg.body.estimate_calibration), data, table
 
 
@@ -219,7 +221,7 @@ def run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = None, *, ca
     est = pres["estimate_cm"]
     dec1 = decide_to_reach(cfg, trained.reach_exp1, est, seed_rngs(seeds, "test_exp1"))
     dec2 = decide_to_reach(cfg, trained.reach_exp2, est, seed_rngs(seeds, "test_exp2"))
-    walking = walking_enabled_test(cfg, trained, source, est, wtable)
+    walking = walking_enabled_test(cfg, trained, source, pres, wtable, cache_dir, progress)
 
     traj = trajectory(cfg, trained, est, estimate_scale(source))
     return build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walking, traj)

@@ -14,7 +14,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from .config import ReplicationConfig, TestProtocol  # noqa: E402
+from .config import ReplicationConfig  # noqa: E402
 
 # One style for every figure: images at 200 dpi (about twice their displayed width on the page),
 # text no smaller than 9 pt at the displayed size, and the colour-blind-safe Okabe-Ito palette.
@@ -210,7 +210,9 @@ def fig_depth_error(robot_data: dict):
 
 
 def fig_reach_envelope(robot_data: dict):
-    """Hand error and how far the palm got, against ball distance, around the 21 cm border."""
+    """Hand error and how far the palm got, against ball distance, around the 21 cm border; the
+    success line at the tolerance the data's successes were derived at
+    (:func:`replication.robot.training_data.with_success`, the run's config)."""
     t = robot_data["trials"]
     sel = [i for i, r in enumerate(t["reached"]) if r]
     d = np.asarray(t["true_cm"])[sel]
@@ -218,7 +220,7 @@ def fig_reach_envelope(robot_data: dict):
     ahead = np.asarray(t["palm_ahead_cm"], float)[sel]
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
     axes[0].plot(d, err, "o", ms=3)
-    tol = TestProtocol().success_tolerance_cm
+    tol = robot_data["success_tolerance_cm"]
     axes[0].axhline(tol, color="k", ls="--", lw=0.8, label=f"success: error < {tol:g} cm")
     axes[0].set_xlabel("ball distance ahead of the shoulder (cm)")
     axes[0].set_ylabel("palm-to-ball error (cm)")
@@ -310,8 +312,9 @@ def fig4b(results: dict):
 
 
 def fig_walking_enabled(results: dict):
-    """Walking enabled, per distance: success at both tolerances (executed in the simulator), what
-    the training body predicts, the resolution bound and the reach error."""
+    """Walking enabled, per distance: success at both tolerances (each presentation executed in
+    the simulator), what the training body predicts, the resolution bound and the reach error
+    (mean with CI, median and 90th percentile over seeds and trials)."""
     d = np.asarray(results["distances_cm"])
     w = results["exp2_walking_enabled"]
     tol = results["success_tolerance_cm"]
@@ -327,6 +330,10 @@ def fig_walking_enabled(results: dict):
     axes[0].legend(frameon=False, fontsize=10, loc="center left", bbox_to_anchor=(1.0, 0.5))
     axes[0].set_xticks(d, [f"{x:g}" for x in d])
     _band(axes[1], d, w["reach_error_cm"], EXP2_C, "mean reach error")
+    if "reach_error_median_cm" in w:
+        axes[1].plot(d, w["reach_error_median_cm"], "_", color="k", ms=12, mew=1.5, label="median")
+        axes[1].plot(d, w["reach_error_p90_cm"], "^", color="k", ms=5, mfc="none",
+                     label="90th percentile")
     axes[1].plot(d, w["resolution_bound_cm"], "v--", color="grey", label="resolution bound")
     axes[1].axhline(tol, color="k", ls=":", lw=0.8, label=f"tolerance {tol:g} cm")
     axes[1].set_ylim(0, None)

@@ -64,7 +64,8 @@ class Context:
     def robot_data(self) -> dict:
         from .experiments import robot_data
 
-        return robot_data(self.spec, self.cache_dir, self.progress)
+        return robot_data(self.spec, self.cache_dir, self.progress,
+                          success_tolerance_cm=self.cfg.protocol.success_tolerance_cm)
 
     @cached_property
     def study1(self) -> dict:

@@ -125,6 +125,56 @@ def versions() -> dict:
     return out
 
 
+def _percentiles(err: np.ndarray, q: float) -> list:
+    """Per distance (axis 1 of (S, D, T)), the ``q``-th percentile over seeds and trials."""
+    e = np.moveaxis(np.asarray(err, float), 1, 0).reshape(err.shape[1], -1)
+    return _json(np.percentile(e, q, axis=1))
+
+
+def _walking_enabled(cfg, source, walking: dict, pct, d, resolution_bound_cm) -> dict:
+    """The ``exp2_walking_enabled`` block: executed per presentation beside the training body's
+    prediction (:func:`replication.test_trials.walking_enabled_test`)."""
+    from .test_trials import AGREEMENT_PP
+
+    ex, pr = walking["success"], walking["predicted_success"]
+    gap = np.abs(100.0 * ex.mean(axis=(0, 2)) - 100.0 * pr.mean(axis=(0, 2)))
+    om = walking["overshoot_margin_cm"]
+    bm = walking["estimate_bias_margin_percent"]
+    grid = getattr(source, "lateral_cm", None)
+    return {
+        "success_percent": pct(ex),
+        "success_le_tolerance_percent": pct(walking["success_le"]),
+        "predicted_success_percent": pct(pr),
+        "predicted_success_le_tolerance_percent": pct(walking["predicted_success_le"]),
+        "agreement": {"gap_pp": _json(gap), "tolerance_pp": AGREEMENT_PP,
+                      "agree": bool(np.all(gap <= AGREEMENT_PP))},
+        "steps_correct_percent": pct(walking["steps_correct"]),
+        "reach_error_cm": summary(walking["hand_error_cm"].mean(axis=-1)),
+        "predicted_reach_error_cm": summary(walking["predicted_hand_error_cm"].mean(axis=-1)),
+        "reach_error_median_cm": _percentiles(walking["hand_error_cm"], 50),
+        "reach_error_p90_cm": _percentiles(walking["hand_error_cm"], 90),
+        "predicted_reach_error_median_cm": _percentiles(walking["predicted_hand_error_cm"], 50),
+        "predicted_reach_error_p90_cm": _percentiles(walking["predicted_hand_error_cm"], 90),
+        "max_reach_error_cm": float(np.max(walking["hand_error_cm"])),
+        "hand_error_cm_per_trial": _json(walking["hand_error_cm"]),
+        "predicted_hand_error_cm_per_trial": _json(walking["predicted_hand_error_cm"]),
+        "lateral_cm": _json(walking["lateral_cm"]),
+        "margin": {"rule_percent": walking["rule_percent"],
+                   "overshoot_cm": {k: _json([m[k] if m[k] is not None else np.nan for m in om])
+                                    for k in ("farther", "nearer")},
+                   "estimate_bias_percent": {k: _json([np.nan if v is None else v for v in bm[k]])
+                                             for k in ("over", "under")}},
+        "steps_chosen": summary(walking["steps"].mean(axis=-1)),
+        "steps_needed": _json(walking["steps_needed"]),
+        "reach_target_cm": summary(walking["target_cm"].mean(axis=-1)),
+        "resolution_bound_cm": resolution_bound_cm(cfg, source, d),
+        "executed_in": walking["executed_in"],
+        "executed_commands": int(walking["executed_commands"]),
+        "executed_fell": bool(walking["executed_fell"]),
+        "training_body_lateral_cm": None if grid is None else _json(np.asarray(grid, float)),
+    }
+
+
 def build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walking, trajectory) -> dict:
     """The results dictionary (the content of ``results.json``), validated against the schema."""
     from dataclasses import asdict
@@ -167,20 +217,7 @@ def build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walk
                                  "border_at_resolution": border_at_resolution(cfg, trained.reach_exp2, scale),
                                  "q_map_first_seed": _json(q2[0]), "max_q_per_seed": _json(q2.max(-1))},
         "walk_net_greedy_steps_per_seed": _json(trained.walk.q_map().argmax(-1)),
-        "exp2_walking_enabled": {
-            "success_percent": pct(walking["success"]),
-            "success_le_tolerance_percent": pct(walking["success_le"]),
-            "predicted_success_percent": pct(walking["predicted_success"]),
-            "steps_correct_percent": pct(walking["steps_correct"]),
-            "reach_error_cm": summary(walking["hand_error_cm"].mean(axis=-1)),
-            "predicted_reach_error_cm": summary(walking["predicted_hand_error_cm"].mean(axis=-1)),
-            "max_reach_error_cm": float(np.max(walking["hand_error_cm"])),
-            "steps_chosen": summary(walking["steps"].mean(axis=-1)),
-            "steps_needed": _json(walking["steps_needed"]),
-            "reach_target_cm": summary(walking["target_cm"].mean(axis=-1)),
-            "resolution_bound_cm": resolution_bound_cm(cfg, source, d),
-            "executed_in": walking["executed_in"],
-        },
+        "exp2_walking_enabled": _walking_enabled(cfg, source, walking, pct, d, resolution_bound_cm),
         "trajectory": trajectory,
         "presentations": {
             "source": pres["source"],

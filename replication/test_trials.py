@@ -1,5 +1,6 @@
 """Test trials: the shared test presentations (analytic or simulated), and Exp. 2 with walking
-enabled (the networks' greedy commands, executed in the simulator's walk-then-reach table)."""
+enabled: the networks' greedy commands for each presentation, walked and reached in PyBullet at
+the presentation's own sideways offset, beside what the training body predicts for them."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -59,24 +60,26 @@ def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir
     return out
 
 
-def walking_enabled_test(cfg: ReplicationConfig, trained, source, estimates_cm: np.ndarray,
-                         walk_table: dict | None) -> dict:
-    """Exp. 2 with walking enabled: walk the greedy number of steps, reach the greedy distance.
+#: Executed and predicted walking-enabled success must agree within this many percentage points
+#: at every distance (issue 21's acceptance): the training body's lateral grid and interpolation
+#: are then a faithful stand-in for executing each presentation.
+AGREEMENT_PP = 5.0
 
-    The reach target is the reach network's output (the remaining distance) along the ball line;
-    success is the palm within the tolerance of the ball centre.  ``predicted_*`` is what the
-    training body (the trial source) says the chosen commands give; with a ``walk_table`` (the
-    simulated robot), the same commands are also looked up in what PyBullet executed: the robot
-    really walked that many steps and then reached for that target (one simulation per pair).
-    """
+#: The estimate-bias search for a distance's margin: relative biases (%) tried in each direction.
+BIAS_SEARCH_PERCENT = tuple(np.round(np.arange(0.05, 10.0001, 0.05), 4).tolist())
+
+
+def choose_commands(cfg: ReplicationConfig, trained, source, estimates_cm: np.ndarray):
+    """The greedy walk and reach commands per seed and presentation: ``(steps, target_cm)``, each
+    (S, D, T).  The reach target is the reach network's output (the remaining distance); with
+    ``training.exp2_reach_input == "post_walk"`` its input is the post-walk estimate (the
+    remaining distance scaled by the presentation's relative error)."""
     d = np.asarray(cfg.protocol.distances_cm, float)
-    tol = cfg.protocol.success_tolerance_cm
     units0 = encode(estimates_cm, cfg.coding)  # (D, T)
     n = greedy_actions(trained.walk, units0)  # (S, D, T) in walk-action units
     steps = cfg.walk.action_offset + cfg.walk.action_bin * n
-    remaining = d[None, :, None] - source.walk(steps)
     if cfg.training.exp2_reach_input == "post_walk":
-        # Post-walk estimate: the remaining distance scaled by the presentation's relative error.
+        remaining = d[None, :, None] - source.walk(steps)
         rel = estimates_cm / d[:, None]
         units_r = encode(remaining * rel[None], cfg.coding, what="post-walk depth estimate")
         q = trained.reach_exp2.q_map()  # (S, n_in, K)
@@ -84,26 +87,172 @@ def walking_enabled_test(cfg: ReplicationConfig, trained, source, estimates_cm: 
         k = q[np.arange(S)[:, None], units_r.reshape(S, -1)].argmax(axis=-1).reshape(units_r.shape)
     else:
         k = greedy_actions(trained.reach_exp2, units0)
-    target_cm = cfg.reach.action_offset + cfg.reach.action_bin * k
-    predicted = source.reach_error(target_cm, d[None, :, None], 0.5, steps)
-    out = {"steps": steps, "target_cm": target_cm, "predicted_hand_error_cm": predicted,
-           "steps_needed": steps_needed(d, source)}
+    return steps, cfg.reach.action_offset + cfg.reach.action_bin * k
+
+
+def predicted_error(source, target_cm, d_cm, steps, lateral_cm) -> np.ndarray:
+    """What the training body says the hand error of each command is, for a ball ``d_cm`` ahead
+    and ``lateral_cm`` sideways.  A body with a lateral axis is asked at the offset; a measured
+    body without one gives its palm on the shoulder line, compared with the ball at its offset;
+    the analytic stand-in's error model is one-dimensional (no offset)."""
+    import inspect
+
+    params = inspect.signature(source.reach_error).parameters
+    if "lateral" in params or "lateral_cm" in params or len(params) >= 5:
+        return source.reach_error(target_cm, d_cm, 0.5, steps, lateral_cm)
+    if hasattr(source, "palm") and hasattr(source, "below_cm"):
+        from .robot.command_outcomes import hand_error_cm
+
+        t = np.broadcast_to(target_cm, np.broadcast_shapes(np.shape(target_cm), np.shape(steps)))
+        return hand_error_cm(source.palm(t, np.broadcast_to(steps, t.shape)), d_cm, source.below_cm, lateral_cm)
+    return source.reach_error(target_cm, d_cm, 0.5, steps)
+
+
+def execute_presentations(cfg: ReplicationConfig, steps, target_cm, lateral_cm, cache_dir=None,
+                          progress: bool = False) -> dict:
+    """Walk and reach each distinct ``(steps, target, lateral offset)`` command in PyBullet
+    (:func:`replication.robot.command_outcomes.execute_commands`), deduplicated over seeds and
+    trials; the raw palms are cached by content hash.  Returns the palm per command (S, D, T, 3)
+    relative to the shoulder before walking, the ball height, and the number of commands run."""
+    from .cache import cached_json
+    from .robot.command_outcomes import execute_commands
+
+    shape = np.shape(steps)
+    lat = np.broadcast_to(lateral_cm, shape)
+    keys = np.stack([np.asarray(steps, float), np.asarray(target_cm, float), lat], axis=-1).reshape(-1, 3)
+    uniq, inv = np.unique(keys, axis=0, return_inverse=True)
+    cmds = [[int(n), float(t), float(y)] for n, t, y in uniq]
+    step_cm = float(cfg.body.step_length_cm)
+    raw = cached_json("walking-enabled-executed", [step_cm, cmds],
+                      lambda: execute_commands(step_cm, cmds, progress), cache_dir)
+    palms = np.array(raw["palm_rel_initial_shoulder_cm"], float)[np.asarray(inv).ravel()].reshape(*shape, 3)
+    return {"palm_cm": palms, "below_cm": float(raw["ball_below_shoulder_cm"]), "n_commands": len(cmds),
+            "advance_cm": {int(k): v for k, v in raw["advance_cm"].items()},
+            "fell": any(raw["fell"].values())}
+
+
+def _rule_status(success: np.ndarray, rule_percent: float) -> bool:
+    return bool(100.0 * np.mean(success) >= rule_percent)
+
+
+def overshoot_margin(palm_cm, d_cm: float, lateral_cm, below_cm: float, tol: float,
+                     rule_percent: float) -> dict:
+    """How far the palm would have to land farther (``farther``, cm > 0) or nearer (``nearer``,
+    cm > 0) along the ball line, the same shift for every trial of one distance, before the
+    distance's success (pooled over seeds and trials) crosses ``rule_percent`` -- the walking-
+    enabled rule's "all cases" threshold -- in either direction.  ``None``: no shift does it (the
+    sideways and vertical error alone exceed the tolerance, or the status cannot change).
+
+    For a trial with along-line error ``e`` and off-line error ``r``, the shift ``s`` succeeds iff
+    ``|e + s| < sqrt(tol^2 - r^2)``; the distance's status changes only at those interval ends, so
+    the margin is the nearest end at which it does (exact, no grid)."""
+    palm = np.asarray(palm_cm, float).reshape(-1, 3)
+    y = np.broadcast_to(np.asarray(lateral_cm, float), np.shape(palm_cm)[:-1]).ravel()
+    e = palm[:, 0] - d_cm
+    r2 = (palm[:, 1] - y) ** 2 + (palm[:, 2] + below_cm) ** 2
+    can = r2 < tol ** 2
+    h = np.sqrt(np.where(can, tol ** 2 - r2, 0.0))
+
+    def ok(shift):
+        return can & (np.abs(e + shift) < h)
+
+    base = _rule_status(ok(0.0), rule_percent)
+    ends = np.concatenate([(-e - h)[can], (-e + h)[can]])
+    out = {}
+    for name, sign in (("farther", 1.0), ("nearer", -1.0)):
+        cand = np.sort(sign * ends[sign * ends > 0])
+        out[name] = None
+        for c in cand:
+            if _rule_status(ok(sign * (c + 1e-9)), rule_percent) != base:
+                out[name] = float(c)
+                break
+    return out
+
+
+def estimate_bias_margin(cfg: ReplicationConfig, trained, source, estimates_cm, lateral_cm,
+                         rule_percent: float) -> dict:
+    """How large a relative bias of every test estimate (``over``: estimates too far, ``under``:
+    too near; in %) flips each distance's walking-enabled status (success >= ``rule_percent``) as
+    the training body predicts it for the commands the networks then choose (a search over
+    :data:`BIAS_SEARCH_PERCENT`; ``None``: no flip within it, or the biased estimates leave the
+    input range first).  This is the test-time part of ``body.estimate_calibration``."""
+    from .model.encoding import EncodingError
+
+    d = np.asarray(cfg.protocol.distances_cm, float)
+    tol = cfg.protocol.success_tolerance_cm
+
+    def status(bias_pct):
+        steps, tgt = choose_commands(cfg, trained, source, estimates_cm * (1 + bias_pct / 100))
+        err = predicted_error(source, tgt, d[None, :, None], steps, np.asarray(lateral_cm)[None])
+        return np.array([_rule_status(err[:, i] < tol, rule_percent) for i in range(len(d))])
+
+    base = status(0.0)
+    out = {}
+    for name, sign in (("over", 1.0), ("under", -1.0)):
+        found = [None] * len(d)
+        for b in BIAS_SEARCH_PERCENT:
+            try:
+                st = status(sign * b)
+            except EncodingError:
+                break
+            for i in range(len(d)):
+                if found[i] is None and st[i] != base[i]:
+                    found[i] = float(b)
+            if all(f is not None for f in found):
+                break
+        out[name] = found
+    return out
+
+
+def walking_enabled_test(cfg: ReplicationConfig, trained, source, pres: dict, walk_table: dict | None,
+                         cache_dir: Path | None = None, progress: bool = False) -> dict:
+    """Exp. 2 with walking enabled (§4.4): each test presentation -- the same balls (distance and
+    sideways offset) and camera estimates as the walking-blocked test -- gets each seed's greedy
+    walk and reach commands; the robot walks that many steps and reaches the chosen distance,
+    aimed at the ball's offset.
+
+    With a ``walk_table`` (the simulated robot), every distinct command is executed fresh in
+    PyBullet (:func:`execute_presentations`): ``hand_error_cm`` and ``success`` are those
+    executed errors.  ``predicted_*`` is the training body's answer for the same commands
+    (:func:`predicted_error`: the measured table on its lateral grid, interpolated), a separate
+    code path; the two must agree (:data:`AGREEMENT_PP`).  Without a simulator both are the
+    training body's.  Success is derived from the errors at the run's
+    ``protocol.success_tolerance_cm``.
+    """
+    from .scorecard import ALL_CASES_PERCENT
+
+    d = np.asarray(cfg.protocol.distances_cm, float)
+    tol = cfg.protocol.success_tolerance_cm
+    est = np.asarray(pres["estimate_cm"], float)
+    lateral = np.asarray(pres.get("lateral_cm", np.zeros_like(est)), float)
+    steps, target_cm = choose_commands(cfg, trained, source, est)
+    predicted = predicted_error(source, target_cm, d[None, :, None], steps, lateral[None])
+    out = {"steps": steps, "target_cm": target_cm, "lateral_cm": lateral,
+           "predicted_hand_error_cm": predicted, "steps_needed": steps_needed(d, source),
+           "rule_percent": float(ALL_CASES_PERCENT)}
     if walk_table is not None:
         from .robot.command_outcomes import hand_error_cm
 
-        palms = np.array(walk_table["palm_rel_initial_shoulder_cm"])  # (n_steps, K, 3)
-        tgt = np.array(walk_table["targets_cm"])
-        ti = np.searchsorted(tgt, target_cm)
-        if np.any(ti >= len(tgt)) or np.any(np.abs(tgt[np.minimum(ti, len(tgt) - 1)] - target_cm) > 1e-9):
-            raise ValueError("walk-then-reach table lacks a reach command the network chose")
-        palm = palms[steps.astype(int), ti]
-        out["hand_error_cm"] = hand_error_cm(palm, d[None, :, None], walk_table["ball_below_shoulder_cm"])
-        out["executed_in"] = "PyBullet (walk, then reach, per chosen command pair)"
+        ex = execute_presentations(cfg, steps, target_cm, lateral[None], cache_dir, progress)
+        out["hand_error_cm"] = hand_error_cm(ex["palm_cm"], d[None, :, None], ex["below_cm"], lateral[None])
+        out["executed_in"] = ("PyBullet: each presentation's commands walked and reached fresh at its "
+                              "own sideways offset")
+        out["executed_commands"] = ex["n_commands"]
+        out["executed_fell"] = ex["fell"]
+        out["overshoot_margin_cm"] = [overshoot_margin(ex["palm_cm"][:, i], float(d[i]), lateral[i],
+                                                       ex["below_cm"], tol, ALL_CASES_PERCENT)
+                                      for i in range(len(d))]
     else:
         out["hand_error_cm"] = predicted
         out["executed_in"] = "trial source (the training body; no simulator)"
+        out["executed_commands"] = 0
+        out["executed_fell"] = False
+        out["overshoot_margin_cm"] = [{"farther": None, "nearer": None} for _ in d]
+    out["estimate_bias_margin_percent"] = estimate_bias_margin(cfg, trained, source, est, lateral,
+                                                               ALL_CASES_PERCENT)
     out["success"] = out["hand_error_cm"] < tol
     out["success_le"] = out["hand_error_cm"] <= tol
     out["predicted_success"] = predicted < tol
+    out["predicted_success_le"] = predicted <= tol
     out["steps_correct"] = steps == out["steps_needed"][None, :, None]
     return out

@@ -6,9 +6,12 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
+from replication.config import ReplicationConfig
 from replication.robot import body, command_outcomes, perception, reach, walk
 from replication.robot import training_data as trials
 from replication.robot.sim import World
+
+TOL = ReplicationConfig().protocol.success_tolerance_cm  # the default run's tolerance, passed explicitly
 
 
 @pytest.fixture(scope="module")
@@ -65,8 +68,9 @@ def test_familiar_size_depth_is_close(world, d_cm):
 def test_reaching_succeeds_only_within_the_arm(world, d_cm, ok):
     world.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
     b = world.place_ball(d_cm / 100)
-    r = reach.reach(world, b.position)
+    r = reach.reach(world, b.position, success_tolerance_cm=TOL)
     assert r.success is ok
+    assert reach.reach(world, b.position).success is None  # no tolerance given: not judged
     if not ok:  # physical: the palm stops at the arm's length, short of the ball
         assert r.horizontal_reach_cm < 22.5 and r.hand_error_cm > 1.0
     assert not r.self_contact
@@ -97,13 +101,35 @@ def test_robot_trials_are_identical_for_the_same_seed():
 
 def test_robot_trials_are_cached_by_content_hash(cache_dir):
     cfg = trials.RobotDataConfig(n_trials=8, border_probe_cm=(21.0,), walk_probe_steps=1)
-    a = trials.load_or_collect(cfg, 1, cache_dir)
+    a = trials.load_or_collect(cfg, 1, cache_dir, success_tolerance_cm=TOL)
     files = list(cache_dir.rglob("*.json"))
     assert len(files) == 1
-    assert trials.load_or_collect(cfg, 1, cache_dir) == a
-    trials.load_or_collect(cfg, 2, cache_dir)
+    assert trials.load_or_collect(cfg, 1, cache_dir, success_tolerance_cm=TOL) == a
+    trials.load_or_collect(cfg, 2, cache_dir, success_tolerance_cm=TOL)
     assert len(list(cache_dir.rglob("*.json"))) == 2
     assert "reach_border_cm" in a
+
+
+def test_cached_robot_data_store_errors_and_success_follows_the_tolerance(cache_dir):
+    """The cache holds errors only; success is derived after loading at the run's tolerance, so a
+    tolerance variant never reads another tolerance's successes."""
+    import json
+
+    cfg = trials.RobotDataConfig(n_trials=8, border_probe_cm=(21.0, 26.0), walk_probe_steps=1)
+    a = trials.load_or_collect(cfg, 1, cache_dir, success_tolerance_cm=TOL)
+    (entry,) = cache_dir.rglob("*.json")
+    assert "success" not in entry.read_text() and "largest_successful" not in entry.read_text()
+    err = [e for e in a["trials"]["hand_error_cm"] if e is not None]
+    tight = min(err) / 2  # below every error: nothing succeeds
+    b = trials.load_or_collect(cfg, 1, cache_dir, success_tolerance_cm=tight)
+    assert len(list(cache_dir.rglob("*.json"))) == 1  # the same cache entry
+    assert any(a["trials"]["success"]) and not any(b["trials"]["success"])
+    assert a["success_tolerance_cm"] == TOL and b["success_tolerance_cm"] == tight
+    assert [p["success"] for p in a["border_probes"]] == [p["hand_error_cm"] < TOL for p in a["border_probes"]]
+    assert b["largest_successful_probe_cm"] is None
+    assert json.loads(entry.read_text())["value"]["trials"]["hand_error_cm"] == a["trials"]["hand_error_cm"]
+    with pytest.raises(ValueError, match="tolerance"):
+        trials.with_success(a, 0.0)
 
 
 def test_training_body_predicts_what_pybullet_executes_past_the_border(cache_dir):
@@ -112,16 +138,18 @@ def test_training_body_predicts_what_pybullet_executes_past_the_border(cache_dir
     from replication.robot.sim import BALL_BELOW_SHOULDER
 
     targets = (20.0, 32.0)
-    table = trials.walk_then_reach(4.0, 1, targets, cache_dir)
+    table = trials.walk_then_reach(4.0, 1, targets, cache_dir, lateral_jitter_cm=0.0)
+    assert table["lateral_cm"] == [0.0]
     data = trials.load_or_collect(trials.RobotDataConfig(n_trials=8, border_probe_cm=(21.0,),
-                                                         walk_probe_steps=1), 3, cache_dir)
+                                                         walk_probe_steps=1), 3, cache_dir,
+                                  success_tolerance_cm=TOL)
     bodym = trials.measured_body(data, table, 1.0)
     for n in (0, 1):
         with World(fixed_base=False) as w:
             walk.settle_standing(w)
             sh0 = w.shoulder_position("L")
             walk.walk(w, n, 0.04)
-            r = reach.reach(w, w.ball_point(32.0))
+            r = reach.reach(w, command_outcomes.reach_target(w, 32.0, 0.0, sh0))
             fresh = 100 * (r.palm - sh0)
         for ball in (21.0, 25.0):
             e_fresh = command_outcomes.hand_error_cm(fresh, ball, 100 * BALL_BELOW_SHOULDER)
@@ -135,9 +163,16 @@ def test_training_body_predicts_what_pybullet_executes_past_the_border(cache_dir
 
 
 def test_walk_then_reach_table_does_not_depend_on_the_process_split():
-    a = command_outcomes.measure_walk_then_reach(1, 4.0, (20.0, 30.0), workers=1)
-    b = command_outcomes.measure_walk_then_reach(1, 4.0, (20.0, 30.0), workers=2)
-    assert a == b and len(a["palm_rel_initial_shoulder_cm"]) == 2
+    a = command_outcomes.measure_walk_then_reach(1, 4.0, (20.0, 30.0), (-1.0, 1.0), workers=1)
+    b = command_outcomes.measure_walk_then_reach(1, 4.0, (20.0, 30.0), (-1.0, 1.0), workers=2)
+    assert a == b and np.shape(a["palm_rel_initial_shoulder_cm"]) == (2, 2, 2, 3)
+    assert a["lateral_cm"] == [-1.0, 1.0]
+    # the palm follows the ball's offset: within reach it lands about 2 cm apart sideways
+    p = np.array(a["palm_rel_initial_shoulder_cm"])
+    assert p[0, 0, 1, 1] - p[0, 0, 0, 1] == pytest.approx(2.0, abs=0.2)
+    # executing the same commands one by one gives the table's palms
+    ex = command_outcomes.execute_commands(4.0, [(1, 30.0, 1.0), (0, 20.0, -1.0)], workers=1)
+    assert ex["palm_rel_initial_shoulder_cm"] == [p[1, 1, 1].tolist(), p[0, 0, 0].tolist()]
 
 
 def test_cylinder_inertia_along_its_real_axis_matches_the_rotated_tensor():
@@ -230,7 +265,7 @@ def test_a_load_monitor_reports_a_joint_past_its_limit():
 def test_kinematic_reach_matches_the_dynamic_reach_on_a_grid(lateral_cm):
     from replication.robot import margins
 
-    rows = margins.compare_reach_paths(lateral_cm=(lateral_cm,))
+    rows = margins.with_same_success(margins.compare_reach_paths(lateral_cm=(lateral_cm,)), TOL)
     assert [r["distance_cm"] for r in rows] == [13.0, 17.0, 21.0, 22.5, 23.0, 26.0, 34.0]
     for r in rows:
         d = r["distance_cm"]
@@ -241,19 +276,19 @@ def test_kinematic_reach_matches_the_dynamic_reach_on_a_grid(lateral_cm):
 def test_reach_margins_bracket_the_border_and_grow_with_the_ball_height():
     from replication.robot import margins
 
-    rows = margins.reach_margins(below_cm=(0.0, 3.0, 6.0))
+    rows = margins.reach_margins(below_cm=(0.0, 3.0, 6.0), tolerance_cm=TOL)
     for r in rows:
         assert 21.0 < r["success_border_cm"] < 23.5
         assert r["best_error_cm"] <= r["robot_error_cm"] + 1e-9
     borders = [r["success_border_cm"] for r in rows]
     assert borders == sorted(borders, reverse=True)  # a lower ball is harder to reach
     with World(fixed_base=True) as w:
-        b = margins.success_border_cm(w)
-        assert margins.hand_error_cm(w, b) < 1.0 <= margins.hand_error_cm(w, b + 0.02)
+        b = margins.success_border_cm(w, TOL)
+        assert margins.hand_error_cm(w, b) < TOL <= margins.hand_error_cm(w, b + 0.02)
         with pytest.raises(ValueError, match="lo_cm"):
-            margins.success_border_cm(w, lo_cm=25.0, hi_cm=30.0)
+            margins.success_border_cm(w, TOL, lo_cm=25.0, hi_cm=30.0)
         with pytest.raises(ValueError, match="hi_cm"):
-            margins.success_border_cm(w, lo_cm=15.0, hi_cm=20.0)
+            margins.success_border_cm(w, TOL, lo_cm=15.0, hi_cm=20.0)
 
 
 def test_the_estimate_needs_a_full_size_image(world):

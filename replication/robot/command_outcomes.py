@@ -2,23 +2,48 @@
 
 The networks issue two kinds of command: a reach to a target ``t`` cm ahead of the shoulder along
 the ball line (one per reach action, including targets far past the arm's border), and a walk of
-``n`` steps (one per walk action).  Everything the model is trained on and tested against comes
-from measuring those commands in PyBullet, never from an idealised outcome:
+``n`` steps (one per walk action).  The ball of a trial stands ``d`` cm ahead of the shoulder and
+``y`` cm sideways of it (the presentations are jittered sideways); the reaching skill aims the
+commanded distance at the ball's own sideways position, which the camera sees.  Everything the
+model is trained on and tested against comes from measuring those commands in PyBullet, never from
+an idealised outcome:
 
 :func:`measure_walk_then_reach` puts the free robot on its feet and, for each step count (0 =
 standing), walks, measures the advance, and then, from the walked pose, executes every reach
-command and records the palm point in the frame of the shoulder *before* walking (where the ball
-was placed).  The hand error for a ball at any distance is then geometry (palm to ball centre).
-The same table is the training body (:class:`replication.model.bodies.MeasuredBody`) and the
-walking-enabled test as executed in the simulator, so the two cannot disagree; a test re-runs
-commands in a fresh world and compares.  A pure measurement (no random draws), cached by content
-hash.
+command at every sideways offset of a lateral grid and records the palm point in the frame of the
+shoulder *before* walking (where the ball was placed).  The hand error for a ball at any (distance,
+offset) is then geometry (palm to ball centre, the palm interpolated linearly between grid
+offsets).  That table is the training body (:class:`replication.model.bodies.MeasuredBody`).
+
+:func:`execute_commands` is the walking-enabled test as executed: the (steps, target, offset)
+commands the networks chose for the test presentations, each walked and reached in PyBullet at the
+presentation's own offset (not interpolated).  Both are pure measurements (no random draws),
+cached by content hash by their callers.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from .sim import BALL_BELOW_SHOULDER, World
+
+
+#: Points of the walk-then-reach table's lateral grid.  A numerical choice, checked (not the
+#: paper's): interpolating linearly between 3 points over +-1 cm reproduces the palm executed at
+#: offsets between them to within the accuracy stated in the robot chapter (``tests/test_walking``
+#: and ``benchmarks/check_lateral_grid.py`` measure it).
+LATERAL_GRID_POINTS = 3
+
+
+def lateral_grid(jitter_cm: float, n_points: int = LATERAL_GRID_POINTS) -> list[float]:
+    """The sideways offsets (cm) at which the walk-then-reach table is measured: ``n_points``
+    evenly from ``-jitter_cm`` to ``+jitter_cm`` (one point, 0, without jitter)."""
+    if jitter_cm < 0:
+        raise ValueError(f"lateral jitter {jitter_cm} cm: give a jitter >= 0")
+    if jitter_cm == 0 or n_points == 1:
+        return [0.0]
+    if n_points < 2:
+        raise ValueError(f"n_points = {n_points}: give at least 2 lateral grid points (or a jitter of 0)")
+    return [float(x) for x in np.round(np.linspace(-jitter_cm, jitter_cm, n_points), 9)]
 
 
 def _restore(w: World, state: int) -> None:
@@ -30,16 +55,25 @@ def _restore(w: World, state: int) -> None:
     w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
 
 
-def _palm_after_reach(w: World, target_cm: float, shoulder_ref: np.ndarray) -> list[float]:
+def reach_target(w: World, target_cm: float, lateral_cm: float, shoulder_before_walk: np.ndarray) -> np.ndarray:
+    """The point a reach command aims at (world, m): ``target_cm`` ahead of the shoulder as it
+    stands now (the command's distance), at the ball height below it, and sideways at the ball's
+    own offset ``lateral_cm`` from the shoulder before walking (where the ball was placed)."""
+    sh = w.shoulder_position("L")
+    lateral_now = lateral_cm + 100 * (float(shoulder_before_walk[1]) - float(sh[1]))
+    return w.ball_point(target_cm, lateral_now)
+
+
+def _palm_after_reach(w: World, target_cm: float, lateral_cm: float, shoulder_ref: np.ndarray) -> list[float]:
     from .reach import reach
 
-    r = reach(w, w.ball_point(target_cm))
+    r = reach(w, reach_target(w, target_cm, lateral_cm, shoulder_ref))
     return (100 * (r.palm - shoulder_ref)).tolist()
 
 
-def _walk_then_reach_job(n: int, step_length_cm: float, targets: list) -> dict:
-    """One job: a fresh free robot settles, walks ``n`` steps, then reaches each target (restoring
-    the walked state before each reach)."""
+def _walk_then_reach_job(n: int, step_length_cm: float, commands: list) -> dict:
+    """One job: a fresh free robot settles, walks ``n`` steps, then executes each (target,
+    lateral) reach command (restoring the walked state before each reach)."""
     from . import walk as walk_mod
 
     with World(fixed_base=False) as w:
@@ -48,41 +82,28 @@ def _walk_then_reach_job(n: int, step_length_cm: float, targets: list) -> dict:
         wr = walk_mod.walk(w, n, step_length_cm / 100)
         walked = w.snapshot()
         palms = []
-        for t in targets:
+        for t, y in commands:
             _restore(w, walked)
-            palms.append(_palm_after_reach(w, t, sh0))
+            palms.append(_palm_after_reach(w, float(t), float(y), sh0))
     return {"advance_cm": float(wr.advance_cm), "drift_cm": float(wr.drift_cm), "fell": bool(wr.fell),
             "palms": palms}
 
 
-def measure_walk_then_reach(n_steps_max: int, step_length_cm: float, targets_cm,
-                            progress: bool = False, workers: int | None = None) -> dict:
-    """For n = 0..n_steps_max: walk n steps, then reach each target from the walked pose.
-
-    Palms are reported relative to the shoulder position before walking, so that the error for a
-    ball placed ``d`` cm ahead of the initial shoulder is ``|palm - (d, 0, -below)|``.  The
-    (steps, half of the targets) jobs run in up to ``workers`` processes (default: the machine's
-    cores, at most 2); each job starts from a freshly settled robot, so the table does not depend
-    on how the jobs are split (a test checks it against one process).
-    """
+def _run_jobs(jobs: list, step_length_cm: float, workers: int | None, progress: bool, desc: str) -> dict:
+    """Run ``(key, n, commands)`` jobs in up to ``workers`` processes (default: the machine's cores,
+    at most 2); each job starts from a freshly settled robot, so results do not depend on the split."""
     import os
 
-    if n_steps_max < 0:
-        raise ValueError(f"n_steps_max = {n_steps_max}: give a step count >= 0")
-    targets = [float(t) for t in targets_cm]
-    half = (len(targets) + 1) // 2
-    parts = [targets[:half], targets[half:]] if len(targets) > 1 else [targets]
-    jobs = [(n, k, part) for n in range(n_steps_max + 1) for k, part in enumerate(parts) if part]
     workers = min(2, os.cpu_count() or 1) if workers is None else workers
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(jobs), desc="walk then reach", leave=False)
+        bar = tqdm(total=len(jobs), desc=desc, leave=False)
     done = {}
-    if workers <= 1:
-        for n, k, part in jobs:
-            done[(n, k)] = _walk_then_reach_job(n, step_length_cm, part)
+    if workers <= 1 or len(jobs) <= 1:
+        for key, n, cmds in jobs:
+            done[key] = _walk_then_reach_job(n, step_length_cm, cmds)
             if bar is not None:
                 bar.update()
     else:
@@ -93,14 +114,44 @@ def measure_walk_then_reach(n_steps_max: int, step_length_cm: float, targets_cm,
         # call the pipeline without an `if __name__ == "__main__"` guard.
         ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
         with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
-            futs = {ex.submit(_walk_then_reach_job, n, step_length_cm, part): (n, k) for n, k, part in jobs}
+            futs = {ex.submit(_walk_then_reach_job, n, step_length_cm, cmds): key for key, n, cmds in jobs}
             for f in as_completed(futs):
                 done[futs[f]] = f.result()
                 if bar is not None:
                     bar.update()
     if bar is not None:
         bar.close()
-    out = {"n_steps": list(range(n_steps_max + 1)), "targets_cm": targets,
+    return done
+
+
+def _halves(items: list) -> list[list]:
+    half = (len(items) + 1) // 2
+    return [p for p in (items[:half], items[half:]) if p]
+
+
+def measure_walk_then_reach(n_steps_max: int, step_length_cm: float, targets_cm, lateral_cm=(0.0,),
+                            progress: bool = False, workers: int | None = None) -> dict:
+    """For n = 0..n_steps_max: walk n steps, then reach each target at each lateral offset.
+
+    Palms are reported relative to the shoulder position before walking, as
+    ``palm_rel_initial_shoulder_cm[n][k][l]`` for step count ``n``, target ``targets_cm[k]`` and
+    offset ``lateral_cm[l]``, so that the error for a ball placed ``d`` cm ahead of and ``y`` cm
+    sideways of the initial shoulder is ``|palm - (d, y, -below)|``.  Each step count's commands are
+    split into two jobs, run in up to ``workers`` processes; each job starts from a freshly settled
+    robot, so the table does not depend on how the jobs are split (a test checks it against one
+    process).
+    """
+    if n_steps_max < 0:
+        raise ValueError(f"n_steps_max = {n_steps_max}: give a step count >= 0")
+    targets = [float(t) for t in targets_cm]
+    laterals = [float(y) for y in lateral_cm]
+    if not laterals or np.any(np.diff(laterals) <= 0):
+        raise ValueError(f"lateral grid {laterals}: give increasing sideways offsets (cm)")
+    pairs = [(t, y) for t in targets for y in laterals]  # target-major: index k * L + l
+    jobs = [((n, i), n, part) for n in range(n_steps_max + 1) for i, part in enumerate(_halves(pairs))]
+    done = _run_jobs(jobs, step_length_cm, workers, progress, "walk then reach")
+    L = len(laterals)
+    out = {"n_steps": list(range(n_steps_max + 1)), "targets_cm": targets, "lateral_cm": laterals,
            "commanded_step_cm": float(step_length_cm), "advance_cm": [], "drift_cm": [],
            "fell": [], "palm_rel_initial_shoulder_cm": [],
            "ball_below_shoulder_cm": 100 * BALL_BELOW_SHOULDER}
@@ -109,13 +160,48 @@ def measure_walk_then_reach(n_steps_max: int, step_length_cm: float, targets_cm,
         out["advance_cm"].append(first["advance_cm"])
         out["drift_cm"].append(first["drift_cm"])
         out["fell"].append(first["fell"])
-        out["palm_rel_initial_shoulder_cm"].append([p for k in range(len(parts)) if (n, k) in done
-                                                    for p in done[(n, k)]["palms"]])
+        flat = [p for i in range(2) if (n, i) in done for p in done[(n, i)]["palms"]]
+        out["palm_rel_initial_shoulder_cm"].append([flat[k * L:(k + 1) * L] for k in range(len(targets))])
     return out
 
 
-def hand_error_cm(palm_cm: np.ndarray, ball_cm, below_cm: float) -> np.ndarray:
-    """Distance (cm) from palm points (..., 3) to balls ``ball_cm`` ahead on the ball line (...)."""
+def execute_commands(step_length_cm: float, commands, progress: bool = False,
+                     workers: int | None = None) -> dict:
+    """Execute each ``(n_steps, target_cm, lateral_cm)`` command in PyBullet: a freshly settled free
+    robot walks ``n_steps``, then reaches ``target_cm`` ahead aimed at the offset ``lateral_cm``.
+
+    Returns the palm (cm, relative to the shoulder before walking) per command, in the order given,
+    and each step count's measured advance.  Commands with the same step count share one walk (the
+    walked state is restored before each reach, which reproduces a fresh walk exactly: the
+    table's split test).
+    """
+    cmds = [(int(n), float(t), float(y)) for n, t, y in commands]
+    by_n: dict[int, list] = {}
+    for i, (n, t, y) in enumerate(cmds):
+        if n < 0:
+            raise ValueError(f"walk of {n} steps: give a step count >= 0")
+        by_n.setdefault(n, []).append((i, t, y))
+    jobs = []
+    for n, items in sorted(by_n.items()):
+        for j, part in enumerate(_halves(items)):
+            jobs.append(((n, j), n, [(t, y) for _i, t, y in part]))
+    done = _run_jobs(jobs, step_length_cm, workers, progress, "walking-enabled presentations")
+    palms: list = [None] * len(cmds)
+    for n, items in by_n.items():
+        flat_idx = [i for part in _halves(items) for i, _t, _y in part]
+        flat = [p for j in range(2) if (n, j) in done for p in done[(n, j)]["palms"]]
+        for i, p in zip(flat_idx, flat):
+            palms[i] = p
+    return {"commands": [list(c) for c in cmds], "palm_rel_initial_shoulder_cm": palms,
+            "advance_cm": {str(n): done[(n, 0)]["advance_cm"] for n in by_n},
+            "fell": {str(n): done[(n, 0)]["fell"] for n in by_n},
+            "ball_below_shoulder_cm": 100 * BALL_BELOW_SHOULDER}
+
+
+def hand_error_cm(palm_cm: np.ndarray, ball_cm, below_cm: float, lateral_cm=0.0) -> np.ndarray:
+    """Distance (cm) from palm points (..., 3) to balls ``ball_cm`` ahead of and ``lateral_cm``
+    sideways of the shoulder, ``below_cm`` below it (...)."""
     palm = np.asarray(palm_cm, float)
     d = np.asarray(ball_cm, float)
-    return np.sqrt((palm[..., 0] - d) ** 2 + palm[..., 1] ** 2 + (palm[..., 2] + below_cm) ** 2)
+    y = np.asarray(lateral_cm, float)
+    return np.sqrt((palm[..., 0] - d) ** 2 + (palm[..., 1] - y) ** 2 + (palm[..., 2] + below_cm) ** 2)

@@ -1,4 +1,5 @@
-"""How thin the reach border is: the success border under the 1 cm rule, the best error any arm
+"""How thin the reach border is: the success border under the success tolerance (the run's
+``protocol.success_tolerance_cm``, passed in by every caller), the best error any arm
 pose achieves at a distance, and how both move with the ball's height below the shoulder.
 
 The ball's height is an open choice (the paper shows a ball on a stand, at about chest height).
@@ -41,7 +42,8 @@ def hand_error_cm(w: World, distance_cm: float, start_deg=reach_mod.IK_START_DEG
 
 def compare_reach_paths(distances_cm=PATH_CHECK_DISTANCES_CM, lateral_cm=PATH_CHECK_LATERAL_CM) -> list[dict]:
     """For each ball on the grid, the kinematic and the dynamic reach from the same state on the
-    fixed base: the palm difference (cm) and whether success and self-contact agree."""
+    fixed base: the palm difference (cm), both hand errors and whether self-contact agrees
+    (whether success agrees depends on the tolerance: :func:`with_same_success`)."""
     rows = []
     with World(fixed_base=True) as w:
         for lat in lateral_cm:
@@ -55,9 +57,17 @@ def compare_reach_paths(distances_cm=PATH_CHECK_DISTANCES_CM, lateral_cm=PATH_CH
                 dyn = reach_mod.reach(w, w.ball.position, dynamics=True)
                 rows.append({"distance_cm": d, "lateral_cm": lat,
                              "palm_difference_cm": 100 * float(np.linalg.norm(kin.palm - dyn.palm)),
-                             "same_success": kin.success == dyn.success,
+                             "kinematic_error_cm": float(kin.hand_error_cm),
+                             "dynamic_error_cm": float(dyn.hand_error_cm),
                              "same_contact": kin.self_contact == dyn.self_contact})
     return rows
+
+
+def with_same_success(rows: list[dict], tolerance_cm: float) -> list[dict]:
+    """The path-check rows with ``same_success``: both reaches succeed, or both fail, at
+    ``tolerance_cm`` (the run's ``protocol.success_tolerance_cm``)."""
+    return [{**r, "same_success": (r["kinematic_error_cm"] < tolerance_cm) == (r["dynamic_error_cm"] < tolerance_cm)}
+            for r in rows]
 
 
 def best_error_cm(w: World, distance_cm: float) -> float:
@@ -65,7 +75,7 @@ def best_error_cm(w: World, distance_cm: float) -> float:
     return min(hand_error_cm(w, distance_cm, s) for s in _BEST_STARTS)
 
 
-def success_border_cm(w: World, tolerance_cm: float = 1.0, lo_cm: float = 18.0, hi_cm: float = 30.0,
+def success_border_cm(w: World, tolerance_cm: float, lo_cm: float = 18.0, hi_cm: float = 30.0,
                       resolution_cm: float = 0.01) -> float:
     """The farthest distance at which the robot's reach still succeeds (error < ``tolerance_cm``),
     by bisection between a distance that succeeds and one that fails."""
@@ -82,8 +92,7 @@ def success_border_cm(w: World, tolerance_cm: float = 1.0, lo_cm: float = 18.0, 
     return lo
 
 
-def reach_margins(below_cm=BALL_HEIGHTS_CM, at_cm: float = 23.0,
-                  tolerance_cm: float = 1.0) -> list[dict]:
+def reach_margins(below_cm=BALL_HEIGHTS_CM, at_cm: float = 23.0, *, tolerance_cm: float) -> list[dict]:
     """One row per ball height: the success border, the robot's error and the best achievable
     error at ``at_cm``, and the geometric border (palm ahead of the shoulder for a far target)."""
     rows = []
@@ -101,17 +110,21 @@ def reach_margins(below_cm=BALL_HEIGHTS_CM, at_cm: float = 23.0,
     return rows
 
 
-def cached_reach_margins(cache_dir=None) -> list[dict]:
-    """:func:`reach_margins` at :data:`BALL_HEIGHTS_CM`, computed once and cached on disk (the robot
-    and Experiment 1 chapters share it)."""
+def cached_reach_margins(cache_dir=None, *, tolerance_cm: float) -> list[dict]:
+    """:func:`reach_margins` at :data:`BALL_HEIGHTS_CM` and the run's ``tolerance_cm``, computed
+    once and cached on disk (the robot and Experiment 1 chapters share it)."""
     from ..cache import cached_json
 
-    return cached_json("reach-margins", [list(BALL_HEIGHTS_CM)], reach_margins, cache_dir)
+    tol = float(tolerance_cm)
+    return cached_json("reach-margins", [list(BALL_HEIGHTS_CM), tol],
+                       lambda: reach_margins(tolerance_cm=tol), cache_dir)
 
 
-def cached_reach_paths(cache_dir=None) -> list[dict]:
-    """:func:`compare_reach_paths` on the check grid, cached on disk."""
+def cached_reach_paths(cache_dir=None, *, tolerance_cm: float) -> list[dict]:
+    """:func:`compare_reach_paths` on the check grid, cached on disk (errors only), with
+    ``same_success`` derived at the run's ``tolerance_cm`` after loading."""
     from ..cache import cached_json
 
-    return cached_json("reach-paths", [list(PATH_CHECK_DISTANCES_CM), list(PATH_CHECK_LATERAL_CM)],
+    rows = cached_json("reach-paths", [list(PATH_CHECK_DISTANCES_CM), list(PATH_CHECK_LATERAL_CM)],
                        compare_reach_paths, cache_dir)
+    return with_same_success(rows, tolerance_cm)

@@ -5,7 +5,8 @@ ElbowYaw, ElbowRoll, WristYaw) with the documented joint limits, then position c
 joints over simulated time.  A target beyond the arm converges to the arm's closest pose, so a
 ball at 23 or 26 cm is missed because the arm is 21.9 cm long, not because of a rule.  The error
 that is always recorded is the palm point's distance to the ball centre at the end of the motion;
-success is that error below 1 cm.  Self-collision is on in the world; any contact between the arm
+success is that error below the run's ``protocol.success_tolerance_cm`` (judged only when the
+caller gives it: the skill itself knows no tolerance).  Self-collision is on in the world; any contact between the arm
 and the rest of the body at the end is recorded.
 """
 from __future__ import annotations
@@ -26,7 +27,7 @@ class ReachResult:
     target: np.ndarray
     palm: np.ndarray
     hand_error_cm: float  # palm to the commanded target (the ball centre when reaching for it)
-    success: bool
+    success: bool | None  # error < the caller's tolerance; None when no tolerance was given
     horizontal_reach_cm: float  # palm ahead of the shoulder at the end
     self_contact: bool
     joint_angles_deg: dict
@@ -86,12 +87,10 @@ def reach(world: World, target, side: str = "L", seconds: float = REACH_SECONDS,
     solution directly and reads the palm by forward kinematics -- on a fixed base the two agree
     (tested on a grid of distances: within 0.05 cm; measured ~0.0001 cm), at a fraction of the
     cost.  On a free base the torso sways while the arm moves, so walking trials keep dynamics.
-    ``start_deg`` is the IK's start (:func:`solve_ik`).  ``success`` uses ``success_tolerance_cm`` (default: the config's ``protocol.success_tolerance_cm``).
+    ``start_deg`` is the IK's start (:func:`solve_ik`).  ``success`` is the error below
+    ``success_tolerance_cm`` (pass the run's ``protocol.success_tolerance_cm``); without a
+    tolerance it is ``None`` -- the error is always there.
     """
-    if success_tolerance_cm is None:
-        from ..config import TestProtocol
-
-        success_tolerance_cm = TestProtocol().success_tolerance_cm
     target = np.asarray(target, float)
     angles = solve_ik(world, target, side, start_deg=start_deg)
     p = world.p
@@ -109,5 +108,6 @@ def reach(world: World, target, side: str = "L", seconds: float = REACH_SECONDS,
                   for c in p.getContactPoints(world.robot, world.robot, physicsClientId=world.cid)) \
         or world.arm_touches_torso(side)
     got = world.joint_angles(list(angles))
-    return ReachResult(target, palm, 100 * err, 100 * err < success_tolerance_cm, 100 * float(palm[0] - sh[0]),
+    success = None if success_tolerance_cm is None else bool(100 * err < success_tolerance_cm)
+    return ReachResult(target, palm, 100 * err, success, 100 * float(palm[0] - sh[0]),
                        bool(contact), {n: math.degrees(a) for n, a in zip(angles, got)})

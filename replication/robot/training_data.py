@@ -3,13 +3,16 @@
 The paper trains the networks offline "with the real data collected with the use of our robot".
 :func:`collect` does that in simulation and records, per trial: the true distance, the
 familiar-size depth estimate and the outcome of reaching for the true ball centre (hand error,
-success, how far ahead of the shoulder the palm ended), and probes the reach border along the
-ball line.  :func:`walk_then_reach` measures, on the free robot, every (walk, reach) command pair
-the networks can issue (:mod:`.command_outcomes`); :func:`measured_body` joins the two into the
-body the networks are trained on.
+how far ahead of the shoulder the palm ended), and probes the reach border along the ball line.
+:func:`walk_then_reach` measures, on the free robot, every (walk, reach) command pair the
+networks can issue at every sideways offset of the presentations' lateral grid
+(:mod:`.command_outcomes`); :func:`measured_body` joins the two into the body the networks are
+trained on.
 
 Results are cached (:func:`replication.cache.cached_json`) under a content hash of everything
-that determines them (the data config, the seed, the package's source code).
+that determines them (the data config, the seed, the package's source code).  The cache holds
+errors only; success depends on the run's ``protocol.success_tolerance_cm`` and is derived after
+loading (:func:`with_success`), so a tolerance variant never reads another tolerance's successes.
 """
 from __future__ import annotations
 
@@ -49,7 +52,8 @@ class RobotDataConfig:
 
 def present_ball(w: World, distance_cm: float, lateral_cm: float = 0.0, reach: bool = True,
                  dynamics: bool = False) -> dict:
-    """One trial: arms at rest, ball placed, camera estimate, and (optionally) a reach for it."""
+    """One trial: arms at rest, ball placed, camera estimate, and (optionally) a reach for it
+    (its hand error; success is the caller's, at its tolerance)."""
     from . import body
 
     w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
@@ -58,8 +62,7 @@ def present_ball(w: World, distance_cm: float, lateral_cm: float = 0.0, reach: b
     out = {"estimate_cm": est.estimate_cm, "camera": est.camera}
     if reach:
         r = reach_mod.reach(w, w.ball.position, dynamics=dynamics)
-        out.update(hand_error_cm=r.hand_error_cm, success=bool(r.success),
-                   palm_ahead_cm=r.horizontal_reach_cm)
+        out.update(hand_error_cm=r.hand_error_cm, palm_ahead_cm=r.horizontal_reach_cm)
     return out
 
 
@@ -71,7 +74,7 @@ def collect(cfg: RobotDataConfig, rng: np.random.Generator, progress: bool = Fal
     true_cm = edges[:-1] + (edges[1:] - edges[:-1]) * u[:, 0]
     lateral_cm = cfg.lateral_jitter_cm * (2 * u[:, 1] - 1)
     rec = {k: [] for k in ("true_cm", "lateral_cm", "estimate_cm", "camera", "reached",
-                           "hand_error_cm", "success", "palm_ahead_cm", "residual_cm")}
+                           "hand_error_cm", "palm_ahead_cm", "residual_cm")}
     it = range(cfg.n_trials)
     if progress:
         from tqdm.auto import tqdm
@@ -88,67 +91,131 @@ def collect(cfg: RobotDataConfig, rng: np.random.Generator, progress: bool = Fal
             rec["camera"].append(t["camera"])
             if reached:
                 rec["reached"].append(True)
-                for k in ("hand_error_cm", "success", "palm_ahead_cm"):
+                for k in ("hand_error_cm", "palm_ahead_cm"):
                     rec[k].append(t[k])
                 rec["residual_cm"].append(t["palm_ahead_cm"] - float(true_cm[i]))
             else:
-                for k, v in (("reached", False), ("hand_error_cm", None), ("success", False),
+                for k, v in (("reached", False), ("hand_error_cm", None),
                              ("palm_ahead_cm", None), ("residual_cm", None)):
                     rec[k].append(v)
         probes = []
         for d in cfg.border_probe_cm:
             t = present_ball(w, d, dynamics=cfg.reach_dynamics)
             probes.append({"target_cm": d, "palm_ahead_cm": t["palm_ahead_cm"],
-                           "hand_error_cm": t["hand_error_cm"], "success": t["success"]})
+                           "hand_error_cm": t["hand_error_cm"]})
     with World(fixed_base=False) as w:
         walk_mod.settle_standing(w)
         wr = walk_mod.walk(w, cfg.walk_probe_steps, cfg.step_length_cm / 100)
     border = max(pr["palm_ahead_cm"] for pr in probes)
-    success_d = [pr["target_cm"] for pr in probes if pr["success"]]
     return {
         "trials": rec,
         "border_probes": probes,
         "reach_border_cm": float(border),
-        "largest_successful_probe_cm": float(max(success_d)) if success_d else None,
         "walk": {"n_steps": wr.n_steps, "commanded_step_cm": wr.commanded_step_cm,
                  "advance_cm": wr.advance_cm, "achieved_step_cm": wr.achieved_step_cm,
                  "drift_cm": wr.drift_cm, "heading_change_deg": wr.heading_change_deg, "fell": wr.fell},
     }
 
 
+def with_success(data: dict, success_tolerance_cm: float) -> dict:
+    """The robot data with success derived at ``success_tolerance_cm`` (the run's
+    ``protocol.success_tolerance_cm``): per trial (``trials.success``; trials not reached are
+    failures), per border probe, the largest successful probe, and the tolerance used."""
+    tol = float(success_tolerance_cm)
+    if not tol > 0:
+        raise ValueError(f"success tolerance {success_tolerance_cm} cm: give a tolerance > 0")
+    t = data["trials"]
+    success = [bool(r and e < tol) for r, e in zip(t["reached"], t["hand_error_cm"])]
+    probes = [{**pr, "success": bool(pr["hand_error_cm"] < tol)} for pr in data["border_probes"]]
+    ok = [pr["target_cm"] for pr in probes if pr["success"]]
+    return {**data, "trials": {**t, "success": success}, "border_probes": probes,
+            "largest_successful_probe_cm": float(max(ok)) if ok else None,
+            "success_tolerance_cm": tol}
+
+
 def load_or_collect(cfg: RobotDataConfig, seed: int, cache_dir: Path | None = None,
-                    progress: bool = False) -> dict:
-    """The robot data for ``(cfg, seed)``: from the cache if its content hash matches, else simulated."""
+                    progress: bool = False, *, success_tolerance_cm: float) -> dict:
+    """The robot data for ``(cfg, seed)``: from the cache if its content hash matches, else
+    simulated; success derived at ``success_tolerance_cm`` after loading (:func:`with_success`)."""
     from ..cache import cached_json
 
     def compute():
         data = collect(cfg, np.random.default_rng(seed), progress=progress)
         return {**data, "config": asdict(cfg), "seed": seed}
 
-    return cached_json("robot-trials", [asdict(cfg), seed], compute, cache_dir)
+    raw = cached_json("robot-trials", [asdict(cfg), seed], compute, cache_dir)
+    return with_success(raw, success_tolerance_cm)
 
 
 def walk_then_reach(step_length_cm: float, n_steps_max: int, targets_cm, cache_dir=None,
-                    progress: bool = False) -> dict:
-    """The free robot's walk-then-reach table (:func:`.command_outcomes.measure_walk_then_reach`), cached."""
+                    progress: bool = False, *, lateral_jitter_cm: float,
+                    lateral_points: int = command_outcomes.LATERAL_GRID_POINTS) -> dict:
+    """The free robot's walk-then-reach table (:func:`.command_outcomes.measure_walk_then_reach`)
+    on the lateral grid spanning the presentations' sideways jitter (``lateral_jitter_cm``, the
+    run's ``presentation_jitter_cm``: one body for training and test), cached."""
     from ..cache import cached_json
 
     targets = [float(t) for t in targets_cm]
-    return cached_json("walk-then-reach", [float(step_length_cm), int(n_steps_max), targets],
-                       lambda: command_outcomes.measure_walk_then_reach(
-                           n_steps_max, step_length_cm, targets, progress), cache_dir)
+    grid = command_outcomes.lateral_grid(lateral_jitter_cm, lateral_points)
+
+    def compute():
+        table = command_outcomes.measure_walk_then_reach(n_steps_max, step_length_cm, targets, grid, progress)
+        return {**table, "lateral_jitter_cm": float(lateral_jitter_cm)}
+
+    return cached_json("walk-then-reach", [float(step_length_cm), int(n_steps_max), targets, grid],
+                       compute, cache_dir)
+
+
+def _body_has_lateral_axis() -> bool:
+    import dataclasses
+
+    return "lateral_cm" in {f.name for f in dataclasses.fields(MeasuredBody)}
+
+
+def palm_table(walk_table: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The table's lateral grid (L,) and palms (n_steps, K, L, 3); a table measured before the
+    lateral axis existed (palms (n_steps, K, 3)) is the grid ``(0,)``."""
+    palms = np.array(walk_table["palm_rel_initial_shoulder_cm"], float)
+    if palms.ndim == 3:
+        palms = palms[:, :, None, :]
+    grid = np.array(walk_table.get("lateral_cm", [0.0]), float)
+    if palms.shape[2] != len(grid):
+        raise ValueError(f"walk-then-reach table: {palms.shape[2]} lateral columns for the grid {grid.tolist()}")
+    return grid, palms
 
 
 def measured_body(data: dict, walk_table: dict, success_tolerance_cm: float,
                   estimate_calibration: float = 0.0) -> MeasuredBody:
     """The body the networks train on: the robot's estimates (times 1 + ``estimate_calibration``),
-    its measured reach commands, and the measured advance of each step count (see
-    :class:`~replication.model.bodies.MeasuredBody`)."""
+    its measured reach commands on the table's lateral grid, the sideways jitter the test
+    presentations have (the table's ``lateral_jitter_cm``), and the measured advance of each step
+    count (see :class:`~replication.model.bodies.MeasuredBody`).
+
+    With a ``MeasuredBody`` that has no lateral axis yet, the body gets the palms on the shoulder
+    line (offset 0, interpolated linearly in the grid if 0 is not a grid point)."""
     t = data["trials"]
     w = walk_table
     est = np.array(t["estimate_cm"]) * (1.0 + estimate_calibration)
-    return MeasuredBody(true_cm=np.array(t["true_cm"]), estimate_cm=est,
-                        targets_cm=np.array(w["targets_cm"]),
-                        palm_cm=np.array(w["palm_rel_initial_shoulder_cm"]),
-                        below_cm=w["ball_below_shoulder_cm"], advance_cm=np.array(w["advance_cm"]),
-                        success_tolerance_cm=success_tolerance_cm)
+    grid, palms = palm_table(w)
+    common = dict(true_cm=np.array(t["true_cm"]), estimate_cm=est, targets_cm=np.array(w["targets_cm"]),
+                  below_cm=w["ball_below_shoulder_cm"], advance_cm=np.array(w["advance_cm"]),
+                  success_tolerance_cm=success_tolerance_cm)
+    if _body_has_lateral_axis():
+        return MeasuredBody(palm_cm=palms, lateral_cm=tuple(grid.tolist()),
+                            lateral_jitter_cm=float(w.get("lateral_jitter_cm", 0.0)), **common)
+    return MeasuredBody(palm_cm=interpolate_lateral(grid, palms, 0.0), **common)
+
+
+def interpolate_lateral(grid: np.ndarray, palms: np.ndarray, lateral_cm) -> np.ndarray:
+    """Palms (n_steps, K, L, 3) interpolated linearly in the sideways offset to ``lateral_cm``
+    (scalar: (n_steps, K, 3)); offsets outside the grid are refused."""
+    y = float(lateral_cm)
+    if len(grid) == 1:
+        if abs(y - grid[0]) > 1e-9:
+            raise ValueError(f"offset {y} cm: the table was measured at {grid[0]} cm only")
+        return palms[:, :, 0]
+    if y < grid[0] - 1e-9 or y > grid[-1] + 1e-9:
+        raise ValueError(f"offset {y} cm lies outside the measured lateral grid {grid[0]:g}..{grid[-1]:g} cm")
+    i = int(np.clip(np.searchsorted(grid, y) - 1, 0, len(grid) - 2))
+    f = (y - grid[i]) / (grid[i + 1] - grid[i])
+    return (1 - f) * palms[:, :, i] + f * palms[:, :, i + 1]
