@@ -319,7 +319,7 @@ def fig_walking_enabled(results: dict):
     w = results["exp2_walking_enabled"]
     tol = results["success_tolerance_cm"]
     fig, axes = plt.subplots(2, 1, figsize=(7.5, 8.0))
-    _band(axes[0], d, w["success_percent"], EXP2_C, f"success, error < {tol:g} cm\n(simulator)")
+    _band(axes[0], d, w["success_percent"], EXP2_C, f"success, error < {tol:g} cm\n(executed per presentation)")
     _band(axes[0], d, w["success_le_tolerance_percent"], ROBOT_C, f"success, error <= {tol:g} cm", marker="s")
     axes[0].set_title("success per distance", fontsize=11)
     axes[0].plot(d, w["predicted_success_percent"]["mean"], "x", color="k", ms=6,

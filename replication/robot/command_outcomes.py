@@ -27,10 +27,12 @@ import numpy as np
 from .sim import BALL_BELOW_SHOULDER, World
 
 
-#: Points of the walk-then-reach table's lateral grid.  A numerical choice, checked (not the
-#: paper's): interpolating linearly between 3 points over +-1 cm reproduces the palm executed at
-#: offsets between them to within the accuracy stated in the robot chapter (``tests/test_walking``
-#: and ``benchmarks/check_lateral_grid.py`` measure it).
+#: Points of the walk-then-reach table's lateral grid (a numerical choice, not the paper's).
+#: ``benchmarks/check_lateral_grid.py`` measured it against a grid twice as fine (palms executed
+#: at the midpoints, +-0.5 cm): 3 points interpolate the palm to within 0.017 cm for every reach
+#: target up to 5 cm past the arm after 0-3 steps (2 points: 0.045 cm, too coarse beside margins
+#: of ~0.02 cm); beyond that the stretched arm's pose is erratic from one 1-cm target to the next
+#: even on the shoulder line (palm jumps of up to ~8 cm), where no grid interpolates (up to 4 cm).
 LATERAL_GRID_POINTS = 3
 
 
