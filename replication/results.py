@@ -140,7 +140,6 @@ def _walking_enabled(cfg, source, walking: dict, pct, d, resolution_bound_cm) ->
     gap = np.abs(100.0 * ex.mean(axis=(0, 2)) - 100.0 * pr.mean(axis=(0, 2)))
     om = walking["overshoot_margin_cm"]
     bm = walking["estimate_bias_margin_percent"]
-    grid = getattr(source, "lateral_cm", None)
     return {
         "success_percent": pct(ex),
         "success_le_tolerance_percent": pct(walking["success_le"]),
@@ -171,7 +170,7 @@ def _walking_enabled(cfg, source, walking: dict, pct, d, resolution_bound_cm) ->
         "executed_in": walking["executed_in"],
         "executed_commands": int(walking["executed_commands"]),
         "executed_fell": bool(walking["executed_fell"]),
-        "training_body_lateral_cm": None if grid is None else _json(np.asarray(grid, float)),
+        "training_body_lateral_cm": walking["body_lateral_cm"],
     }
 
 

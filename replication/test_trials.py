@@ -174,32 +174,36 @@ def estimate_bias_margin(cfg: ReplicationConfig, trained, source, estimates_cm, 
     """How large a relative bias of every test estimate (``over``: estimates too far, ``under``:
     too near; in %) flips each distance's walking-enabled status (success >= ``rule_percent``) as
     the training body predicts it for the commands the networks then choose (a search over
-    :data:`BIAS_SEARCH_PERCENT`; ``None``: no flip within it, or the biased estimates leave the
-    input range first).  This is the test-time part of ``body.estimate_calibration``."""
-    from .model.encoding import EncodingError
+    :data:`BIAS_SEARCH_PERCENT`; ``None``: no flip within it, or the distance's biased estimates
+    leave the input range first).  This is the test-time part of ``body.estimate_calibration``."""
+    import dataclasses
+
+    from .model.encoding import outside_range
 
     d = np.asarray(cfg.protocol.distances_cm, float)
     tol = cfg.protocol.success_tolerance_cm
+    est = np.asarray(estimates_cm, float)
+    # Out-of-range estimates are masked below (per distance), so they may be encoded at the edge.
+    cfg_edge = dataclasses.replace(cfg, coding=dataclasses.replace(cfg.coding, out_of_range="edge"))
 
-    def status(bias_pct):
-        steps, tgt = choose_commands(cfg, trained, source, estimates_cm * (1 + bias_pct / 100))
-        err = predicted_error(source, tgt, d[None, :, None], steps, np.asarray(lateral_cm)[None])
-        return np.array([_rule_status(err[:, i] < tol, rule_percent) for i in range(len(d))])
+    def status(bias_pct):  # (B,) -> (B, D) status, (B, D) estimates within the input range
+        b = np.asarray(bias_pct, float)[:, None, None]
+        e = est[None] * (1 + b / 100)  # (B, D, T)
+        steps, tgt = choose_commands(cfg_edge, trained, source, e)  # (S, B, D, T)
+        err = predicted_error(source, tgt, d[None, :, None], steps, np.asarray(lateral_cm, float)[None])
+        st = 100.0 * (err < tol).mean(axis=(0, 3)) >= rule_percent
+        return st, ~outside_range(e, cfg.coding).any(axis=-1)
 
-    base = status(0.0)
+    base = status([0.0])[0][0]
     out = {}
     for name, sign in (("over", 1.0), ("under", -1.0)):
-        found = [None] * len(d)
-        for b in BIAS_SEARCH_PERCENT:
-            try:
-                st = status(sign * b)
-            except EncodingError:
-                break
-            for i in range(len(d)):
-                if found[i] is None and st[i] != base[i]:
-                    found[i] = float(b)
-            if all(f is not None for f in found):
-                break
+        grid = np.asarray(BIAS_SEARCH_PERCENT, float)
+        st, ok = status(sign * grid)
+        found = []
+        for i in range(len(d)):
+            valid = np.cumprod(ok[:, i]).astype(bool)  # up to the first bias leaving the range
+            flip = np.nonzero(valid & (st[:, i] != base[i]))[0]
+            found.append(float(grid[flip[0]]) if flip.size else None)
         out[name] = found
     return out
 
@@ -238,6 +242,8 @@ def walking_enabled_test(cfg: ReplicationConfig, trained, source, pres: dict, wa
         out["executed_in"] = ("PyBullet: each presentation's commands walked and reached fresh at its "
                               "own sideways offset")
         out["executed_commands"] = ex["n_commands"]
+        # the training body's lateral grid (a body without a lateral axis is on the line)
+        out["body_lateral_cm"] = [float(y) for y in getattr(source, "lateral_cm", (0.0,))]
         out["executed_fell"] = ex["fell"]
         out["overshoot_margin_cm"] = [overshoot_margin(ex["palm_cm"][:, i], float(d[i]), lateral[i],
                                                        ex["below_cm"], tol, ALL_CASES_PERCENT)
@@ -246,6 +252,7 @@ def walking_enabled_test(cfg: ReplicationConfig, trained, source, pres: dict, wa
         out["hand_error_cm"] = predicted
         out["executed_in"] = "trial source (the training body; no simulator)"
         out["executed_commands"] = 0
+        out["body_lateral_cm"] = None
         out["executed_fell"] = False
         out["overshoot_margin_cm"] = [{"farther": None, "nearer": None} for _ in d]
     out["estimate_bias_margin_percent"] = estimate_bias_margin(cfg, trained, source, est, lateral,
