@@ -108,12 +108,24 @@ def predicted_error(source, target_cm, d_cm, steps, lateral_cm) -> np.ndarray:
     return source.reach_error(target_cm, d_cm, 0.5, steps)
 
 
+class _NotCached(Exception):
+    pass
+
+
+def _not_cached():
+    raise _NotCached
+
+
 def execute_presentations(cfg: ReplicationConfig, steps, target_cm, lateral_cm, cache_dir=None,
                           progress: bool = False) -> dict:
     """Walk and reach each distinct ``(steps, target, lateral offset)`` command in PyBullet
     (:func:`replication.robot.command_outcomes.execute_commands`), deduplicated over seeds and
-    trials; the raw palms are cached by content hash.  Returns the palm per command (S, D, T, 3)
-    relative to the shoulder before walking, the ball height, and the number of commands run."""
+    trials.  Each command's raw palm is cached on its own (by content hash of the step length and
+    the command), so runs that share presentations -- other seeds, the sensitivity readings --
+    execute only the commands not seen before; the misses run together, grouped by step count
+    (the results do not depend on the grouping: a test checks it).  Returns the palm per command
+    (S, D, T, 3) relative to the shoulder before walking, the ball height, the number of distinct
+    commands and how many of them were executed now."""
     from .cache import cached_json
     from .robot.command_outcomes import execute_commands
 
@@ -123,12 +135,30 @@ def execute_presentations(cfg: ReplicationConfig, steps, target_cm, lateral_cm, 
     uniq, inv = np.unique(keys, axis=0, return_inverse=True)
     cmds = [[int(n), float(t), float(y)] for n, t, y in uniq]
     step_cm = float(cfg.body.step_length_cm)
-    raw = cached_json("walking-enabled-executed", [step_cm, cmds],
-                      lambda: execute_commands(step_cm, cmds, progress), cache_dir)
-    palms = np.array(raw["palm_rel_initial_shoulder_cm"], float)[np.asarray(inv).ravel()].reshape(*shape, 3)
-    return {"palm_cm": palms, "below_cm": float(raw["ball_below_shoulder_cm"]), "n_commands": len(cmds),
-            "advance_cm": {int(k): v for k, v in raw["advance_cm"].items()},
-            "fell": any(raw["fell"].values())}
+    kind = "walk-reach-command"
+
+    def lookup(c):
+        try:
+            return cached_json(kind, [step_cm, c], _not_cached, cache_dir)
+        except _NotCached:
+            return None
+
+    found = [lookup(c) for c in cmds]
+    missing = [i for i, v in enumerate(found) if v is None]
+    if missing:
+        ran = execute_commands(step_cm, [cmds[i] for i in missing], progress)
+        for j, i in enumerate(missing):
+            value = {"palm_rel_initial_shoulder_cm": ran["palm_rel_initial_shoulder_cm"][j],
+                     "advance_cm": ran["advance_cm"][str(cmds[i][0])], "fell": ran["fell"][str(cmds[i][0])],
+                     "ball_below_shoulder_cm": ran["ball_below_shoulder_cm"]}
+            found[i] = cached_json(kind, [step_cm, cmds[i]], lambda v=value: v, cache_dir)
+    palms = np.array([v["palm_rel_initial_shoulder_cm"] for v in found], float)
+    palms = palms[np.asarray(inv).ravel()].reshape(*shape, 3)
+    below = {float(v["ball_below_shoulder_cm"]) for v in found}
+    if len(below) != 1:
+        raise ValueError(f"cached walking-enabled commands disagree on the ball height: {sorted(below)} cm")
+    return {"palm_cm": palms, "below_cm": below.pop(), "n_commands": len(cmds), "n_executed": len(missing),
+            "fell": any(v["fell"] for v in found)}
 
 
 def _rule_status(success: np.ndarray, rule_percent: float) -> bool:
@@ -242,6 +272,7 @@ def walking_enabled_test(cfg: ReplicationConfig, trained, source, pres: dict, wa
         out["executed_in"] = ("PyBullet: each presentation's commands walked and reached fresh at its "
                               "own sideways offset")
         out["executed_commands"] = ex["n_commands"]
+        out["executed_now"] = ex["n_executed"]  # not cached before (depends on the cache: not a result)
         # the training body's lateral grid (a body without a lateral axis is on the line)
         out["body_lateral_cm"] = [float(y) for y in getattr(source, "lateral_cm", (0.0,))]
         out["executed_fell"] = ex["fell"]

@@ -118,6 +118,7 @@ def test_moving_a_presentation_sideways_changes_its_executed_outcome(cache_dir):
     moved = run([0.0, 1.0])  # the second presentation moved 1 cm sideways
     same = run([0.0, 0.0])
     assert moved["executed_commands"] == 2 and same["executed_commands"] == 1
+    assert moved["executed_now"] == 2 and same["executed_now"] == 0  # each command cached on its own
     assert moved["target_cm"][0, 0, 1] == target and moved["steps"][0, 0, 1] == 0
     e_on, e_side = moved["hand_error_cm"][0, 0]
     assert e_on == pytest.approx(same["hand_error_cm"][0, 0, 1])
