@@ -1,14 +1,23 @@
-"""Throughput of Exp. 1 training: the plain per-step loop (tests/oracle.py) vs the batched trainer.
+"""Throughput of Exp. 1 training: the plain per-step loop (tests/oracle.py), the numpy trainer
+(engine "numpy") and the compiled kernel (engine "fast"), at 20, 100 and 2,000 rows (seeds).
 
-Prints seed*steps per second for both and their ratio.  Not a test: speed is measured here, never
-asserted.  Usage: .venv/bin/python benchmarks/bench_training.py [--seeds 100] [--steps 50000]
+Prints seed*steps per second for each, the ratio fast/numpy at 100 rows, and the wall time of
+the fast kernel for 100 seeds x 50,000 steps (the paper's Exp. 1).  Not a test: speed is measured
+here, never asserted.  The machine's load average is printed before and after: other processes
+on the 2 cores change the numbers.
+
+Usage: .venv/bin/python benchmarks/bench_training.py [--rows 20 100 2000] [--steps 5000]
+       [--plain-steps 5000] [--full-steps 50000] [--threads N]
 """
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests"))
 
 from oracle import plain_loop_exp1  # noqa: E402
 
@@ -19,26 +28,49 @@ from replication.model.training import train  # noqa: E402
 from replication.model.bodies import AnalyticBody  # noqa: E402
 
 
+def timed_train(cfg, src, rows, steps, engine):
+    seeds = list(range(rows))
+    net = QNetwork.initialise(cfg.reach, cfg.coding.n_units, seed_rngs(seeds, "reach_init"))
+    t0 = time.perf_counter()
+    train(cfg, src, net, seed_rngs(seeds, "exp1"), steps=steps, distance_range=(13, 142), engine=engine)
+    return time.perf_counter() - t0
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--seeds", type=int, default=100)
-    ap.add_argument("--steps", type=int, default=50_000)
+    ap.add_argument("--rows", type=int, nargs="+", default=[20, 100, 2000])
+    ap.add_argument("--steps", type=int, default=5_000, help="steps per row for the rows sweep")
     ap.add_argument("--plain-steps", type=int, default=5_000, help="steps timed for the plain loop")
+    ap.add_argument("--full-steps", type=int, default=50_000, help="steps of the 100-row fast run")
+    ap.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
     a = ap.parse_args()
+    if a.threads:
+        import numba
+
+        numba.set_num_threads(a.threads)
     cfg = ReplicationConfig()
     src = AnalyticBody(cfg.body)
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}  "
+          f"(cores: {os.cpu_count()})")
+    t0 = time.perf_counter()
+    timed_train(cfg, src, 2, 10, "fast")
+    print(f"fast kernel load/compile : {time.perf_counter() - t0:8.2f} s (first call; cached after)")
     t0 = time.perf_counter()
     plain_loop_exp1(cfg, src, 0, a.plain_steps)
     plain = a.plain_steps / (time.perf_counter() - t0)
-    seeds = list(range(a.seeds))
-    net = QNetwork.initialise(cfg.reach, cfg.coding.n_units, seed_rngs(seeds, "reach_init"))
-    t0 = time.perf_counter()
-    train(cfg, src, net, seed_rngs(seeds, "exp1"), steps=a.steps, distance_range=(13, 142))
-    dt = time.perf_counter() - t0
-    batched = a.seeds * a.steps / dt
-    print(f"plain loop : {plain:12,.0f} seed*steps/s")
-    print(f"batched    : {batched:12,.0f} seed*steps/s  ({a.seeds} seeds x {a.steps} steps in {dt:.2f} s)")
-    print(f"ratio      : {batched / plain:12.1f} x")
+    print(f"plain loop               : {plain:12,.0f} seed*steps/s")
+    rate = {}
+    for rows in a.rows:
+        for engine in ("numpy", "fast"):
+            dt = timed_train(cfg, src, rows, a.steps, engine)
+            rate[engine, rows] = rows * a.steps / dt
+            print(f"{engine:5s} {rows:5d} rows        : {rate[engine, rows]:12,.0f} seed*steps/s  "
+                  f"({rows} x {a.steps} steps in {dt:.2f} s; {rate[engine, rows] / plain:.0f}x plain)")
+    if ("fast", 100) in rate:
+        print(f"ratio fast/numpy : {rate['fast', 100] / rate['numpy', 100]:.1f} x  (100 rows, {a.steps} steps)")
+    dt = timed_train(cfg, src, 100, a.full_steps, "fast")
+    print(f"fast 100 x {a.full_steps} steps   : {dt:8.2f} s  ({100 * a.full_steps / dt:,.0f} seed*steps/s)")
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
 if __name__ == "__main__":

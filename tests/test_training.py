@@ -15,21 +15,22 @@ CFG = override(ReplicationConfig(), **{"training.chunk_steps": 500})
 SRC = AnalyticBody(CFG.body)
 
 
-def _train(seeds, steps, walk=False):
+def _train(seeds, steps, walk=False, engine="auto"):
     reach = QNetwork.initialise(CFG.reach, 62, seed_rngs(seeds, "reach_init"))
     w = QNetwork.initialise(CFG.walk, 62, seed_rngs(seeds, "walk_init")) if walk else None
     rng = seed_rngs(seeds, "exp2" if walk else "exp1")
     rngs_range = (13.0, 33.0) if walk else (13.0, 142.0)
-    train(CFG, SRC, reach, rng, steps=steps, walk=w, distance_range=rngs_range)
+    train(CFG, SRC, reach, rng, steps=steps, walk=w, distance_range=rngs_range, engine=engine)
     return reach, w
 
 
+@pytest.mark.parametrize("engine", ["numpy", "fast"])
 @pytest.mark.parametrize("walk", [False, True])
-def test_batched_training_equals_training_each_seed_alone(walk):
+def test_batched_training_equals_training_each_seed_alone(walk, engine):
     seeds = [3, 1, 4, 15, 9]
-    batch, bw = _train(seeds, 1500, walk)
+    batch, bw = _train(seeds, 1500, walk, engine)
     for i, s in enumerate(seeds):
-        alone, aw = _train([s], 1500, walk)
+        alone, aw = _train([s], 1500, walk, engine)
         assert np.array_equal(batch.v[i], alone.v[0]) and np.array_equal(batch.w[i], alone.w[0])
         if walk:
             assert np.array_equal(bw.v[i], aw.v[0]) and np.array_equal(bw.w[i], aw.w[0])
@@ -41,9 +42,10 @@ def test_same_seed_same_bits():
     assert a.v.tobytes() == b.v.tobytes() and a.w.tobytes() == b.w.tobytes()
 
 
-def test_batched_trainer_agrees_with_the_plain_oracle():
+@pytest.mark.parametrize("engine", ["numpy", "fast"])
+def test_batched_trainer_agrees_with_the_plain_oracle(engine):
     seeds = [0, 5]
-    batch, _ = _train(seeds, 2000)
+    batch, _ = _train(seeds, 2000, engine=engine)
     for i, s in enumerate(seeds):
         v, w = plain_loop_exp1(CFG, SRC, s, 2000)
         np.testing.assert_allclose(batch.v[i], v, rtol=1e-9, atol=1e-12)
@@ -75,6 +77,7 @@ def test_generator_count_must_match_seeds():
 
 
 def test_measured_body_fast_path_is_bit_identical_to_the_general_one():
+    """The numpy engine's two measured-body paths (outcomes by index vs interpolated commands)."""
     from replication.model.bodies import MeasuredBody
 
     rng = np.random.default_rng(3)
@@ -95,6 +98,6 @@ def test_measured_body_fast_path_is_bit_identical_to_the_general_one():
             reach = QNetwork.initialise(CFG.reach, 62, seed_rngs([1, 2], "reach_init"))
             w = QNetwork.initialise(CFG.walk, 62, seed_rngs([1, 2], "walk_init")) if walk else None
             train(CFG, b, reach, seed_rngs([1, 2], "exp2"), steps=1200, walk=w,
-                  distance_range=(13.0, 33.0))
+                  distance_range=(13.0, 33.0), engine="numpy")
             nets.append(reach)
         assert nets[0].v.tobytes() == nets[1].v.tobytes() and nets[0].w.tobytes() == nets[1].w.tobytes()

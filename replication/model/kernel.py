@@ -1,0 +1,441 @@
+"""The compiled training kernel: Eqs. (1)-(5) per row, compiled with numba (engine ``"fast"``).
+
+One *row* is one seed of one reading (a :class:`~replication.model.training.TrainingJob`).  The
+kernel runs a segment of a chunk's steps for every row at once, in parallel over rows; each row
+runs its steps in order, exactly as :func:`replication.model.training.train`'s numpy loop does
+for that seed:
+
+1. (Exp. 2) the walking network's hidden layer (Eq. 1), Q-values, softmax choice (Eq. 2) of the
+   steps ``n``; the reach input is the pre-walk estimate's unit or the post-walk one;
+2. the reach network's hidden layer, Q-values and choice ``k`` at the reach schedule's time;
+3. the hand error of the body (analytic: ``|min(target, arm) + noise - (d - walk(n))|``;
+   measured: the palm point looked up by command index), in bins, rounded if ``binned``;
+4. Eq. (3) in the row's reading, Eqs. (4)-(5) for the chosen reach output;
+5. (Exp. 2) the walking reward (steps needed, or the shared reach reward) and its update.
+
+Everything that can be done for a whole chunk at once (the uniforms, distances, first estimates
+and their units, steps needed, the analytic body's normals, post-walk units for every walk
+action) is done by the caller in numpy, with the same functions the numpy engine uses, so the
+kernel consumes the same numbers.  Per-row parameters (schedules, rewards, error mode, reach
+input, walk reward, body) come from per-job tables indexed by the row's job.
+
+Identity with the numpy engine: every operation is written in the numpy engine's order, without
+fast-math (no reassociation, no fused multiply-add), so the hidden layer, rewards, errors and
+updates are the same IEEE operations (the hidden layer's ``exp`` is the C library's, as in scipy's
+``expit``: the same bits).  Two differ in the last bit: the Q-values (numpy's matmul calls BLAS,
+which blocks and fuses the 20-term sums; here they are summed in order) and the softmax's ``exp``
+(numpy's own SIMD exp there; here :func:`_exp_into`, a loop the compiler vectorises, within one
+ulp of the C library's).  A last-bit difference in a probability changes a sampled action only if
+the uniform falls within ~1e-16 of a cumulative-probability edge; the weights then agree to
+~1e-15.  See ``tests/test_kernel.py``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+# Columns of the per-job float table ``fpar``.
+F_TAU0, F_NU_TAU, F_FLOOR, F_LR0, F_NU_LR, F_RADIUS, F_BIN = range(7)  # reach network
+W_TAU0, W_NU_TAU, W_FLOOR, W_LR0, W_NU_LR, W_RADIUS, W_BIN, W_OFFSET = range(7, 15)  # walk network
+F_ARM, F_BELOW = 15, 16  # analytic body's reach limit; measured body's ball depth below the shoulder
+N_FPAR = 17
+# Columns of the per-job integer table ``ipar``.
+I_READING, I_WREADING, I_BINNED, I_POST_WALK, I_WALK_REWARD, I_BODY_KIND, I_BODY, I_T0 = range(8)
+N_IPAR = 8
+BODY_ANALYTIC, BODY_MEASURED = 0, 1
+READINGS = {"as_printed": 0, "as_described": 1, "exact_hit": 2}
+
+# exp(x) = 2^n exp(r), x = n ln2 + r, |r| <= ln2/2 (Cody-Waite split of ln2, Taylor to r^13).
+_LN2_HI = 6.93147180369123816490e-01
+_LN2_LO = 1.90821492927058770002e-10
+_INV_LN2 = 1.44269504088896338700e+00
+
+
+@njit(cache=True, error_model="numpy")
+def _exp_into(a, out, bits, n):
+    """out[:n] = exp(a[:n]) for a <= 0 (a loop LLVM vectorises; within 1 ulp of the C library's
+    exp; arguments below -708 give exp(-708) ~ 3e-308 instead of a subnormal or 0)."""
+    for k in range(n):
+        x = a[k]
+        x = x if x > -708.0 else -708.0
+        nf = np.floor(x * _INV_LN2 + 0.5)
+        r = (x - nf * _LN2_HI) - nf * _LN2_LO
+        p = 1.0 / 6227020800.0
+        p = p * r + 1.0 / 479001600.0
+        p = p * r + 1.0 / 39916800.0
+        p = p * r + 1.0 / 3628800.0
+        p = p * r + 1.0 / 362880.0
+        p = p * r + 1.0 / 40320.0
+        p = p * r + 1.0 / 5040.0
+        p = p * r + 1.0 / 720.0
+        p = p * r + 1.0 / 120.0
+        p = p * r + 1.0 / 24.0
+        p = p * r + 1.0 / 6.0
+        p = p * r + 0.5
+        p = p * r + 1.0
+        p = p * r + 1.0
+        out[k] = p
+        bits[k] = (np.int64(nf) + 1023) << 52
+    s = bits.view(np.float64)
+    for k in range(n):
+        out[k] = out[k] * s[k]
+
+
+@njit(cache=True, error_model="numpy")
+def _temperature(t, tau0, nu, floor):
+    """policy.temperature: tau_0 (nu - t) / nu, floored (Python's max: the first unless floor > tau)."""
+    tau = tau0 * (nu - t) / nu
+    return floor if floor > tau else tau
+
+
+@njit(cache=True, error_model="numpy")
+def _learning_rate(t, lr0, nu):
+    """policy.learning_rate: epsilon_0 / ceil(t / nu)."""
+    return lr0 / math.ceil(t / nu)
+
+
+@njit(cache=True, error_model="numpy")
+def _reward(e, radius, reading):
+    """reward.reward for one error in bins (Eq. 3, three readings)."""
+    d = abs(e)
+    if reading == 0:  # as_printed: max(0, (rho - d)^2)
+        x = (radius - d) * (radius - d)
+        return 0.0 if x < 0.0 else x
+    if reading == 1:  # as_described: max(0, rho - d)^2
+        m = radius - d
+        if m < 0.0:
+            m = 0.0
+        return m * m
+    return 1.0 if d < 0.5 else 0.0  # exact_hit
+
+
+@njit(cache=True, error_model="numpy")
+def _hidden(v, unit, y):
+    """Eq. (1) for the active unit: y_j = 1 / (1 + exp(-v_unit,j)) (scipy's expit, same bits)."""
+    for j in range(y.shape[0]):
+        y[j] = 1.0 / (1.0 + math.exp(-v[unit, j]))
+
+
+@njit(cache=True, error_model="numpy")
+def _q_values(w, y, z):
+    """z_k = sum_j w_jk y_j, summed in j order (w is (H, K): the inner loop runs along k)."""
+    K = z.shape[0]
+    for k in range(K):
+        z[k] = 0.0
+    for j in range(y.shape[0]):
+        yj = y[j]
+        for k in range(K):
+            z[k] = z[k] + w[j, k] * yj
+
+
+@njit(cache=True, error_model="numpy")
+def _sample(z, tau, u, buf, ebuf, bits):
+    """policy.sample_actions for one row: inverse-CDF draw on exp((z - max z) / tau)."""
+    K = z.shape[0]
+    m = -np.inf
+    for k in range(K):
+        a = z[k] / tau
+        buf[k] = a
+        if a > m:
+            m = a
+    for k in range(K):
+        buf[k] = buf[k] - m
+    _exp_into(buf, ebuf, bits, K)
+    c = 0.0
+    for k in range(K):
+        c = c + ebuf[k]
+        buf[k] = c
+    thr = u * c
+    n = 0
+    for k in range(K):  # the cumulative sums never decrease: count those below the threshold
+        if buf[k] < thr:
+            n += 1
+        else:
+            break
+    return n if n < K - 1 else K - 1
+
+
+@njit(cache=True, error_model="numpy")
+def _update(v, w, unit, y, z, k, r, lr):
+    """network.QNetwork.update for one row: Eqs. (4)-(5), both from the weights at time t."""
+    delta = lr * (r - z[k])
+    for j in range(y.shape[0]):
+        wk = w[j, k]
+        w[j, k] = wk + delta * y[j]
+        v[unit, j] = v[unit, j] + delta * wk * y[j] * (1.0 - y[j])
+
+
+@njit(parallel=True, cache=True, error_model="numpy")
+def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
+                unit0, dist, u_reach, u_walk, noise, needed, unit_post,
+                fpar, ipar, reach_val, walk_steps, walk_cm, walk_idx, palm, sums):
+    """Train every row for the chunk's steps ``c_lo <= c < c_hi`` (step time t = t_chunk + c + 1).
+
+    Shapes (R rows, C chunk steps, K / Kw actions, H / Hw hidden units, J jobs):
+    ``rv`` (R, n_in, H), ``rw`` (R, H, K), ``wv``/``ww`` likewise for the walking net (ignored
+    unless ``has_walk``); ``unit0``, ``dist``, ``u_reach``, ``u_walk``, ``noise``, ``needed``
+    (R, C); ``unit_post`` (R, C, Kw); ``fpar`` (J, N_FPAR), ``ipar`` (J, N_IPAR);
+    ``reach_val`` (J, K) reach actions (cm); ``walk_steps``/``walk_cm``/``walk_idx`` (J, Kw):
+    steps, advance (cm) and measured-table index of each walk action; ``palm`` (B, n_steps, K, 3)
+    the measured bodies' palm tables; ``sums`` (R, 4) the chunk's running sums of reach reward,
+    reach error, walk reward and walk hits (updated in place, as are the weights).
+    """
+    R = rv.shape[0]
+    H = rv.shape[2]
+    K = rw.shape[2]
+    Hw = wv.shape[2]
+    Kw = ww.shape[2]
+    for r in prange(R):
+        j = row_job[r]
+        y = np.empty(H)
+        z = np.empty(K)
+        buf = np.empty(K)
+        yw = np.empty(Hw)
+        zw = np.empty(Kw)
+        bufw = np.empty(Kw)
+        eb = np.empty(K)
+        bits = np.empty(K, np.int64)
+        ebw = np.empty(Kw)
+        bitsw = np.empty(Kw, np.int64)
+        tau0, nu_tau, floor = fpar[j, F_TAU0], fpar[j, F_NU_TAU], fpar[j, F_FLOOR]
+        lr0, nu_lr, radius, bin_r = fpar[j, F_LR0], fpar[j, F_NU_LR], fpar[j, F_RADIUS], fpar[j, F_BIN]
+        wtau0, wnu_tau, wfloor = fpar[j, W_TAU0], fpar[j, W_NU_TAU], fpar[j, W_FLOOR]
+        wlr0, wnu_lr, wradius, wbin = fpar[j, W_LR0], fpar[j, W_NU_LR], fpar[j, W_RADIUS], fpar[j, W_BIN]
+        woffset, arm, below = fpar[j, W_OFFSET], fpar[j, F_ARM], fpar[j, F_BELOW]
+        reading, wreading, binned = ipar[j, I_READING], ipar[j, I_WREADING], ipar[j, I_BINNED]
+        post_walk, walk_reward_mode = ipar[j, I_POST_WALK], ipar[j, I_WALK_REWARD]
+        kind, b, t0 = ipar[j, I_BODY_KIND], ipar[j, I_BODY], ipar[j, I_T0]
+        v_r = rv[r]
+        w_r = rw[r]
+        v_w = wv[r]
+        w_w = ww[r]
+        for c in range(c_lo, c_hi):
+            t = t_chunk + c + 1
+            u0 = unit0[r, c]
+            n = 0
+            wcm = 0.0
+            widx = 0
+            ur = u0
+            tw_lr = 0.0
+            if has_walk:
+                tw_tau = _temperature(t, wtau0, wnu_tau, wfloor)
+                tw_lr = _learning_rate(t, wlr0, wnu_lr)
+                _hidden(v_w, u0, yw)
+                _q_values(w_w, yw, zw)
+                n = _sample(zw, tw_tau, u_walk[r, c], bufw, ebw, bitsw)
+                if post_walk == 1:
+                    ur = unit_post[r, c, n]
+                wcm = walk_cm[j, n]
+                widx = walk_idx[j, n]
+            tr_t = t0 + t
+            _hidden(v_r, ur, y)
+            _q_values(w_r, y, z)
+            k = _sample(z, _temperature(tr_t, tau0, nu_tau, floor), u_reach[r, c], buf, eb, bits)
+            dd = dist[r, c]
+            if kind == BODY_ANALYTIC:
+                tgt = reach_val[j, k]
+                p = arm if arm < tgt else tgt  # np.minimum(target, arm)
+                p = p + noise[r, c]
+                err_cm = abs(p - (dd - wcm))
+            else:
+                e0 = palm[b, widx, k, 0] - dd
+                e1 = palm[b, widx, k, 1]
+                e2 = palm[b, widx, k, 2] + below
+                err_cm = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+            err = err_cm / bin_r
+            if binned == 1:
+                err = np.rint(err)
+            rew = _reward(err, radius, reading)
+            _update(v_r, w_r, ur, y, z, k, rew, _learning_rate(tr_t, lr0, nu_lr))
+            sums[r, 0] += rew
+            sums[r, 1] += err_cm
+            if has_walk:
+                need = needed[r, c]
+                if walk_reward_mode == 0:
+                    rw_ = _reward(abs(walk_steps[j, n] - need) / wbin, wradius, wreading)
+                else:
+                    rw_ = rew
+                _update(v_w, w_w, u0, yw, zw, n, rw_, tw_lr)
+                sums[r, 2] += rw_
+                if n == need - woffset:
+                    sums[r, 3] += 1.0
+
+
+# ---------------------------------------------------------------------------------------------
+# the driver: numpy-side chunk preparation, row packing, segments between record steps
+def _job_tables(job, bodies: list) -> tuple:
+    """The per-job rows of ``fpar``/``ipar``/``reach_val``/``walk_*`` (see :func:`run_segment`)."""
+    from .bodies import AnalyticBody
+
+    cfg, src = job.cfg, job.source
+    rnet, wnet, tr = cfg.reach, cfg.walk, cfg.training
+    f = np.zeros(N_FPAR)
+    i = np.zeros(N_IPAR, np.int64)
+    f[F_TAU0:F_BIN + 1] = (rnet.softmax_temperature0, rnet.temperature_decay_steps, rnet.temperature_floor,
+                           rnet.learning_rate0, rnet.learning_rate_decay_steps, rnet.reward_radius,
+                           rnet.action_bin)
+    f[W_TAU0:W_OFFSET + 1] = (wnet.softmax_temperature0, wnet.temperature_decay_steps, wnet.temperature_floor,
+                              wnet.learning_rate0, wnet.learning_rate_decay_steps, wnet.reward_radius,
+                              wnet.action_bin, wnet.action_offset)
+    i[I_READING] = READINGS[rnet.reward_reading]
+    i[I_WREADING] = READINGS[wnet.reward_reading]
+    i[I_BINNED] = tr.reach_error == "binned"
+    i[I_POST_WALK] = job.walk is not None and tr.exp2_reach_input == "post_walk"
+    i[I_WALK_REWARD] = 0 if tr.walk_reward == "steps_needed" else 1
+    i[I_T0] = job.reach_t0
+    walk_steps = wnet.action_values() if job.walk is not None else np.zeros(1)
+    if type(src) is AnalyticBody:
+        i[I_BODY_KIND] = BODY_ANALYTIC
+        f[F_ARM] = src.body.arm_reach_cm
+        walk_idx = np.zeros(len(walk_steps), np.int64)
+    else:
+        i[I_BODY_KIND] = BODY_MEASURED
+        f[F_BELOW] = src.below_cm
+        ids = [id(b) for b in bodies]
+        if id(src) not in ids:
+            bodies.append(src)
+            ids.append(id(src))
+        i[I_BODY] = ids.index(id(src))
+        walk_idx = walk_steps.astype(np.int64)
+    walk_cm = src.walk(walk_steps) if job.walk is not None else np.zeros(1)
+    return f, i, rnet.action_values(), walk_steps, np.asarray(walk_cm, float), walk_idx
+
+
+def _palm_tables(bodies: list, n_actions: int) -> np.ndarray:
+    if not bodies:
+        return np.zeros((1, 1, n_actions, 3))
+    n = max(b.palm_cm.shape[0] for b in bodies)
+    palm = np.zeros((len(bodies), n, n_actions, 3))
+    for b, body in enumerate(bodies):
+        palm[b, :body.palm_cm.shape[0]] = body.palm_cm
+    return palm
+
+
+def _prepare_chunk(job, C: int, sl, arrays: dict, walk_cm_j: np.ndarray, log) -> None:
+    """The numpy engine's per-chunk work for one job, written into the rows ``sl``."""
+    from ..config import InputCoding  # noqa: F401  (documentation: coding = cfg.coding)
+    from .bodies import AnalyticBody, _normal, steps_needed
+    from .encoding import encode, outside_range
+    from .training import _N_DRAWS
+
+    cfg, src = job.cfg, job.source
+    coding = cfg.coding
+    lo, hi = job.distance_range
+    u = np.stack([g.random((C, _N_DRAWS)) for g in job.rngs])  # (S, C, draws), as the numpy engine
+    d = lo + (hi - lo) * u[:, :, 0]
+    est0 = src.estimate(d, u[:, :, 1])
+    arrays["unit0"][sl, :C] = encode(est0, coding, what="training depth estimate")
+    log.n_saturated_estimates += int(outside_range(est0, coding).sum())
+    log.n_estimates += est0.size
+    arrays["dist"][sl, :C] = d
+    arrays["u_reach"][sl, :C] = u[:, :, 2]
+    if type(src) is AnalyticBody:
+        arrays["noise"][sl, :C] = src.body.hand_error_sd_cm * _normal(u[:, :, 3])
+    if job.walk is not None:
+        arrays["u_walk"][sl, :C] = u[:, :, 4]
+        arrays["needed"][sl, :C] = steps_needed(d, src)
+        if cfg.training.exp2_reach_input == "post_walk":
+            for a, w_cm in enumerate(walk_cm_j):
+                arrays["unit_post"][sl, :C, a] = encode(src.estimate(d - w_cm, u[:, :, 5]), coding,
+                                                        what="post-walk depth estimate")
+
+
+def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
+    """Train ``jobs`` (equal :meth:`~.training.TrainingJob.shape_key`, each supported by the
+    kernel) as rows of one batch; return their :class:`~.training.TrainingLog` s."""
+    from .training import TrainingLog
+
+    if len({j.shape_key() for j in jobs}) != 1:
+        raise ValueError("train_rows needs jobs of one shape: group them with training.batch_groups")
+    first = jobs[0]
+    steps, chunk = int(first.steps), int(first.cfg.training.chunk_steps)
+    has_walk = first.walk is not None
+    sizes = [j.reach.n_seeds for j in jobs]
+    offs = np.concatenate([[0], np.cumsum(sizes)])
+    slices = [slice(int(offs[a]), int(offs[a + 1])) for a in range(len(jobs))]
+    R = int(offs[-1])
+    bodies: list = []
+    tabs = [_job_tables(j, bodies) for j in jobs]
+    fpar = np.stack([t[0] for t in tabs])
+    ipar = np.stack([t[1] for t in tabs])
+    reach_val = np.stack([t[2] for t in tabs])
+    walk_steps = np.stack([t[3] for t in tabs])
+    walk_cm = np.stack([t[4] for t in tabs])
+    walk_idx = np.stack([t[5] for t in tabs])
+    palm = _palm_tables(bodies, first.reach.w.shape[2])
+    row_job = np.repeat(np.arange(len(jobs), dtype=np.int64), sizes)
+    # Weights: one job trains in its own arrays; several are packed and written back.
+    packed = len(jobs) > 1
+
+    def _pack(get):
+        if not packed:
+            a = get(first)
+            if a.dtype == np.float64 and a.flags.c_contiguous and a.flags.writeable:
+                return a
+        return np.ascontiguousarray(np.concatenate([get(j) for j in jobs]), dtype=np.float64)
+
+    rv, rw = _pack(lambda j: j.reach.v), _pack(lambda j: j.reach.w)
+    if has_walk:
+        wv, ww = _pack(lambda j: j.walk.v), _pack(lambda j: j.walk.w)
+    else:
+        wv, ww = np.zeros((R, 1, 1)), np.zeros((R, 1, 1))
+    own = not packed and rv is first.reach.v and rw is first.reach.w and (
+        not has_walk or (wv is first.walk.v and ww is first.walk.w))
+
+    def _write_back(which):
+        if own:
+            return
+        for a in which:
+            job, sl = jobs[a], slices[a]
+            job.reach.v[...] = rv[sl]
+            job.reach.w[...] = rw[sl]
+            if has_walk:
+                job.walk.v[...] = wv[sl]
+                job.walk.w[...] = ww[sl]
+
+    Kw = walk_steps.shape[1]
+    C0 = max(1, min(chunk, steps))
+    arrays = {"unit0": np.zeros((R, C0), np.int64), "dist": np.zeros((R, C0)),
+              "u_reach": np.zeros((R, C0)), "u_walk": np.zeros((R, C0)), "noise": np.zeros((R, C0)),
+              "needed": np.zeros((R, C0)), "unit_post": np.zeros((R, C0, Kw), np.int64)}
+    records = [frozenset(int(t) for t in j.record_at) if j.on_record is not None else frozenset()
+               for j in jobs]
+    logs = [TrainingLog() for _ in jobs]
+    chunks = range(0, steps, chunk)
+    if progress:
+        from tqdm.auto import tqdm
+
+        chunks = tqdm(chunks, desc=desc, unit="chunk", leave=False)
+    for c0 in chunks:
+        C = min(chunk, steps - c0)
+        for a, job in enumerate(jobs):
+            _prepare_chunk(job, C, slices[a], arrays, walk_cm[a], logs[a])
+        sums = np.zeros((R, 4))
+        stops = sorted({t - c0 for rec in records for t in rec if c0 < t <= c0 + C} | {C})
+        c_lo = 0
+        for c_hi in stops:
+            run_segment(c_lo, c_hi, c0, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"],
+                        arrays["dist"], arrays["u_reach"], arrays["u_walk"], arrays["noise"],
+                        arrays["needed"], arrays["unit_post"], fpar, ipar, reach_val, walk_steps,
+                        walk_cm, walk_idx, palm, sums)
+            c_lo = c_hi
+            t = c0 + c_hi
+            due = [a for a in range(len(jobs)) if t in records[a]]
+            if due:
+                _write_back(due)
+                for a in due:
+                    jobs[a].on_record(jobs[a].reach, jobs[a].walk, t)
+        _write_back(range(len(jobs)))
+        for a, job in enumerate(jobs):
+            log, s = logs[a], sums[slices[a]].T
+            log.steps.append(c0 + C)
+            if job.on_chunk is not None:
+                job.on_chunk(job.reach, c0 + C)
+            log.reach_reward.append(s[0] / C)
+            log.reach_error_cm.append(s[1] / C)
+            if has_walk:
+                log.walk_reward.append(s[2] / C)
+                log.walk_hit.append(s[3] / C)
+    return logs

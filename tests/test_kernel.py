@@ -1,0 +1,237 @@
+"""The compiled kernel (engine "fast") against the numpy reference, and readings trained as rows.
+
+What "identical" means here.  Both engines consume the same uniforms and compute the hidden layer,
+hand errors, rewards and updates with the same IEEE operations in the same order.  Two things
+differ in the last bit: the Q-values (numpy's batched matmul goes through BLAS, which blocks and
+fuses the 20-term sums; the kernel sums them in order) and the softmax's exp (numpy's SIMD exp vs
+the kernel's vectorised one; both within an ulp of the exact value).  A last-bit difference in a
+probability changes a sampled action only if the uniform lands within ~1e-16 of a cumulative
+probability edge, so the tests assert:
+
+* every learning curve (per-chunk mean reach reward, reach error, walk reward, walk hits)
+  identical to the bit, with chunks of 100 steps;
+* the weights within 1e-9 of the weights' scale (max(1, max |weight|)) at many recorded steps
+  and at the end.  One differing decision would move a weight by lr (r - z) y ~ 1e-2 at once,
+  so this also says that every decision was the same.  Rounding differences alone stay near
+  1e-15 for the paper's readings; they grow with the rewards: Eq. 3 as printed (rewards up to
+  (rho - 27)^2 here) shared with the walking net drives weights to ~70 and the differences to
+  ~3e-8, 4e-10 of that scale.
+
+Within the fast engine everything is bit for bit: a reading trained in a batch with other,
+different readings equals the same reading trained alone.
+"""
+import numpy as np
+import pytest
+
+from replication.config import ReplicationConfig, override
+from replication.model.bodies import AnalyticBody, MeasuredBody
+from replication.model.network import QNetwork
+from replication.model.training import (TrainingJob, batch_groups, fast_engine_refuses, train,
+                                        train_batch)
+from replication.rng import seed_rngs
+
+BASE = override(ReplicationConfig(), **{"training.chunk_steps": 100,
+                                        "reach.temperature_decay_steps": 1500,
+                                        "walk.temperature_decay_steps": 300,
+                                        "reach.learning_rate_decay_steps": 700,
+                                        "walk.learning_rate_decay_steps": 100})
+TOL = 1e-9
+
+
+def measured_body(step_cm=4.0, jitter=0.1, seed=3):
+    """A synthetic measured body: 62 commands 13-74 cm, palm stops at ~22 cm, 0-3 steps."""
+    rng = np.random.default_rng(seed)
+    targets = np.arange(13.0, 75.0)
+    palm = np.stack([np.stack([np.minimum(targets, 22.0) + step_cm * n, jitter * rng.standard_normal(62),
+                               -3 + jitter * rng.standard_normal(62)], axis=1) for n in range(4)])
+    true = np.linspace(13, 142, 40)
+    return MeasuredBody(true, true * (1.03 + 0.02 * rng.standard_normal(40)), targets, palm, 3.0,
+                        step_cm * np.arange(4.0))
+
+
+BODIES = {"analytic": AnalyticBody(BASE.body), "measured": measured_body()}
+VARIANTS = {
+    "defaults": {},
+    "binned, as printed": {"training.reach_error": "binned", "reach.reward_reading": "as_printed"},
+    "post-walk, shared reward": {"training.exp2_reach_input": "post_walk",
+                                 "training.walk_reward": "shared_reach_reward",
+                                 "walk.reward_reading": "as_described", "walk.reward_radius": 2.0},
+    "small nets, high floor": {"reach.hidden_units": 5, "walk.hidden_units": 7,
+                               "reach.temperature_floor_fraction": 0.1, "reach.learning_rate0": 0.1},
+}
+
+
+def make_job(cfg, source, seeds, steps, walk, *, t0=0, rng_stream=None, record_every=None,
+             dist=None):
+    reach = QNetwork.initialise(cfg.reach, cfg.coding.n_units, seed_rngs(seeds, "reach_init"))
+    w = QNetwork.initialise(cfg.walk, cfg.coding.n_units, seed_rngs(seeds, "walk_init")) if walk else None
+    tr = cfg.training
+    if dist is None:
+        dist = ((tr.exp2_distance_low_cm, tr.exp2_distance_high_cm) if walk
+                else (tr.distance_low_cm, tr.distance_high_cm))
+    snaps = {}
+    rec = range(record_every, steps + 1, record_every) if record_every else ()
+    job = TrainingJob(cfg, source, reach, seed_rngs(seeds, rng_stream or ("exp2" if walk else "exp1")),
+                      steps, dist, w, t0, record_at=rec,
+                      on_record=lambda r, ww, t: snaps.__setitem__(
+                          t, (r.copy(), ww.copy() if ww is not None else None)))
+    return job, snaps
+
+
+def nets(job):
+    return [job.reach] + ([job.walk] if job.walk is not None else [])
+
+
+def assert_logs_equal(a, b):
+    a, b = a.as_arrays(), b.as_arrays()
+    assert a.keys() == b.keys()
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+
+
+def assert_nets_close(a, b, tol=TOL):
+    for x, y in zip(a, b):
+        scale = max(1.0, np.abs(x.v).max(), np.abs(x.w).max())
+        assert np.abs(x.v - y.v).max() <= tol * scale and np.abs(x.w - y.w).max() <= tol * scale
+
+
+def assert_nets_equal(a, b):
+    for x, y in zip(a, b):
+        assert x.v.tobytes() == y.v.tobytes() and x.w.tobytes() == y.w.tobytes()
+
+
+@pytest.mark.parametrize("variant", list(VARIANTS))
+@pytest.mark.parametrize("body", list(BODIES))
+@pytest.mark.parametrize("walk", [False, True], ids=["exp1", "exp2"])
+def test_fast_engine_agrees_with_the_numpy_reference(walk, body, variant):
+    cfg = override(BASE, **VARIANTS[variant])
+    src = BODIES[body]
+    steps = 2000
+    runs = {}
+    for engine in ("numpy", "fast"):
+        job, snaps = make_job(cfg, src, [2, 7, 11], steps, walk, t0=300 if walk else 0,
+                              record_every=250)
+        log = train(job.cfg, job.source, job.reach, job.rngs, steps=steps, walk=job.walk,
+                    distance_range=job.distance_range, reach_t0=job.reach_t0,
+                    record_at=job.record_at, on_record=job.on_record, engine=engine)
+        runs[engine] = (job, snaps, log)
+    (jn, sn, ln), (jf, sf, lf) = runs["numpy"], runs["fast"]
+    assert fast_engine_refuses(jf) is None
+    assert_logs_equal(ln, lf)
+    assert sorted(sn) == sorted(sf) == list(range(250, steps + 1, 250))
+    for t in sn:
+        assert_nets_close([x for x in sn[t] if x is not None], [x for x in sf[t] if x is not None])
+    assert_nets_close(nets(jn), nets(jf))
+
+
+def _readings(walk):
+    """Different readings of one shape: schedules, rewards, ranges, bodies, reach_t0, inputs."""
+    m2 = measured_body(step_cm=3.5, jitter=0.2, seed=9)
+    return [
+        (BASE, BODIES["analytic"], {}),
+        (override(BASE, **{"reach.temperature_floor_fraction": 0.02, "walk.temperature_floor_fraction": 0.02,
+                           "reach.softmax_temperature0": 5.0}), BODIES["measured"], {"t0": 500}),
+        (override(BASE, **{"reach.learning_rate0": 0.1, "reach.learning_rate_decay_steps": 300,
+                           "walk.learning_rate_decay_steps": 50, "training.reach_error": "binned"}),
+         m2, {}),
+        (override(BASE, **{"reach.reward_reading": "as_printed", "walk.reward_reading": "as_described",
+                           "walk.reward_radius": 1.5, "training.walk_reward": "shared_reach_reward",
+                           "training.exp2_reach_input": "post_walk",
+                           "reach.reward_radius": 3.0}), BODIES["analytic"], {"dist": (15.0, 40.0)}),
+        (override(BASE, **{"body.arm_reach_cm": 25.0, "body.hand_error_sd_cm": 0.5,
+                           "body.estimate_rel_sd": 0.05}),
+         AnalyticBody(override(BASE, **{"body.arm_reach_cm": 25.0, "body.hand_error_sd_cm": 0.5,
+                                        "body.estimate_rel_sd": 0.05}).body), {"seeds": [4]}),
+    ]
+
+
+@pytest.mark.parametrize("walk", [False, True], ids=["exp1", "exp2"])
+def test_a_reading_in_a_batch_equals_the_reading_alone(walk):
+    steps = 1200
+
+    def jobs():
+        return [make_job(cfg, src, kw.get("seeds", [1, 5]), steps, walk, t0=kw.get("t0", 0),
+                         dist=kw.get("dist"), record_every=300) for cfg, src, kw in _readings(walk)]
+
+    batch = jobs()
+    assert len(batch_groups([j for j, _ in batch])) == 1
+    logs = train_batch([j for j, _ in batch], engine="fast")
+    for i, (job, snaps) in enumerate(batch):
+        alone, asnaps = jobs()[i]
+        alog = train_batch([alone], engine="fast")[0]
+        assert_logs_equal(logs[i], alog)
+        assert_nets_equal(nets(job), nets(alone))
+        assert sorted(snaps) == sorted(asnaps) == [300, 600, 900, 1200]
+        for t in snaps:
+            assert_nets_equal([x for x in snaps[t] if x is not None], [x for x in asnaps[t] if x is not None])
+        ref, _ = jobs()[i]
+        rlog = train_batch([ref], engine="numpy")[0]
+        assert_logs_equal(logs[i], rlog)
+        assert_nets_close(nets(job), nets(ref))
+
+
+def test_batches_of_mixed_shapes_are_grouped_and_keep_their_order():
+    cfgs = [BASE, override(BASE, **{"reach.hidden_units": 5}), BASE,
+            override(BASE, **{"training.chunk_steps": 50})]
+    jobs = [make_job(c, BODIES["analytic"], [3], 400, False)[0] for c in cfgs]
+    assert batch_groups(jobs) == [[0, 2], [1], [3]]
+    logs = train_batch(jobs)
+    for c, job, log in zip(cfgs, jobs, logs):
+        alone = make_job(c, BODIES["analytic"], [3], 400, False)[0]
+        assert_logs_equal(log, train_batch([alone])[0])
+        assert_nets_equal(nets(job), nets(alone))
+
+
+def test_same_seed_same_bits_in_the_fast_engine():
+    a = make_job(BASE, BODIES["measured"], [7, 8], 700, True)[0]
+    b = make_job(BASE, BODIES["measured"], [7, 8], 700, True)[0]
+    train_batch([a], engine="fast")
+    train_batch([b], engine="fast")
+    assert_nets_equal(nets(a), nets(b))
+
+
+def test_on_chunk_sees_the_weights_of_its_own_reading():
+    seen = {}
+    jobs = []
+    for name, src in BODIES.items():
+        job = make_job(BASE, src, [1, 2], 300, False)[0]
+        job.on_chunk = lambda net, t, name=name: seen.setdefault(name, []).append((t, net.v.copy()))
+        jobs.append(job)
+    train_batch(jobs, engine="fast")
+    for name, src in BODIES.items():
+        alone = make_job(BASE, src, [1, 2], 300, False)[0]
+        mine = []
+        alone.on_chunk = lambda net, t: mine.append((t, net.v.copy()))
+        train_batch([alone], engine="fast")
+        assert [t for t, _ in seen[name]] == [t for t, _ in mine] == [100, 200, 300]
+        assert all(np.array_equal(x, y) for (_, x), (_, y) in zip(seen[name], mine))
+
+
+class SlowMeasured(MeasuredBody):
+    """A subclass (it might answer differently): the kernel must not assume it is a MeasuredBody."""
+
+
+def test_unsupported_jobs_fall_back_to_numpy_or_are_refused():
+    b = BODIES["measured"]
+    slow = SlowMeasured(b.true_cm, b.estimate_cm, b.targets_cm, b.palm_cm, b.below_cm, b.advance_cm)
+    job = make_job(BASE, slow, [1], 300, True)[0]
+    assert "SlowMeasured" in fast_engine_refuses(job)
+    with pytest.raises(ValueError, match="engine='fast' cannot train"):
+        train_batch([job], engine="fast")
+    ref = make_job(BASE, slow, [1], 300, True)[0]
+    assert_logs_equal(train_batch([job])[0], train_batch([ref], engine="numpy")[0])
+    assert_nets_equal(nets(job), nets(ref))  # auto: the numpy loop itself, bit for bit
+    err = override(BASE, **{"coding.out_of_range": "error", "training.exp2_reach_input": "post_walk"})
+    assert "out_of_range" in fast_engine_refuses(make_job(err, BODIES["analytic"], [1], 10, True)[0])
+    many = override(BASE, **{"walk.n_actions": 6})
+    assert "whole step counts" in fast_engine_refuses(make_job(many, b, [1], 10, True)[0])
+    with pytest.raises(ValueError, match="engine"):
+        train_batch([make_job(BASE, b, [1], 10, False)[0]], engine="gpu")
+
+
+def test_train_defaults_to_the_fast_engine_where_it_can():
+    a = make_job(BASE, BODIES["analytic"], [5], 500, True)[0]
+    b = make_job(BASE, BODIES["analytic"], [5], 500, True)[0]
+    train(a.cfg, a.source, a.reach, a.rngs, steps=500, walk=a.walk, distance_range=a.distance_range)
+    train_batch([b], engine="fast")
+    assert_nets_equal(nets(a), nets(b))
