@@ -55,8 +55,9 @@ _INV_LN2 = 1.44269504088896338700e+00
 
 @njit(cache=True, error_model="numpy")
 def _exp_into(a, out, bits, n):
-    """out[:n] = exp(a[:n]) for a <= 0 (a loop LLVM vectorises; within 1 ulp of the C library's
-    exp; arguments below -708 give exp(-708) ~ 3e-308 instead of a subnormal or 0)."""
+    """out[:n] = exp(a[:n]) for a <= 0 (the softmax's arguments): a loop LLVM vectorises, within
+    one ulp of the C library's exp.  Arguments below -708 give exp(-708) ~ 3e-308 instead of a
+    subnormal or 0: added to a sum that holds exp(0) = 1, it is lost either way."""
     for k in range(n):
         x = a[k]
         x = x if x > -708.0 else -708.0
@@ -132,19 +133,30 @@ def _q_values(w, y, z):
 
 @njit(cache=True, error_model="numpy")
 def _sample(z, tau, u, buf, ebuf, bits):
-    """policy.sample_actions for one row: inverse-CDF draw on exp((z - max z) / tau)."""
+    """policy.sample_actions for one row: inverse-CDF draw on exp(z / tau - max(z / tau)).
+
+    max(z / tau) is taken as max(z) / tau: division by tau > 0 is monotone in IEEE arithmetic, so
+    the two are the same number (and a max does not depend on the order it is taken in)."""
     K = z.shape[0]
-    m = -np.inf
+    m0 = z[0]
+    m1 = z[0]
+    m2 = z[0]
+    m3 = z[0]
+    k = 1
+    while k + 4 <= K:
+        m0 = max(m0, z[k])
+        m1 = max(m1, z[k + 1])
+        m2 = max(m2, z[k + 2])
+        m3 = max(m3, z[k + 3])
+        k += 4
+    for i in range(k, K):
+        m0 = max(m0, z[i])
+    m = max(max(m0, m1), max(m2, m3)) / tau
     for k in range(K):
-        a = z[k] / tau
-        buf[k] = a
-        if a > m:
-            m = a
-    for k in range(K):
-        buf[k] = buf[k] - m
+        buf[k] = z[k] / tau - m
     _exp_into(buf, ebuf, bits, K)
     c = 0.0
-    for k in range(K):
+    for k in range(K):  # cumulative sums in order, as numpy's cumsum
         c = c + ebuf[k]
         buf[k] = c
     thr = u * c
@@ -169,14 +181,15 @@ def _update(v, w, unit, y, z, k, r, lr):
 
 @njit(parallel=True, cache=True, error_model="numpy")
 def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
-                unit0, dist, u_reach, u_walk, noise, needed, unit_post,
+                unit0, dist, u, noise, needed, unit_post,
                 fpar, ipar, reach_val, walk_steps, walk_cm, walk_idx, palm, sums):
     """Train every row for the chunk's steps ``c_lo <= c < c_hi`` (step time t = t_chunk + c + 1).
 
     Shapes (R rows, C chunk steps, K / Kw actions, H / Hw hidden units, J jobs):
     ``rv`` (R, n_in, H), ``rw`` (R, H, K), ``wv``/``ww`` likewise for the walking net (ignored
-    unless ``has_walk``); ``unit0``, ``dist``, ``u_reach``, ``u_walk``, ``noise``, ``needed``
-    (R, C); ``unit_post`` (R, C, Kw); ``fpar`` (J, N_FPAR), ``ipar`` (J, N_IPAR);
+    unless ``has_walk``); ``unit0``, ``dist``, ``noise``, ``needed`` (R, C); ``u`` (R, C, draws)
+    the chunk's uniforms (column 2 the reach action's, 4 the walk action's); ``unit_post``
+    (R, C, Kw); ``fpar`` (J, N_FPAR), ``ipar`` (J, N_IPAR);
     ``reach_val`` (J, K) reach actions (cm); ``walk_steps``/``walk_cm``/``walk_idx`` (J, Kw):
     steps, advance (cm) and measured-table index of each walk action; ``palm`` (B, n_steps, K, 3)
     the measured bodies' palm tables; ``sums`` (R, 4) the chunk's running sums of reach reward,
@@ -224,7 +237,7 @@ def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
                 tw_lr = _learning_rate(t, wlr0, wnu_lr)
                 _hidden(v_w, u0, yw)
                 _q_values(w_w, yw, zw)
-                n = _sample(zw, tw_tau, u_walk[r, c], bufw, ebw, bitsw)
+                n = _sample(zw, tw_tau, u[r, c, 4], bufw, ebw, bitsw)
                 if post_walk == 1:
                     ur = unit_post[r, c, n]
                 wcm = walk_cm[j, n]
@@ -232,7 +245,7 @@ def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
             tr_t = t0 + t
             _hidden(v_r, ur, y)
             _q_values(w_r, y, z)
-            k = _sample(z, _temperature(tr_t, tau0, nu_tau, floor), u_reach[r, c], buf, eb, bits)
+            k = _sample(z, _temperature(tr_t, tau0, nu_tau, floor), u[r, c, 2], buf, eb, bits)
             dd = dist[r, c]
             if kind == BODY_ANALYTIC:
                 tgt = reach_val[j, k]
@@ -313,39 +326,39 @@ def _palm_tables(bodies: list, n_actions: int) -> np.ndarray:
     return palm
 
 
-def _prepare_chunk(job, C: int, sl, arrays: dict, walk_cm_j: np.ndarray, log) -> None:
-    """The numpy engine's per-chunk work for one job, written into the rows ``sl``."""
-    from ..config import InputCoding  # noqa: F401  (documentation: coding = cfg.coding)
+def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.ndarray, log) -> None:
+    """The numpy engine's per-chunk work for one job: its seeds' uniforms drawn into ``u[sl]``
+    (each Generator fills its own (C, draws) block, as ``g.random((C, draws))`` does), and the
+    distances, first estimates' units, steps needed, hand noise and post-walk units in rows ``sl``."""
     from .bodies import AnalyticBody, _normal, steps_needed
     from .encoding import encode, outside_range
-    from .training import _N_DRAWS
 
     cfg, src = job.cfg, job.source
     coding = cfg.coding
     lo, hi = job.distance_range
-    u = np.stack([g.random((C, _N_DRAWS)) for g in job.rngs])  # (S, C, draws), as the numpy engine
-    d = lo + (hi - lo) * u[:, :, 0]
-    est0 = src.estimate(d, u[:, :, 1])
+    for i, g in zip(range(sl.start, sl.stop), job.rngs):
+        g.random(out=u[i])
+    uj = u[sl]
+    d = lo + (hi - lo) * uj[:, :, 0]
+    est0 = src.estimate(d, uj[:, :, 1])
     arrays["unit0"][sl, :C] = encode(est0, coding, what="training depth estimate")
     log.n_saturated_estimates += int(outside_range(est0, coding).sum())
     log.n_estimates += est0.size
     arrays["dist"][sl, :C] = d
-    arrays["u_reach"][sl, :C] = u[:, :, 2]
     if type(src) is AnalyticBody:
-        arrays["noise"][sl, :C] = src.body.hand_error_sd_cm * _normal(u[:, :, 3])
+        arrays["noise"][sl, :C] = src.body.hand_error_sd_cm * _normal(uj[:, :, 3])
     if job.walk is not None:
-        arrays["u_walk"][sl, :C] = u[:, :, 4]
         arrays["needed"][sl, :C] = steps_needed(d, src)
         if cfg.training.exp2_reach_input == "post_walk":
             for a, w_cm in enumerate(walk_cm_j):
-                arrays["unit_post"][sl, :C, a] = encode(src.estimate(d - w_cm, u[:, :, 5]), coding,
+                arrays["unit_post"][sl, :C, a] = encode(src.estimate(d - w_cm, uj[:, :, 5]), coding,
                                                         what="post-walk depth estimate")
 
 
 def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
     """Train ``jobs`` (equal :meth:`~.training.TrainingJob.shape_key`, each supported by the
     kernel) as rows of one batch; return their :class:`~.training.TrainingLog` s."""
-    from .training import TrainingLog
+    from .training import _N_DRAWS, TrainingLog
 
     if len({j.shape_key() for j in jobs}) != 1:
         raise ValueError("train_rows needs jobs of one shape: group them with training.batch_groups")
@@ -397,9 +410,9 @@ def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
 
     Kw = walk_steps.shape[1]
     C0 = max(1, min(chunk, steps))
-    arrays = {"unit0": np.zeros((R, C0), np.int64), "dist": np.zeros((R, C0)),
-              "u_reach": np.zeros((R, C0)), "u_walk": np.zeros((R, C0)), "noise": np.zeros((R, C0)),
+    arrays = {"unit0": np.zeros((R, C0), np.int64), "dist": np.zeros((R, C0)), "noise": np.zeros((R, C0)),
               "needed": np.zeros((R, C0)), "unit_post": np.zeros((R, C0, Kw), np.int64)}
+    u = np.empty((R, C0, _N_DRAWS))
     records = [frozenset(int(t) for t in j.record_at) if j.on_record is not None else frozenset()
                for j in jobs]
     logs = [TrainingLog() for _ in jobs]
@@ -410,14 +423,16 @@ def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
         chunks = tqdm(chunks, desc=desc, unit="chunk", leave=False)
     for c0 in chunks:
         C = min(chunk, steps - c0)
+        if u.shape[1] != C:
+            u = np.empty((R, C, _N_DRAWS))
         for a, job in enumerate(jobs):
-            _prepare_chunk(job, C, slices[a], arrays, walk_cm[a], logs[a])
+            _prepare_chunk(job, C, slices[a], u, arrays, walk_cm[a], logs[a])
         sums = np.zeros((R, 4))
         stops = sorted({t - c0 for rec in records for t in rec if c0 < t <= c0 + C} | {C})
         c_lo = 0
         for c_hi in stops:
             run_segment(c_lo, c_hi, c0, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"],
-                        arrays["dist"], arrays["u_reach"], arrays["u_walk"], arrays["noise"],
+                        arrays["dist"], u, arrays["noise"],
                         arrays["needed"], arrays["unit_post"], fpar, ipar, reach_val, walk_steps,
                         walk_cm, walk_idx, palm, sums)
             c_lo = c_hi
