@@ -160,7 +160,7 @@ def train_batch(jobs: Sequence[TrainingJob], *, engine: str = "auto", progress: 
     them.
 
     ``engine``: ``"numpy"`` the reference loop (one job after another); ``"fast"`` the compiled
-    kernel (:mod:`.kernel`; a job it cannot train raises ``ValueError`` saying why, see
+    kernel (:mod:`.kernel`, driven by :mod:`.rows`; a job it cannot train raises ``ValueError`` saying why, see
     :func:`fast_engine_refuses`); ``"auto"`` (default) the kernel for every job it can train and
     the numpy loop for the others.
     """
@@ -183,7 +183,7 @@ def train_batch(jobs: Sequence[TrainingJob], *, engine: str = "auto", progress: 
         else:
             fast_jobs.append(i)
     if fast_jobs:
-        from .kernel import train_rows
+        from .rows import train_rows
 
         for group in batch_groups([jobs[i] for i in fast_jobs]):
             idx = [fast_jobs[g] for g in group]

@@ -1,0 +1,194 @@
+"""Readings as rows: the compiled kernel's driver (engine ``"fast"`` of :func:`.training.train_batch`).
+
+Packs the seeds of several :class:`~.training.TrainingJob` s (readings of one shape) into rows,
+does each chunk's vectorisable work in numpy exactly as the numpy engine does it (every seed's
+uniforms from its own Generator, distances, first estimates and their units, steps needed, the
+analytic body's hand noise, post-walk units for every walk action), runs
+:func:`.kernel.run_segment` between the steps at which some job records, writes the weights back
+into each job's networks and calls its hooks, and collects each job's learning curves.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .kernel import (BODY_ANALYTIC, BODY_MEASURED, F_ARM, F_BELOW, F_BIN, F_TAU0, I_BINNED, I_BODY,
+                     I_BODY_KIND, I_POST_WALK, I_READING, I_T0, I_WALK_REWARD, I_WREADING,
+                     N_FPAR, N_IPAR, READINGS, W_OFFSET, W_TAU0, run_segment)
+
+
+def _job_tables(job, bodies: list) -> tuple:
+    """The per-job rows of ``fpar``/``ipar``/``reach_val``/``walk_*`` (see :func:`run_segment`)."""
+    from .bodies import AnalyticBody
+
+    cfg, src = job.cfg, job.source
+    rnet, wnet, tr = cfg.reach, cfg.walk, cfg.training
+    f = np.zeros(N_FPAR)
+    i = np.zeros(N_IPAR, np.int64)
+    f[F_TAU0:F_BIN + 1] = (rnet.softmax_temperature0, rnet.temperature_decay_steps, rnet.temperature_floor,
+                           rnet.learning_rate0, rnet.learning_rate_decay_steps, rnet.reward_radius,
+                           rnet.action_bin)
+    f[W_TAU0:W_OFFSET + 1] = (wnet.softmax_temperature0, wnet.temperature_decay_steps, wnet.temperature_floor,
+                              wnet.learning_rate0, wnet.learning_rate_decay_steps, wnet.reward_radius,
+                              wnet.action_bin, wnet.action_offset)
+    i[I_READING] = READINGS[rnet.reward_reading]
+    i[I_WREADING] = READINGS[wnet.reward_reading]
+    i[I_BINNED] = tr.reach_error == "binned"
+    i[I_POST_WALK] = job.walk is not None and tr.exp2_reach_input == "post_walk"
+    i[I_WALK_REWARD] = 0 if tr.walk_reward == "steps_needed" else 1
+    i[I_T0] = job.reach_t0
+    walk_steps = wnet.action_values() if job.walk is not None else np.zeros(1)
+    if type(src) is AnalyticBody:
+        i[I_BODY_KIND] = BODY_ANALYTIC
+        f[F_ARM] = src.body.arm_reach_cm
+        walk_idx = np.zeros(len(walk_steps), np.int64)
+    else:
+        i[I_BODY_KIND] = BODY_MEASURED
+        f[F_BELOW] = src.below_cm
+        ids = [id(b) for b in bodies]
+        if id(src) not in ids:
+            bodies.append(src)
+            ids.append(id(src))
+        i[I_BODY] = ids.index(id(src))
+        walk_idx = walk_steps.astype(np.int64)
+    walk_cm = src.walk(walk_steps) if job.walk is not None else np.zeros(1)
+    return f, i, rnet.action_values(), walk_steps, np.asarray(walk_cm, float), walk_idx
+
+
+def _palm_tables(bodies: list, n_actions: int) -> np.ndarray:
+    if not bodies:
+        return np.zeros((1, 1, n_actions, 3))
+    n = max(b.palm_cm.shape[0] for b in bodies)
+    palm = np.zeros((len(bodies), n, n_actions, 3))
+    for b, body in enumerate(bodies):
+        palm[b, :body.palm_cm.shape[0]] = body.palm_cm
+    return palm
+
+
+def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.ndarray, log) -> None:
+    """The numpy engine's per-chunk work for one job: its seeds' uniforms drawn into ``u[sl]``
+    (each Generator fills its own (C, draws) block, as ``g.random((C, draws))`` does), and the
+    distances, first estimates' units, steps needed, hand noise and post-walk units in rows ``sl``."""
+    from .bodies import AnalyticBody, _normal, steps_needed
+    from .encoding import encode, outside_range
+
+    cfg, src = job.cfg, job.source
+    coding = cfg.coding
+    lo, hi = job.distance_range
+    for i, g in zip(range(sl.start, sl.stop), job.rngs):
+        g.random(out=u[i])
+    uj = u[sl]
+    d = lo + (hi - lo) * uj[:, :, 0]
+    est0 = src.estimate(d, uj[:, :, 1])
+    arrays["unit0"][sl, :C] = encode(est0, coding, what="training depth estimate")
+    log.n_saturated_estimates += int(outside_range(est0, coding).sum())
+    log.n_estimates += est0.size
+    arrays["dist"][sl, :C] = d
+    if type(src) is AnalyticBody:
+        arrays["noise"][sl, :C] = src.body.hand_error_sd_cm * _normal(uj[:, :, 3])
+    if job.walk is not None:
+        arrays["needed"][sl, :C] = steps_needed(d, src)
+        if cfg.training.exp2_reach_input == "post_walk":
+            for a, w_cm in enumerate(walk_cm_j):
+                arrays["unit_post"][sl, :C, a] = encode(src.estimate(d - w_cm, uj[:, :, 5]), coding,
+                                                        what="post-walk depth estimate")
+
+
+def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
+    """Train ``jobs`` (equal :meth:`~.training.TrainingJob.shape_key`, each supported by the
+    kernel) as rows of one batch; return their :class:`~.training.TrainingLog` s."""
+    from .training import _N_DRAWS, TrainingLog
+
+    if len({j.shape_key() for j in jobs}) != 1:
+        raise ValueError("train_rows needs jobs of one shape: group them with training.batch_groups")
+    first = jobs[0]
+    steps, chunk = int(first.steps), int(first.cfg.training.chunk_steps)
+    has_walk = first.walk is not None
+    sizes = [j.reach.n_seeds for j in jobs]
+    offs = np.concatenate([[0], np.cumsum(sizes)])
+    slices = [slice(int(offs[a]), int(offs[a + 1])) for a in range(len(jobs))]
+    R = int(offs[-1])
+    bodies: list = []
+    tabs = [_job_tables(j, bodies) for j in jobs]
+    fpar = np.stack([t[0] for t in tabs])
+    ipar = np.stack([t[1] for t in tabs])
+    reach_val = np.stack([t[2] for t in tabs])
+    walk_steps = np.stack([t[3] for t in tabs])
+    walk_cm = np.stack([t[4] for t in tabs])
+    walk_idx = np.stack([t[5] for t in tabs])
+    palm = _palm_tables(bodies, first.reach.w.shape[2])
+    row_job = np.repeat(np.arange(len(jobs), dtype=np.int64), sizes)
+    # Weights: one job trains in its own arrays; several are packed and written back.
+    packed = len(jobs) > 1
+
+    def _pack(get):
+        if not packed:
+            a = get(first)
+            if a.dtype == np.float64 and a.flags.c_contiguous and a.flags.writeable:
+                return a
+        return np.ascontiguousarray(np.concatenate([get(j) for j in jobs]), dtype=np.float64)
+
+    rv, rw = _pack(lambda j: j.reach.v), _pack(lambda j: j.reach.w)
+    if has_walk:
+        wv, ww = _pack(lambda j: j.walk.v), _pack(lambda j: j.walk.w)
+    else:
+        wv, ww = np.zeros((R, 1, 1)), np.zeros((R, 1, 1))
+    own = not packed and rv is first.reach.v and rw is first.reach.w and (
+        not has_walk or (wv is first.walk.v and ww is first.walk.w))
+
+    def _write_back(which):
+        if own:
+            return
+        for a in which:
+            job, sl = jobs[a], slices[a]
+            job.reach.v[...] = rv[sl]
+            job.reach.w[...] = rw[sl]
+            if has_walk:
+                job.walk.v[...] = wv[sl]
+                job.walk.w[...] = ww[sl]
+
+    Kw = walk_steps.shape[1]
+    C0 = max(1, min(chunk, steps))
+    arrays = {"unit0": np.zeros((R, C0), np.int64), "dist": np.zeros((R, C0)), "noise": np.zeros((R, C0)),
+              "needed": np.zeros((R, C0)), "unit_post": np.zeros((R, C0, Kw), np.int64)}
+    u = np.empty((R, C0, _N_DRAWS))
+    records = [frozenset(int(t) for t in j.record_at) if j.on_record is not None else frozenset()
+               for j in jobs]
+    logs = [TrainingLog() for _ in jobs]
+    chunks = range(0, steps, chunk)
+    if progress:
+        from tqdm.auto import tqdm
+
+        chunks = tqdm(chunks, desc=desc, unit="chunk", leave=False)
+    for c0 in chunks:
+        C = min(chunk, steps - c0)
+        if u.shape[1] != C:
+            u = np.empty((R, C, _N_DRAWS))
+        for a, job in enumerate(jobs):
+            _prepare_chunk(job, C, slices[a], u, arrays, walk_cm[a], logs[a])
+        sums = np.zeros((R, 4))
+        stops = sorted({t - c0 for rec in records for t in rec if c0 < t <= c0 + C} | {C})
+        c_lo = 0
+        for c_hi in stops:
+            run_segment(c_lo, c_hi, c0, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"],
+                        arrays["dist"], u, arrays["noise"],
+                        arrays["needed"], arrays["unit_post"], fpar, ipar, reach_val, walk_steps,
+                        walk_cm, walk_idx, palm, sums)
+            c_lo = c_hi
+            t = c0 + c_hi
+            due = [a for a in range(len(jobs)) if t in records[a]]
+            if due:
+                _write_back(due)
+                for a in due:
+                    jobs[a].on_record(jobs[a].reach, jobs[a].walk, t)
+        _write_back(range(len(jobs)))
+        for a, job in enumerate(jobs):
+            log, s = logs[a], sums[slices[a]].T
+            log.steps.append(c0 + C)
+            if job.on_chunk is not None:
+                job.on_chunk(job.reach, c0 + C)
+            log.reach_reward.append(s[0] / C)
+            log.reach_error_cm.append(s[1] / C)
+            if has_walk:
+                log.walk_reward.append(s[2] / C)
+                log.walk_hit.append(s[3] / C)
+    return logs
