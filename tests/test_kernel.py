@@ -20,6 +20,8 @@ probability edge, so the tests assert:
 Within the fast engine everything is bit for bit: a reading trained in a batch with other,
 different readings equals the same reading trained alone.
 """
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -235,3 +237,84 @@ def test_train_defaults_to_the_fast_engine_where_it_can():
     train(a.cfg, a.source, a.reach, a.rngs, steps=500, walk=a.walk, distance_range=a.distance_range)
     train_batch([b], engine="fast")
     assert_nets_equal(nets(a), nets(b))
+
+
+# ---------------------------------------------------------------------------------------------
+# the lateral axis of the measured body
+def lateral_body(jitter=1.5, seed=5):
+    """A measured body with palm points for balls at lateral offsets -2, 0, 2 cm: the palm follows
+    the ball sideways imperfectly (0.8 of the offset), so lateral balls are reached worse."""
+    base = measured_body(seed=seed)
+    lat = np.array([-2.0, 0.0, 2.0])
+    palm = np.repeat(base.palm_cm, 3, axis=2)  # (n, K, 3 offsets, 3)
+    palm[:, :, :, 1] += 0.8 * lat[None, None, :]
+    return MeasuredBody(base.true_cm, base.estimate_cm, base.targets_cm, palm, base.below_cm,
+                        base.advance_cm, lateral_cm=lat, lateral_jitter_cm=jitter)
+
+
+def test_a_single_lateral_offset_is_todays_table():
+    b = BODIES["measured"]
+    b4 = MeasuredBody(b.true_cm, b.estimate_cm, b.targets_cm, b.palm_cm.reshape(4, 62, 1, 3), b.below_cm,
+                      b.advance_cm, lateral_cm=[0.0])
+    assert b.palm_cm.shape == (4, 62, 1, 3)
+    for walk in (False, True):
+        jobs = [make_job(BASE, body, [1, 2], 600, walk)[0] for body in (b, b4)]
+        for engine in ("numpy", "fast"):
+            for job in jobs:
+                job.reach = QNetwork.initialise(BASE.reach, 62, seed_rngs([1, 2], "reach_init"))
+                job.rngs = seed_rngs([1, 2], "exp2" if walk else "exp1")
+                if walk:
+                    job.walk = QNetwork.initialise(BASE.walk, 62, seed_rngs([1, 2], "walk_init"))
+            logs = train_batch(jobs[:1], engine=engine) + train_batch(jobs[1:], engine=engine)
+            assert_logs_equal(*logs)
+            assert_nets_equal(nets(jobs[0]), nets(jobs[1]))
+
+
+def test_lateral_hand_error_interpolates_the_palm_across_the_grid():
+    body = lateral_body()
+    k, n, d = np.array([5, 9]), 1, np.array([20.0, 23.0])
+    for y in (-2.0, 0.0, 2.0):  # on grid points: the measured palm itself
+        l = int(np.flatnonzero(body.lateral_cm == y)[0])
+        palm = body.palm_cm[n, k, l]
+        want = np.sqrt((palm[:, 0] - d) ** 2 + (palm[:, 1] - y) ** 2 + (palm[:, 2] + body.below_cm) ** 2)
+        assert np.array_equal(body.reach_error_at(k, d, n, y), want)
+        np.testing.assert_allclose(body.reach_error(body.targets_cm[k], d, None, n, y), want, rtol=1e-12)
+    mid = 0.5 * (body.palm_cm[n, k, 1] + body.palm_cm[n, k, 2])  # y = 1: halfway from 0 to 2
+    want = np.sqrt((mid[:, 0] - d) ** 2 + (mid[:, 1] - 1.0) ** 2 + (mid[:, 2] + body.below_cm) ** 2)
+    np.testing.assert_allclose(body.reach_error_at(k, d, n, 1.0), want, rtol=1e-12)
+    # the palm follows the ball 0.8 of the way: 0.2 of the offset remains as error
+    assert body.best_error(20.0, 0, 2.0) > body.best_error(20.0, 0, 0.0)
+    assert np.all(body.best_error(np.array([20.0, 20.0]), 0, np.array([-1.0, 1.0])) >= body.best_error(20.0, 0, 0.0))
+    with pytest.raises(ValueError, match="lateral offset 3.00 cm was not measured"):
+        body.reach_error(30.0, 20.0, None, 0, 3.0)
+    with pytest.raises(ValueError, match="measure the palm over the jitter's range"):
+        lateral_body(jitter=2.5)
+    b = BODIES["measured"]
+    with pytest.raises(ValueError, match="jitter"):
+        MeasuredBody(b.true_cm, b.estimate_cm, b.targets_cm, b.palm_cm, b.below_cm, b.advance_cm,
+                     lateral_jitter_cm=1.0)
+    assert "lateral_jitter_cm" in body.describe() and "lateral_cm" not in b.describe()
+
+
+@pytest.mark.parametrize("variant", ["defaults", "post-walk, shared reward"])
+@pytest.mark.parametrize("walk", [False, True], ids=["exp1", "exp2"])
+def test_lateral_jitter_trains_alike_in_both_engines_and_in_a_batch(walk, variant):
+    cfg = override(BASE, **VARIANTS[variant])
+    body = lateral_body()
+    runs = {}
+    for engine in ("numpy", "fast"):
+        job, snaps = make_job(cfg, body, [3, 4], 1500, walk, record_every=300)
+        runs[engine] = (job, snaps, train_batch([job], engine=engine)[0])
+    (jn, sn, ln), (jf, sf, lf) = runs["numpy"], runs["fast"]
+    assert_logs_equal(ln, lf)
+    for t in sn:
+        assert_nets_close([x for x in sn[t] if x is not None], [x for x in sf[t] if x is not None])
+    assert_nets_close(nets(jn), nets(jf))
+    # in a batch with a reading on the plain measured body and one on the analytic body
+    batch = [make_job(cfg, src, [3, 4], 1500, walk)[0] for src in (BODIES["measured"], body, BODIES["analytic"])]
+    train_batch(batch, engine="fast")
+    assert_nets_equal(nets(batch[1]), nets(jf))
+    # the jitter is drawn and used: without it the same seeds train differently
+    still = make_job(cfg, dataclasses.replace(body, lateral_jitter_cm=0.0), [3, 4], 1500, walk)[0]
+    train_batch([still], engine="fast")
+    assert not np.array_equal(still.reach.w, jf.reach.w)

@@ -9,15 +9,17 @@ for that seed:
    steps ``n``; the reach input is the pre-walk estimate's unit or the post-walk one;
 2. the reach network's hidden layer, Q-values and choice ``k`` at the reach schedule's time;
 3. the hand error of the body (analytic: ``|min(target, arm) + noise - (d - walk(n))|``;
-   measured: the palm point looked up by command index), in bins, rounded if ``binned``;
+   measured: the palm point looked up by command index, interpolated in the ball's lateral offset
+   across the body's lateral grid), in bins, rounded if ``binned``;
 4. Eq. (3) in the row's reading, Eqs. (4)-(5) for the chosen reach output;
 5. (Exp. 2) the walking reward (steps needed, or the shared reach reward) and its update.
 
 The driver (:mod:`.rows`) does everything that can be done for a whole chunk at once (the
-uniforms, distances, first estimates and their units, steps needed, the analytic body's normals,
-post-walk units for every walk action) in numpy, with the same functions the numpy engine uses,
-so the kernel consumes the same numbers.  Per-row parameters (schedules, rewards, error mode,
-reach input, walk reward, body) come from per-job tables indexed by the row's job.
+uniforms, distances, first estimates and their units, the ball's lateral offsets and their grid
+weights, steps needed, the analytic body's normals, post-walk units for every walk action) in
+numpy, with the same functions the numpy engine uses, so the kernel consumes the same numbers.
+Per-row parameters (schedules, rewards, error mode, reach input, walk reward, body) come from
+per-job tables indexed by the row's job.
 
 Identity with the numpy engine: every operation is written in the numpy engine's order, without
 fast-math (no reassociation, no fused multiply-add), so the hidden layer, rewards, errors and
@@ -42,8 +44,8 @@ W_TAU0, W_NU_TAU, W_FLOOR, W_LR0, W_NU_LR, W_RADIUS, W_BIN, W_OFFSET = range(7, 
 F_ARM, F_BELOW = 15, 16  # analytic body's reach limit; measured body's ball depth below the shoulder
 N_FPAR = 17
 # Columns of the per-job integer table ``ipar``.
-I_READING, I_WREADING, I_BINNED, I_POST_WALK, I_WALK_REWARD, I_BODY_KIND, I_BODY, I_T0 = range(8)
-N_IPAR = 8
+I_READING, I_WREADING, I_BINNED, I_POST_WALK, I_WALK_REWARD, I_BODY_KIND, I_BODY, I_T0, I_NLAT = range(9)
+N_IPAR = 9
 BODY_ANALYTIC, BODY_MEASURED = 0, 1
 READINGS = {"as_printed": 0, "as_described": 1, "exact_hit": 2}
 
@@ -181,7 +183,7 @@ def _update(v, w, unit, y, z, k, r, lr):
 
 @njit(parallel=True, cache=True, error_model="numpy")
 def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
-                unit0, dist, u, noise, needed, unit_post,
+                unit0, dist, u, noise, needed, unit_post, lat_y, lat_pos, lat_f,
                 fpar, ipar, reach_val, walk_steps, walk_cm, walk_idx, palm, sums):
     """Train every row for the chunk's steps ``c_lo <= c < c_hi`` (step time t = t_chunk + c + 1).
 
@@ -191,8 +193,9 @@ def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
     the chunk's uniforms (column 2 the reach action's, 4 the walk action's); ``unit_post``
     (R, C, Kw); ``fpar`` (J, N_FPAR), ``ipar`` (J, N_IPAR);
     ``reach_val`` (J, K) reach actions (cm); ``walk_steps``/``walk_cm``/``walk_idx`` (J, Kw):
-    steps, advance (cm) and measured-table index of each walk action; ``palm`` (B, n_steps, K, 3)
-    the measured bodies' palm tables; ``sums`` (R, 4) the chunk's running sums of reach reward,
+    steps, advance (cm) and measured-table index of each walk action; ``palm`` (B, n_steps, K, L, 3)
+    the measured bodies' palm tables over their lateral grids; ``lat_y``, ``lat_pos``, ``lat_f``
+    (R, C) the ball's lateral offset and where it falls in the row's lateral grid; ``sums`` (R, 4) the chunk's running sums of reach reward,
     reach error, walk reward and walk hits (updated in place, as are the weights).
     """
     R = rv.shape[0]
@@ -219,7 +222,7 @@ def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
         woffset, arm, below = fpar[j, W_OFFSET], fpar[j, F_ARM], fpar[j, F_BELOW]
         reading, wreading, binned = ipar[j, I_READING], ipar[j, I_WREADING], ipar[j, I_BINNED]
         post_walk, walk_reward_mode = ipar[j, I_POST_WALK], ipar[j, I_WALK_REWARD]
-        kind, b, t0 = ipar[j, I_BODY_KIND], ipar[j, I_BODY], ipar[j, I_T0]
+        kind, b, t0, nlat = ipar[j, I_BODY_KIND], ipar[j, I_BODY], ipar[j, I_T0], ipar[j, I_NLAT]
         v_r = rv[r]
         w_r = rw[r]
         v_w = wv[r]
@@ -252,10 +255,21 @@ def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
                 p = arm if arm < tgt else tgt  # np.minimum(target, arm)
                 p = p + noise[r, c]
                 err_cm = abs(p - (dd - wcm))
-            else:
-                e0 = palm[b, widx, k, 0] - dd
-                e1 = palm[b, widx, k, 1]
-                e2 = palm[b, widx, k, 2] + below
+            else:  # |palm(n, k, y) - (d, y, -below)|, the palm interpolated in y (bodies._hand_error)
+                if nlat == 1:
+                    p0 = palm[b, widx, k, 0, 0]
+                    p1 = palm[b, widx, k, 0, 1]
+                    p2 = palm[b, widx, k, 0, 2]
+                else:
+                    lp = lat_pos[r, c]
+                    f = lat_f[r, c]
+                    g = 1.0 - f
+                    p0 = g * palm[b, widx, k, lp, 0] + f * palm[b, widx, k, lp + 1, 0]
+                    p1 = g * palm[b, widx, k, lp, 1] + f * palm[b, widx, k, lp + 1, 1]
+                    p2 = g * palm[b, widx, k, lp, 2] + f * palm[b, widx, k, lp + 1, 2]
+                e0 = p0 - dd
+                e1 = p1 - lat_y[r, c]
+                e2 = p2 + below
                 err_cm = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
             err = err_cm / bin_r
             if binned == 1:

@@ -2,8 +2,8 @@
 
 Packs the seeds of several :class:`~.training.TrainingJob` s (readings of one shape) into rows,
 does each chunk's vectorisable work in numpy exactly as the numpy engine does it (every seed's
-uniforms from its own Generator, distances, first estimates and their units, steps needed, the
-analytic body's hand noise, post-walk units for every walk action), runs
+uniforms from its own Generator, distances, first estimates and their units, lateral offsets,
+steps needed, the analytic body's hand noise, post-walk units for every walk action), runs
 :func:`.kernel.run_segment` between the steps at which some job records, writes the weights back
 into each job's networks and calls its hooks, and collects each job's learning curves.
 """
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .kernel import (BODY_ANALYTIC, BODY_MEASURED, F_ARM, F_BELOW, F_BIN, F_TAU0, I_BINNED, I_BODY,
-                     I_BODY_KIND, I_POST_WALK, I_READING, I_T0, I_WALK_REWARD, I_WREADING,
+                     I_BODY_KIND, I_NLAT, I_POST_WALK, I_READING, I_T0, I_WALK_REWARD, I_WREADING,
                      N_FPAR, N_IPAR, READINGS, W_OFFSET, W_TAU0, run_segment)
 
 
@@ -36,6 +36,7 @@ def _job_tables(job, bodies: list) -> tuple:
     i[I_POST_WALK] = job.walk is not None and tr.exp2_reach_input == "post_walk"
     i[I_WALK_REWARD] = 0 if tr.walk_reward == "steps_needed" else 1
     i[I_T0] = job.reach_t0
+    i[I_NLAT] = 1
     walk_steps = wnet.action_values() if job.walk is not None else np.zeros(1)
     if type(src) is AnalyticBody:
         i[I_BODY_KIND] = BODY_ANALYTIC
@@ -43,6 +44,7 @@ def _job_tables(job, bodies: list) -> tuple:
         walk_idx = np.zeros(len(walk_steps), np.int64)
     else:
         i[I_BODY_KIND] = BODY_MEASURED
+        i[I_NLAT] = len(src.lateral_cm)
         f[F_BELOW] = src.below_cm
         ids = [id(b) for b in bodies]
         if id(src) not in ids:
@@ -55,12 +57,15 @@ def _job_tables(job, bodies: list) -> tuple:
 
 
 def _palm_tables(bodies: list, n_actions: int) -> np.ndarray:
+    """The measured bodies' palm tables stacked (B, n_steps, K, L, 3), zero-padded to the largest
+    step count and lateral grid (padding is never read: indices stay inside each body's own)."""
     if not bodies:
-        return np.zeros((1, 1, n_actions, 3))
+        return np.zeros((1, 1, n_actions, 1, 3))
     n = max(b.palm_cm.shape[0] for b in bodies)
-    palm = np.zeros((len(bodies), n, n_actions, 3))
+    L = max(b.palm_cm.shape[2] for b in bodies)
+    palm = np.zeros((len(bodies), n, n_actions, L, 3))
     for b, body in enumerate(bodies):
-        palm[b, :body.palm_cm.shape[0]] = body.palm_cm
+        palm[b, :body.palm_cm.shape[0], :, :body.palm_cm.shape[2]] = body.palm_cm
     return palm
 
 
@@ -70,6 +75,7 @@ def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.n
     distances, first estimates' units, steps needed, hand noise and post-walk units in rows ``sl``."""
     from .bodies import AnalyticBody, _normal, steps_needed
     from .encoding import encode, outside_range
+    from .training import lateral_offsets
 
     cfg, src = job.cfg, job.source
     coding = cfg.coding
@@ -83,10 +89,14 @@ def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.n
     log.n_saturated_estimates += int(outside_range(est0, coding).sum())
     log.n_estimates += est0.size
     arrays["dist"][sl, :C] = d
+    y = lateral_offsets(src, uj[:, :, 6])
     if type(src) is AnalyticBody:
         arrays["noise"][sl, :C] = src.body.hand_error_sd_cm * _normal(uj[:, :, 3])
+    else:
+        arrays["lat_y"][sl, :C] = y
+        arrays["lat_pos"][sl, :C], arrays["lat_f"][sl, :C] = src.lateral_weights(y)
     if job.walk is not None:
-        arrays["needed"][sl, :C] = steps_needed(d, src)
+        arrays["needed"][sl, :C] = steps_needed(d, src, y)
         if cfg.training.exp2_reach_input == "post_walk":
             for a, w_cm in enumerate(walk_cm_j):
                 arrays["unit_post"][sl, :C, a] = encode(src.estimate(d - w_cm, uj[:, :, 5]), coding,
@@ -149,7 +159,8 @@ def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
     Kw = walk_steps.shape[1]
     C0 = max(1, min(chunk, steps))
     arrays = {"unit0": np.zeros((R, C0), np.int64), "dist": np.zeros((R, C0)), "noise": np.zeros((R, C0)),
-              "needed": np.zeros((R, C0)), "unit_post": np.zeros((R, C0, Kw), np.int64)}
+              "needed": np.zeros((R, C0)), "unit_post": np.zeros((R, C0, Kw), np.int64),
+              "lat_y": np.zeros((R, C0)), "lat_pos": np.zeros((R, C0), np.int64), "lat_f": np.zeros((R, C0))}
     u = np.empty((R, C0, _N_DRAWS))
     records = [frozenset(int(t) for t in j.record_at) if j.on_record is not None else frozenset()
                for j in jobs]
@@ -171,7 +182,8 @@ def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
         for c_hi in stops:
             run_segment(c_lo, c_hi, c0, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"],
                         arrays["dist"], u, arrays["noise"],
-                        arrays["needed"], arrays["unit_post"], fpar, ipar, reach_val, walk_steps,
+                        arrays["needed"], arrays["unit_post"], arrays["lat_y"], arrays["lat_pos"],
+                        arrays["lat_f"], fpar, ipar, reach_val, walk_steps,
                         walk_cm, walk_idx, palm, sums)
             c_lo = c_hi
             t = c0 + c_hi

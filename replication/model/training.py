@@ -2,7 +2,8 @@
 
 One training step (paper §3-4):
 
-1. a ball is placed at a true distance d ~ U(low, high) (training distribution: OPEN);
+1. a ball is placed at a true distance d ~ U(low, high) (training distribution: OPEN), and, for
+   a body with a lateral jitter, ``lateral_jitter_cm (2u - 1)`` to the side;
 2. the robot estimates its depth by familiar size; the estimate activates one input unit;
 3. each network picks an action by softmax (Eq. 2) over its Q-values (Eq. 1 and the output layer);
 4. the body executes it; Eq. (3) rewards the outcome; Eqs. (4)-(5) update the chosen output.
@@ -37,8 +38,18 @@ from .policy import learning_rate, sample_actions, temperature
 from .reward import reward
 from .bodies import steps_needed
 
-# Uniforms per step: distance, estimate, reach action, hand, walk action, post-walk estimate.
-_N_DRAWS = 6
+# Uniforms per step: distance, estimate, reach action, hand, walk action, post-walk estimate,
+# the ball's lateral offset.
+_N_DRAWS = 7
+
+
+def lateral_offsets(source, u_lateral) -> np.ndarray:
+    """The training ball's sideways offset (cm) per step: ``lateral_jitter_cm (2u - 1)`` for a body
+    with a lateral jitter (:class:`~.bodies.MeasuredBody`), else on the line (0)."""
+    jitter = float(getattr(source, "lateral_jitter_cm", 0.0) or 0.0)
+    if jitter == 0.0:
+        return np.zeros(np.shape(u_lateral))
+    return jitter * (2 * u_lateral - 1)
 
 
 @dataclass
@@ -253,8 +264,9 @@ def _train_numpy(cfg: ReplicationConfig, source, reach: QNetwork, rngs: Sequence
         unit0 = encode(est0, coding, what="training depth estimate")
         log.n_saturated_estimates += int(outside_range(est0, coding).sum())
         log.n_estimates += est0.size
+        y = lateral_offsets(source, u[:, :, 6])
         if walk is not None:
-            needed = steps_needed(d, source)
+            needed = steps_needed(d, source, y)
         sums = np.zeros((4, S))
         for c in range(C):
             t = c0 + c + 1
@@ -277,10 +289,11 @@ def _train_numpy(cfg: ReplicationConfig, source, reach: QNetwork, rngs: Sequence
             zr = reach.q_values(yr)
             k = sample_actions(zr, temperature(tr_t, rnet), u[:, c, 2])
             if fast:
-                err_cm = source.reach_error_at(k, d[:, c], n_steps.astype(np.int64) if walk is not None else 0)
+                err_cm = source.reach_error_at(k, d[:, c], n_steps.astype(np.int64) if walk is not None else 0,
+                                               y[:, c])
             else:
                 err_cm = source.reach_error(reach_actions[k], d[:, c], u[:, c, 3],
-                                            n_steps if walk is not None else 0)
+                                            n_steps if walk is not None else 0, y[:, c])
             err = _reach_error_bins(err_cm, rnet, tr.reach_error)
             r = reward(err, rnet.reward_radius, rnet.reward_reading)
             reach.update(unit_r, yr, zr, k, r, learning_rate(tr_t, rnet))
