@@ -23,7 +23,7 @@ from .config import ReplicationConfig
 from .model.bodies import AnalyticBody
 from .model.encoding import encode
 from .model.network import QNetwork
-from .model.training import train
+from .model.training import TrainingJob, train, train_batch
 from .protocol import (border_of_reachable_space, decide_to_reach, estimate_scale,
                        expected_reach_percent)
 from .results import build_results, summary
@@ -130,6 +130,50 @@ def _train_both(cfg: ReplicationConfig, source, seeds, progress: bool = False) -
                    np.stack(max_q, axis=1), snaps,
                    {"exp1": [log1.n_saturated_estimates, log1.n_estimates],
                     "exp2": [log2.n_saturated_estimates, log2.n_estimates]})
+
+
+def train_both_batch(items, progress: bool = False, engine: str = "auto") -> list[Trained]:
+    """:func:`_train_both` for many readings at once: ``items`` is a list of ``(cfg, source,
+    seeds)``; returns one :class:`Trained` per item, in order, each equal to ``_train_both(cfg,
+    source, seeds)`` (bit for bit under the same engine).
+
+    All readings' Exp. 1 runs train as rows of batched kernel calls
+    (:func:`~.model.training.train_batch`, grouped by array shape), then all Exp. 2 runs; each
+    records its own Exp. 1 borders and Exp. 2 snapshots.
+    """
+    items = list(items)
+    jobs1, state = [], []
+    for cfg, source, seeds in items:
+        tr = cfg.training
+        reach = QNetwork.initialise(cfg.reach, cfg.coding.n_units, seed_rngs(seeds, "reach_init"))
+        walk = QNetwork.initialise(cfg.walk, cfg.coding.n_units, seed_rngs(seeds, "walk_init"))
+        steps1 = border_record_steps(tr.reach_steps)
+        max_q: list = []
+        jobs1.append(TrainingJob(cfg, source, reach, seed_rngs(seeds, "exp1"), tr.reach_steps,
+                                 (tr.distance_low_cm, tr.distance_high_cm), record_at=steps1,
+                                 on_record=lambda net, _w, t, m=max_q: m.append(net.q_map().max(axis=-1))))
+        state.append({"walk": walk, "steps1": steps1, "max_q": max_q})
+    logs1 = train_batch(jobs1, engine=engine, progress=progress, desc="Exp. 1 training")
+    jobs2 = []
+    for (cfg, source, seeds), job1, st in zip(items, jobs1, state):
+        tr = cfg.training
+        st["reach1"] = job1.reach.copy()
+        reach = job1.reach
+        if not tr.exp2_reach_from_exp1:
+            reach = QNetwork.initialise(cfg.reach, cfg.coding.n_units, seed_rngs(seeds, "reach_init"))
+        t0 = 0 if tr.exp2_restart_reach_schedule else tr.reach_steps
+        snaps = {0: (reach.copy(), st["walk"].copy())}
+        st["snaps"] = snaps
+        jobs2.append(TrainingJob(cfg, source, reach, seed_rngs(seeds, "exp2"), tr.exp2_steps,
+                                 (tr.exp2_distance_low_cm, tr.exp2_distance_high_cm), st["walk"], t0,
+                                 record_at=trajectory_steps(tr.exp2_steps),
+                                 on_record=lambda r, w, t, s=snaps: s.__setitem__(t, (r.copy(), w.copy()))))
+    logs2 = train_batch(jobs2, engine=engine, progress=progress, desc="Exp. 2 training")
+    return [Trained(st["reach1"], job2.reach, st["walk"], log1.as_arrays(), log2.as_arrays(),
+                    np.asarray(st["steps1"]), np.stack(st["max_q"], axis=1), st["snaps"],
+                    {"exp1": [log1.n_saturated_estimates, log1.n_estimates],
+                     "exp2": [log2.n_saturated_estimates, log2.n_estimates]})
+            for st, job2, log1, log2 in zip(state, jobs2, logs1, logs2)]
 
 
 # ---------------------------------------------------------------------------------------

@@ -318,3 +318,30 @@ def test_lateral_jitter_trains_alike_in_both_engines_and_in_a_batch(walk, varian
     still = make_job(cfg, dataclasses.replace(body, lateral_jitter_cm=0.0), [3, 4], 1500, walk)[0]
     train_batch([still], engine="fast")
     assert not np.array_equal(still.reach.w, jf.reach.w)
+
+
+def test_train_both_batch_equals_train_both_reading_by_reading():
+    from replication.experiments import _train_both, quick_config, train_both_batch
+
+    small = override(quick_config(ReplicationConfig()), **{"training.reach_steps": 600, "training.exp2_steps": 400,
+                                                           "training.chunk_steps": 250})
+    items = [(small, BODIES["analytic"], [0, 1]),
+             (override(small, **{"training.exp2_reach_input": "post_walk",
+                                 "training.exp2_restart_reach_schedule": False}), BODIES["measured"], [2]),
+             (override(small, **{"reach.hidden_units": 5, "training.exp2_reach_from_exp1": False}),
+              BODIES["analytic"], [0, 1]),
+             (override(small, **{"walk.learning_rate_decay_steps": 50}), lateral_body(), [3, 4])]
+    for (cfg, src, seeds), got in zip(items, train_both_batch(items)):
+        want = _train_both(cfg, src, seeds)
+        for a, b in ((got.reach_exp1, want.reach_exp1), (got.reach_exp2, want.reach_exp2), (got.walk, want.walk)):
+            assert_nets_equal([a], [b])
+        for k in want.log_exp1:
+            assert np.array_equal(got.log_exp1[k], want.log_exp1[k])
+        for k in want.log_exp2:
+            assert np.array_equal(got.log_exp2[k], want.log_exp2[k])
+        assert np.array_equal(got.border_steps_exp1, want.border_steps_exp1)
+        assert np.array_equal(got.max_q_records_exp1, want.max_q_records_exp1)
+        assert sorted(got.snapshots_exp2) == sorted(want.snapshots_exp2)
+        for t in want.snapshots_exp2:
+            assert_nets_equal(got.snapshots_exp2[t], want.snapshots_exp2[t])
+        assert got.saturated == want.saturated

@@ -181,7 +181,7 @@ def _update(v, w, unit, y, z, k, r, lr):
         v[unit, j] = v[unit, j] + delta * wk * y[j] * (1.0 - y[j])
 
 
-@njit(parallel=True, cache=True, error_model="numpy")
+@njit(parallel=True, cache=True, nogil=True, error_model="numpy")
 def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
                 unit0, dist, u, noise, needed, unit_post, lat_y, lat_pos, lat_f,
                 fpar, ipar, reach_val, walk_steps, walk_cm, walk_idx, palm, sums):

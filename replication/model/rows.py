@@ -69,7 +69,7 @@ def _palm_tables(bodies: list, n_actions: int) -> np.ndarray:
     return palm
 
 
-def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.ndarray, log) -> None:
+def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.ndarray) -> tuple:
     """The numpy engine's per-chunk work for one job: its seeds' uniforms drawn into ``u[sl]``
     (each Generator fills its own (C, draws) block, as ``g.random((C, draws))`` does), and the
     distances, first estimates' units, steps needed, hand noise and post-walk units in rows ``sl``."""
@@ -86,8 +86,6 @@ def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.n
     d = lo + (hi - lo) * uj[:, :, 0]
     est0 = src.estimate(d, uj[:, :, 1])
     arrays["unit0"][sl, :C] = encode(est0, coding, what="training depth estimate")
-    log.n_saturated_estimates += int(outside_range(est0, coding).sum())
-    log.n_estimates += est0.size
     arrays["dist"][sl, :C] = d
     y = lateral_offsets(src, uj[:, :, 6])
     if type(src) is AnalyticBody:
@@ -101,6 +99,7 @@ def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.n
             for a, w_cm in enumerate(walk_cm_j):
                 arrays["unit_post"][sl, :C, a] = encode(src.estimate(d - w_cm, uj[:, :, 5]), coding,
                                                         what="post-walk depth estimate")
+    return int(outside_range(est0, coding).sum()), est0.size
 
 
 def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
@@ -157,50 +156,63 @@ def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
                 job.walk.w[...] = ww[sl]
 
     Kw = walk_steps.shape[1]
-    C0 = max(1, min(chunk, steps))
-    arrays = {"unit0": np.zeros((R, C0), np.int64), "dist": np.zeros((R, C0)), "noise": np.zeros((R, C0)),
-              "needed": np.zeros((R, C0)), "unit_post": np.zeros((R, C0, Kw), np.int64),
-              "lat_y": np.zeros((R, C0)), "lat_pos": np.zeros((R, C0), np.int64), "lat_f": np.zeros((R, C0))}
-    u = np.empty((R, C0, _N_DRAWS))
+
+    def _chunk_data(c0):
+        """Everything the kernel needs for the chunk from step c0 (run one chunk ahead, in a
+        second thread, while the kernel trains the previous chunk)."""
+        C = min(chunk, steps - c0)
+        arrays = {"unit0": np.zeros((R, C), np.int64), "dist": np.zeros((R, C)), "noise": np.zeros((R, C)),
+                  "needed": np.zeros((R, C)), "unit_post": np.zeros((R, C, Kw), np.int64),
+                  "lat_y": np.zeros((R, C)), "lat_pos": np.zeros((R, C), np.int64),
+                  "lat_f": np.zeros((R, C))}
+        u = np.empty((R, C, _N_DRAWS))
+        counts = [_prepare_chunk(job, C, slices[a], u, arrays, walk_cm[a]) for a, job in enumerate(jobs)]
+        return C, u, arrays, counts
+
     records = [frozenset(int(t) for t in j.record_at) if j.on_record is not None else frozenset()
                for j in jobs]
     logs = [TrainingLog() for _ in jobs]
-    chunks = range(0, steps, chunk)
+    starts = list(range(0, steps, chunk))
+    chunks = starts
     if progress:
         from tqdm.auto import tqdm
 
-        chunks = tqdm(chunks, desc=desc, unit="chunk", leave=False)
-    for c0 in chunks:
-        C = min(chunk, steps - c0)
-        if u.shape[1] != C:
-            u = np.empty((R, C, _N_DRAWS))
-        for a, job in enumerate(jobs):
-            _prepare_chunk(job, C, slices[a], u, arrays, walk_cm[a], logs[a])
-        sums = np.zeros((R, 4))
-        stops = sorted({t - c0 for rec in records for t in rec if c0 < t <= c0 + C} | {C})
-        c_lo = 0
-        for c_hi in stops:
-            run_segment(c_lo, c_hi, c0, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"],
-                        arrays["dist"], u, arrays["noise"],
-                        arrays["needed"], arrays["unit_post"], arrays["lat_y"], arrays["lat_pos"],
-                        arrays["lat_f"], fpar, ipar, reach_val, walk_steps,
-                        walk_cm, walk_idx, palm, sums)
-            c_lo = c_hi
-            t = c0 + c_hi
-            due = [a for a in range(len(jobs)) if t in records[a]]
-            if due:
-                _write_back(due)
-                for a in due:
-                    jobs[a].on_record(jobs[a].reach, jobs[a].walk, t)
-        _write_back(range(len(jobs)))
-        for a, job in enumerate(jobs):
-            log, s = logs[a], sums[slices[a]].T
-            log.steps.append(c0 + C)
-            if job.on_chunk is not None:
-                job.on_chunk(job.reach, c0 + C)
-            log.reach_reward.append(s[0] / C)
-            log.reach_error_cm.append(s[1] / C)
-            if has_walk:
-                log.walk_reward.append(s[2] / C)
-                log.walk_hit.append(s[3] / C)
+        chunks = tqdm(starts, desc=desc, unit="chunk", leave=False)
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=1) as ahead:
+        nxt = ahead.submit(_chunk_data, starts[0]) if starts else None
+        for i, c0 in enumerate(chunks):
+            C, u, arrays, counts = nxt.result()
+            if i + 1 < len(starts):
+                nxt = ahead.submit(_chunk_data, starts[i + 1])
+            for log, (n_sat, n_est) in zip(logs, counts):
+                log.n_saturated_estimates += n_sat
+                log.n_estimates += n_est
+            sums = np.zeros((R, 4))
+            stops = sorted({t - c0 for rec in records for t in rec if c0 < t <= c0 + C} | {C})
+            c_lo = 0
+            for c_hi in stops:
+                run_segment(c_lo, c_hi, c0, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"],
+                            arrays["dist"], u, arrays["noise"], arrays["needed"], arrays["unit_post"],
+                            arrays["lat_y"], arrays["lat_pos"], arrays["lat_f"], fpar, ipar,
+                            reach_val, walk_steps, walk_cm, walk_idx, palm, sums)
+                c_lo = c_hi
+                t = c0 + c_hi
+                due = [a for a in range(len(jobs)) if t in records[a]]
+                if due:
+                    _write_back(due)
+                    for a in due:
+                        jobs[a].on_record(jobs[a].reach, jobs[a].walk, t)
+            _write_back(range(len(jobs)))
+            for a, job in enumerate(jobs):
+                log, s = logs[a], sums[slices[a]].T
+                log.steps.append(c0 + C)
+                if job.on_chunk is not None:
+                    job.on_chunk(job.reach, c0 + C)
+                log.reach_reward.append(s[0] / C)
+                log.reach_error_cm.append(s[1] / C)
+                if has_walk:
+                    log.walk_reward.append(s[2] / C)
+                    log.walk_hit.append(s[3] / C)
     return logs
