@@ -20,7 +20,7 @@ def plain_loop_exp1(cfg, src, seed, steps):
     t = 0
     while t < steps:
         n = min(cfg.training.chunk_steps, steps - t)
-        u = g.random((n, _N_DRAWS))
+        u = g.random((n, _N_DRAWS))  # the trainer's draws per step; the analytic body uses 0-3
         for row in u:
             t += 1
             d = 13 + 129 * row[0]
