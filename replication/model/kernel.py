@@ -26,8 +26,8 @@ fast-math (no reassociation, no fused multiply-add), so the hidden layer, reward
 updates are the same IEEE operations (the hidden layer's ``exp`` is the C library's, as in scipy's
 ``expit``: the same bits).  Two differ in the last bit: the Q-values (numpy's matmul calls BLAS,
 which blocks and fuses the 20-term sums; here they are summed in order) and the softmax's ``exp``
-(numpy's own SIMD exp there; here :func:`_exp_into`, a loop the compiler vectorises, within one
-ulp of the C library's).  A last-bit difference in a probability changes a sampled action only if
+(numpy's own SIMD exp there; here :func:`_exp_into`, a table-driven loop the compiler
+vectorises; all within one ulp of the exact value).  A last-bit difference in a probability changes a sampled action only if
 the uniform falls within ~1e-16 of a cumulative-probability edge; the weights then agree to
 ~1e-15.  See ``tests/test_kernel.py``.
 """
@@ -49,38 +49,45 @@ N_IPAR = 9
 BODY_ANALYTIC, BODY_MEASURED = 0, 1
 READINGS = {"as_printed": 0, "as_described": 1, "exact_hit": 2}
 
-# exp(x) = 2^n exp(r), x = n ln2 + r, |r| <= ln2/2 (Cody-Waite split of ln2, Taylor to r^13).
-_LN2_HI = 6.93147180369123816490e-01
-_LN2_LO = 1.90821492927058770002e-10
-_INV_LN2 = 1.44269504088896338700e+00
+# exp(x) = 2^(i / 64) exp(r), i = round(64 x / ln 2), |r| <= ln2 / 128: a table of the 64 values
+# 2^(j/64) (correctly rounded, from 50-digit decimal arithmetic) and a degree-5 polynomial.
+def _exp_tables():
+    from decimal import Decimal, localcontext
+
+    with localcontext() as ctx:
+        ctx.prec = 50
+        ln2 = Decimal(2).ln()
+        table = np.array([float((Decimal(j) / 64 * ln2).exp()) for j in range(64)])
+        bits = np.array([float(ln2 / 64)]).view(np.int64) & ~np.int64((1 << 32) - 1)  # low 32 bits cleared
+        hi = float(bits.view(np.float64)[0])
+        lo = float(ln2 / 64 - Decimal(hi))
+        return table, hi, lo, float(64 / ln2)
+
+
+_EXP2_64, _LN2_64_HI, _LN2_64_LO, _INV_LN2_64 = _exp_tables()  # hi: ln2/64 to 21 bits: i * hi is exact
+_ROUND = 6755399441055744.0  # 1.5 * 2^52: (x + _ROUND) - _ROUND rounds x to an integer
 
 
 @njit(cache=True, error_model="numpy")
 def _exp_into(a, out, bits, n):
     """out[:n] = exp(a[:n]) for a <= 0 (the softmax's arguments): a loop LLVM vectorises, within
-    one ulp of the C library's exp.  Arguments below -708 give exp(-708) ~ 3e-308 instead of a
-    subnormal or 0: added to a sum that holds exp(0) = 1, it is lost either way."""
+    one ulp of the exact value (as numpy's and the C library's exp; the three differ in the last
+    bit for some arguments).  Arguments below -708 give exp(-708) ~ 3e-308 instead of a subnormal
+    or 0: added to a sum that holds exp(0) = 1, it is lost either way."""
     for k in range(n):
         x = a[k]
         x = x if x > -708.0 else -708.0
-        nf = np.floor(x * _INV_LN2 + 0.5)
-        r = (x - nf * _LN2_HI) - nf * _LN2_LO
-        p = 1.0 / 6227020800.0
-        p = p * r + 1.0 / 479001600.0
-        p = p * r + 1.0 / 39916800.0
-        p = p * r + 1.0 / 3628800.0
-        p = p * r + 1.0 / 362880.0
-        p = p * r + 1.0 / 40320.0
-        p = p * r + 1.0 / 5040.0
-        p = p * r + 1.0 / 720.0
-        p = p * r + 1.0 / 120.0
+        kf = (x * _INV_LN2_64 + _ROUND) - _ROUND
+        r = (x - kf * _LN2_64_HI) - kf * _LN2_64_LO
+        ki = np.int64(kf)
+        t = _EXP2_64[ki & 63]
+        p = 1.0 / 120.0
         p = p * r + 1.0 / 24.0
         p = p * r + 1.0 / 6.0
         p = p * r + 0.5
-        p = p * r + 1.0
-        p = p * r + 1.0
-        out[k] = p
-        bits[k] = (np.int64(nf) + 1023) << 52
+        p = p * r * r + r
+        out[k] = t + t * p
+        bits[k] = ((ki >> 6) + 1023) << 52
     s = bits.view(np.float64)
     for k in range(n):
         out[k] = out[k] * s[k]
