@@ -27,9 +27,9 @@ updates are the same IEEE operations (the hidden layer's ``exp`` is the C librar
 ``expit``: the same bits).  Two differ in the last bit: the Q-values (numpy's matmul calls BLAS,
 which blocks and fuses the 20-term sums; here they are summed in order) and the softmax's ``exp``
 (numpy's own SIMD exp there; here :func:`_exp_into`, a table-driven loop the compiler
-vectorises; all within one ulp of the exact value).  A last-bit difference in a probability changes a sampled action only if
-the uniform falls within ~1e-16 of a cumulative-probability edge; the weights then agree to
-~1e-15.  See ``tests/test_kernel.py``.
+vectorises; all within one ulp of the exact value).  A last-bit difference in a probability
+changes a sampled action only if the uniform falls within ~1e-16 of a cumulative-probability
+edge; the weights then agree to ~1e-15.  See ``tests/test_kernel.py``.
 """
 from __future__ import annotations
 
