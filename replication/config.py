@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .model.reward import REWARD_READINGS, reward
+from .roles import PAPER_BORDER_CM, PAPER_DISTANCES_CM
 OUT_OF_RANGE_RULES = ("error", "edge")
 DECISION_RULES = ("max_q_threshold", "softmax_reach_vs_rest")
 NOISE_MECHANISMS = ("coin", "flip", "none")
@@ -27,8 +28,6 @@ EXP2_REACH_INPUTS = ("pre_walk", "post_walk")
 WALK_REWARDS = ("steps_needed", "shared_reach_reward")
 REACH_ERRORS = ("continuous", "binned")
 DISTANCE_ANCHORS = ("border", "printed")
-#: paper §4.2: the distance "precisely at the border of reachable space" for the paper's own NAO.
-PAPER_BORDER_CM = 21.0
 
 
 class ConfigError(ValueError):
@@ -322,7 +321,7 @@ class TrainingConfig:
 class TestProtocol:
     """Paper §4.2-4.4: the robot decides whether to reach for a ball at each test distance."""
 
-    distances_cm: tuple[float, ...] = _src((13.0, 15.0, 21.0, 23.0, 26.0), "paper §4.2")  # paper §4.2
+    distances_cm: tuple[float, ...] = _src(PAPER_DISTANCES_CM, "paper §4.2")  # paper §4.2
     # OPEN: where the test distances stand.  The paper printed 13/15/21/23/26 cm and says why:
     # two "easily" reachable, one "precisely at the border", two "clearly outside", chosen "to
     # reflect [its robot's] size".  "border" keeps that design on this body: the printed offsets

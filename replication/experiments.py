@@ -23,7 +23,7 @@ from .config import ReplicationConfig
 from .model.bodies import AnalyticBody
 from .model.encoding import encode
 from .model.network import QNetwork
-from .model.training import train
+from .model.training import TrainingJob, train_batch
 from .protocol import (border_of_reachable_space, decide_to_reach, estimate_scale,
                        expected_reach_percent)
 from .results import build_results, summary
@@ -108,28 +108,52 @@ def train_both(cfg: ReplicationConfig, source, seeds, progress: bool = False) ->
 
 
 def _train_both(cfg: ReplicationConfig, source, seeds, progress: bool = False) -> Trained:
-    tr = cfg.training
-    reach = QNetwork.initialise(cfg.reach, cfg.coding.n_units, seed_rngs(seeds, "reach_init"))
-    walk = QNetwork.initialise(cfg.walk, cfg.coding.n_units, seed_rngs(seeds, "walk_init"))
-    steps1 = border_record_steps(tr.reach_steps)
-    max_q = []
-    log1 = train(cfg, source, reach, seed_rngs(seeds, "exp1"), steps=tr.reach_steps,
-                 distance_range=(tr.distance_low_cm, tr.distance_high_cm), progress=progress,
-                 desc="Exp. 1 training", record_at=steps1,
-                 on_record=lambda net, _w, t: max_q.append(net.q_map().max(axis=-1)))
-    reach1 = reach.copy()
-    if not tr.exp2_reach_from_exp1:
+    """One reading's training: :func:`train_both_batch` with one item."""
+    return train_both_batch([(cfg, source, seeds)], progress=progress)[0]
+
+
+def train_both_batch(items, progress: bool = False, engine: str = "auto") -> list[Trained]:
+    """:func:`_train_both` for many readings at once: ``items`` is a list of ``(cfg, source,
+    seeds)``; returns one :class:`Trained` per item, in order, each equal to ``_train_both(cfg,
+    source, seeds)`` (bit for bit under the same engine).
+
+    All readings' Exp. 1 runs train as rows of batched kernel calls
+    (:func:`~.model.training.train_batch`, grouped by array shape), then all Exp. 2 runs; each
+    records its own Exp. 1 borders and Exp. 2 snapshots.
+    """
+    items = list(items)
+    jobs1, state = [], []
+    for cfg, source, seeds in items:
+        tr = cfg.training
         reach = QNetwork.initialise(cfg.reach, cfg.coding.n_units, seed_rngs(seeds, "reach_init"))
-    t0 = 0 if tr.exp2_restart_reach_schedule else tr.reach_steps
-    snaps = {0: (reach.copy(), walk.copy())}
-    log2 = train(cfg, source, reach, seed_rngs(seeds, "exp2"), steps=tr.exp2_steps, walk=walk,
-                 distance_range=(tr.exp2_distance_low_cm, tr.exp2_distance_high_cm), reach_t0=t0,
-                 progress=progress, desc="Exp. 2 training", record_at=trajectory_steps(tr.exp2_steps),
-                 on_record=lambda r, w, t: snaps.__setitem__(t, (r.copy(), w.copy())))
-    return Trained(reach1, reach, walk, log1.as_arrays(), log2.as_arrays(), np.asarray(steps1),
-                   np.stack(max_q, axis=1), snaps,
-                   {"exp1": [log1.n_saturated_estimates, log1.n_estimates],
-                    "exp2": [log2.n_saturated_estimates, log2.n_estimates]})
+        walk = QNetwork.initialise(cfg.walk, cfg.coding.n_units, seed_rngs(seeds, "walk_init"))
+        steps1 = border_record_steps(tr.reach_steps)
+        max_q: list = []
+        jobs1.append(TrainingJob(cfg, source, reach, seed_rngs(seeds, "exp1"), tr.reach_steps,
+                                 (tr.distance_low_cm, tr.distance_high_cm), record_at=steps1,
+                                 on_record=lambda net, _w, t, m=max_q: m.append(net.q_map().max(axis=-1))))
+        state.append({"walk": walk, "steps1": steps1, "max_q": max_q})
+    logs1 = train_batch(jobs1, engine=engine, progress=progress, desc="Exp. 1 training")
+    jobs2 = []
+    for (cfg, source, seeds), job1, st in zip(items, jobs1, state):
+        tr = cfg.training
+        st["reach1"] = job1.reach.copy()
+        reach = job1.reach
+        if not tr.exp2_reach_from_exp1:
+            reach = QNetwork.initialise(cfg.reach, cfg.coding.n_units, seed_rngs(seeds, "reach_init"))
+        t0 = 0 if tr.exp2_restart_reach_schedule else tr.reach_steps
+        snaps = {0: (reach.copy(), st["walk"].copy())}
+        st["snaps"] = snaps
+        jobs2.append(TrainingJob(cfg, source, reach, seed_rngs(seeds, "exp2"), tr.exp2_steps,
+                                 (tr.exp2_distance_low_cm, tr.exp2_distance_high_cm), st["walk"], t0,
+                                 record_at=trajectory_steps(tr.exp2_steps),
+                                 on_record=lambda r, w, t, s=snaps: s.__setitem__(t, (r.copy(), w.copy()))))
+    logs2 = train_batch(jobs2, engine=engine, progress=progress, desc="Exp. 2 training")
+    return [Trained(st["reach1"], job2.reach, st["walk"], log1.as_arrays(), log2.as_arrays(),
+                    np.asarray(st["steps1"]), np.stack(st["max_q"], axis=1), st["snaps"],
+                    {"exp1": [log1.n_saturated_estimates, log1.n_estimates],
+                     "exp2": [log2.n_saturated_estimates, log2.n_estimates]})
+            for st, job2, log1, log2 in zip(state, jobs2, logs1, logs2)]
 
 
 # ---------------------------------------------------------------------------------------
@@ -258,44 +282,3 @@ def load_or_run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = Non
     # The same key as replication.readings.run_many: a reading computed either way is a cache hit.
     return cached_json("results", [cfg.to_dict(), asdict(spec)],
                        lambda: run(cfg, spec, cache_dir=cache_dir, progress=progress), cache_dir)
-
-
-# ---------------------------------------------------------------------------------------
-# many readings at once
-def training_group(cfg: ReplicationConfig) -> tuple:
-    """Readings with equal keys here have equal array shapes and step counts: they train as rows
-    of one batch (:func:`train_both_many`)."""
-    return (cfg.coding.n_units, cfg.reach.hidden_units, cfg.reach.n_actions, cfg.walk.hidden_units,
-            cfg.walk.n_actions, cfg.training.reach_steps, cfg.training.exp2_steps,
-            cfg.training.chunk_steps)
-
-
-def train_both_many(readings, seeds, progress: bool = False) -> list[Trained]:
-    """:func:`train_both` for many ``(cfg, source)`` readings: readings that share a training
-    (:func:`training_key`) train once; the rest train grouped by shape (:func:`training_group`).
-    A reading's networks do not depend on which other readings train beside it."""
-    keys = [training_key(cfg, src, seeds) for cfg, src in readings]
-    todo = {}
-    for k, (cfg, src) in zip(keys, readings):
-        if k not in _TRAINED and k not in todo:
-            todo[k] = (cfg, src)
-    groups: dict = {}
-    for k, (cfg, src) in todo.items():
-        groups.setdefault(training_group(cfg), []).append(k)
-    done = {}
-    for members in groups.values():
-        for k, tr in zip(members, _train_both_batch([todo[k] for k in members], seeds, progress)):
-            done[k] = tr
-    out = []
-    for k in keys:
-        out.append(_TRAINED[k] if k in _TRAINED else done[k])
-    for k, tr in list(done.items())[-2:]:  # keep the in-process memo small (the latest two)
-        while len(_TRAINED) >= 2:
-            _TRAINED.pop(next(iter(_TRAINED)))
-        _TRAINED[k] = tr
-    return out
-
-
-def _train_both_batch(readings, seeds, progress: bool = False) -> list[Trained]:
-    """Readings of one :func:`training_group`, trained together."""
-    return [_train_both(cfg, src, seeds, progress) for cfg, src in readings]

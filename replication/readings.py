@@ -12,8 +12,29 @@ from __future__ import annotations
 
 from dataclasses import asdict
 
-from .experiments import (RunSpec, build_source, evaluate, quick_config, train_both_many,
-                          training_group)
+from .config import ReplicationConfig
+from .experiments import RunSpec, build_source, evaluate, quick_config, train_both_batch, training_key
+
+
+def training_group(cfg: ReplicationConfig) -> tuple:
+    """Readings with equal keys here have equal array shapes and step counts: they train as rows
+    of one batch (:func:`.experiments.train_both_batch`)."""
+    return (cfg.coding.n_units, cfg.reach.hidden_units, cfg.reach.n_actions, cfg.walk.hidden_units,
+            cfg.walk.n_actions, cfg.training.reach_steps, cfg.training.exp2_steps,
+            cfg.training.chunk_steps)
+
+
+def train_both_many(readings, seeds, progress: bool = False) -> list:
+    """:func:`.experiments.train_both` for many ``(cfg, source)`` readings: readings that share a
+    training (:func:`.experiments.training_key`: they differ only in the test protocol) train
+    once, all the others as rows of batched runs.  A reading's networks do not depend on which
+    other readings train beside it."""
+    keys = [training_key(cfg, src, seeds) for cfg, src in readings]
+    first = {}
+    for k, (cfg, src) in zip(keys, readings):
+        first.setdefault(k, (cfg, src, list(seeds)))
+    trained = dict(zip(first, train_both_batch(list(first.values()), progress=progress)))
+    return [trained[k] for k in keys]
 
 
 def _run_batch(cfgs, spec: RunSpec, cache_dir=None, progress: bool = False) -> list[dict]:

@@ -6,7 +6,7 @@ rule is stated in one sentence in its row (``rule``) and has a table-driven test
 while results were being looked at: ``CHANGELOG.md`` ("Rule history") records, for each rule, the
 version that set it, what it changed and the verdicts before and after; every later change is
 recorded there the same way.  The rules find their test distances by role (near / border / far,
-:func:`replication.results.distance_roles`), not by typed numbers; a protocol without the role a
+:func:`replication.roles.distance_roles`), not by typed numbers; a protocol without the role a
 rule needs makes that rule *untestable under this protocol*.  Tolerances are the run's own input
 unit.  Sensitivity sweeps live in :mod:`replication.sensitivity`.
 
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .results import DISTANCE_ROLES, PAPER_BORDER_CM, distance_roles
+from .roles import DISTANCE_ROLES, PAPER_BORDER_CM, distance_roles
 
 REPLICATED, PARTIAL, NOT, UNTESTABLE = "replicated", "partially", "not replicated", "untestable"
 INCONCLUSIVE = "inconclusive"  # infant claims: the pre-declared test decides neither way
@@ -73,7 +73,7 @@ def _row(cid, value, ci95, verdict, rule, **extra):
 
 def roles(results: dict) -> list[str]:
     """Each test distance's role: the results' ``distance_roles`` if it has one per distance, else
-    derived from ``distances_cm`` in the paper's frame (:func:`replication.results.distance_roles`)."""
+    derived from ``distances_cm`` in the paper's frame (:func:`replication.roles.distance_roles`)."""
     d = results["distances_cm"]
     r = results.get("distance_roles")
     if isinstance(r, list) and len(r) == len(d) and all(x in DISTANCE_ROLES for x in r):

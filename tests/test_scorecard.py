@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from replication import results as rs
+from replication import roles
 from replication import scorecard as sc
 
 D = [13.0, 15.0, 21.0, 23.0, 26.0]
@@ -24,7 +25,7 @@ def _res(e1=(90, 90, 90, 10, 10), e2=(90, 90, 90, 90, 90), e2_lo=None, e1_hi=Non
     border_hi = [b + 2.0 for b in border_lo] if border_hi is None else border_hi
     steps = steps or STEPS
     curves = curves or [[22.0] * len(steps)] * 3
-    return {"distances_cm": list(map(float, d)), "distance_roles": rs.distance_roles(d),
+    return {"distances_cm": list(map(float, d)), "distance_roles": roles.distance_roles(d),
             "success_tolerance_cm": 1.0, "estimate_scale": scale, "meta": {"config": {"coding": coding}},
             "exp1": {"reach_percent": _summ(e1, hi=e1_hi),
                      "border_at_resolution": {"unit_index": [4] * len(border_lo), "low_true_cm": border_lo,
@@ -36,23 +37,23 @@ def _res(e1=(90, 90, 90, 10, 10), e2=(90, 90, 90, 90, 90), e2_lo=None, e1_hi=Non
 
 
 # --- roles ---------------------------------------------------------------------------------------
-@pytest.mark.parametrize("d,border,roles", [
-    (rs.PAPER_DISTANCES_CM, 21.0, ["near", "near", "border", "far", "far"]),  # the paper's design
+@pytest.mark.parametrize("d,border,expect", [
+    (roles.PAPER_DISTANCES_CM, 21.0, ["near", "near", "border", "far", "far"]),  # the paper's design
     ([22.7 - 8, 22.7 - 6, 22.7, 22.7 + 2, 22.7 + 5], 22.7, ["near", "near", "border", "far", "far"]),
     ([13, 21], 21.0, ["near", "border"]),
     ([19, 20.95, 21.05, 40], 21.0, ["near", "border", "border", "far"]),  # border to 1 mm
 ])
-def test_roles_come_from_the_offset_to_the_border_distance(d, border, roles):
-    assert rs.distance_roles(d, border) == roles
+def test_roles_come_from_the_offset_to_the_border_distance(d, border, expect):
+    assert roles.distance_roles(d, border) == expect
 
 
 def test_results_carry_the_design_roles_of_the_runs_protocol():
     from replication.config import ReplicationConfig, override
 
-    assert rs.design_distance_roles(ReplicationConfig()) == ["near", "near", "border", "far", "far"]
+    assert roles.design_distance_roles(ReplicationConfig()) == ["near", "near", "border", "far", "far"]
     moved = override(ReplicationConfig(), **{"protocol.distances_cm": (14.7, 16.7, 22.7, 24.7, 27.7)})
-    assert rs.design_distance_roles(moved, border_cm=22.7) == ["near", "near", "border", "far", "far"]
-    assert rs.design_distance_roles(moved)[2] == "far"  # read in the paper's frame, 22.7 cm is past 21
+    assert roles.design_distance_roles(moved, border_cm=22.7) == ["near", "near", "border", "far", "far"]
+    assert roles.design_distance_roles(moved)[2] == "far"  # read in the paper's frame, 22.7 cm is past 21
 
 
 def test_rules_read_the_results_roles_and_fall_back_to_the_paper_frame():
@@ -136,7 +137,7 @@ def test_became_reachable_rule(kw, verdict):
 
 def test_became_reachable_judges_the_far_distances_of_any_protocol():
     r = _res(d=[14.7, 16.7, 22.7, 24.7, 27.7], e2=(90, 90, 90, 90, 40), e2_lo=[85, 85, 85, 85, 35])
-    r["distance_roles"] = rs.distance_roles(r["distances_cm"], 22.7)  # the border anchor
+    r["distance_roles"] = roles.distance_roles(r["distances_cm"], 22.7)  # the border anchor
     row = sc.became_reachable_claim(r)
     assert row["verdict"] == sc.PARTIAL and set(row["value"]) == {"24.7 cm", "27.7 cm"}
 

@@ -1,0 +1,297 @@
+"""The compiled training kernel: Eqs. (1)-(5) per row, compiled with numba (engine ``"fast"``).
+
+One *row* is one seed of one reading (a :class:`~replication.model.training.TrainingJob`).  The
+kernel runs a segment of a chunk's steps for every row at once, in parallel over rows; each row
+runs its steps in order, exactly as :func:`replication.model.training.train`'s numpy loop does
+for that seed:
+
+1. (Exp. 2) the walking network's hidden layer (Eq. 1), Q-values, softmax choice (Eq. 2) of the
+   steps ``n``; the reach input is the pre-walk estimate's unit or the post-walk one;
+2. the reach network's hidden layer, Q-values and choice ``k`` at the reach schedule's time;
+3. the hand error of the body (analytic: ``|min(target, arm) + noise - (d - walk(n))|``;
+   measured: the palm point looked up by command index, interpolated in the ball's lateral offset
+   across the body's lateral grid), in bins, rounded if ``binned``;
+4. Eq. (3) in the row's reading, Eqs. (4)-(5) for the chosen reach output;
+5. (Exp. 2) the walking reward (steps needed, or the shared reach reward) and its update.
+
+The driver (:mod:`.rows`) does everything that can be done for a whole chunk at once (the
+uniforms, distances, first estimates and their units, the ball's lateral offsets and their grid
+weights, steps needed, the analytic body's normals, post-walk units for every walk action) in
+numpy, with the same functions the numpy engine uses, so the kernel consumes the same numbers.
+Per-row parameters (schedules, rewards, error mode, reach input, walk reward, body) come from
+per-job tables indexed by the row's job.
+
+Identity with the numpy engine: every operation is written in the numpy engine's order, without
+fast-math (no reassociation, no fused multiply-add), so the hidden layer, rewards, errors and
+updates are the same IEEE operations (the hidden layer's ``exp`` is the C library's, as in scipy's
+``expit``: the same bits).  Two differ in the last bit: the Q-values (numpy's matmul calls BLAS,
+which blocks and fuses the 20-term sums; here they are summed in order) and the softmax's ``exp``
+(numpy's own SIMD exp there; here :func:`_exp_into`, a table-driven loop the compiler
+vectorises; all within one ulp of the exact value).  A last-bit difference in a probability
+changes a sampled action only if the uniform falls within ~1e-16 of a cumulative-probability
+edge; the weights then agree to ~1e-15.  See ``tests/test_kernel.py``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+# Columns of the per-job float table ``fpar``.
+F_TAU0, F_NU_TAU, F_FLOOR, F_LR0, F_NU_LR, F_RADIUS, F_BIN = range(7)  # reach network
+W_TAU0, W_NU_TAU, W_FLOOR, W_LR0, W_NU_LR, W_RADIUS, W_BIN, W_OFFSET = range(7, 15)  # walk network
+F_ARM, F_BELOW = 15, 16  # analytic body's reach limit; measured body's ball depth below the shoulder
+N_FPAR = 17
+# Columns of the per-job integer table ``ipar``.
+I_READING, I_WREADING, I_BINNED, I_POST_WALK, I_WALK_REWARD, I_BODY_KIND, I_BODY, I_T0, I_NLAT = range(9)
+N_IPAR = 9
+BODY_ANALYTIC, BODY_MEASURED = 0, 1
+READINGS = {"as_printed": 0, "as_described": 1, "exact_hit": 2}
+
+# exp(x) = 2^(i / 64) exp(r), i = round(64 x / ln 2), |r| <= ln2 / 128: a table of the 64 values
+# 2^(j/64) (correctly rounded, from 50-digit decimal arithmetic) and a degree-5 polynomial.
+def _exp_tables():
+    from decimal import Decimal, localcontext
+
+    with localcontext() as ctx:
+        ctx.prec = 50
+        ln2 = Decimal(2).ln()
+        table = np.array([float((Decimal(j) / 64 * ln2).exp()) for j in range(64)])
+        bits = np.array([float(ln2 / 64)]).view(np.int64) & ~np.int64((1 << 32) - 1)  # low 32 bits cleared
+        hi = float(bits.view(np.float64)[0])
+        lo = float(ln2 / 64 - Decimal(hi))
+        return table, hi, lo, float(64 / ln2)
+
+
+_EXP2_64, _LN2_64_HI, _LN2_64_LO, _INV_LN2_64 = _exp_tables()  # hi: ln2/64 to 21 bits: i * hi is exact
+_ROUND = 6755399441055744.0  # 1.5 * 2^52: (x + _ROUND) - _ROUND rounds x to an integer
+
+
+@njit(cache=True, error_model="numpy")
+def _exp_into(a, out, bits, n):
+    """out[:n] = exp(a[:n]) for a <= 0 (the softmax's arguments): a loop LLVM vectorises, within
+    one ulp of the exact value (as numpy's and the C library's exp; the three differ in the last
+    bit for some arguments).  Arguments below -708 give exp(-708) ~ 3e-308 instead of a subnormal
+    or 0: added to a sum that holds exp(0) = 1, it is lost either way."""
+    for k in range(n):
+        x = a[k]
+        x = x if x > -708.0 else -708.0
+        kf = (x * _INV_LN2_64 + _ROUND) - _ROUND
+        r = (x - kf * _LN2_64_HI) - kf * _LN2_64_LO
+        ki = np.int64(kf)
+        t = _EXP2_64[ki & 63]
+        p = 1.0 / 120.0
+        p = p * r + 1.0 / 24.0
+        p = p * r + 1.0 / 6.0
+        p = p * r + 0.5
+        p = p * r * r + r
+        out[k] = t + t * p
+        bits[k] = ((ki >> 6) + 1023) << 52
+    s = bits.view(np.float64)
+    for k in range(n):
+        out[k] = out[k] * s[k]
+
+
+@njit(cache=True, error_model="numpy")
+def _temperature(t, tau0, nu, floor):
+    """policy.temperature: tau_0 (nu - t) / nu, floored (Python's max: the first unless floor > tau)."""
+    tau = tau0 * (nu - t) / nu
+    return floor if floor > tau else tau
+
+
+@njit(cache=True, error_model="numpy")
+def _learning_rate(t, lr0, nu):
+    """policy.learning_rate: epsilon_0 / ceil(t / nu)."""
+    return lr0 / math.ceil(t / nu)
+
+
+@njit(cache=True, error_model="numpy")
+def _reward(e, radius, reading):
+    """reward.reward for one error in bins (Eq. 3, three readings)."""
+    d = abs(e)
+    if reading == 0:  # as_printed: max(0, (rho - d)^2)
+        x = (radius - d) * (radius - d)
+        return 0.0 if x < 0.0 else x
+    if reading == 1:  # as_described: max(0, rho - d)^2
+        m = radius - d
+        if m < 0.0:
+            m = 0.0
+        return m * m
+    return 1.0 if d < 0.5 else 0.0  # exact_hit
+
+
+@njit(cache=True, error_model="numpy")
+def _hidden(v, unit, y):
+    """Eq. (1) for the active unit: y_j = 1 / (1 + exp(-v_unit,j)) (scipy's expit, same bits)."""
+    for j in range(y.shape[0]):
+        y[j] = 1.0 / (1.0 + math.exp(-v[unit, j]))
+
+
+@njit(cache=True, error_model="numpy")
+def _q_values(w, y, z):
+    """z_k = sum_j w_jk y_j, summed in j order (w is (H, K): the inner loop runs along k)."""
+    K = z.shape[0]
+    for k in range(K):
+        z[k] = 0.0
+    for j in range(y.shape[0]):
+        yj = y[j]
+        for k in range(K):
+            z[k] = z[k] + w[j, k] * yj
+
+
+@njit(cache=True, error_model="numpy")
+def _sample(z, tau, u, buf, ebuf, bits):
+    """policy.sample_actions for one row: inverse-CDF draw on exp(z / tau - max(z / tau)).
+
+    max(z / tau) is taken as max(z) / tau: division by tau > 0 is monotone in IEEE arithmetic, so
+    the two are the same number (and a max does not depend on the order it is taken in)."""
+    K = z.shape[0]
+    m0 = z[0]
+    m1 = z[0]
+    m2 = z[0]
+    m3 = z[0]
+    k = 1
+    while k + 4 <= K:
+        m0 = max(m0, z[k])
+        m1 = max(m1, z[k + 1])
+        m2 = max(m2, z[k + 2])
+        m3 = max(m3, z[k + 3])
+        k += 4
+    for i in range(k, K):
+        m0 = max(m0, z[i])
+    m = max(max(m0, m1), max(m2, m3)) / tau
+    for k in range(K):
+        buf[k] = z[k] / tau - m
+    _exp_into(buf, ebuf, bits, K)
+    c = 0.0
+    for k in range(K):  # cumulative sums in order, as numpy's cumsum
+        c = c + ebuf[k]
+        buf[k] = c
+    thr = u * c
+    n = 0
+    for k in range(K):  # the cumulative sums never decrease: count those below the threshold
+        if buf[k] < thr:
+            n += 1
+        else:
+            break
+    return n if n < K - 1 else K - 1
+
+
+@njit(cache=True, error_model="numpy")
+def _update(v, w, unit, y, z, k, r, lr):
+    """network.QNetwork.update for one row: Eqs. (4)-(5), both from the weights at time t."""
+    delta = lr * (r - z[k])
+    for j in range(y.shape[0]):
+        wk = w[j, k]
+        w[j, k] = wk + delta * y[j]
+        v[unit, j] = v[unit, j] + delta * wk * y[j] * (1.0 - y[j])
+
+
+@njit(parallel=True, cache=True, nogil=True, error_model="numpy")
+def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
+                unit0, dist, u, noise, needed, unit_post, lat_y, lat_pos, lat_f,
+                fpar, ipar, reach_val, walk_steps, walk_cm, walk_idx, palm, sums):
+    """Train every row for the chunk's steps ``c_lo <= c < c_hi`` (step time t = t_chunk + c + 1).
+
+    Shapes (R rows, C chunk steps, K / Kw actions, H / Hw hidden units, J jobs):
+    ``rv`` (R, n_in, H), ``rw`` (R, H, K), ``wv``/``ww`` likewise for the walking net (ignored
+    unless ``has_walk``); ``unit0``, ``dist``, ``noise``, ``needed`` (R, C); ``u`` (R, C, draws)
+    the chunk's uniforms (column 2 the reach action's, 4 the walk action's); ``unit_post``
+    (R, C, Kw); ``fpar`` (J, N_FPAR), ``ipar`` (J, N_IPAR);
+    ``reach_val`` (J, K) reach actions (cm); ``walk_steps``/``walk_cm``/``walk_idx`` (J, Kw):
+    steps, advance (cm) and measured-table index of each walk action; ``palm`` (B, n_steps, K, L, 3)
+    the measured bodies' palm tables over their lateral grids; ``lat_y``, ``lat_pos``, ``lat_f``
+    (R, C) the ball's lateral offset and where it falls in the row's lateral grid; ``sums`` (R, 4) the chunk's running sums of reach reward,
+    reach error, walk reward and walk hits (updated in place, as are the weights).
+    """
+    R = rv.shape[0]
+    H = rv.shape[2]
+    K = rw.shape[2]
+    Hw = wv.shape[2]
+    Kw = ww.shape[2]
+    for r in prange(R):
+        j = row_job[r]
+        y = np.empty(H)
+        z = np.empty(K)
+        buf = np.empty(K)
+        yw = np.empty(Hw)
+        zw = np.empty(Kw)
+        bufw = np.empty(Kw)
+        eb = np.empty(K)
+        bits = np.empty(K, np.int64)
+        ebw = np.empty(Kw)
+        bitsw = np.empty(Kw, np.int64)
+        tau0, nu_tau, floor = fpar[j, F_TAU0], fpar[j, F_NU_TAU], fpar[j, F_FLOOR]
+        lr0, nu_lr, radius, bin_r = fpar[j, F_LR0], fpar[j, F_NU_LR], fpar[j, F_RADIUS], fpar[j, F_BIN]
+        wtau0, wnu_tau, wfloor = fpar[j, W_TAU0], fpar[j, W_NU_TAU], fpar[j, W_FLOOR]
+        wlr0, wnu_lr, wradius, wbin = fpar[j, W_LR0], fpar[j, W_NU_LR], fpar[j, W_RADIUS], fpar[j, W_BIN]
+        woffset, arm, below = fpar[j, W_OFFSET], fpar[j, F_ARM], fpar[j, F_BELOW]
+        reading, wreading, binned = ipar[j, I_READING], ipar[j, I_WREADING], ipar[j, I_BINNED]
+        post_walk, walk_reward_mode = ipar[j, I_POST_WALK], ipar[j, I_WALK_REWARD]
+        kind, b, t0, nlat = ipar[j, I_BODY_KIND], ipar[j, I_BODY], ipar[j, I_T0], ipar[j, I_NLAT]
+        v_r = rv[r]
+        w_r = rw[r]
+        v_w = wv[r]
+        w_w = ww[r]
+        for c in range(c_lo, c_hi):
+            t = t_chunk + c + 1
+            u0 = unit0[r, c]
+            n = 0
+            wcm = 0.0
+            widx = 0
+            ur = u0
+            tw_lr = 0.0
+            if has_walk:
+                tw_tau = _temperature(t, wtau0, wnu_tau, wfloor)
+                tw_lr = _learning_rate(t, wlr0, wnu_lr)
+                _hidden(v_w, u0, yw)
+                _q_values(w_w, yw, zw)
+                n = _sample(zw, tw_tau, u[r, c, 4], bufw, ebw, bitsw)
+                if post_walk == 1:
+                    ur = unit_post[r, c, n]
+                wcm = walk_cm[j, n]
+                widx = walk_idx[j, n]
+            tr_t = t0 + t
+            _hidden(v_r, ur, y)
+            _q_values(w_r, y, z)
+            k = _sample(z, _temperature(tr_t, tau0, nu_tau, floor), u[r, c, 2], buf, eb, bits)
+            dd = dist[r, c]
+            if kind == BODY_ANALYTIC:
+                tgt = reach_val[j, k]
+                p = arm if arm < tgt else tgt  # np.minimum(target, arm)
+                p = p + noise[r, c]
+                err_cm = abs(p - (dd - wcm))
+            else:  # |palm(n, k, y) - (d, y, -below)|, the palm interpolated in y (bodies._hand_error)
+                if nlat == 1:
+                    p0 = palm[b, widx, k, 0, 0]
+                    p1 = palm[b, widx, k, 0, 1]
+                    p2 = palm[b, widx, k, 0, 2]
+                else:
+                    lp = lat_pos[r, c]
+                    f = lat_f[r, c]
+                    g = 1.0 - f
+                    p0 = g * palm[b, widx, k, lp, 0] + f * palm[b, widx, k, lp + 1, 0]
+                    p1 = g * palm[b, widx, k, lp, 1] + f * palm[b, widx, k, lp + 1, 1]
+                    p2 = g * palm[b, widx, k, lp, 2] + f * palm[b, widx, k, lp + 1, 2]
+                e0 = p0 - dd
+                e1 = p1 - lat_y[r, c]
+                e2 = p2 + below
+                err_cm = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+            err = err_cm / bin_r
+            if binned == 1:
+                err = np.rint(err)
+            rew = _reward(err, radius, reading)
+            _update(v_r, w_r, ur, y, z, k, rew, _learning_rate(tr_t, lr0, nu_lr))
+            sums[r, 0] += rew
+            sums[r, 1] += err_cm
+            if has_walk:
+                need = needed[r, c]
+                if walk_reward_mode == 0:
+                    rw_ = _reward(abs(walk_steps[j, n] - need) / wbin, wradius, wreading)
+                else:
+                    rw_ = rew
+                _update(v_w, w_w, u0, yw, zw, n, rw_, tw_lr)
+                sums[r, 2] += rw_
+                if n == need - woffset:
+                    sums[r, 3] += 1.0
