@@ -41,6 +41,10 @@ class RunSpec:
     robot_trials: int = 160
     presentation_jitter_cm: float = 1.0  # lateral placement jitter of the test ball (seeded)
     fast_training: bool = False  # quick mode: 10x fewer training steps (labelled in outputs)
+    # Walking enabled: execute every presentation's commands in PyBullet (True), or take their
+    # outcome from the training body (False: the robustness design's 64 readings, whose commands
+    # would cost minutes; the executed runs measure how well the two agree).
+    execute_walking: bool = True
 
     def __post_init__(self):
         if len(self.seeds) < 1:
@@ -265,7 +269,8 @@ def evaluate(cfg: ReplicationConfig, spec: RunSpec, source, robot_data, wtable, 
     est = pres["estimate_cm"]
     dec1 = decide_to_reach(cfg, trained.reach_exp1, est, seed_rngs(seeds, "test_exp1"))
     dec2 = decide_to_reach(cfg, trained.reach_exp2, est, seed_rngs(seeds, "test_exp2"))
-    walking = walking_enabled_test(cfg, trained, source, pres, wtable, cache_dir, progress)
+    walking = walking_enabled_test(cfg, trained, source, pres, wtable if spec.execute_walking else None,
+                                   cache_dir, progress)
 
     traj = trajectory(cfg, trained, est, estimate_scale(source))
     return build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walking, traj,

@@ -346,7 +346,7 @@ def fig_walking_enabled(results: dict):
 
 
 def fig_trajectory(results: dict, study2: dict):
-    """Beyond the paper: walking-blocked reach rates at 21/23/26 cm and the border along Exp. 2's
+    """Beyond the paper: walking-blocked reach rates at the border and far distances and the border along Exp. 2's
     training (the model's developmental trajectory), beside the infants' far-reach rates."""
     tr = results["trajectory"]
     x = np.asarray(tr["exp2_steps"], float)
@@ -355,9 +355,10 @@ def fig_trajectory(results: dict, study2: dict):
     m = np.array(tr["reach_percent"]["mean"], float)
     lo = np.array(tr["reach_percent"]["ci95_low"], float)
     hi = np.array(tr["reach_percent"]["ci95_high"], float)
-    for dist, c in zip((21.0, 23.0, 26.0), (ROBOT_C, EXP2_C, OKABE_ITO[3])):
-        j = d.index(dist)
-        axes[0].plot(x, m[:, j], "o-", ms=3, color=c, label=f"{dist:g} cm")
+    roles = results.get("distance_roles", [])
+    shown = [j for j, r in enumerate(roles) if r in ("border", "far")] or list(range(len(d)))[-3:]
+    for j, c in zip(shown, (ROBOT_C, EXP2_C, OKABE_ITO[3], OKABE_ITO[4], OKABE_ITO[5])):
+        axes[0].plot(x, m[:, j], "o-", ms=3, color=c, label=f"{d[j]:g} cm")
         axes[0].fill_between(x, lo[:, j], hi[:, j], color=c, alpha=0.2)
     ticks = [0, 1_000, 10_000, 50_000]
     axes[0].set_xscale("symlog", linthresh=1000)

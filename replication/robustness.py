@@ -4,7 +4,10 @@ The sensitivity analysis (:mod:`replication.sensitivity`) changes one choice at 
 can still hang on a combination.  Here the choices that the one-at-a-time sweep and the issue
 tracker found to move Experiment 2's verdicts are crossed in a full two-level factorial
 (:data:`FACTORS`, 2^6 = 64 readings), each reading measured exactly like the base run (same body,
-same protocol, same rules) with :data:`DESIGN_SEEDS` seeds.  For every claim the design reports
+same protocol, same rules) with :data:`DESIGN_SEEDS` seeds -- except that the walking-enabled
+outcome is the training body's prediction, not executed in PyBullet (``RunSpec.execute_walking``:
+executing every reading's commands would cost minutes; every executed run reports how far the
+two agree, ``exp2_walking_enabled.agreement``).  For every claim the design reports
 
 * ``share_same_verdict``: the share of readings whose verdict equals the headline verdict;
 * ``flip_share[field]``: over the 32 pairs of readings that differ in that one field only, the
@@ -83,7 +86,7 @@ def robustness(base_cfg, spec, headline: dict, *, cache_dir=None, progress: bool
 
     n = QUICK_DESIGN_SEEDS if spec.fast_training else DESIGN_SEEDS
     dspec = dataclasses.replace(spec, seeds=tuple(spec.seeds[:n]) if len(spec.seeds) >= n
-                                else tuple(range(n)))
+                                else tuple(range(n)), execute_walking=False)
     readings = design(factors)
     runs = run_many([override(base_cfg, **r) for r in readings], dspec, cache_dir=cache_dir,
                     progress=progress, scheduler=scheduler)

@@ -281,7 +281,7 @@ def walking_enabled_test(cfg: ReplicationConfig, trained, source, pres: dict, wa
                                       for i in range(len(d))]
     else:
         out["hand_error_cm"] = predicted
-        out["executed_in"] = "trial source (the training body; no simulator)"
+        out["executed_in"] = "not executed: the training body's prediction for the chosen commands"
         out["executed_commands"] = 0
         out["body_lateral_cm"] = None
         out["executed_fell"] = False
