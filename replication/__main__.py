@@ -151,7 +151,7 @@ def _infants(args) -> int:
         return 0
     import json
 
-    from .infants.claims_analysis import analyse
+    from .infants.claims_analysis import analyse, json_safe
     from .infants.data import InfantDataError, load_path
 
     try:
@@ -162,8 +162,8 @@ def _infants(args) -> int:
     rows = analyse(studies)
     provenance = {f"study{s}": d.provenance for s, d in studies.items() if d is not None}
     if args.json:
-        keys = ("id", "estimand", "test", "estimate", "ci95", "p", "verdict")
-        print(json.dumps({"data": provenance, "claims": [{k: r.get(k) for k in keys} for r in rows]},
+        keys = ("id", "estimand", "test", "estimate", "ci95", "p", "verdict", "exclusions")
+        print(json.dumps(json_safe({"data": provenance, "claims": [{k: r.get(k) for k in keys} for r in rows]}),
                          indent=2, allow_nan=False))
         return 0
     for s, label in provenance.items():
@@ -177,6 +177,8 @@ def _infants(args) -> int:
                                    ", ".join(f"{k} {v:.3g}" for k, v in p.items()))
         print(f"{r['id']:22s} {r['verdict']:15s} estimate {est:>8s}  p {p}")
         print(f"{'':22s} {r['test']}")
+        for e in r.get("exclusions") or ():
+            print(f"{'':22s} excluded: {e}")
     return 0
 
 

@@ -104,7 +104,7 @@ def test_infants_analyse_names_every_effect_claim(tmp_path, layout):
     ids = [c["id"] for c in out["claims"]]
     assert ids == ca.effect_claim_ids()
     for c in out["claims"]:
-        assert set(c) == {"id", "estimand", "test", "estimate", "ci95", "p", "verdict"}
+        assert {"id", "estimand", "test", "estimate", "ci95", "p", "verdict"} <= set(c)
         study = ca.STUDY_OF[c["id"]]
         absent = (layout == "study1_only" and study == 2) or (layout == "study2_only" and study == 1)
         assert (c["verdict"] == "untestable") == absent
@@ -128,3 +128,33 @@ def test_separated_data_get_a_labelled_finite_answer(tmp_path):
     assert s1["mixed"].table is None and "separation" in " ".join(s1["mixed"].notes)
     row = ca.analyse({1: sep, 2: None})[0]
     assert row["id"] == "s1_12m_more" and np.isfinite(row["estimate"]) and 0 < row["p"] <= 1
+
+
+def _edge_file(tmp_path, name, keep):
+    src = data.reconstructed_path(1).read_text().splitlines()
+    p = tmp_path / name
+    p.write_text("\n".join(line for line in src if keep(line)) + "\n")
+    return p
+
+
+@pytest.mark.parametrize("name,keep", [
+    ("no_far.csv", lambda l: not (l.startswith("s1-9m-01,") and l.split(",")[4] in ("47", "60", "70"))),
+    ("no_later.csv", lambda l: not (l.startswith("s1-12m-01,") and l.split(",")[5] in ("1", "2"))),
+    ("only_12m.csv", lambda l: not l.startswith("s1-9m-")),
+])
+def test_analyse_json_exits_0_and_names_every_exclusion(tmp_path, name, keep):
+    """An infant with no far trials (or no later presentations) is a reported exclusion, never a
+    NaN, and `--json` exits 0 on every file the loader accepts."""
+    out = _analyse_cli(_edge_file(tmp_path, name, keep))
+    text = json.dumps(out)
+    assert "NaN" not in text and "Infinity" not in text
+    for c in out["claims"]:
+        for v in (c["estimate"], c["p"]):
+            assert v is None or isinstance(v, (dict, float, int))
+    if name == "no_far.csv":
+        assert any("s1-9m-01: no trials at the unreachable" in e for e in out["claims"][0]["exclusions"])
+    if name == "no_later.csv":
+        pers = next(c for c in out["claims"] if c["id"] == "s1_12m_persistent")
+        assert any("s1-12m-01" in e for e in pers["exclusions"])
+    if name == "only_12m.csv":
+        assert out["claims"][0]["verdict"] == "untestable"

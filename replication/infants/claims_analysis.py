@@ -34,24 +34,41 @@ def unreachable_beyond_cm() -> float:
 
 
 def per_infant(data: InfantData) -> dict:
-    """One row per infant: group labels and far-reach rates (%) overall, first and later trials."""
+    """One row per infant: group labels and far-reach rates (%) overall, first and later trials.
+
+    An infant without far trials is left out and named in ``excluded`` (never a NaN rate); an
+    infant without first or without later far presentations has no ``change`` and is named in
+    ``no_change`` (the change claims leave it out)."""
     far = data["distance_cm"] > unreachable_beyond_cm()
     ids = data["infant_id"]
     out = {k: [] for k in ("infant_id", "age_group", "walking_group", "far", "first", "later", "change")}
+    excluded, no_change = [], []
     for i in dict.fromkeys(ids.tolist()):
         m = (ids == i) & far
         r = data["reached"][m].astype(float)
         t = data["trial_index"][m]
+        if not len(r):
+            excluded.append(f"infant {i}: no trials at the unreachable distances (> {unreachable_beyond_cm():g} cm)")
+            continue
         first = r[t == 0]
         later = r[t > 0]
         out["infant_id"].append(i)
         out["age_group"].append(str(data["age_group"][ids == i][0]))
         out["walking_group"].append(str(data["walking_group"][ids == i][0]))
-        out["far"].append(100 * r.mean() if len(r) else np.nan)
+        out["far"].append(100 * r.mean())
         out["first"].append(100 * first.mean() if len(first) else np.nan)
         out["later"].append(100 * later.mean() if len(later) else np.nan)
-        out["change"].append(out["later"][-1] - out["first"][-1])
-    return {k: np.asarray(v) for k, v in out.items()}
+        out["change"].append(out["later"][-1] - out["first"][-1] if len(first) and len(later) else np.nan)
+        if not (len(first) and len(later)):
+            no_change.append(f"infant {i}: no {'first' if not len(first) else 'later'} presentation "
+                             "of an unreachable distance (left out of the change claims)")
+    res = {k: np.asarray(v, dtype=object if k in ("infant_id", "age_group", "walking_group") else float)
+           for k, v in out.items()}
+    for k in ("infant_id", "age_group", "walking_group"):
+        res[k] = np.asarray([str(x) for x in out[k]], dtype=str) if out[k] else np.asarray([], dtype=str)
+    res["excluded"] = excluded
+    res["no_change"] = no_change
+    return res
 
 
 def _row(cid, test, estimate, ci, p, verdict, **extra):
@@ -173,6 +190,7 @@ def s2_nonwalkers_adjust(p2, rng):
                 n={"non-walkers": int(len(nw)), "walkers": int(len(wk))})
 
 
+CHANGE_CLAIMS = ("s1_12m_persistent", "s2_nonwalkers_adjust")
 STUDY_OF = {"s1_12m_more": 1, "s1_9m_aligned": 1, "s1_12m_persistent": 1, "s2_walkers_more": 2,
             "s2_first_trial": 2, "s2_nonwalkers_adjust": 2}
 _FUNCS = {"s1_12m_more": s1_12m_more, "s1_9m_aligned": s1_9m_aligned, "s1_12m_persistent": s1_12m_persistent,
@@ -197,8 +215,26 @@ def analyse(studies: dict) -> list[dict]:
             continue
         row = _FUNCS[cid](pers[study], np.random.default_rng([SEED, k]))
         row["provenance"] = studies[study].provenance
+        row["exclusions"] = list(pers[study]["excluded"]) + (
+            list(pers[study]["no_change"]) if cid in CHANGE_CLAIMS else [])
         rows.append(row)
     return rows
+
+
+def json_safe(value):
+    """``value`` with every non-finite float replaced by ``None`` (JSON has no NaN or infinity);
+    numpy scalars become Python numbers."""
+    if isinstance(value, dict):
+        return {str(k): json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        return float(value) if np.isfinite(value) else None
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
 
 
 def simulate_null_study(rng: np.random.Generator, n_a: int = 8, n_b: int = 8, distances=(30, 37, 47, 60, 70),
