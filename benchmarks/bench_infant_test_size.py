@@ -1,11 +1,15 @@
-"""Size of the infant tests with 8 infants a group: rejection rates on data with no effect.
+"""Size of every infant claim's tests under every null its claim declares (``null_family`` in
+``data/infants/claims.json``): the rejection rate at alpha = 0.05, with its Monte-Carlo SE.
 
-Prints, for 1,000 simulated Study-1-like data sets (8 vs 8, 5 distances x 3 trials, infant SD 0.8
-on the log-odds scale, no age effect), the rejection rate at alpha = 0.05 of every primary test
-and of the secondary GEE with robust (sandwich) and with bias-reduced covariance.
-Run: ``.venv/bin/python benchmarks/bench_infant_test_size.py [n_sims]``.
+Prints one line per claim and null, ``size CLAIM NULL : p (MC SE s)``, flags any size above
+alpha + 2 MC SE, then the secondary GEE's size with robust (sandwich) and with bias-reduced
+covariance.  The claims' own code runs (vectorised over data sets; permutation tests with 2,000
+seeded Monte-Carlo relabellings).  Exit status 1 if a size exceeds alpha + 2 MC SE.
+Run: ``PYTHONPATH=. .venv/bin/python benchmarks/bench_infant_test_size.py [n_sims (default 2000)]``
+(about two minutes on 2 cores).
 """
 import sys
+import time
 import warnings
 from pathlib import Path
 
@@ -13,7 +17,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from replication.infants.claims_analysis import null_rejection_rates, unreachable_beyond_cm  # noqa: E402
+from replication.infants.claims_analysis import unreachable_beyond_cm  # noqa: E402
+from replication.infants.operating import size_table  # noqa: E402
 
 
 def gee_sizes(rng, n_sims):
@@ -47,8 +52,16 @@ def gee_sizes(rng, n_sims):
 
 
 if __name__ == "__main__":
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 1000
-    for k, v in null_rejection_rates(np.random.default_rng(2024), n).items():
-        print(f"primary  {k:48s} {100 * v:5.1f} %")
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 2000
+    t0 = time.perf_counter()
+    rows = size_table(np.random.default_rng(2024), n)
+    bad = 0
+    for r in rows:
+        flag = "" if r["holds"] else "  EXCEEDS alpha + 2 MC SE"
+        bad += not r["holds"]
+        print(f"size {r['claim']} {r['null']} : {r['size']:.4f} (MC SE {r['mc_se']:.4f}){flag}")
+    print(f"# {len(rows)} nulls x {n} data sets in {time.perf_counter() - t0:.0f} s; "
+          f"{bad} exceed alpha + 2 MC SE")
     for k, v in gee_sizes(np.random.default_rng(7), min(n, 400)).items():
-        print(f"GEE age  {k:48s} {100 * v:5.1f} %")
+        print(f"secondary GEE (age, 8 vs 8) {k} : {v:.4f} (MC SE {np.sqrt(v * (1 - v) / min(n, 400)):.4f})")
+    sys.exit(1 if bad else 0)

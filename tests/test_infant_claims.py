@@ -37,43 +37,114 @@ def test_tost(x, delta, equivalent):
     assert (inference.tost(np.array(x, float), delta)["p"] < 0.05) == equivalent
 
 
-def test_primary_tests_hold_their_size_with_8_infants_a_group():
-    """1,000 data sets with no effect (8 vs 8 / 8 vs 16, 3 far distances x 3 trials)."""
-    rates = ca.null_rejection_rates(np.random.default_rng(2024), n_sims=1000)
-    assert set(rates) and all(v <= 0.06 for v in rates.values()), rates
+def test_every_declared_null_holds_its_level_fast_subset():
+    """The size benchmark's check on a seeded subset (the benchmark runs every null with 2,000)."""
+    from replication.infants import operating
+
+    rows = operating.size_table(np.random.default_rng(2024), 600,
+                                claims=["s1_9m_aligned", "s1_12m_persistent", "s2_first_trial"])
+    assert rows and all(r["size"] <= 0.05 + 2 * r["mc_se"] for r in rows), rows
 
 
-def _pers(far9=None, far12=None, change12=None):
-    n = 8
-    return {"age_group": np.array(["9m"] * n + ["12m"] * n), "walking_group": np.array(["unknown"] * 2 * n),
-            "far": np.r_[far9 if far9 is not None else [5.0] * n, far12 if far12 is not None else [80.0] * n],
-            "change": np.r_[[0.0] * n, change12 if change12 is not None else [0.0] * n],
-            "first": np.full(2 * n, 50.0)}
+def test_studentized_permutation_holds_where_the_raw_difference_does_not():
+    """8 vs 16 infants, equal population means, infant SDs 2 (small group) and 0.5."""
+    from replication.infants import calibrated as cal, operating
+
+    rng = np.random.default_rng(5)
+    a = operating.simulate_group(rng, 1500, 8, {"far": 0.3, "sigma": 2.0})
+    b = operating.simulate_group(rng, 1500, 16, {"far": 0.3, "sigma": 0.5})
+    ra, rb = ca.rate(a["far_k"], a["far_m"]), ca.rate(b["far_k"], b["far_m"])
+    stud = inference.studentized_permutation_test(ra, rb, rng, n_resamples=1000)["p"]
+    tab = cal.group_tables(a["far_m"][0], b["far_m"][0], 0.0, rng, two_sided=True)
+    calp = cal.groups_test(a["far_k"], a["far_m"][0], b["far_k"], b["far_m"][0], rng, tables=tab)["p"]
+    combined = np.mean(np.maximum(stud, calp) < 0.05)
+    assert combined <= 0.05 + 2 * np.sqrt(0.05 * 0.95 / 1500), combined
 
 
-@pytest.mark.parametrize("far9,far12,verdict", [
-    ([0, 10, 5, 0, 10, 5, 0, 10], [80, 90, 70, 85, 95, 75, 80, 90], ca.REPLICATED),
-    ([80, 90, 70, 85, 95, 75, 80, 90], [0, 10, 5, 0, 10, 5, 0, 10], ca.NOT),          # reversed
-    ([50, 52, 48, 50, 51, 49, 50, 50], [50, 51, 49, 50, 52, 48, 50, 50], ca.NOT),     # equivalent
-    ([0, 100, 0, 100, 20, 80, 40, 60], [10, 100, 0, 90, 40, 90, 30, 70], ca.INCONCLUSIVE),
-])
-def test_group_difference_rule(far9, far12, verdict):
-    r = ca.s1_12m_more(_pers(np.array(far9, float), np.array(far12, float)), RNG())
+def _p(groups, col="age_group"):
+    """A per-infant table from (near reaches of 6, first of 3, later of 6) per infant and group."""
+    rows = [(f"{g}-{j}", g, *c) for g, infants in groups.items() for j, c in enumerate(infants)]
+    n = len(rows)
+    p = {"infant_id": np.array([r[0] for r in rows]),
+         "age_group": np.array([r[1] if col == "age_group" else "12m" for r in rows]),
+         "walking_group": np.array([r[1] if col == "walking_group" else "unknown" for r in rows])}
+    for kind, i, m in (("near", 2, 6), ("first", 3, 3), ("later", 4, 6)):
+        p[f"{kind}_k"], p[f"{kind}_m"] = np.array([r[i] for r in rows]), np.full(n, m)
+    p["far_k"], p["far_m"] = p["first_k"] + p["later_k"], p["first_m"] + p["later_m"]
+    p.update(excluded=[], no_change=[], no_near=[])
+    return p
+
+
+NEVER = [(0, 0, 0)] * 8
+ALWAYS = [(6, 3, 6)] * 8
+HIGH = [(6, 3, 6), (6, 2, 4), (6, 3, 5), (6, 2, 5), (6, 3, 6), (6, 2, 4), (6, 3, 6), (6, 2, 5)]
+LOW_FAR = [(6, 0, 0), (5, 0, 1), (6, 0, 0), (6, 1, 0), (5, 0, 0), (6, 0, 0), (6, 0, 1), (5, 0, 0)]
+MIXED = [(3, 0, 6), (3, 3, 0), (2, 1, 3), (4, 3, 2), (3, 0, 5), (1, 2, 2), (5, 1, 4), (3, 2, 3)]
+SPREAD_A = [(3, 0, 0), (3, 3, 6), (3, 0, 1), (3, 3, 5), (3, 1, 0), (3, 3, 6), (3, 0, 0), (3, 2, 6)]
+SPREAD_B = [(3, 3, 6), (3, 0, 1), (3, 3, 6), (3, 1, 2), (3, 3, 6), (3, 0, 0), (3, 3, 6), (3, 2, 3)]
+NEAR_BOUNDARY = [(4, 0, 2), (3, 1, 0), (5, 0, 4), (2, 2, 1), (4, 0, 0), (3, 1, 3), (5, 0, 1), (4, 2, 2)]
+DECLINE = [(6, 3, 0), (6, 3, 1), (6, 2, 0), (6, 3, 1), (6, 3, 0), (6, 2, 0), (6, 3, 0), (6, 3, 1)]
+
+
+def _verdict(cid, groups, col="age_group"):
+    return ca.analyse_claim(cid, _p(groups, col), RNG())
+
+
+@pytest.mark.parametrize("g9,g12,verdict", [
+    (LOW_FAR, HIGH, ca.REPLICATED), (HIGH, LOW_FAR, ca.NOT), (HIGH * 2, HIGH * 2, ca.NOT),  # equivalent
+    (SPREAD_A, SPREAD_B, ca.INCONCLUSIVE)])
+def test_group_difference_rule(g9, g12, verdict):
+    assert _verdict("s1_12m_more", {"9m": g9, "12m": g12})["verdict"] == verdict
+
+
+@pytest.mark.parametrize("g9,verdict", [
+    (LOW_FAR, ca.REPLICATED), (HIGH, ca.NOT),
+    (NEVER, ca.NOT),  # never reaching is not "aligned": the near rate is far below 50 %
+    (NEAR_BOUNDARY, ca.INCONCLUSIVE)])
+def test_alignment_rule(g9, verdict):
+    assert _verdict("s1_9m_aligned", {"9m": g9, "12m": HIGH})["verdict"] == verdict
+
+
+@pytest.mark.parametrize("g12,verdict", [
+    (HIGH * 2, ca.REPLICATED), (ALWAYS, ca.REPLICATED), (DECLINE, ca.NOT),
+    (NEVER, ca.NOT),  # never reaching is not "persistently reaching", though nothing changes
+    (MIXED, ca.INCONCLUSIVE)])
+def test_persistence_needs_reaching_and_equivalence_not_a_large_p(g12, verdict):
+    r = _verdict("s1_12m_persistent", {"9m": HIGH, "12m": g12})
+    assert r["verdict"] == verdict
+    assert all(0 < v <= 1 for v in r["p_values"].values())  # never p = 0, even with zero spread
+
+
+@pytest.mark.parametrize("infants,verdict", [
+    (HIGH * 3, ca.REPLICATED), (LOW_FAR * 3, ca.NOT), (HIGH[:4] + LOW_FAR[:4], ca.INCONCLUSIVE)])
+def test_most_infants_is_a_share_of_infants(infants, verdict):
+    groups = {"non_walker": infants[:len(infants) // 3], "walker_with_help": infants[len(infants) // 3:]}
+    assert _verdict("s2_first_trial", groups, "walking_group")["verdict"] == verdict
+
+
+def test_a_few_eager_infants_do_not_make_most():
+    """7 of 16 infants reach on every first presentation, 9 on one of three: the mean first-
+    presentation rate is 62 % (above one half), but only 44 % of the infants reached on most."""
+    infants = [(6, 3, 6)] * 7 + [(6, 1, 2)] * 9
+    r = _verdict("s2_first_trial", {"non_walker": infants[:8], "walker_with_help": infants[8:]}, "walking_group")
+    assert r["estimate"] == pytest.approx(100 * 7 / 16) and r["verdict"] == ca.INCONCLUSIVE
+
+
+@pytest.mark.parametrize("nw,wk,verdict", [
+    (DECLINE * 2, HIGH * 2, ca.REPLICATED), (HIGH * 2, HIGH * 2, ca.NOT),  # non-walkers do not change
+    (DECLINE, NEVER * 2, ca.NOT),  # walkers who never reach did not "keep reaching"
+    (MIXED, MIXED * 2, ca.INCONCLUSIVE)])
+def test_adjustment_rule(nw, wk, verdict):
+    r = _verdict("s2_nonwalkers_adjust", {"non_walker": nw, "independent_walker": wk}, "walking_group")
     assert r["verdict"] == verdict
 
 
-@pytest.mark.parametrize("change,verdict", [
-    ([0, 5, -5, 2, -2, 0, 3, -3], ca.REPLICATED), ([-60, -50, -70, -40, -55, -65, -45, -60], ca.NOT),
-    ([-30, 20, -40, 30, -50, 10, 0, -20], ca.INCONCLUSIVE),
-])
-def test_null_claim_needs_equivalence_not_a_large_p(change, verdict):
-    assert ca.s1_12m_persistent(_pers(change12=np.array(change, float)), RNG())["verdict"] == verdict
-
-
-@pytest.mark.parametrize("far9,verdict", [([0] * 8, ca.REPLICATED), ([80] * 8, ca.NOT),
-                                          ([0, 50, 10, 40, 20, 60, 5, 30], ca.INCONCLUSIVE)])
-def test_alignment_rule(far9, verdict):
-    assert ca.s1_9m_aligned(_pers(far9=np.array(far9, float)), RNG())["verdict"] == verdict
+def test_untestable_rows_say_why_and_tiny_designs_report_the_smallest_p():
+    r = _verdict("s1_12m_more", {"9m": HIGH[:1], "12m": HIGH})
+    assert r["verdict"] == ca.UNTESTABLE and "at least 2" in r["reason"]
+    r = _verdict("s2_first_trial", {"non_walker": HIGH[:2], "walker_with_help": HIGH[:2]}, "walking_group")
+    assert r["smallest_p"]["share above 50 %"] == pytest.approx(1 / 16)
+    assert any("smallest attainable p" in n for n in r["notes"])
 
 
 def _csv(tmp_path, name, study):

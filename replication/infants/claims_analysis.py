@@ -1,22 +1,30 @@
 """The pre-declared test of every infant effect claim, turned into a verdict by its stated rule.
 
-The estimand, primary test, smallest effect of interest and rule of each claim are declared in
-``data/infants/claims.json`` (``preregistration``) and implemented here, one function per claim.
-All primary tests work on one number per infant (:mod:`.inference`), so their size holds with 8
-infants a group (checked by simulation: :func:`null_rejection_rates`).  Verdicts are
-``replicated``, ``not replicated``, ``inconclusive``, or ``untestable`` (no data for the claim's
-study).  On reconstructed data the verdicts illustrate the pipeline and are labelled so.
+The estimand, primary test(s), smallest effect of interest, rule and null family of each claim
+are declared in ``data/infants/claims.json`` (``preregistration``, ``null_family``) and
+implemented here, one function per claim.  Every test works on per-infant counts (the infant is
+the unit of analysis): group differences by a studentized permutation test combined with a test
+calibrated on the bounded rate scale (:mod:`.calibrated`), rates against a fixed value and
+changes (including equivalence, TOST) by calibrated tests, "most infants" by an exact binomial
+test on the share of infants.  Each claim's core works on D simulated data sets at once, so the
+size benchmark and the verdict operating characteristics (:mod:`.operating`) run the very code
+a lab's file runs.  Verdicts are ``replicated``, ``not replicated``, ``inconclusive``, or
+``untestable`` (with a reason).  On reconstructed data the verdicts illustrate the pipeline and
+are labelled so.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from . import calibrated as cal
 from . import inference
 from .data import InfantData, claims_document
 
 REPLICATED, NOT, INCONCLUSIVE, UNTESTABLE = "replicated", "not replicated", "inconclusive", "untestable"
+VERDICTS = (REPLICATED, NOT, INCONCLUSIVE)
 WALKERS = ("walker_with_help", "independent_walker")
 SEED = 20120901  # the Monte-Carlo tests' and bootstraps' fixed seed (results are reproducible)
+KINDS = ("near", "far", "first", "later")
 
 
 def _prereg(cid: str) -> dict:
@@ -34,168 +42,339 @@ def unreachable_beyond_cm() -> float:
 
 
 def per_infant(data: InfantData) -> dict:
-    """One row per infant: group labels and far-reach rates (%) overall, first and later trials.
+    """One row per infant: group labels and reach counts per presentation kind.
 
-    An infant without far trials is left out and named in ``excluded`` (never a NaN rate); an
-    infant without first or without later far presentations has no ``change`` and is named in
-    ``no_change`` (the change claims leave it out)."""
-    far = data["distance_cm"] > unreachable_beyond_cm()
+    ``<kind>_k`` / ``<kind>_m``: reaches / trials at the reachable distances (``near``), at the
+    unreachable ones (``far``), and at the first (``first``, trial_index 0) and later presentations
+    (``later``) of the unreachable ones.  An infant without far trials is left out and named in
+    ``excluded`` (never a NaN rate); an infant without first or without later far presentations
+    is named in ``no_change`` (the change tests leave it out), one without near trials in
+    ``no_near``."""
+    lim = unreachable_beyond_cm()
+    far = data["distance_cm"] > lim
     ids = data["infant_id"]
-    out = {k: [] for k in ("infant_id", "age_group", "walking_group", "far", "first", "later", "change")}
-    excluded, no_change = [], []
+    out = {k: [] for k in ("infant_id", "age_group", "walking_group",
+                           *[f"{kind}_{x}" for kind in KINDS for x in "km"])}
+    excluded, no_change, no_near = [], [], []
     for i in dict.fromkeys(ids.tolist()):
-        m = (ids == i) & far
-        r = data["reached"][m].astype(float)
-        t = data["trial_index"][m]
-        if not len(r):
-            excluded.append(f"infant {i}: no trials at the unreachable distances (> {unreachable_beyond_cm():g} cm)")
+        mine = ids == i
+        r, t = data["reached"].astype(int), data["trial_index"]
+        sel = {"near": mine & ~far, "far": mine & far, "first": mine & far & (t == 0),
+               "later": mine & far & (t > 0)}
+        if not sel["far"].any():
+            excluded.append(f"infant {i}: no trials at the unreachable distances (> {lim:g} cm), left out")
             continue
-        first = r[t == 0]
-        later = r[t > 0]
-        out["infant_id"].append(i)
-        out["age_group"].append(str(data["age_group"][ids == i][0]))
-        out["walking_group"].append(str(data["walking_group"][ids == i][0]))
-        out["far"].append(100 * r.mean())
-        out["first"].append(100 * first.mean() if len(first) else np.nan)
-        out["later"].append(100 * later.mean() if len(later) else np.nan)
-        out["change"].append(out["later"][-1] - out["first"][-1] if len(first) and len(later) else np.nan)
-        if not (len(first) and len(later)):
-            no_change.append(f"infant {i}: no {'first' if not len(first) else 'later'} presentation "
-                             "of an unreachable distance (left out of the change claims)")
-    res = {k: np.asarray(v, dtype=object if k in ("infant_id", "age_group", "walking_group") else float)
+        out["infant_id"].append(str(i))
+        out["age_group"].append(str(data["age_group"][mine][0]))
+        out["walking_group"].append(str(data["walking_group"][mine][0]))
+        for kind, m in sel.items():
+            out[f"{kind}_k"].append(int(r[m].sum()))
+            out[f"{kind}_m"].append(int(m.sum()))
+        if not (sel["first"].any() and sel["later"].any()):
+            no_change.append(f"infant {i}: no {'first' if not sel['first'].any() else 'later'} presentation "
+                             "of an unreachable distance (left out of the change tests)")
+        if not sel["near"].any():
+            no_near.append(f"infant {i}: no trials at the reachable distances (left out of the near test)")
+    res = {k: np.asarray(v, dtype=str if k in ("infant_id", "age_group", "walking_group") else int)
            for k, v in out.items()}
-    for k in ("infant_id", "age_group", "walking_group"):
-        res[k] = np.asarray([str(x) for x in out[k]], dtype=str) if out[k] else np.asarray([], dtype=str)
-    res["excluded"] = excluded
-    res["no_change"] = no_change
+    res.update(excluded=excluded, no_change=no_change, no_near=no_near)
     return res
 
 
-def _row(cid, test, estimate, ci, p, verdict, **extra):
+def rate(k, m):
+    """Per-infant rate (%) from counts."""
+    return 100.0 * np.asarray(k, float) / np.asarray(m, float)
+
+
+def _pick(p, mask, kinds=KINDS):
+    """The count arrays of the infants in ``mask`` (shape (1, n): one data set)."""
+    return {f"{kd}_{x}": p[f"{kd}_{x}"][mask][None, :] for kd in kinds for x in "km"}
+
+
+# --- the claims' cores: D data sets of one design at once ------------------------------------------
+# Each core takes the groups' count arrays (D, n) and the claim's null tables and returns the
+# estimates, every p-value the verdict uses, and the verdict (an index into VERDICTS) per data set.
+
+def _design(g: dict, kind: str) -> np.ndarray:
+    return np.asarray(g[f"{kind}_m"][0], int)
+
+
+def tables_difference(ga, gb, rng, delta):
+    ma, mb = _design(ga, "far"), _design(gb, "far")
+    return {"cal": cal.group_tables(ma, mb, 0.0, rng, two_sided=True),
+            "eq": (cal.group_tables(ma, mb, -delta, rng), cal.group_tables(ma, mb, delta, rng))}
+
+
+def core_difference(ga, gb, tables, rng, alpha, delta, n_resamples=20_000, max_exact=inference.MAX_EXACT):
+    """Group claims: b reaches more than a.  Difference test: the larger of a studentized
+    permutation p and a calibrated Welch p (valid if either's assumptions hold); equivalence:
+    calibrated Welch TOST."""
+    a, b = rate(ga["far_k"], ga["far_m"]), rate(gb["far_k"], gb["far_m"])
+    perm = inference.studentized_permutation_test(a, b, rng, n_resamples=n_resamples, max_exact=max_exact)
+    cw = cal.groups_test(ga["far_k"], _design(ga, "far"), gb["far_k"], _design(gb, "far"), rng,
+                         tables=tables["cal"])
+    eq = cal.tost_groups(ga["far_k"], _design(ga, "far"), gb["far_k"], _design(gb, "far"), delta, rng,
+                         tables=tables["eq"])
+    p = np.maximum(np.atleast_1d(perm["p"]), np.atleast_1d(cw["p"]))
+    est = b.mean(axis=-1) - a.mean(axis=-1)
+    v = np.where((est > 0) & (p < alpha), 0, np.where(((est < 0) & (p < alpha)) | (eq["p"] < alpha), 1, 2))
+    return {"estimate": est, "p": {"difference": p, "equivalence": np.atleast_1d(eq["p"])}, "verdict": v,
+            "methods": {"difference": f"larger p of: {perm['method']}; {cw['method']}",
+                        "equivalence": eq["method"]},
+            "smallest_p": {"difference": max(perm["smallest_p"], cw["smallest_p"]),
+                           "equivalence": eq["smallest_p"]}}
+
+
+def tables_mean(g, kind, ref, rng):
+    return cal.mean_tables(_design(g, kind), ref, rng)
+
+
+def _mean_both(g, kind, ref, tab, rng):
+    lo = cal.mean_test(g[f"{kind}_k"], _design(g, kind), ref, "less", rng, tables=tab)
+    hi = cal.mean_test(g[f"{kind}_k"], _design(g, kind), ref, "greater", rng, tables=tab)
+    return lo, hi
+
+
+def tables_change(g, delta, rng):
+    m1, m2 = _design(g, "first"), _design(g, "later")
+    return {"eq": (cal.change_tables(m1, m2, -delta, rng), cal.change_tables(m1, m2, delta, rng)),
+            "dec": cal.change_tables(m1, m2, 0.0, rng)}
+
+
+def _change_tests(g, tabs, delta, rng):
+    args = (g["first_k"], _design(g, "first"), g["later_k"], _design(g, "later"))
+    return (cal.tost_change(*args, delta, rng, tables=tabs["eq"]),
+            cal.decline_test(*args, rng, tables=tabs["dec"]))
+
+
+def share_most(g):
+    """Per infant: reached on more than half of its first presentations of the unreachable
+    distances (a tie counts as not most)."""
+    return 2 * np.asarray(g["first_k"]) > np.asarray(g["first_m"])
+
+
+def core_share(g, alpha, ref=0.5):
+    """"Most infants": exact one-sided binomial tests of the share of infants against ``ref``."""
+    from scipy.stats import binom
+
+    x = share_most(g).sum(axis=-1)
+    n = g["first_k"].shape[-1]
+    p_gt = binom.sf(x - 1, n, ref)
+    p_lt = binom.cdf(x, n, ref)
+    share = 100.0 * x / n
+    v = np.where(p_gt < alpha, 0, np.where(p_lt < alpha, 1, 2))
+    return {"estimate": share, "p": {"share above 50 %": p_gt, "share below 50 %": p_lt}, "verdict": v,
+            "methods": {"share above 50 %": f"exact one-sided binomial test of the share of infants vs {100 * ref:g} %"},
+            "smallest_p": {"share above 50 %": float(ref ** n)}}
+
+
+def core_aligned(g, gn, tabs, rng, alpha, far_ref, near_ref):
+    """9-month-olds aligned: they reach where contact is possible (near rate > ``near_ref``) and
+    rarely where it is not (far rate < ``far_ref``); both at alpha (intersection-union test)."""
+    far_lo, far_hi = _mean_both(g, "far", far_ref, tabs["far"], rng)
+    near_lo, near_hi = _mean_both(gn, "near", near_ref, tabs["near"], rng)
+    ps = {f"far below {far_ref:g} %": far_lo["p"], f"near above {near_ref:g} %": near_hi["p"],
+          f"far above {far_ref:g} %": far_hi["p"], f"near below {near_ref:g} %": near_lo["p"]}
+    ps = {k: np.atleast_1d(v) for k, v in ps.items()}
+    rep = (ps[f"far below {far_ref:g} %"] < alpha) & (ps[f"near above {near_ref:g} %"] < alpha)
+    neg = (ps[f"far above {far_ref:g} %"] < alpha) | (ps[f"near below {near_ref:g} %"] < alpha)
+    return {"estimate": {"far rate (%)": np.atleast_1d(far_lo["estimate"]),
+                         "near rate (%)": np.atleast_1d(near_lo["estimate"])},
+            "p": ps, "primary_p": np.maximum(ps[f"far below {far_ref:g} %"], ps[f"near above {near_ref:g} %"]),
+            "verdict": np.where(rep, 0, np.where(neg, 1, 2)),
+            "methods": {"far": far_lo["method"], "near": near_lo["method"]},
+            "smallest_p": {"far below": far_lo["smallest_p"], "near above": near_hi["smallest_p"]}}
+
+
+def core_persistent(g, gc, tabs, rng, alpha, reach_ref, delta):
+    """12-month-olds persistent: they reach to the unreachable distances on most trials (far rate >
+    ``reach_ref``) and their rate does not change by ``delta`` or more from the first to later
+    presentations (TOST); not replicated: a decline, or a far rate below ``reach_ref``."""
+    r_lo, r_hi = _mean_both(g, "far", reach_ref, tabs["far"], rng)
+    eq, dec = _change_tests(gc, tabs["change"], delta, rng)
+    ps = {f"far above {reach_ref:g} %": r_hi["p"], f"change within +-{delta:g} pp": eq["p"],
+          "decline": dec["p"], f"far below {reach_ref:g} %": r_lo["p"]}
+    ps = {k: np.atleast_1d(v) for k, v in ps.items()}
+    rep = (ps[f"far above {reach_ref:g} %"] < alpha) & (ps[f"change within +-{delta:g} pp"] < alpha)
+    neg = (ps["decline"] < alpha) | (ps[f"far below {reach_ref:g} %"] < alpha)
+    return {"estimate": {"far rate (%)": np.atleast_1d(r_lo["estimate"]),
+                         "change (pp)": np.atleast_1d(eq["estimate"])},
+            "p": ps, "primary_p": np.maximum(ps[f"far above {reach_ref:g} %"], ps[f"change within +-{delta:g} pp"]),
+            "verdict": np.where(rep, 0, np.where(neg, 1, 2)),
+            "methods": {"far": r_lo["method"], "change": eq["method"], "decline": dec["method"]},
+            "smallest_p": {"far above": r_hi["smallest_p"], "equivalence": eq["smallest_p"]}}
+
+
+def core_adjust(gnw, gwk, tabs, rng, alpha, reach_ref, delta):
+    """Non-walkers decline from the first to later presentations; walkers keep reaching (later
+    far rate > ``reach_ref``) without a change of ``delta`` or more (TOST)."""
+    nw_eq, nw_dec = _change_tests(gnw, tabs["nw"], delta, rng)
+    wk_eq, wk_dec = _change_tests(gwk, tabs["wk"], delta, rng)
+    wr_lo, wr_hi = _mean_both(gwk, "later", reach_ref, tabs["wk_later"], rng)
+    ps = {"non-walkers decline": nw_dec["p"], f"walkers change within +-{delta:g} pp": wk_eq["p"],
+          f"walkers later rate above {reach_ref:g} %": wr_hi["p"],
+          f"non-walkers change within +-{delta:g} pp": nw_eq["p"], "walkers decline": wk_dec["p"],
+          f"walkers later rate below {reach_ref:g} %": wr_lo["p"]}
+    ps = {k: np.atleast_1d(v) for k, v in ps.items()}
+    keys = list(ps)
+    rep = (ps[keys[0]] < alpha) & (ps[keys[1]] < alpha) & (ps[keys[2]] < alpha)
+    neg = (ps[keys[3]] < alpha) | (ps[keys[4]] < alpha) | (ps[keys[5]] < alpha)
+    return {"estimate": {"non-walkers change (pp)": np.atleast_1d(nw_eq["estimate"]),
+                         "walkers change (pp)": np.atleast_1d(wk_eq["estimate"]),
+                         "walkers later rate (%)": np.atleast_1d(wr_lo["estimate"])},
+            "p": ps, "primary_p": np.maximum(np.maximum(ps[keys[0]], ps[keys[1]]), ps[keys[2]]),
+            "verdict": np.where(rep, 0, np.where(neg, 1, 2)),
+            "methods": {"decline": nw_dec["method"], "equivalence": wk_eq["method"], "later rate": wr_lo["method"]},
+            "smallest_p": {"non-walkers decline": nw_dec["smallest_p"], "walkers equivalence": wk_eq["smallest_p"],
+                           "walkers later rate": wr_hi["smallest_p"]}}
+
+
+# --- the claims: which infants, which tables, which core ------------------------------------------
+
+def _groups(cid: str, p: dict) -> tuple[dict, list[str]]:
+    """The claim's groups as count arrays (1, n), and what was left out (named)."""
+    notes = []
+    change_ok = (p["first_m"] > 0) & (p["later_m"] > 0)
+    if cid in ("s1_12m_more", "s1_9m_aligned", "s1_12m_persistent"):
+        g9, g12 = p["age_group"] == "9m", p["age_group"] == "12m"
+        if cid == "s1_12m_more":
+            return {"a": _pick(p, g9), "b": _pick(p, g12)}, notes
+        if cid == "s1_9m_aligned":
+            return {"g": _pick(p, g9), "gn": _pick(p, g9 & (p["near_m"] > 0))}, \
+                [n for n in p["no_near"] if any(n.startswith(f"infant {i}:") for i in p["infant_id"][g9])]
+        return {"g": _pick(p, g12), "gc": _pick(p, g12 & change_ok)}, \
+            [n for n in p["no_change"] if any(n.startswith(f"infant {i}:") for i in p["infant_id"][g12])]
+    wk = np.isin(p["walking_group"], WALKERS)
+    nw = p["walking_group"] == "non_walker"
+    unknown = ~(wk | nw)
+    if unknown.any():
+        notes.append(f"{int(unknown.sum())} Study 2 infant(s) whose walking group is not non-walker or "
+                     f"walker left out of the group claims: {', '.join(p['infant_id'][unknown])}")
+    if cid == "s2_walkers_more":
+        return {"a": _pick(p, nw), "b": _pick(p, wk)}, notes
+    if cid == "s2_first_trial":
+        ok = p["first_m"] > 0
+        return {"g": _pick(p, ok)}, [f"{int((~ok).sum())} infant(s) without a first presentation of an "
+                                      "unreachable distance left out"] if (~ok).any() else []
+    return {"gnw": _pick(p, nw & change_ok), "gwk": _pick(p, wk & change_ok)}, notes + \
+        [n for n in p["no_change"] if any(n.startswith(f"infant {i}:") for i in p["infant_id"][nw | wk])]
+
+
+MIN_INFANTS = 2  # a studentized statistic needs two infants a group
+
+
+def _too_small(cid: str, groups: dict) -> str | None:
+    for name, g in groups.items():
+        n = g["far_k"].shape[-1]
+        if n < (1 if cid == "s2_first_trial" else MIN_INFANTS):
+            label = {"a": "first group", "b": "second group", "g": "group", "gn": "group (near trials)",
+                     "gc": "group (first and later presentations)", "gnw": "non-walkers (first and later)",
+                     "gwk": "walkers (first and later)"}[name]
+            return f"needs at least {MIN_INFANTS} infants in the {label}; has {n}"
+    return None
+
+
+def claim_tables(cid: str, groups: dict, rng: np.random.Generator) -> dict:
+    """The null tables a claim's calibrated tests read (they depend on the design only)."""
     pr = _prereg(cid)
-    return {"id": cid, "estimand": pr["estimand"], "test": test, "estimate": estimate, "ci95": ci,
-            "p": p, "verdict": verdict, "rule": pr["rule"], **extra}
+    d = pr["smallest_effect_pp"]
+    if cid in ("s1_12m_more", "s2_walkers_more"):
+        return tables_difference(groups["a"], groups["b"], rng, d)
+    if cid == "s1_9m_aligned":
+        return {"far": tables_mean(groups["g"], "far", pr["far_reference_pct"], rng),
+                "near": tables_mean(groups["gn"], "near", pr["near_reference_pct"], rng)}
+    if cid == "s1_12m_persistent":
+        return {"far": tables_mean(groups["g"], "far", pr["reach_reference_pct"], rng),
+                "change": tables_change(groups["gc"], d, rng)}
+    if cid == "s2_first_trial":
+        return {}
+    return {"nw": tables_change(groups["gnw"], d, rng), "wk": tables_change(groups["gwk"], d, rng),
+            "wk_later": tables_mean(groups["gwk"], "later", pr["reach_reference_pct"], rng)}
 
 
-def _untestable(cid, why):
-    return _row(cid, _prereg(cid)["primary_test"], None, None, None, UNTESTABLE, reason=why)
-
-
-def _superiority(cid, a, b, rng, n_resamples=20_000):
+def claim_core(cid: str, groups: dict, tables: dict, rng: np.random.Generator, n_resamples: int = 20_000,
+               max_exact: int = inference.MAX_EXACT) -> dict:
+    """The claim's tests and verdict on D data sets (count arrays (D, n) per group)."""
     pr = _prereg(cid)
-    alpha, delta = pr["alpha"], pr["smallest_effect_pp"]
-    perm = inference.permutation_test(a, b, rng, n_resamples=n_resamples)
-    eq = inference.tost(a, delta, y=b)
-    est = perm["estimate"]
-    if est > 0 and perm["p"] < alpha:
-        v = REPLICATED
-    elif (est < 0 and perm["p"] < alpha) or eq["p"] < alpha:
-        v = NOT
-    else:
-        v = INCONCLUSIVE
-    ci = inference.bootstrap_ci(np.concatenate([a, b]), rng, groups=np.r_[np.zeros(len(a)), np.ones(len(b))],
-                                stat=lambda x, y: y.mean(axis=-1) - x.mean(axis=-1))
-    return _row(cid, perm["method"], est, ci, perm["p"], v, equivalence_p=eq["p"],
-                n={"a": int(len(a)), "b": int(len(b))})
+    alpha, d = pr["alpha"], pr["smallest_effect_pp"]
+    if cid in ("s1_12m_more", "s2_walkers_more"):
+        r = core_difference(groups["a"], groups["b"], tables, rng, alpha, d, n_resamples, max_exact)
+        r["primary_p"] = r["p"]["difference"]
+        return r
+    if cid == "s1_9m_aligned":
+        return core_aligned(groups["g"], groups["gn"], tables, rng, alpha, pr["far_reference_pct"],
+                            pr["near_reference_pct"])
+    if cid == "s1_12m_persistent":
+        return core_persistent(groups["g"], groups["gc"], tables, rng, alpha, pr["reach_reference_pct"], d)
+    if cid == "s2_first_trial":
+        r = core_share(groups["g"], alpha)
+        r["primary_p"] = r["p"]["share above 50 %"]
+        return r
+    return core_adjust(groups["gnw"], groups["gwk"], tables, rng, alpha, pr["reach_reference_pct"], d)
 
 
-def s1_12m_more(p1, rng):
-    a = p1["far"][p1["age_group"] == "9m"]
-    b = p1["far"][p1["age_group"] == "12m"]
-    if len(a) < 2 or len(b) < 2:
-        return _untestable("s1_12m_more", "needs at least 2 infants in each age group")
-    return _superiority("s1_12m_more", a, b, rng)
+def _scalar(v):
+    if isinstance(v, dict):
+        return {k: _scalar(x) for k, x in v.items()}
+    a = np.asarray(v)
+    return float(a.ravel()[0]) if a.dtype.kind == "f" else (int(a.ravel()[0]) if a.size else None)
 
 
-def s1_9m_aligned(p1, rng):
-    cid = "s1_9m_aligned"
-    x = p1["far"][p1["age_group"] == "9m"]
-    if len(x) < 2:
-        return _untestable(cid, "needs at least 2 nine-month-olds")
+def _intervals(cid: str, groups: dict, rng) -> object:
+    """Cluster-bootstrap intervals of the estimates (per-infant resampling within groups)."""
+    r = lambda g, k: rate(g[f"{k}_k"][0], g[f"{k}_m"][0])  # noqa: E731
+    ci = inference.bootstrap_ci
+    if cid in ("s1_12m_more", "s2_walkers_more"):
+        a, b = r(groups["a"], "far"), r(groups["b"], "far")
+        return ci(np.r_[a, b], rng, groups=np.r_[np.zeros(len(a)), np.ones(len(b))],
+                  stat=lambda x, y: y.mean(axis=-1) - x.mean(axis=-1))
+    if cid == "s1_9m_aligned":
+        return {"far rate (%)": ci(r(groups["g"], "far"), rng), "near rate (%)": ci(r(groups["gn"], "near"), rng)}
+    if cid == "s1_12m_persistent":
+        gc = groups["gc"]
+        return {"far rate (%)": ci(r(groups["g"], "far"), rng), "change (pp)": ci(r(gc, "later") - r(gc, "first"), rng)}
+    if cid == "s2_first_trial":
+        return ci(100.0 * share_most({k: v[0] for k, v in groups["g"].items()}), rng)
+    nw, wk = groups["gnw"], groups["gwk"]
+    return {"non-walkers change (pp)": ci(r(nw, "later") - r(nw, "first"), rng),
+            "walkers change (pp)": ci(r(wk, "later") - r(wk, "first"), rng),
+            "walkers later rate (%)": ci(r(wk, "later"), rng)}
+
+
+def analyse_claim(cid: str, p: dict, rng: np.random.Generator) -> dict:
+    """One claim on one study's per-infant table: estimate, interval, every p, verdict, notes."""
     pr = _prereg(cid)
-    lim = pr["smallest_effect_pp"]
-    less = inference.sign_flip_test(x, lim, rng, alternative="less")
-    more = inference.sign_flip_test(x, lim, rng, alternative="greater")
-    m = float(x.mean())
-    v = REPLICATED if m < lim and less["p"] < pr["alpha"] else NOT if m > lim and more["p"] < pr["alpha"] else INCONCLUSIVE
-    return _row(cid, less["method"] + f", one-sided, against {lim:g} %", m, inference.bootstrap_ci(x, rng),
-                less["p"], v, n={"9m": int(len(x))})
+    groups, notes = _groups(cid, p)
+    why = _too_small(cid, groups)
+    n = {name: int(g["far_k"].shape[-1]) for name, g in groups.items()}
+    if why:
+        return _untestable(cid, why, n=n, notes=notes)
+    tables = claim_tables(cid, groups, rng)
+    r = claim_core(cid, groups, tables, rng)
+    smallest = _scalar(r["smallest_p"])
+    alpha = pr["alpha"]
+    if any(v is not None and v >= alpha for v in smallest.values()):
+        notes.append("with these numbers of infants and trials a test cannot reach p < alpha: smallest "
+                     "attainable p " + "; ".join(f"{k} {v:.3g}" for k, v in smallest.items()))
+    return {"id": cid, "estimand": pr["estimand"], "test": "; ".join(f"{k}: {v}" for k, v in r["methods"].items()),
+            "estimate": _scalar(r["estimate"]), "ci95": _intervals(cid, groups, rng),
+            "p": _scalar(r["primary_p"]), "p_values": _scalar(r["p"]), "verdict": VERDICTS[int(r["verdict"][0])],
+            "rule": pr["rule"], "n": n, "smallest_p": smallest, "notes": notes}
 
 
-def _no_decline(cid, change, rng, label):
+def _untestable(cid, why, n=None, notes=()):
     pr = _prereg(cid)
-    change = change[np.isfinite(change)]
-    eq = inference.tost(change, pr["smallest_effect_pp"])
-    dec = inference.sign_flip_test(change, 0.0, rng, alternative="less")
-    return eq, dec, change
+    return {"id": cid, "estimand": pr["estimand"], "test": pr["primary_test"], "estimate": None, "ci95": None,
+            "p": None, "p_values": None, "verdict": UNTESTABLE, "rule": pr["rule"], "reason": why,
+            "n": n or {}, "smallest_p": None, "notes": list(notes)}
 
 
-def s1_12m_persistent(p1, rng):
-    cid = "s1_12m_persistent"
-    ch = p1["change"][p1["age_group"] == "12m"]
-    if np.sum(np.isfinite(ch)) < 2:
-        return _untestable(cid, "needs at least 2 twelve-month-olds with first and later presentations")
-    eq, dec, ch = _no_decline(cid, ch, rng, "12m")
-    alpha = _prereg(cid)["alpha"]
-    v = REPLICATED if eq["p"] < alpha else NOT if (dec["estimate"] < 0 and dec["p"] < alpha) else INCONCLUSIVE
-    return _row(cid, eq["method"], float(ch.mean()), inference.bootstrap_ci(ch, rng), eq["p"], v,
-                decline_p=dec["p"], n={"12m": int(len(ch))})
-
-
-def s2_walkers_more(p2, rng):
-    walk = np.isin(p2["walking_group"], WALKERS)
-    a, b = p2["far"][p2["walking_group"] == "non_walker"], p2["far"][walk]
-    if len(a) < 2 or len(b) < 2:
-        return _untestable("s2_walkers_more", "needs at least 2 non-walkers and 2 walkers")
-    return _superiority("s2_walkers_more", a, b, rng)
-
-
-def s2_first_trial(p2, rng):
-    cid = "s2_first_trial"
-    x = p2["first"][np.isfinite(p2["first"])]
-    if len(x) < 2:
-        return _untestable(cid, "needs first presentations of the far distances")
-    alpha = _prereg(cid)["alpha"]
-    gt = inference.sign_flip_test(x, 50.0, rng, alternative="greater")
-    lt = inference.sign_flip_test(x, 50.0, rng, alternative="less")
-    m = float(x.mean())
-    v = REPLICATED if m > 50 and gt["p"] < alpha else NOT if m < 50 and lt["p"] < alpha else INCONCLUSIVE
-    return _row(cid, gt["method"] + ", one-sided, against 50 %", m, inference.bootstrap_ci(x, rng), gt["p"], v,
-                n={"infants": int(len(x))})
-
-
-def s2_nonwalkers_adjust(p2, rng):
-    cid = "s2_nonwalkers_adjust"
-    nw = p2["change"][p2["walking_group"] == "non_walker"]
-    wk = p2["change"][np.isin(p2["walking_group"], WALKERS)]
-    nw, wk = nw[np.isfinite(nw)], wk[np.isfinite(wk)]
-    if len(nw) < 2 or len(wk) < 2:
-        return _untestable(cid, "needs non-walkers and walkers with first and later presentations")
-    pr = _prereg(cid)
-    alpha, delta = pr["alpha"], pr["smallest_effect_pp"]
-    nw_dec = inference.sign_flip_test(nw, 0.0, rng, alternative="less")
-    nw_eq = inference.tost(nw, delta)
-    wk_eq = inference.tost(wk, delta)
-    wk_dec = inference.sign_flip_test(wk, 0.0, rng, alternative="less")
-    if nw_dec["p"] < alpha and nw_dec["estimate"] < 0 and wk_eq["p"] < alpha:
-        v = REPLICATED
-    elif nw_eq["p"] < alpha or (wk_dec["p"] < alpha and wk_dec["estimate"] < 0):
-        v = NOT
-    else:
-        v = INCONCLUSIVE
-    return _row(cid, "non-walkers: " + nw_dec["method"] + "; walkers: " + wk_eq["method"],
-                {"non-walkers change (pp)": float(nw.mean()), "walkers change (pp)": float(wk.mean())},
-                {"non-walkers": inference.bootstrap_ci(nw, rng), "walkers": inference.bootstrap_ci(wk, rng)},
-                {"non-walkers decline": nw_dec["p"], "walkers equivalence": wk_eq["p"]}, v,
-                n={"non-walkers": int(len(nw)), "walkers": int(len(wk))})
-
-
-CHANGE_CLAIMS = ("s1_12m_persistent", "s2_nonwalkers_adjust")
 STUDY_OF = {"s1_12m_more": 1, "s1_9m_aligned": 1, "s1_12m_persistent": 1, "s2_walkers_more": 2,
             "s2_first_trial": 2, "s2_nonwalkers_adjust": 2}
-_FUNCS = {"s1_12m_more": s1_12m_more, "s1_9m_aligned": s1_9m_aligned, "s1_12m_persistent": s1_12m_persistent,
-          "s2_walkers_more": s2_walkers_more, "s2_first_trial": s2_first_trial,
-          "s2_nonwalkers_adjust": s2_nonwalkers_adjust}
+GROUP_NAMES = {"s1_12m_more": {"a": "9m", "b": "12m"}, "s1_9m_aligned": {"g": "9m", "gn": "9m with near trials"},
+               "s1_12m_persistent": {"g": "12m", "gc": "12m with first and later presentations"},
+               "s2_walkers_more": {"a": "non-walkers", "b": "walkers"}, "s2_first_trial": {"g": "infants"},
+               "s2_nonwalkers_adjust": {"gnw": "non-walkers", "gwk": "walkers"}}
 
 
 def analyse(studies: dict) -> list[dict]:
@@ -205,7 +384,7 @@ def analyse(studies: dict) -> list[dict]:
     answer does not depend on which other claims run.
     """
     ids = effect_claim_ids()
-    assert set(ids) == set(_FUNCS), "claims.json and the analysis functions disagree"
+    assert set(ids) == set(STUDY_OF), "claims.json and the analysis functions disagree"
     pers = {s: per_infant(d) for s, d in studies.items() if d is not None and len(d)}
     rows = []
     for k, cid in enumerate(ids):
@@ -213,10 +392,10 @@ def analyse(studies: dict) -> list[dict]:
         if study not in pers:
             rows.append(_untestable(cid, f"no Study {study} rows in the data"))
             continue
-        row = _FUNCS[cid](pers[study], np.random.default_rng([SEED, k]))
+        row = analyse_claim(cid, pers[study], np.random.default_rng([SEED, k]))
+        row["n"] = {GROUP_NAMES[cid].get(g, g): v for g, v in row["n"].items()}
         row["provenance"] = studies[study].provenance
-        row["exclusions"] = list(pers[study]["excluded"]) + (
-            list(pers[study]["no_change"]) if cid in CHANGE_CLAIMS else [])
+        row["exclusions"] = list(pers[study]["excluded"]) + row.pop("notes")
         rows.append(row)
     return rows
 
@@ -237,43 +416,9 @@ def json_safe(value):
     return value
 
 
-def simulate_null_study(rng: np.random.Generator, n_a: int = 8, n_b: int = 8, distances=(30, 37, 47, 60, 70),
-                        trials: int = 3, infant_sd: float = 0.8, base_logit: float = 0.0) -> dict:
-    """Per-infant summaries of one data set with no group, trial or first-trial effect.
-
-    Reach log-odds: ``base_logit`` + an infant random intercept; the far distances share it (the
-    primary tests use far trials only).  Returns arrays like :func:`per_infant` for two groups.
-    """
-    far = sum(1 for d in distances if d > unreachable_beyond_cm())
-    n = n_a + n_b
-    u = infant_sd * rng.standard_normal(n)
-    p = 1 / (1 + np.exp(-(base_logit + u)))
-    y = rng.random((n, far, trials)) < p[:, None, None]
-    first = 100 * y[:, :, 0].mean(axis=1)
-    later = 100 * y[:, :, 1:].mean(axis=(1, 2))
-    return {"far": 100 * y.mean(axis=(1, 2)), "first": first, "later": later, "change": later - first,
-            "group": np.r_[np.zeros(n_a, int), np.ones(n_b, int)]}
-
-
 def null_rejection_rates(rng: np.random.Generator, n_sims: int = 1000, alpha: float = 0.05) -> dict:
-    """How often each primary test rejects at ``alpha`` on data with no effect (its size)."""
-    hits = {"s1_12m_more (8 vs 8 permutation)": 0, "s2_walkers_more (8 vs 16 permutation)": 0,
-            "s1_12m_persistent decline (sign-flip)": 0, "s2_first_trial vs 50 % (sign-flip)": 0,
-            "s1_9m_aligned vs 25 % (sign-flip, rate 25 %)": 0}
-    for _ in range(n_sims):
-        s = simulate_null_study(rng)
-        g = s["group"]
-        hits["s1_12m_more (8 vs 8 permutation)"] += inference.permutation_test(
-            s["far"][g == 0], s["far"][g == 1], rng)["p"] < alpha
-        s2 = simulate_null_study(rng, 8, 16)
-        g2 = s2["group"]
-        hits["s2_walkers_more (8 vs 16 permutation)"] += inference.permutation_test(
-            s2["far"][g2 == 0], s2["far"][g2 == 1], rng, n_resamples=2000)["p"] < alpha
-        hits["s1_12m_persistent decline (sign-flip)"] += inference.sign_flip_test(
-            s["change"][g == 1], 0.0, rng, alternative="less")["p"] < alpha
-        hits["s2_first_trial vs 50 % (sign-flip)"] += inference.sign_flip_test(
-            s2["first"], 50.0, rng, alternative="greater", n_resamples=2000)["p"] < alpha
-        s9 = simulate_null_study(rng, 8, 0, base_logit=float(np.log(0.25 / 0.75)))
-        hits["s1_9m_aligned vs 25 % (sign-flip, rate 25 %)"] += inference.sign_flip_test(
-            s9["far"], 25.0, rng, alternative="less")["p"] < alpha
-    return {k: v / n_sims for k, v in hits.items()}
+    """Each declared null's rejection rate at alpha, ``{"CLAIM: NULL (test)": rate}`` (the size
+    table of :func:`.operating.size_table` in the shape older callers read)."""
+    from .operating import size_table
+
+    return {f"{r['claim']}: {r['null']} ({r['test']})": r["size"] for r in size_table(rng, n_sims)}

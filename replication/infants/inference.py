@@ -6,7 +6,8 @@ the unit of analysis and clustering is respected by construction:
 
 * :func:`permutation_test` -- difference of group means, exact over all relabellings when there
   are at most ``max_exact`` of them, else a seeded Monte-Carlo sample (with the observed labelling
-  counted, so p >= 1/(B+1));
+  counted, so p >= 1/(B+1)); :func:`studentized_permutation_test` -- the same with Welch's statistic
+  (the primary test of the group claims: valid when the groups' spreads differ);
 * :func:`sign_flip_test` -- one-sample location against a value, exact over sign flips;
 * :func:`tost` -- two one-sided t tests for equivalence within +-delta (null claims);
 * :func:`bootstrap_ci` -- cluster (per-infant) percentile bootstrap, seeded;
@@ -67,10 +68,75 @@ def permutation_test(a, b, rng: np.random.Generator, *, alternative: str = "two-
     return {"estimate": float(obs), "p": _resampling_p(sb - sa, obs, alternative, extra), "method": method}
 
 
+def studentized_permutation_test(a, b, rng: np.random.Generator, *, alternative: str = "two-sided",
+                                 n_resamples: int = 20_000, max_exact: int = MAX_EXACT, chunk: int = 64) -> dict:
+    """Permutation test of Welch's statistic (mean(b) - mean(a)) / SE_Welch on per-infant values.
+
+    Exact under exchangeability (all relabellings when there are at most ``max_exact``, else a
+    seeded Monte-Carlo set with the observed labelling counted) and, because the statistic is
+    studentized, asymptotically valid when the groups' spreads differ (Janssen 1997, Statist.
+    Probab. Lett. 36:9) -- a raw difference of means is not (measured: 10 % at nominal 5 % for
+    8 vs 16 infants with infant SDs 2 and 0.5).  ``a``, ``b``: shape (n,) or (D, n) for D data sets
+    sharing one set of relabellings.  Zero spread in both groups gives an infinite statistic."""
+    from .calibrated import welch
+
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    single = a.ndim == 1
+    a, b = np.atleast_2d(a), np.atleast_2d(b)
+    x = np.concatenate([a, b], axis=1)
+    n, k = x.shape[1], b.shape[1]
+    total = math.comb(n, k)
+    if total <= max_exact:
+        mask = _exact_masks(n, k)
+        method = f"exact studentized permutation (Welch t, {total} relabellings)"
+        extra = 0
+    else:
+        mask = np.zeros((n_resamples, n), bool)
+        perm = np.argsort(rng.random((n_resamples, n)), axis=1)[:, :k]
+        mask[np.arange(n_resamples)[:, None], perm] = True
+        method = f"Monte-Carlo studentized permutation (Welch t, {n_resamples} relabellings, seeded)"
+        extra = 1
+    M = mask.astype(float)
+    obs = welch(a, b)
+    est = b.mean(axis=1) - a.mean(axis=1)
+    p = np.empty(len(x))
+    x = x - x.mean(axis=1, keepdims=True)  # Welch's t is shift-invariant; centring keeps the sums exact
+    for s in range(0, len(x), chunk):
+        xs = x[s:s + chunk]
+        s1b, s2b = xs @ M.T, (xs**2) @ M.T
+        s1a, s2a = xs.sum(1, keepdims=True) - s1b, (xs**2).sum(1, keepdims=True) - s2b
+        mb, ma = s1b / k, s1a / (n - k)
+        vb = np.maximum(s2b - k * mb**2, 0) / (k - 1)
+        va = np.maximum(s2a - (n - k) * ma**2, 0) / (n - k - 1)
+        d = mb - ma
+        se = np.sqrt(va / (n - k) + vb / k)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(se <= 1e-9, np.where(d > 1e-9, np.inf, np.where(d < -1e-9, -np.inf, 0.0)), d / se)
+        o = obs[s:s + chunk, None]
+        eps = np.where(np.isfinite(o), 1e-9 * np.maximum(1.0, np.abs(o)), 0.0)
+        if alternative == "greater":
+            hits = np.sum(t >= o - eps, axis=1)
+        elif alternative == "less":
+            hits = np.sum(t <= o + eps, axis=1)
+        else:
+            hits = np.sum(np.abs(t) >= np.abs(o) - eps, axis=1)
+        p[s:s + chunk] = (hits + extra) / (t.shape[1] + extra)
+    return {"estimate": float(est[0]) if single else est, "p": float(p[0]) if single else p,
+            "method": method, "smallest_p": float(_smallest_two_sided(total, extra, n_resamples, alternative))}
+
+
+def _smallest_two_sided(total, extra, n_resamples, alternative):
+    """The smallest p a permutation test can return (the observed labelling and, two-sided, its
+    mirror image when the groups are of equal size, always count)."""
+    if extra:
+        return 1 / (n_resamples + 1)
+    return (2 if alternative == "two-sided" else 1) / total
+
+
 def _resampling_p(null_stats: np.ndarray, obs: float, alternative: str, extra: int) -> float:
     """The share of resampled statistics at least as extreme as ``obs`` (``extra`` = 1 counts the
     observed arrangement for Monte-Carlo sets, so p >= 1/(B+1)); ties within 1e-12 count."""
-    eps = 1e-12
+    eps = 1e-9 * max(1.0, abs(obs)) if np.isfinite(obs) else 0.0
     if alternative == "greater":
         hits = np.sum(null_stats >= obs - eps)
     elif alternative == "less":

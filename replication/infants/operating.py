@@ -1,0 +1,142 @@
+"""Size and verdict operating characteristics of the infant claims' tests, by simulation.
+
+Both run the claims' own cores (:func:`.claims_analysis.claim_core`) on D simulated data sets
+of one design at once (vectorised), from the null families and operating points each claim
+declares in ``data/infants/claims.json``:
+
+* :func:`size_table` -- for every claim and every declared null, the rejection rate at alpha of
+  the test that null is for, with its Monte-Carlo standard error;
+* :func:`operating_characteristics` -- for every claim, the probability of each verdict when the
+  claim is true at its smallest effect of interest, null, and reversed, at the real design and
+  at 16 and 32 infants a group.
+
+The design of a simulated infant: 2 reachable distances x 3 presentations (``near``), 3
+unreachable distances x 3 presentations, the first of each being the ``first`` presentation
+(3 trials) and the others ``later`` (6 trials) -- the reconstruction's design (trials per
+distance are unpublished).  Infant i's log-odds are ``mu_kind + u_i`` with ``u_i ~ N(0, sigma^2)``
+shared by its kinds; each ``mu_kind`` puts the kind's *population mean* rate at its stated value.
+Every draw comes from the Generator passed in.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.special import expit
+
+from . import calibrated as cal
+from .claims_analysis import (GROUP_NAMES, VERDICTS, _prereg, claim_core, claim_tables, effect_claim_ids)
+from .data import claims_document
+
+TRIALS = {"near": 6, "first": 3, "later": 6}
+DESIGN_N = {"9m": 8, "12m": 8, "non_walker": 8, "walkers": 16, "infants": 24}
+# which simulated group feeds which of a claim's group slots
+SLOTS = {"s1_12m_more": {"a": "9m", "b": "12m"}, "s1_9m_aligned": {"g": "9m", "gn": "9m"},
+         "s1_12m_persistent": {"g": "12m", "gc": "12m"}, "s2_walkers_more": {"a": "non_walker", "b": "walkers"},
+         "s2_first_trial": {"g": "infants"}, "s2_nonwalkers_adjust": {"gnw": "non_walker", "gwk": "walkers"}}
+
+
+def _claim(cid: str) -> dict:
+    return next(c for c in claims_document()["claims"] if c["id"] == cid)
+
+
+def simulate_group(rng: np.random.Generator, D: int, n: int, spec: dict, sigma: float | None = None) -> dict:
+    """Count arrays (D, n) of one group: ``spec`` gives population-mean rates (0-1) ``far`` (first =
+    later), or ``first`` and ``later``, optionally ``near`` (default 0.8), or ``first_share`` (the
+    share of infants reaching on most first presentations), and ``sigma``."""
+    s = float(spec.get("sigma", 1.0 if sigma is None else sigma))
+    first = spec.get("first", spec.get("far"))
+    later = spec.get("later", spec.get("far"))
+    u = s * rng.standard_normal((D, n))
+    out = {}
+    mus = {"near": cal.location(spec.get("near", 0.8), s)}
+    if "first_share" in spec:
+        mus["first"] = mus["later"] = cal.location_for_share(spec["first_share"], s, TRIALS["first"])
+    else:
+        mus["first"], mus["later"] = cal.location(first, s), cal.location(later, s)
+    for kind in ("near", "first", "later"):
+        out[f"{kind}_k"] = rng.binomial(TRIALS[kind], expit(mus[kind] + u))
+        out[f"{kind}_m"] = np.full((D, n), TRIALS[kind])
+    out["far_k"] = out["first_k"] + out["later_k"]
+    out["far_m"] = out["first_m"] + out["later_m"]
+    return out
+
+
+def _simulate(cid, rng, D, groups_spec, n_override=None, sigma=None):
+    sims = {}
+    for gname, spec in groups_spec.items():
+        n = spec.get("n", n_override or DESIGN_N[gname])
+        sims[gname] = simulate_group(rng, D, n, spec, sigma)
+    return {slot: sims[g] for slot, g in SLOTS[cid].items()}
+
+
+def _run(cid, rng, D, groups_spec, n_override=None, sigma=None, n_resamples=2000, cache=None):
+    """Simulate D data sets and run the claim's core; the null tables depend on the design only
+    and are built once per (claim, design) in ``cache``."""
+    groups = _simulate(cid, rng, D, groups_spec, n_override, sigma)
+    key = (cid, tuple((k, g["far_k"].shape[-1]) for k, g in sorted(groups.items())))
+    cache = {} if cache is None else cache
+    if key not in cache:
+        cache[key] = claim_tables(cid, {k: {kk: v[:1] for kk, v in g.items()} for k, g in groups.items()}, rng)
+    return claim_core(cid, groups, cache[key], rng, n_resamples=n_resamples, max_exact=0)
+
+
+def size_table(rng: np.random.Generator, n_sims: int = 2000, claims=None) -> list[dict]:
+    """Every declared null of every claim: the rejection rate at alpha of the test it is for."""
+    alpha = claims_document()["alpha"]
+    rows, cache = [], {}
+    for cid in claims or effect_claim_ids():
+        for null in _claim(cid)["null_family"]["nulls"]:
+            r = _run(cid, rng, n_sims, null["groups"], cache=cache)
+            p = np.asarray(r["p"][null["test"]])
+            size = float(np.mean(p < alpha))
+            se = float(np.sqrt(max(size * (1 - size), alpha * (1 - alpha)) / n_sims))
+            rows.append({"claim": cid, "null": null["name"], "test": null["test"], "size": size, "mc_se": se,
+                         "n_sims": n_sims, "holds": bool(size <= alpha + 2 * se)})
+    return rows
+
+
+def operating_characteristics(rng: np.random.Generator, n_sims: int = 1000, claims=None,
+                              sizes=("design", 16, 32)) -> list[dict]:
+    """P(each verdict) for every claim when true at its smallest effect of interest, null, and
+    reversed, at the real design and at 16 and 32 infants a group (Study 2's walkers: twice the
+    non-walkers, as in the design; ``s2_first_trial``: 24, 48, 96 infants)."""
+    rows, cache = [], {}
+    for cid in claims or effect_claim_ids():
+        op = _claim(cid)["operating_points"]
+        for size in sizes:
+            for point in ("true", "null", "reversed"):
+                spec = {g: {**v, "sigma": v.get("sigma", op["sigma"])} for g, v in op[point].items()}
+                if size != "design":
+                    for g, v in spec.items():
+                        v["n"] = size * DESIGN_N[g] // 8
+                r = _run(cid, rng, n_sims, spec, cache=cache)
+                v = np.asarray(r["verdict"])
+                ns = ", ".join(f"{g} {spec[g].get('n', DESIGN_N[g])}" for g in spec)
+                rows.append({"claim": cid, "infants": ns, "design": "real" if size == "design" else f"{size} a group",
+                             "truth": point, **{VERDICTS[i]: float(np.mean(v == i)) for i in range(3)},
+                             "n_sims": n_sims})
+    return rows
+
+
+def size_report(rng: np.random.Generator, n_sims: int = 2000) -> str:
+    """The benchmark's lines: ``size CLAIM NULL : p (MC SE s)``."""
+    return "\n".join(f"size {r['claim']} {r['null']} : {r['size']:.4f} (MC SE {r['mc_se']:.4f})"
+                     + ("" if r["holds"] else "  EXCEEDS alpha + 2 MC SE") for r in size_table(rng, n_sims))
+
+
+def book_tables(quick: bool = False, cache_dir=None) -> dict:
+    """The statistics chapter's size table and operating characteristics, small enough to compute
+    at build time (the benchmark runs the size table with 2,000 data sets per null), cached by
+    content hash (:func:`replication.cache.cached_json`).  The numbers of data sets are returned
+    with the rows, so the page states them."""
+    from ..cache import cached_json
+
+    n_size, n_oc = (100, 60) if quick else (400, 200)
+
+    def compute():
+        return {"size": size_table(np.random.default_rng([SEED_BOOK, 1]), n_size),
+                "oc": operating_characteristics(np.random.default_rng([SEED_BOOK, 2]), n_oc),
+                "n_size": n_size, "n_oc": n_oc, "alpha": claims_document()["alpha"]}
+    return cached_json("infant-operating", {"n_size": n_size, "n_oc": n_oc}, compute, cache_dir)
+
+
+SEED_BOOK = 20121105
