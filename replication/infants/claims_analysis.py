@@ -99,10 +99,11 @@ def _design(g: dict, kind: str) -> np.ndarray:
     return np.asarray(g[f"{kind}_m"][0], int)
 
 
-def tables_difference(ga, gb, rng, delta):
+def tables_difference(ga, gb, rng, delta, scale=1.0):
     ma, mb = _design(ga, "far"), _design(gb, "far")
-    return {"cal": cal.group_tables(ma, mb, 0.0, rng, two_sided=True),
-            "eq": (cal.group_tables(ma, mb, -delta, rng), cal.group_tables(ma, mb, delta, rng))}
+    n = int(4000 * scale)
+    return {"cal": cal.group_tables(ma, mb, 0.0, rng, two_sided=True, n_sims=n),
+            "eq": (cal.group_tables(ma, mb, -delta, rng, n_sims=n), cal.group_tables(ma, mb, delta, rng, n_sims=n))}
 
 
 def core_difference(ga, gb, tables, rng, alpha, delta, n_resamples=20_000, max_exact=inference.MAX_EXACT):
@@ -125,8 +126,8 @@ def core_difference(ga, gb, tables, rng, alpha, delta, n_resamples=20_000, max_e
                            "equivalence": eq["smallest_p"]}}
 
 
-def tables_mean(g, kind, ref, rng):
-    return cal.mean_tables(_design(g, kind), ref, rng)
+def tables_mean(g, kind, ref, rng, scale=1.0):
+    return cal.mean_tables(_design(g, kind), ref, rng, n_sims=int(20_000 * scale))
 
 
 def _mean_both(g, kind, ref, tab, rng):
@@ -135,10 +136,11 @@ def _mean_both(g, kind, ref, tab, rng):
     return lo, hi
 
 
-def tables_change(g, delta, rng):
+def tables_change(g, delta, rng, scale=1.0):
     m1, m2 = _design(g, "first"), _design(g, "later")
-    return {"eq": (cal.change_tables(m1, m2, -delta, rng), cal.change_tables(m1, m2, delta, rng)),
-            "dec": cal.change_tables(m1, m2, 0.0, rng)}
+    n = int(6000 * scale)
+    return {"eq": (cal.change_tables(m1, m2, -delta, rng, n_sims=n), cal.change_tables(m1, m2, delta, rng, n_sims=n)),
+            "dec": cal.change_tables(m1, m2, 0.0, rng, n_sims=n)}
 
 
 def _change_tests(g, tabs, delta, rng):
@@ -274,22 +276,24 @@ def _too_small(cid: str, groups: dict) -> str | None:
     return None
 
 
-def claim_tables(cid: str, groups: dict, rng: np.random.Generator) -> dict:
-    """The null tables a claim's calibrated tests read (they depend on the design only)."""
+def claim_tables(cid: str, groups: dict, rng: np.random.Generator, scale: float = 1.0) -> dict:
+    """The null tables a claim's calibrated tests read (they depend on the design only).
+    ``scale`` multiplies their numbers of simulations (20,000 per mean-test grid point, 6,000 per
+    change-test and 4,000 per group-test grid point); a lab's file always gets 1."""
     pr = _prereg(cid)
     d = pr["smallest_effect_pp"]
     if cid in ("s1_12m_more", "s2_walkers_more"):
-        return tables_difference(groups["a"], groups["b"], rng, d)
+        return tables_difference(groups["a"], groups["b"], rng, d, scale)
     if cid == "s1_9m_aligned":
-        return {"far": tables_mean(groups["g"], "far", pr["far_reference_pct"], rng),
-                "near": tables_mean(groups["gn"], "near", pr["near_reference_pct"], rng)}
+        return {"far": tables_mean(groups["g"], "far", pr["far_reference_pct"], rng, scale),
+                "near": tables_mean(groups["gn"], "near", pr["near_reference_pct"], rng, scale)}
     if cid == "s1_12m_persistent":
-        return {"far": tables_mean(groups["g"], "far", pr["reach_reference_pct"], rng),
-                "change": tables_change(groups["gc"], d, rng)}
+        return {"far": tables_mean(groups["g"], "far", pr["reach_reference_pct"], rng, scale),
+                "change": tables_change(groups["gc"], d, rng, scale)}
     if cid == "s2_first_trial":
         return {}
-    return {"nw": tables_change(groups["gnw"], d, rng), "wk": tables_change(groups["gwk"], d, rng),
-            "wk_later": tables_mean(groups["gwk"], "later", pr["reach_reference_pct"], rng)}
+    return {"nw": tables_change(groups["gnw"], d, rng, scale), "wk": tables_change(groups["gwk"], d, rng, scale),
+            "wk_later": tables_mean(groups["gwk"], "later", pr["reach_reference_pct"], rng, scale)}
 
 
 def claim_core(cid: str, groups: dict, tables: dict, rng: np.random.Generator, n_resamples: int = 20_000,

@@ -68,24 +68,27 @@ def _simulate(cid, rng, D, groups_spec, n_override=None, sigma=None):
     return {slot: sims[g] for slot, g in SLOTS[cid].items()}
 
 
-def _run(cid, rng, D, groups_spec, n_override=None, sigma=None, n_resamples=2000, cache=None):
+def _run(cid, rng, D, groups_spec, n_override=None, sigma=None, n_resamples=2000, cache=None, scale=1.0):
     """Simulate D data sets and run the claim's core; the null tables depend on the design only
     and are built once per (claim, design) in ``cache``."""
     groups = _simulate(cid, rng, D, groups_spec, n_override, sigma)
     key = (cid, tuple((k, g["far_k"].shape[-1]) for k, g in sorted(groups.items())))
     cache = {} if cache is None else cache
     if key not in cache:
-        cache[key] = claim_tables(cid, {k: {kk: v[:1] for kk, v in g.items()} for k, g in groups.items()}, rng)
+        cache[key] = claim_tables(cid, {k: {kk: v[:1] for kk, v in g.items()} for k, g in groups.items()}, rng,
+                                  scale)
     return claim_core(cid, groups, cache[key], rng, n_resamples=n_resamples, max_exact=0)
 
 
-def size_table(rng: np.random.Generator, n_sims: int = 2000, claims=None) -> list[dict]:
-    """Every declared null of every claim: the rejection rate at alpha of the test it is for."""
+def size_table(rng: np.random.Generator, n_sims: int = 2000, claims=None, scale: float = 1.0,
+               n_resamples: int = 2000) -> list[dict]:
+    """Every declared null of every claim: the rejection rate at alpha of the test it is for
+    (``scale``: of the null tables' simulations, see :func:`.claims_analysis.claim_tables`)."""
     alpha = claims_document()["alpha"]
     rows, cache = [], {}
     for cid in claims or effect_claim_ids():
         for null in _claim(cid)["null_family"]["nulls"]:
-            r = _run(cid, rng, n_sims, null["groups"], cache=cache)
+            r = _run(cid, rng, n_sims, null["groups"], cache=cache, scale=scale, n_resamples=n_resamples)
             p = np.asarray(r["p"][null["test"]])
             size = float(np.mean(p < alpha))
             se = float(np.sqrt(max(size * (1 - size), alpha * (1 - alpha)) / n_sims))
@@ -95,7 +98,7 @@ def size_table(rng: np.random.Generator, n_sims: int = 2000, claims=None) -> lis
 
 
 def operating_characteristics(rng: np.random.Generator, n_sims: int = 1000, claims=None,
-                              sizes=("design", 16, 32)) -> list[dict]:
+                              sizes=("design", 16, 32), scale: float = 1.0, n_resamples: int = 2000) -> list[dict]:
     """P(each verdict) for every claim when true at its smallest effect of interest, null, and
     reversed, at the real design and at 16 and 32 infants a group (Study 2's walkers: twice the
     non-walkers, as in the design; ``s2_first_trial``: 24, 48, 96 infants)."""
@@ -108,7 +111,7 @@ def operating_characteristics(rng: np.random.Generator, n_sims: int = 1000, clai
                 if size != "design":
                     for g, v in spec.items():
                         v["n"] = size * DESIGN_N[g] // 8
-                r = _run(cid, rng, n_sims, spec, cache=cache)
+                r = _run(cid, rng, n_sims, spec, cache=cache, scale=scale, n_resamples=n_resamples)
                 v = np.asarray(r["verdict"])
                 ns = ", ".join(f"{g} {spec[g].get('n', DESIGN_N[g])}" for g in spec)
                 rows.append({"claim": cid, "infants": ns, "design": "real" if size == "design" else f"{size} a group",
@@ -130,13 +133,18 @@ def book_tables(quick: bool = False, cache_dir=None) -> dict:
     with the rows, so the page states them."""
     from ..cache import cached_json
 
-    n_size, n_oc = (100, 60) if quick else (400, 200)
+    n_size, n_oc = (100, 60) if quick else (BOOK_N_SIZE, BOOK_N_OC)
 
     def compute():
-        return {"size": size_table(np.random.default_rng([SEED_BOOK, 1]), n_size),
-                "oc": operating_characteristics(np.random.default_rng([SEED_BOOK, 2]), n_oc),
-                "n_size": n_size, "n_oc": n_oc, "alpha": claims_document()["alpha"]}
-    return cached_json("infant-operating", {"n_size": n_size, "n_oc": n_oc}, compute, cache_dir)
+        kw = {"scale": BOOK_TABLE_SCALE, "n_resamples": BOOK_RESAMPLES}
+        return {"size": size_table(np.random.default_rng([SEED_BOOK, 1]), n_size, **kw),
+                "oc": operating_characteristics(np.random.default_rng([SEED_BOOK, 2]), n_oc, **kw),
+                "n_size": n_size, "n_oc": n_oc, "alpha": claims_document()["alpha"], **kw}
+    return cached_json("infant-operating", {"n_size": n_size, "n_oc": n_oc, "scale": BOOK_TABLE_SCALE,
+                                            "n_resamples": BOOK_RESAMPLES}, compute, cache_dir)
 
 
 SEED_BOOK = 20121105
+BOOK_N_SIZE, BOOK_N_OC = 400, 100  # data sets per row on the book's pages (the benchmark: 2,000)
+BOOK_TABLE_SCALE = 0.25  # null tables of 5,000 / 1,500 / 1,000 simulations per grid point
+BOOK_RESAMPLES = 500  # Monte-Carlo relabellings of the permutation half
