@@ -46,6 +46,9 @@ def _parser() -> argparse.ArgumentParser:
     an.add_argument("path", type=Path, help="a CSV in the Table Schema data/infants/trials.schema.json, or a "
                     "folder with study1.csv and/or study2.csv")
     an.add_argument("--json", action="store_true", help="print the result as JSON")
+    an.add_argument("--coder", metavar="ID", default=None,
+                    help="the coder_id whose rows are analysed (default: '1' if any row has it, else the "
+                    "file's only coder); the other coders' rows give Cohen's kappa")
     isub.add_parser("reconstruct", help="regenerate the reconstructed infant data files (and SHA256SUMS)")
     sw = sub.add_parser("sweep", help="your own sweep: every combination of --set values, "
                         "a table of verdicts and a figure")
@@ -155,30 +158,56 @@ def _infants(args) -> int:
     from .infants.data import InfantDataError, load_path
 
     try:
-        studies = load_path(args.path)
+        studies = load_path(args.path, coder=args.coder)
     except InfantDataError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     rows = analyse(studies)
-    provenance = {f"study{s}": d.provenance for s, d in studies.items() if d is not None}
+    info = {}
+    for s, d in studies.items():
+        if d is None:
+            continue
+        info[f"study{s}"] = {"provenance": d.provenance, "rows_analysed": len(d),
+                             "infants": len(set(d["infant_id"].tolist())), "coder": d.coder,
+                             "coders": d.coders, "rows_excluded": d.n_excluded, "loader_notes": list(d.notes),
+                             "reliability": d.reliability}
     if args.json:
-        keys = ("id", "estimand", "test", "estimate", "ci95", "p", "verdict", "exclusions")
-        print(json.dumps(json_safe({"data": provenance, "claims": [{k: r.get(k) for k in keys} for r in rows]}),
+        keys = ("id", "estimand", "test", "rule", "verdict", "estimate", "ci95", "p", "p_values", "n",
+                "smallest_p", "reason", "exclusions")
+        from .infants.data import claims_document
+
+        print(json.dumps(json_safe({"data": info, "alpha": claims_document()["alpha"], "claims": [{k: r.get(k) for k in keys} for r in rows]}),
                          indent=2, allow_nan=False))
         return 0
-    for s, label in provenance.items():
-        print(f"{s}: {label}")
+
+    def num(v, fmt):
+        if v is None:
+            return "-"
+        if isinstance(v, dict):
+            return ", ".join(f"{k} {num(x, fmt)}" for k, x in v.items())
+        return format(v, fmt)
+
+    for s, d in info.items():
+        print(f"{s}: {d['provenance']}")
+        print(f"  {d['infants']} infants, {d['rows_analysed']} trials analysed, coder {d['coder']!r} "
+              f"(coders in the file: {d['coders']}; --coder chooses), {d['rows_excluded']} row(s) excluded")
+        rel = d["reliability"]
+        if rel:
+            print(f"  inter-rater reliability on {rel['n_double_coded']} double-coded trials: Cohen's kappa "
+                  + ", ".join(f"{k[6:]} {v:.2f}" for k, v in rel.items() if k.startswith("kappa_")))
+        else:
+            print("  inter-rater reliability: no second coder's rows in the file")
+        for n in d["loader_notes"]:
+            print(f"  note: {n}")
     for r in rows:
-        est = r["estimate"]
-        est = "-" if est is None else (f"{est:.1f}" if isinstance(est, float) else
-                                       ", ".join(f"{k} {v:.1f}" for k, v in est.items()))
-        p = r["p"]
-        p = "-" if p is None else (f"{p:.3g}" if isinstance(p, float) else
-                                   ", ".join(f"{k} {v:.3g}" for k, v in p.items()))
-        print(f"{r['id']:22s} {r['verdict']:15s} estimate {est:>8s}  p {p}")
-        print(f"{'':22s} {r['test']}")
+        print(f"{r['id']:22s} {r['verdict']:15s} estimate {num(r['estimate'], '.1f')}")
+        print(f"{'':22s} n: {num(r.get('n') or None, 'd')}; p: {num(r.get('p_values') or r['p'], '.3g')}")
+        print(f"{'':22s} test: {r['test']}")
+        if r.get("reason"):
+            print(f"{'':22s} untestable: {r['reason']}")
         for e in r.get("exclusions") or ():
-            print(f"{'':22s} excluded: {e}")
+            print(f"{'':22s} note: {e}")
+    print("Each claim is judged at its own alpha = 0.05 (no correction across the six claims; see claims.json).")
     return 0
 
 

@@ -229,3 +229,59 @@ def test_analyse_json_exits_0_and_names_every_exclusion(tmp_path, name, keep):
         assert any("s1-12m-01" in e for e in pers["exclusions"])
     if name == "only_12m.csv":
         assert out["claims"][0]["verdict"] == "untestable"
+
+
+def _double_coded(tmp_path):
+    """Study 1 with a second coder (coder 2, every 7th far reach flipped), coder 2's rows first."""
+    lines = data.reconstructed_path(1).read_text().splitlines()
+    head = [ln for ln in lines if ln.startswith("#")] + [next(ln for ln in lines if ln.startswith("infant_id"))]
+    body = [ln for ln in lines if not ln.startswith("#") and not ln.startswith("infant_id")]
+    second = []
+    for j, ln in enumerate(body):
+        c = ln.split(",")
+        if j % 7 == 0 and float(c[4]) > 42:
+            c[6] = str(1 - int(c[6]))
+        c[-1] = "2"
+        second.append(",".join(c))
+    p = tmp_path / "double.csv"
+    p.write_text("\n".join(head + second + body) + "\n")
+    return p
+
+
+def test_the_analysed_coder_is_chosen_explicitly_and_reported(tmp_path):
+    p = _double_coded(tmp_path)
+    default = _analyse_cli(p)
+    assert default["data"]["study1"]["coder"] == "1" and default["data"]["study1"]["coders"] == ["2", "1"]
+    rel = default["data"]["study1"]["reliability"]
+    assert rel["n_double_coded"] == 240 and 0 < rel["kappa_reached"] < 1
+    r = subprocess.run([sys.executable, "-m", "replication", "infants", "analyse", str(p), "--coder", "2", "--json"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0 and json.loads(r.stdout)["data"]["study1"]["coder"] == "2"
+    text = subprocess.run([sys.executable, "-m", "replication", "infants", "analyse", str(p)],
+                          capture_output=True, text=True).stdout
+    assert "coder '1'" in text and "Cohen's kappa" in text and "reached" in text
+    bad = subprocess.run([sys.executable, "-m", "replication", "infants", "analyse", str(p), "--coder", "9"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "coded no row" in bad.stderr and "['2', '1']" in bad.stderr
+
+
+def test_json_carries_n_every_p_and_reasons(tmp_path):
+    out = _analyse_cli(_csv(tmp_path, "mine.csv", 2))
+    for c in out["claims"]:
+        if c["verdict"] == "untestable":
+            assert c["reason"]
+        else:
+            assert c["n"] and isinstance(c["p_values"], dict) and c["smallest_p"]
+    adj = next(c for c in out["claims"] if c["id"] == "s2_nonwalkers_adjust")
+    assert {"non-walkers decline", "walkers decline"} <= set(adj["p_values"])
+    assert out["data"]["study2"]["infants"] == 24
+
+
+def test_an_unknown_walking_group_is_named_when_left_out(tmp_path):
+    src = data.reconstructed_path(2).read_text().replace("s2-non_walker-01,2,12m,non_walker,",
+                                                         "s2-non_walker-01,2,12m,unknown,")
+    p = tmp_path / "unk.csv"
+    p.write_text(src)
+    out = _analyse_cli(p)
+    row = next(c for c in out["claims"] if c["id"] == "s2_walkers_more")
+    assert row["n"]["non-walkers"] == 7 and any("s2-non_walker-01" in e for e in row["exclusions"])

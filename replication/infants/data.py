@@ -62,8 +62,8 @@ class InfantData:
     """Trial-level rows as column arrays (primary coder, exclusions removed), with provenance.
 
     ``notes`` says what the loader did that a reader must know (rows excluded, extra columns
-    kept, second-coder rows set aside); ``reliability`` holds Cohen's kappa per coded behaviour
-    when a second coder's rows are present.
+    kept, the analysed coder, second-coder rows set aside); ``reliability`` holds Cohen's kappa
+    per coded behaviour when a second coder's rows are present.
     """
 
     columns: dict[str, np.ndarray]
@@ -71,6 +71,9 @@ class InfantData:
     path: Path | None
     notes: list = field(default_factory=list)
     reliability: dict | None = None
+    coder: str | None = None  # the analysed coder_id
+    coders: list = field(default_factory=list)  # every coder_id in the file, in order
+    n_excluded: int = 0  # rows left out by the 'excluded' column
 
     def __len__(self) -> int:
         return len(self.columns["infant_id"])
@@ -85,7 +88,7 @@ class InfantData:
 
     def where(self, mask) -> "InfantData":
         return InfantData({k: v[mask] for k, v in self.columns.items()}, self.provenance, self.path,
-                          list(self.notes), self.reliability)
+                          list(self.notes), self.reliability, self.coder, list(self.coders), self.n_excluded)
 
     @property
     def is_reconstructed(self) -> bool:
@@ -144,14 +147,19 @@ def _frictionless_rows(text: str, header: list[str], header_row: int, ts: dict, 
     return rows
 
 
-def parse_csv(text: str, path: str, provenance: str | None = None) -> InfantData:
+def parse_csv(text: str, path: str, provenance: str | None = None, coder: str | None = None) -> InfantData:
     """Parse and validate CSV text; errors name the file, row and column.
 
     The column rules come from the Table Schema (:func:`table_schema`), checked by ``frictionless``;
     this function adds only what a Table Schema cannot say: the file's layout (comment block,
     separator), the rules across rows (design distances per study, Study 2's age group, groups
     constant per infant, contact implies a reach, a reason for each exclusion) and the
-    primary/second coder split.  Rows are numbered as a spreadsheet shows them (line 1 = row 1).
+    analysed/second coder split.  Rows are numbered as a spreadsheet shows them (line 1 = row 1).
+
+    ``coder``: the ``coder_id`` whose rows are analysed; the other coders' rows give inter-rater
+    reliability only.  Default (:func:`choose_coder`): the schema's value when the column is
+    absent ("1") if any row has it, else the only coder in the file; a file with several coders
+    and none of them "1" needs ``coder`` (an error names the coders).
     """
     ts = table_schema()
     spec = {f["name"]: f for f in ts["fields"]}
@@ -190,8 +198,8 @@ def parse_csv(text: str, path: str, provenance: str | None = None) -> InfantData
     cols = {n: [] for n in names + extra}
     second = []  # (key, reached, contact, leaned) of rows by another coder
     attrs = {}
-    primary_coder = None
     n_excluded = 0
+    parsed = []
     absent = {n: spec[n].get("x-default-when-absent") for n in names}
     for r, v in _frictionless_rows("\n".join(lines), header, hrow, ts, path):
         where = f"{path}, row {r}"
@@ -213,9 +221,8 @@ def parse_csv(text: str, path: str, provenance: str | None = None) -> InfantData
         excluded = int(v["excluded"]) if v.get("excluded") is not None else int(absent["excluded"])
         if excluded and not v.get("exclusion_reason"):
             raise InfantDataError(f"{where}, column 'exclusion_reason': an excluded row needs a reason")
-        coder = v.get("coder_id") or absent["coder_id"]
-        primary_coder = primary_coder or coder
-        key = (study, v["infant_id"], dist, int(v["trial_index"]), coder)
+        row_coder = v.get("coder_id") or absent["coder_id"]
+        key = (study, v["infant_id"], dist, int(v["trial_index"]), row_coder)
         ident = (study, v["infant_id"])
         a = (v["age_group"], v["walking_group"])
         if ident in attrs and attrs[ident][0] != a:
@@ -223,7 +230,11 @@ def parse_csv(text: str, path: str, provenance: str | None = None) -> InfantData
                                   f"Study {study} is {a} here but {attrs[ident][0]} at row {attrs[ident][1]}; "
                                   "an infant's groups must be constant")
         attrs.setdefault(ident, (a, r))
-        if coder != primary_coder:
+        parsed.append((v, b, opt, excluded, row_coder, key, dist, study))
+    coders = list(dict.fromkeys(pc[4] for pc in parsed))
+    analysed = choose_coder(coders, coder, path, absent["coder_id"])
+    for v, b, opt, excluded, row_coder, key, dist, study in parsed:
+        if row_coder != analysed:
             second.append((key[:4], b))
             continue
         if excluded:
@@ -235,7 +246,7 @@ def parse_csv(text: str, path: str, provenance: str | None = None) -> InfantData
             cols[col].append(val)
         cols["excluded"].append(0)
         cols["exclusion_reason"].append("")
-        cols["coder_id"].append(coder)
+        cols["coder_id"].append(row_coder)
         cols["infant_id"].append(v["infant_id"])
         cols["study"].append(study)
         cols["age_group"].append(v["age_group"])
@@ -250,6 +261,8 @@ def parse_csv(text: str, path: str, provenance: str | None = None) -> InfantData
         provenance = next((h for h in header_comments if h.startswith("Reconstructed")),
                           f"User-supplied data: {path}")
     notes = []
+    if len(coders) > 1 or coder is not None:
+        notes.append(f"analysed coder: {analysed!r} (of {coders}; choose with --coder)")
     if n_excluded:
         notes.append(f"{n_excluded} excluded row(s) left out (column 'excluded')")
     if extra:
@@ -265,10 +278,24 @@ def parse_csv(text: str, path: str, provenance: str | None = None) -> InfantData
             reliability[f"kappa_{col}"] = cohen_kappa([p[0][j] for p in pairs], [p[1][j] for p in pairs])
         notes.append(f"{len(second)} second-coder row(s) used for inter-rater reliability only")
     arrays = {k: np.asarray(vv) for k, vv in cols.items()}
-    return InfantData(arrays, provenance, Path(path), notes, reliability)
+    return InfantData(arrays, provenance, Path(path), notes, reliability, analysed, coders, n_excluded)
 
 
-def load_trials(path) -> InfantData:
+def choose_coder(coders: list, coder: str | None, path: str, default: str) -> str:
+    """The coder whose rows are analysed (see :func:`parse_csv`); an error names the file's coders."""
+    if coder is not None:
+        if coder not in coders:
+            raise InfantDataError(f"{path}: --coder {coder!r} coded no row; the file's coders are {coders}")
+        return coder
+    if default in coders:
+        return default
+    if len(coders) == 1:
+        return coders[0]
+    raise InfantDataError(f"{path}: several coders {coders} and none is {default!r} (the default); "
+                          "choose the analysed one with --coder ID")
+
+
+def load_trials(path, coder: str | None = None) -> InfantData:
     path = Path(path)
     if not path.exists():
         raise InfantDataError(f"{path}: no such file; set {ENV_VAR} to an existing CSV or folder")
@@ -279,7 +306,7 @@ def load_trials(path) -> InfantData:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise InfantDataError(f"{path}: not UTF-8 text (byte {exc.start}); save it as 'CSV UTF-8'") from None
-    return parse_csv(text, str(path))
+    return parse_csv(text, str(path), coder=coder)
 
 
 def reconstructed_path(study: int) -> Path:
@@ -301,7 +328,7 @@ def load_study(study: int) -> InfantData:
     return load_trials(p)
 
 
-def load_path(path) -> dict:
+def load_path(path, coder: str | None = None) -> dict:
     """A lab's file or folder as ``{1: InfantData | None, 2: InfantData | None}``.
 
     A file may hold either study or both; a folder holds ``study1.csv`` and/or ``study2.csv``.
@@ -317,7 +344,7 @@ def load_path(path) -> dict:
             f = p / f"study{s}.csv"
             out[s] = None
             if f.exists():
-                d = load_trials(f)
+                d = load_trials(f, coder)
                 other = d["study"] != s
                 if np.any(other):
                     raise InfantDataError(f"{f}: {int(other.sum())} row(s) have study != {s} (first at "
@@ -326,5 +353,11 @@ def load_path(path) -> dict:
         if out[1] is None and out[2] is None:
             raise InfantDataError(f"{p}: the folder has neither study1.csv nor study2.csv")
         return out
-    d = load_trials(p)
-    return {s: (d.where(d["study"] == s) if np.any(d["study"] == s) else None) for s in (1, 2)}
+    d = load_trials(p, coder)
+    out = {}
+    for s in (1, 2):
+        if not np.any(d["study"] == s):
+            out[s] = None
+            continue
+        out[s] = d.where(d["study"] == s)
+    return out
