@@ -2,7 +2,8 @@
 ``data/infants/claims.json``): the rejection rate at alpha = 0.05, with its Monte-Carlo SE.
 
 Prints one line per claim and null, ``size CLAIM NULL : p (MC SE s)``, flags any size above
-alpha + 2 MC SE, then the secondary GEE's size with robust (sandwich) and with bias-reduced
+alpha + 2 MC SE, then the 95 % intervals' coverage at each claim's operating points
+(``coverage CLAIM POINT ESTIMAND : c``), then the secondary GEE's size with robust (sandwich) and with bias-reduced
 covariance.  The claims' own code runs (vectorised over data sets; permutation tests with 2,000
 seeded Monte-Carlo relabellings).  Exit status 1 if a size exceeds alpha + 2 MC SE.
 Run: ``PYTHONPATH=. .venv/bin/python benchmarks/bench_infant_test_size.py [n_sims (default 2000)]``
@@ -18,7 +19,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from replication.infants.claims_analysis import unreachable_beyond_cm  # noqa: E402
-from replication.infants.operating import size_table  # noqa: E402
+from replication.infants.operating import interval_coverage, size_table  # noqa: E402
 
 
 def gee_sizes(rng, n_sims):
@@ -62,6 +63,9 @@ if __name__ == "__main__":
         print(f"size {r['claim']} {r['null']} : {r['size']:.4f} (MC SE {r['mc_se']:.4f}){flag}")
     print(f"# {len(rows)} nulls x {n} data sets in {time.perf_counter() - t0:.0f} s; "
           f"{bad} exceed alpha + 2 MC SE")
+    for r in interval_coverage(np.random.default_rng(2025), min(n, 1000)):
+        print(f"coverage {r['claim']} {r['point']} {r['estimand']} : {r['coverage']:.3f} "
+              f"(MC SE {r['mc_se']:.3f}, mean width {r['mean width']:.1f})")
     for k, v in gee_sizes(np.random.default_rng(7), min(n, 400)).items():
         print(f"secondary GEE (age, 8 vs 8) {k} : {v:.4f} (MC SE {np.sqrt(v * (1 - v) / min(n, 400)):.4f})")
     sys.exit(1 if bad else 0)

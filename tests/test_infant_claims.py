@@ -285,3 +285,17 @@ def test_an_unknown_walking_group_is_named_when_left_out(tmp_path):
     out = _analyse_cli(p)
     row = next(c for c in out["claims"] if c["id"] == "s2_walkers_more")
     assert row["n"]["non-walkers"] == 7 and any("s2-non_walker-01" in e for e in row["exclusions"])
+
+
+def test_study2_gee_uses_t_and_detects_separation():
+    d = data.load_study(2)
+    s2 = stats.study2(d)
+    assert "t(" in s2["gee"].name and s2["walkers_vs_non_walkers"]["reference"].startswith("t(")
+    far = d["distance_cm"] > ca.unreachable_beyond_cm()
+    cols = dict(d.columns)
+    nw = far & (d["walking_group"] == "non_walker")
+    cols["reached"] = np.where(nw, 0, cols["reached"])
+    cols["contact"] = np.where(nw, 0, cols["contact"])
+    sep = stats.study2(data.InfantData(cols, d.provenance, d.path))
+    assert sep["gee"].table is None and "separation" in " ".join(sep["gee"].notes)
+    assert sep["walkers_vs_non_walkers"] is None and sep["adjustment"] is None

@@ -352,3 +352,55 @@ def tost_groups(ka, ma, kb, mb, delta_pp: float, rng: np.random.Generator, *, n_
             "method": f"TOST within +-{delta_pp:g} pp (Welch statistics), each side calibrated on the "
                       f"logit-normal null (unequal infant SDs 0-{SIGMA_MAX:g}, base rates 1-99 %; "
                       f"bootstrap at the constrained ML base rate, sup over SDs on {len(lo['grid']) + len(hi['grid'])} grid points x {lo['n_sims']} simulations)"}
+
+
+# --- intervals ------------------------------------------------------------------------------------------
+
+def mean_interval(k, trials, rng: np.random.Generator, *, level: float = 0.95, step_pct: float = 0.5,
+                  n_sims: int = 2000, sigmas=SIGMAS) -> np.ndarray:
+    """Interval for the population mean rate (%) by inverting the calibrated test: every value
+    r0 on a grid of ``step_pct`` whose two one-sided calibrated p-values both exceed
+    (1 - level) / 2.  ``k``: (n,) or (D, n); returns (2,) or (D, 2).  Coverage checked by
+    simulation (:func:`.operating.interval_coverage`)."""
+    k = np.atleast_2d(np.asarray(k, float))
+    trials = np.asarray(trials, int)
+    rates = 100 * k / trials
+    U = Uniforms(rng, n_sims, [trials])
+    a2 = (1 - level) / 2
+    if len(k) == 1:  # one data set: bisect each end (the accepted set is an interval)
+        return _bisect_interval(rates[0], U, a2, step_pct, sigmas)
+    grid = np.arange(step_pct, 100, step_pct)
+    ok = np.zeros((len(k), len(grid)), bool)
+    for j, r0 in enumerate(grid):
+        tabs = [np.sort(studentized(U.rates(0, location(r0 / 100, s), s), r0)) for s in sigmas]
+        t = studentized(rates, r0)
+        ok[:, j] = (sup_p(t, tabs, "less")[0] > a2) & (sup_p(t, tabs, "greater")[0] > a2)
+    lo = np.where(ok.any(1), grid[np.argmax(ok, axis=1)] - step_pct / 2, rates.mean(1))
+    hi = np.where(ok.any(1), grid[len(grid) - 1 - np.argmax(ok[:, ::-1], axis=1)] + step_pct / 2, rates.mean(1))
+    out = np.stack([np.clip(lo, 0, 100), np.clip(hi, 0, 100)], axis=1)
+    return out[0] if out.shape[0] == 1 else out
+
+
+def _accepts(rates, U, r0, a2, sigmas) -> bool:
+    tabs = [np.sort(studentized(U.rates(0, location(r0 / 100, s), s), r0)) for s in sigmas]
+    t = studentized(rates, r0)
+    return bool((sup_p(t, tabs, "less")[0][0] > a2) & (sup_p(t, tabs, "greater")[0][0] > a2))
+
+
+def _bisect_interval(rates, U, a2, step_pct, sigmas) -> np.ndarray:
+    """The ends of the accepted set for one data set by bisection to ``step_pct``."""
+    m = float(np.clip(rates.mean(), step_pct, 100 - step_pct))
+    ends = []
+    for target in (step_pct / 2, 100 - step_pct / 2):
+        if _accepts(rates, U, target, a2, sigmas):
+            ends.append(0.0 if target < 50 else 100.0)
+            continue
+        inside, outside = m, target  # accepted (the estimate), rejected
+        while abs(inside - outside) > step_pct:
+            mid = 0.5 * (inside + outside)
+            if _accepts(rates, U, mid, a2, sigmas):
+                inside = mid
+            else:
+                outside = mid
+        ends.append(outside)
+    return np.array([min(ends[0], m), max(ends[1], m)])

@@ -324,25 +324,35 @@ def _scalar(v):
     return float(a.ravel()[0]) if a.dtype.kind == "f" else (int(a.ravel()[0]) if a.size else None)
 
 
-def _intervals(cid: str, groups: dict, rng) -> object:
-    """Cluster-bootstrap intervals of the estimates (per-infant resampling within groups)."""
-    r = lambda g, k: rate(g[f"{k}_k"][0], g[f"{k}_m"][0])  # noqa: E731
-    ci = inference.bootstrap_ci
+def intervals(cid: str, groups: dict, rng, n_sims: int = 2000, step_pct: float = 0.5) -> dict:
+    """95 % intervals of the estimates, each of the kind whose coverage was checked by
+    simulation (:func:`.operating.interval_coverage`): mean rates by inverting the calibrated
+    test (0.5 pp grid), shares by Clopper-Pearson, changes by Student t, group differences by
+    Welch.  Count arrays (D, n); returns {estimate: (D, 2)} (a plain list for one data set by
+    :func:`analyse_claim`)."""
+    r = lambda g, k: rate(g[f"{k}_k"], g[f"{k}_m"])  # noqa: E731
+    mean_ci = lambda g, k: cal.mean_interval(g[f"{k}_k"], _design(g, k), rng, n_sims=n_sims,  # noqa: E731
+                                             step_pct=step_pct)
     if cid in ("s1_12m_more", "s2_walkers_more"):
-        a, b = r(groups["a"], "far"), r(groups["b"], "far")
-        return ci(np.r_[a, b], rng, groups=np.r_[np.zeros(len(a)), np.ones(len(b))],
-                  stat=lambda x, y: y.mean(axis=-1) - x.mean(axis=-1))
+        return {"difference (pp)": inference.welch_interval(r(groups["a"], "far"), r(groups["b"], "far"))}
     if cid == "s1_9m_aligned":
-        return {"far rate (%)": ci(r(groups["g"], "far"), rng), "near rate (%)": ci(r(groups["gn"], "near"), rng)}
+        return {"far rate (%)": mean_ci(groups["g"], "far"), "near rate (%)": mean_ci(groups["gn"], "near")}
     if cid == "s1_12m_persistent":
         gc = groups["gc"]
-        return {"far rate (%)": ci(r(groups["g"], "far"), rng), "change (pp)": ci(r(gc, "later") - r(gc, "first"), rng)}
+        return {"far rate (%)": mean_ci(groups["g"], "far"),
+                "change (pp)": inference.t_interval(r(gc, "later") - r(gc, "first"))}
     if cid == "s2_first_trial":
-        return ci(100.0 * share_most({k: v[0] for k, v in groups["g"].items()}), rng)
+        g = groups["g"]
+        return {"share (%)": inference.clopper_pearson(share_most(g).sum(-1), g["first_k"].shape[-1])}
     nw, wk = groups["gnw"], groups["gwk"]
-    return {"non-walkers change (pp)": ci(r(nw, "later") - r(nw, "first"), rng),
-            "walkers change (pp)": ci(r(wk, "later") - r(wk, "first"), rng),
-            "walkers later rate (%)": ci(r(wk, "later"), rng)}
+    return {"non-walkers change (pp)": inference.t_interval(r(nw, "later") - r(nw, "first")),
+            "walkers change (pp)": inference.t_interval(r(wk, "later") - r(wk, "first")),
+            "walkers later rate (%)": mean_ci(wk, "later")}
+
+
+def _interval_row(cid, groups, rng):
+    ci = {k: [float(x) for x in np.asarray(v).reshape(-1, 2)[0]] for k, v in intervals(cid, groups, rng).items()}
+    return next(iter(ci.values())) if len(ci) == 1 else ci
 
 
 def analyse_claim(cid: str, p: dict, rng: np.random.Generator) -> dict:
@@ -361,7 +371,7 @@ def analyse_claim(cid: str, p: dict, rng: np.random.Generator) -> dict:
         notes.append("with these numbers of infants and trials a test cannot reach p < alpha: smallest "
                      "attainable p " + "; ".join(f"{k} {v:.3g}" for k, v in smallest.items()))
     return {"id": cid, "estimand": pr["estimand"], "test": "; ".join(f"{k}: {v}" for k, v in r["methods"].items()),
-            "estimate": _scalar(r["estimate"]), "ci95": _intervals(cid, groups, rng),
+            "estimate": _scalar(r["estimate"]), "ci95": _interval_row(cid, groups, rng),
             "p": _scalar(r["primary_p"]), "p_values": _scalar(r["p"]), "verdict": VERDICTS[int(r["verdict"][0])],
             "rule": pr["rule"], "n": n, "smallest_p": smallest, "notes": notes}
 

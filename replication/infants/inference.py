@@ -205,6 +205,39 @@ def bootstrap_ci(values, rng: np.random.Generator, *, groups=None, level: float 
     return [float(lo), float(hi)]
 
 
+def t_interval(x, level: float = 0.95) -> np.ndarray:
+    """Student t interval for the mean of per-infant values ``x`` ((n,) or (D, n))."""
+    x = np.atleast_2d(np.asarray(x, float))
+    n = x.shape[1]
+    m, se = x.mean(1), x.std(1, ddof=1) / np.sqrt(n)
+    q = sps.t.ppf(0.5 + level / 2, n - 1)
+    out = np.stack([m - q * se, m + q * se], axis=1)
+    return out[0] if out.shape[0] == 1 else out
+
+
+def welch_interval(a, b, level: float = 0.95) -> np.ndarray:
+    """Welch interval for mean(b) - mean(a) ((n,) or (D, n) each); zero spread: a point."""
+    a, b = np.atleast_2d(np.asarray(a, float)), np.atleast_2d(np.asarray(b, float))
+    va, vb = a.var(1, ddof=1) / a.shape[1], b.var(1, ddof=1) / b.shape[1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        df = (va + vb) ** 2 / (va**2 / (a.shape[1] - 1) + vb**2 / (b.shape[1] - 1))
+    df = np.where(np.isfinite(df), df, min(a.shape[1], b.shape[1]) - 1)
+    q = sps.t.ppf(0.5 + level / 2, df)
+    d = b.mean(1) - a.mean(1)
+    out = np.stack([d - q * np.sqrt(va + vb), d + q * np.sqrt(va + vb)], axis=1)
+    return out[0] if out.shape[0] == 1 else out
+
+
+def clopper_pearson(x, n, level: float = 0.95) -> np.ndarray:
+    """Exact (Clopper-Pearson) interval for a share x / n, in %."""
+    x = np.asarray(x, float)
+    a = (1 - level) / 2
+    with np.errstate(invalid="ignore"):
+        lo = np.where(x > 0, sps.beta.ppf(a, x, n - x + 1), 0.0)
+        hi = np.where(x < n, sps.beta.ppf(1 - a, x + 1, n - x), 1.0)
+    return 100 * np.stack([lo, hi], axis=-1)
+
+
 def separation(y, groups) -> list[str]:
     """Groups (e.g. age groups at the far distances) whose responses are all 0 or all 1."""
     y = np.asarray(y)
@@ -217,16 +250,23 @@ def separation(y, groups) -> list[str]:
     return out
 
 
-def gee_small_sample(formula: str, df, groups: str = "infant_id") -> dict:
+def gee_small_sample(formula: str, df, groups: str = "infant_id", separation_by: str | None = None) -> dict:
     """Secondary: binomial GEE, exchangeable, bias-reduced covariance, t(clusters - params) reference.
 
-    Separation (a group with all-0 or all-1 responses on a term) is reported, and no coefficient
-    is given then: the per-infant permutation test is the answer.
+    Separation is handled as for the mixed model: a level of ``separation_by`` with all-0 or
+    all-1 responses is detected before fitting and no coefficient is given (the per-infant tests
+    are the answer); a coefficient that diverges anyway (|log-odds| > 10) is not reported either.
     """
     import statsmodels.api as sm
     import statsmodels.formula.api as smf
 
     notes = []
+    if separation_by is not None:
+        sep = separation(df["reached"].to_numpy(), df[separation_by].to_numpy())
+        if sep:
+            return {"table": None, "separated": True, "result": None,
+                    "notes": [f"separation ({'; '.join(sep)}): the log-odds diverge; no coefficient is "
+                              "reported -- see the per-infant tests"]}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
@@ -234,7 +274,7 @@ def gee_small_sample(formula: str, df, groups: str = "infant_id") -> dict:
                         cov_struct=sm.cov_struct.Exchangeable())
             res = m.fit(cov_type="bias_reduced")
         except Exception as exc:  # noqa: BLE001 - a failed fit is a result to report
-            return {"table": None, "notes": [f"{type(exc).__name__}: {exc}"], "separated": False}
+            return {"table": None, "notes": [f"{type(exc).__name__}: {exc}"], "separated": False, "result": None}
     notes += sorted({f"{w.category.__name__}: {str(w.message).splitlines()[0]}" for w in caught})
     n_clusters = df[groups].nunique()
     dfree = max(1, n_clusters - len(res.params))
@@ -254,4 +294,21 @@ def gee_small_sample(formula: str, df, groups: str = "infant_id") -> dict:
         notes.append("separation: a coefficient diverged (|log-odds| > 10) and is not reported; "
                      "the per-infant permutation test is the answer")
     return {"table": tab, "notes": notes, "separated": separated, "df": int(dfree),
-            "method": f"GEE, bias-reduced covariance, t({dfree}) reference"}
+            "method": f"GEE, bias-reduced covariance, t({dfree}) reference", "result": res}
+
+
+def gee_contrast(g: dict, weights: dict, level: float = 0.95) -> dict | None:
+    """A linear contrast sum(w * coefficient) of a :func:`gee_small_sample` fit with the fit's
+    t(clusters - parameters) reference and bias-reduced covariance; ``None`` when the fit failed
+    or is separated (the per-infant tests are the answer then)."""
+    res = g.get("result")
+    if res is None or g["separated"]:
+        return None
+    names = list(res.params.index)
+    L = np.array([weights.get(n, 0.0) for n in names])
+    b = float(L @ np.asarray(res.params, float))
+    se = float(np.sqrt(L @ np.asarray(res.cov_params(), float) @ L))
+    q = sps.t.ppf(0.5 + level / 2, g["df"])
+    return {"log_odds": b, "ci_low": b - q * se, "ci_high": b + q * se,
+            "p": float(2 * sps.t.sf(abs(b / se), g["df"])) if se > 0 else None,
+            "odds_ratio": float(np.exp(b)), "reference": f"t({g['df']})"}

@@ -133,18 +133,66 @@ def book_tables(quick: bool = False, cache_dir=None) -> dict:
     with the rows, so the page states them."""
     from ..cache import cached_json
 
-    n_size, n_oc = (100, 60) if quick else (BOOK_N_SIZE, BOOK_N_OC)
+    n_size, n_oc, n_cov = (100, 60, 60) if quick else (BOOK_N_SIZE, BOOK_N_OC, BOOK_N_COV)
 
     def compute():
         kw = {"scale": BOOK_TABLE_SCALE, "n_resamples": BOOK_RESAMPLES}
         return {"size": size_table(np.random.default_rng([SEED_BOOK, 1]), n_size, **kw),
                 "oc": operating_characteristics(np.random.default_rng([SEED_BOOK, 2]), n_oc, **kw),
-                "n_size": n_size, "n_oc": n_oc, "alpha": claims_document()["alpha"], **kw}
-    return cached_json("infant-operating", {"n_size": n_size, "n_oc": n_oc, "scale": BOOK_TABLE_SCALE,
+                "coverage": interval_coverage(np.random.default_rng([SEED_BOOK, 3]), n_cov, interval_sims=500,
+                                              step_pct=1.0),
+                "n_size": n_size, "n_oc": n_oc, "n_cov": n_cov, "alpha": claims_document()["alpha"], **kw}
+    return cached_json("infant-operating", {"n_size": n_size, "n_oc": n_oc, "n_cov": n_cov, "scale": BOOK_TABLE_SCALE,
                                             "n_resamples": BOOK_RESAMPLES}, compute, cache_dir)
 
 
 SEED_BOOK = 20121105
-BOOK_N_SIZE, BOOK_N_OC = 400, 100  # data sets per row on the book's pages (the benchmark: 2,000)
+BOOK_N_SIZE, BOOK_N_OC, BOOK_N_COV = 300, 100, 200  # data sets per row on the book's pages (benchmark: 2,000)
 BOOK_TABLE_SCALE = 0.25  # null tables of 5,000 / 1,500 / 1,000 simulations per grid point
 BOOK_RESAMPLES = 500  # Monte-Carlo relabellings of the permutation half
+
+
+def _truth(cid: str, spec: dict) -> dict:
+    """The population value of each interval's estimand at a generating ``spec``."""
+    def far(g):
+        s = spec[g]
+        f, l = s.get("first", s.get("far")), s.get("later", s.get("far"))
+        return 100 * (TRIALS["first"] * f + TRIALS["later"] * l) / (TRIALS["first"] + TRIALS["later"])
+
+    def change(g):
+        s = spec[g]
+        return 100 * (s.get("later", s.get("far")) - s.get("first", s.get("far")))
+    if cid == "s1_12m_more":
+        return {"difference (pp)": far("12m") - far("9m")}
+    if cid == "s2_walkers_more":
+        return {"difference (pp)": far("walkers") - far("non_walker")}
+    if cid == "s1_9m_aligned":
+        return {"far rate (%)": far("9m"), "near rate (%)": 100 * spec["9m"].get("near", 0.8)}
+    if cid == "s1_12m_persistent":
+        return {"far rate (%)": far("12m"), "change (pp)": change("12m")}
+    if cid == "s2_first_trial":
+        return {"share (%)": 100 * spec["infants"]["first_share"]}
+    return {"non-walkers change (pp)": change("non_walker"), "walkers change (pp)": change("walkers"),
+            "walkers later rate (%)": 100 * spec["walkers"].get("later", spec["walkers"].get("far"))}
+
+
+def interval_coverage(rng: np.random.Generator, n_sims: int = 500, claims=None, points=("true", "null", "reversed"),
+                      interval_sims: int = 1000, step_pct: float = 0.5) -> list[dict]:
+    """How often each claim's 95 % intervals (:func:`.claims_analysis.intervals`) cover the
+    population value, at its operating points and the real design."""
+    from .claims_analysis import intervals
+
+    rows = []
+    for cid in claims or effect_claim_ids():
+        op = _claim(cid)["operating_points"]
+        for point in points:
+            spec = {g: {**v, "sigma": v.get("sigma", op["sigma"])} for g, v in op[point].items()}
+            groups = _simulate(cid, rng, n_sims, spec)
+            truth = _truth(cid, spec)
+            for name, ci in intervals(cid, groups, rng, n_sims=interval_sims, step_pct=step_pct).items():
+                ci = np.asarray(ci).reshape(-1, 2)
+                cover = float(np.mean((ci[:, 0] <= truth[name] + 1e-9) & (truth[name] - 1e-9 <= ci[:, 1])))
+                rows.append({"claim": cid, "point": point, "estimand": name, "true value": round(truth[name], 2),
+                             "coverage": cover, "mc_se": float(np.sqrt(0.95 * 0.05 / n_sims)),
+                             "mean width": float(np.mean(ci[:, 1] - ci[:, 0])), "n_sims": n_sims})
+    return rows

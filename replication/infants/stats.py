@@ -162,11 +162,12 @@ def distance_form(df, group_rhs: str, n_nodes: int = 7) -> dict:
                     "model; secondary models use categorical distance (no linearity assumed)"}
 
 
-def gee_table(df, formula: str, name: str) -> Fit:
-    """Secondary GEE (bias-reduced covariance, t reference) as a :class:`Fit`."""
+def gee_table(df, formula: str, name: str, g: dict | None = None, separation_by: str | None = None) -> Fit:
+    """Secondary GEE (bias-reduced covariance, t reference, separation detected first) as a
+    :class:`Fit` (``g``: an existing :func:`.inference.gee_small_sample` fit)."""
     from .inference import gee_small_sample
 
-    g = gee_small_sample(formula, df)
+    g = g or gee_small_sample(formula, df, separation_by=separation_by)
     if g["table"] is None:
         return Fit(name, None, False, g["notes"])
     t = g["table"]
@@ -180,7 +181,7 @@ def study1(data: InfantData) -> dict:
     df = _frame(data)
     far = df[df["far"] == 1]
     g_fit = gee_table(far, "reached ~ C(age_group, Treatment('9m')) + C(distance_cm)",
-                      "GEE: far reaching ~ age + distance")
+                      "GEE: far reaching ~ age + distance", separation_by="age_group")
     m_fit = ml_mixed_logit(far, "C(age_group, Treatment('9m')) + C(distance_cm)",
                            "ML mixed logistic: far reaching ~ age + distance + (1 | infant)",
                            separation_by="age_group")
@@ -204,38 +205,23 @@ def study1(data: InfantData) -> dict:
 def study2(data: InfantData) -> dict:
     df = _frame(data)
     far = df[df["far"] == 1].copy()
+    from .inference import gee_contrast, gee_small_sample
+
     formula = "reached ~ C(walking_group, Treatment('non_walker'))"
-    g_fit, res = gee(formula, far, "GEE (bias-reduced covariance): far reaching ~ walking group")
-    if g_fit.table is not None:
-        g_fit.table["term"] = g_fit.table["term"].map(readable_term)
-    contrast = None
-    if res is not None:
-        names = list(res.params.index)
-        L = np.zeros(len(names))
-        for w in WALKERS:
-            L[names.index(f"C(walking_group, Treatment('non_walker'))[T.{w}]")] = 0.5
-        tt = res.t_test(L)
-        ci = np.asarray(tt.conf_int()).ravel()
-        contrast = {"log_odds": float(np.asarray(tt.effect).ravel()[0]), "ci_low": float(ci[0]),
-                    "ci_high": float(ci[1]), "p": float(np.asarray(tt.pvalue).ravel()[0]),
-                    "odds_ratio": float(np.exp(np.asarray(tt.effect).ravel()[0]))}
+    g = gee_small_sample(formula, far, separation_by="walking_group")
+    g_fit = gee_table(far, formula, "GEE: far reaching ~ walking group", g)
+    contrast = gee_contrast(g, {f"C(walking_group, Treatment('non_walker'))[T.{w}]": 0.5 for w in WALKERS})
     rates = per_infant_far_rate(data, "walking_group")
-    walkers = np.concatenate([rates[w] for w in WALKERS])
-    comp = compare_groups(rates["non_walker"], walkers)
+    walkers = np.concatenate([rates[w] for w in WALKERS if w in rates]) if any(w in rates for w in WALKERS) \
+        else np.array([])
+    comp = compare_groups(rates["non_walker"], walkers) if "non_walker" in rates and len(walkers) > 1 else None
     far["walker"] = far["walking_group"].isin(WALKERS).astype(int)
-    adj, res_adj = gee("reached ~ walker * later", far, "GEE: far reaching ~ walker x later trial")
+    ga = gee_small_sample("reached ~ walker * later", far, separation_by="walking_group")
+    adj = gee_table(far, "reached ~ walker * later", "GEE: far reaching ~ walker x later trial", ga)
     adjust = None
-    if res_adj is not None:
-        names = list(res_adj.params.index)
-        out = {}
-        for label, L in (("non_walkers_later_vs_first", {"later": 1.0}),
-                         ("walkers_later_vs_first", {"later": 1.0, "walker:later": 1.0})):
-            vec = np.array([L.get(n, 0.0) for n in names])
-            tt = res_adj.t_test(vec)
-            ci = np.asarray(tt.conf_int()).ravel()
-            out[label] = {"log_odds": float(np.asarray(tt.effect).ravel()[0]), "ci_low": float(ci[0]),
-                          "ci_high": float(ci[1]), "p": float(np.asarray(tt.pvalue).ravel()[0])}
-        adjust = out
+    if ga.get("result") is not None and not ga["separated"]:
+        adjust = {"non_walkers_later_vs_first": gee_contrast(ga, {"later": 1.0}),
+                  "walkers_later_vs_first": gee_contrast(ga, {"later": 1.0, "walker:later": 1.0})}
     first = far[far["trial_index"] == 0]
     k, n = int(first["reached"].sum()), int(len(first))
     from statsmodels.stats.proportion import proportion_confint
