@@ -7,7 +7,8 @@ alpha + 2 MC SE, then the 95 % intervals' coverage at each claim's operating poi
 covariance.  The claims' own code runs (vectorised over data sets; permutation tests with 2,000
 seeded Monte-Carlo relabellings).  Exit status 1 if a size exceeds alpha + 2 MC SE.
 Run: ``PYTHONPATH=. .venv/bin/python benchmarks/bench_infant_test_size.py [n_sims (default 2000)]``
-(about two minutes on 2 cores).
+(about two minutes on 2 cores); ``... --oc N`` prints the verdict operating characteristics
+(``oc CLAIM DESIGN TRUTH : ...``) from N data sets per row instead.
 """
 import sys
 import time
@@ -19,7 +20,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from replication.infants.claims_analysis import unreachable_beyond_cm  # noqa: E402
-from replication.infants.operating import interval_coverage, size_table  # noqa: E402
+from replication.infants.operating import interval_coverage, operating_characteristics, size_table  # noqa: E402
 
 
 def gee_sizes(rng, n_sims):
@@ -53,6 +54,12 @@ def gee_sizes(rng, n_sims):
 
 
 if __name__ == "__main__":
+    if "--oc" in sys.argv:  # verdict operating characteristics instead: --oc N_SIMS
+        n_oc = int(sys.argv[sys.argv.index("--oc") + 1])
+        for r in operating_characteristics(np.random.default_rng(2026), n_oc):
+            print(f"oc {r['claim']} {r['design']} ({r['infants']}) {r['truth']} : replicated {r['replicated']:.3f}, "
+                  f"not replicated {r['not replicated']:.3f}, inconclusive {r['inconclusive']:.3f} (n {n_oc})")
+        sys.exit(0)
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 2000
     t0 = time.perf_counter()
     rows = size_table(np.random.default_rng(2024), n)

@@ -1,18 +1,23 @@
-"""Small-sample inference on per-infant summaries: tests whose size holds with 8 infants a group.
+"""Small-sample inference on per-infant summaries (the infant is the unit of analysis).
 
 With 8-24 infants, large-sample tests mislead (robust-SE GEE rejected 8.7 % at nominal 5 % in
-simulation).  The primary tests here work on one number per infant (a rate), so the infant is
-the unit of analysis and clustering is respected by construction:
+simulation).  Used by the claims (:mod:`.claims_analysis`):
 
-* :func:`permutation_test` -- difference of group means, exact over all relabellings when there
-  are at most ``max_exact`` of them, else a seeded Monte-Carlo sample (with the observed labelling
-  counted, so p >= 1/(B+1)); :func:`studentized_permutation_test` -- the same with Welch's statistic
-  (the primary test of the group claims: valid when the groups' spreads differ);
-* :func:`sign_flip_test` -- one-sample location against a value, exact over sign flips;
-* :func:`tost` -- two one-sided t tests for equivalence within +-delta (null claims);
-* :func:`bootstrap_ci` -- cluster (per-infant) percentile bootstrap, seeded;
-* :func:`gee_small_sample` -- secondary: GEE with the bias-reduced (Mancl-DeRouen type)
-  covariance and a t reference on clusters - parameters degrees of freedom.
+* :func:`studentized_permutation_test` -- Welch's statistic over all relabellings (exact when
+  there are at most ``max_exact``, else a seeded Monte-Carlo set with the observed labelling
+  counted, so p >= 1/(B+1)): the permutation half of the group claims' test, valid when the
+  groups' spreads differ (the raw difference of means is not);
+* :func:`t_interval`, :func:`welch_interval`, :func:`clopper_pearson` -- intervals whose
+  coverage is checked by simulation (:func:`.operating.interval_coverage`);
+* :func:`gee_small_sample`, :func:`gee_contrast` -- secondary: GEE with the bias-reduced
+  (Mancl-DeRouen type) covariance, separation detected first, and a t reference on clusters -
+  parameters degrees of freedom.
+
+Kept as tools, no longer any claim's primary test (their level fails for bounded rates or
+unequal spreads, see ``benchmarks/bench_infant_test_size.py`` and the CHANGELOG, 0.3.0):
+:func:`permutation_test` (raw difference of means), :func:`sign_flip_test` (assumes symmetry),
+:func:`tost` (t-based equivalence), :func:`bootstrap_ci` (percentile; covered 84-94 %).  The
+calibrated tests on the bounded rate scale are in :mod:`.calibrated`.
 
 Every random draw comes from a ``numpy.random.Generator`` the caller passes.
 """

@@ -23,7 +23,7 @@ import numpy as np
 from scipy.special import expit
 
 from . import calibrated as cal
-from .claims_analysis import (GROUP_NAMES, VERDICTS, _prereg, claim_core, claim_tables, effect_claim_ids)
+from .claims_analysis import VERDICTS, claim_core, claim_tables, effect_claim_ids
 from .data import claims_document
 
 TRIALS = {"near": 6, "first": 3, "later": 6}
