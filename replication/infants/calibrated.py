@@ -89,8 +89,13 @@ class Uniforms:
     """Common random numbers: one (B, n, max trials) block of uniforms per presentation kind, reused
     at every grid point of the null family (so the supremum is over a smooth surface)."""
 
+    MAX_CELLS = 30_000_000  # uniforms per block: large designs get fewer simulations (reported)
+
     def __init__(self, rng: np.random.Generator, n_sims: int, trials):
         trials = [np.asarray(t, int) for t in trials]
+        cells = max(1, max(len(t) * max(1, int(t.max(initial=1))) for t in trials))
+        n_sims = int(min(n_sims, max(1000, self.MAX_CELLS // cells)))
+        self.n_sims = n_sims
         self.trials = trials
         self.z = rng.standard_normal((n_sims, len(trials[0])))
         self.u = [rng.random((n_sims, len(t), max(1, int(t.max(initial=1))))) for t in trials]
@@ -197,7 +202,7 @@ def mean_tables(trials, ref_pct: float, rng: np.random.Generator, n_sims: int = 
         mu = location(ref_pct / 100, s)
         tabs.append(np.sort(studentized(U.rates(0, mu, s), ref_pct)))
         grid.append({"sigma": s, "mus": (mu,)})
-    return {"tables": tabs, "grid": grid, "n_sims": n_sims, "nuisance_dof": 1}
+    return {"tables": tabs, "grid": grid, "n_sims": U.n_sims, "nuisance_dof": 1}
 
 
 def _one_sample_ll(counts):
@@ -248,7 +253,7 @@ def change_tables(m_first, m_later, delta_pp: float, rng: np.random.Generator, *
             ch = U.rates(1, mus[1], s) - U.rates(0, mus[0], s)
             tabs.append(np.sort(studentized(ch, delta_pp)))
             grid.append({"first_rate": r1, "sigma": s, "change_pp": delta_pp, "mus": mus})
-    return {"tables": tabs, "grid": grid, "n_sims": n_sims, "nuisance_dof": 2, "sd_rule": CHANGE_SD_RULE}
+    return {"tables": tabs, "grid": grid, "n_sims": U.n_sims, "nuisance_dof": 2, "sd_rule": CHANGE_SD_RULE}
 
 
 def _change(k1, m1, k2, m2):
@@ -296,7 +301,7 @@ def group_tables(trials_a, trials_b, delta_pp: float, rng: np.random.Generator, 
     differ by exactly ``delta_pp``, for every (rate of a, sigma_a, sigma_b) on the grid
     (``two_sided``: of its absolute value)."""
     U = Uniforms(rng, n_sims, [trials_a, trials_b])
-    za, zb = U.z, rng.standard_normal((n_sims, len(np.atleast_1d(trials_b))))
+    za, zb = U.z, rng.standard_normal((U.n_sims, len(np.atleast_1d(trials_b))))
     tabs, grid = [], []
     b_cache = {}
     for ra in base_rates:
@@ -314,7 +319,7 @@ def group_tables(trials_a, trials_b, delta_pp: float, rng: np.random.Generator, 
                 tabs.append(np.sort(np.abs(t) if two_sided else t))
                 grid.append({"rate_a": ra, "sigma_a": sa, "sigma_b": sb, "difference_pp": delta_pp,
                              "mus": (mua, mub)})
-    return {"tables": tabs, "grid": grid, "n_sims": n_sims, "nuisance_dof": 3}
+    return {"tables": tabs, "grid": grid, "n_sims": U.n_sims, "nuisance_dof": 3}
 
 
 def _two_group_ll(ka, ma, kb, mb):

@@ -135,14 +135,16 @@ def book_tables(quick: bool = False, cache_dir=None) -> dict:
 
     n_size, n_oc, n_cov = (100, 60, 60) if quick else (BOOK_N_SIZE, BOOK_N_OC, BOOK_N_COV)
 
+    scale = BOOK_TABLE_SCALE / (3 if quick else 1)
+
     def compute():
-        kw = {"scale": BOOK_TABLE_SCALE, "n_resamples": BOOK_RESAMPLES}
+        kw = {"scale": scale, "n_resamples": BOOK_RESAMPLES}
         return {"size": size_table(np.random.default_rng([SEED_BOOK, 1]), n_size, **kw),
                 "oc": operating_characteristics(np.random.default_rng([SEED_BOOK, 2]), n_oc, **kw),
                 "coverage": interval_coverage(np.random.default_rng([SEED_BOOK, 3]), n_cov, interval_sims=500,
                                               step_pct=1.0),
                 "n_size": n_size, "n_oc": n_oc, "n_cov": n_cov, "alpha": claims_document()["alpha"], **kw}
-    return cached_json("infant-operating", {"n_size": n_size, "n_oc": n_oc, "n_cov": n_cov, "scale": BOOK_TABLE_SCALE,
+    return cached_json("infant-operating", {"n_size": n_size, "n_oc": n_oc, "n_cov": n_cov, "scale": scale,
                                             "n_resamples": BOOK_RESAMPLES}, compute, cache_dir)
 
 
