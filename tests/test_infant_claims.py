@@ -299,3 +299,40 @@ def test_study2_gee_uses_t_and_detects_separation():
     sep = stats.study2(data.InfantData(cols, d.provenance, d.path))
     assert sep["gee"].table is None and "separation" in " ".join(sep["gee"].notes)
     assert sep["walkers_vs_non_walkers"] is None and sep["adjustment"] is None
+
+
+def test_calibrated_building_blocks():
+    from scipy.special import expit
+
+    from replication.infants import calibrated as cal
+
+    z, w = np.polynomial.hermite_e.hermegauss(120)
+    for mean, sd in ((0.25, 2.0), (0.05, 1.0), (0.9, 0.5)):
+        mu = cal.location(mean, sd)
+        assert float(w @ expit(mu + sd * z) / w.sum()) == pytest.approx(mean, abs=1e-9)
+    t = cal.studentized(np.array([[10.0, 10, 10], [30, 30, 30], [20, 20, 20]]), 20.0)
+    assert t.tolist() == [-np.inf, np.inf, 0.0]
+    p, _ = cal.sup_p([-np.inf], [np.sort(np.r_[-np.inf, np.zeros(9)])], "less")
+    assert p[0] == pytest.approx(2 / 11)  # ties count; never 0
+    r = cal.mean_test(np.zeros(8), np.full(8, 9), 25.0, "less", RNG())
+    assert 0 < r["smallest_p"] <= r["p"] < 0.05
+    lo, hi = inference.clopper_pearson(np.array(0), 10)
+    assert lo == 0 and hi == pytest.approx(100 * (1 - 0.025 ** 0.1))
+
+
+def test_walkers_who_decline_refute_the_adjustment_claim():
+    r = _verdict("s2_nonwalkers_adjust", {"non_walker": DECLINE * 2, "independent_walker": DECLINE * 2},
+                 "walking_group")
+    assert r["verdict"] == ca.NOT and r["p_values"]["walkers decline"] < 0.05
+
+
+def test_mean_interval_inverts_the_calibrated_test():
+    from replication.infants import calibrated as cal
+
+    k = np.array([0, 1, 0, 2, 1, 0, 0, 1])
+    lo, hi = cal.mean_interval(k, np.full(8, 9), RNG())
+    m = 100 * k.mean() / 9
+    assert 0 <= lo < m < hi < 25
+    # its upper end is where the calibrated one-sided test starts to reject at 2.5 %
+    assert cal.mean_test(k, np.full(8, 9), hi + 1, "less", RNG())["p"] < 0.025 < \
+        cal.mean_test(k, np.full(8, 9), hi - 1, "less", RNG())["p"]
