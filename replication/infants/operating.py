@@ -149,8 +149,8 @@ def book_tables(quick: bool = False, cache_dir=None) -> dict:
 
 
 SEED_BOOK = 20121105
-BOOK_N_SIZE, BOOK_N_OC, BOOK_N_COV = 300, 100, 200  # data sets per row on the book's pages (benchmark: 2,000)
-BOOK_TABLE_SCALE = 0.25  # null tables of 5,000 / 1,500 / 1,000 simulations per grid point
+BOOK_N_SIZE, BOOK_N_OC, BOOK_N_COV = 250, 80, 150  # data sets per row on the book's pages (benchmark: 2,000)
+BOOK_TABLE_SCALE = 0.15  # null tables of 3,000 / 900 / 600 simulations per grid point
 BOOK_RESAMPLES = 500  # Monte-Carlo relabellings of the permutation half
 
 
