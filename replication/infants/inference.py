@@ -1,17 +1,23 @@
-"""Small-sample inference on per-infant summaries: tests whose size holds with 8 infants a group.
+"""Small-sample inference on per-infant summaries (the infant is the unit of analysis).
 
 With 8-24 infants, large-sample tests mislead (robust-SE GEE rejected 8.7 % at nominal 5 % in
-simulation).  The primary tests here work on one number per infant (a rate), so the infant is
-the unit of analysis and clustering is respected by construction:
+simulation).  Used by the claims (:mod:`.claims_analysis`):
 
-* :func:`permutation_test` -- difference of group means, exact over all relabellings when there
-  are at most ``max_exact`` of them, else a seeded Monte-Carlo sample (with the observed labelling
-  counted, so p >= 1/(B+1));
-* :func:`sign_flip_test` -- one-sample location against a value, exact over sign flips;
-* :func:`tost` -- two one-sided t tests for equivalence within +-delta (null claims);
-* :func:`bootstrap_ci` -- cluster (per-infant) percentile bootstrap, seeded;
-* :func:`gee_small_sample` -- secondary: GEE with the bias-reduced (Mancl-DeRouen type)
-  covariance and a t reference on clusters - parameters degrees of freedom.
+* :func:`studentized_permutation_test` -- Welch's statistic over all relabellings (exact when
+  there are at most ``max_exact``, else a seeded Monte-Carlo set with the observed labelling
+  counted, so p >= 1/(B+1)): the permutation half of the group claims' test, valid when the
+  groups' spreads differ (the raw difference of means is not);
+* :func:`t_interval`, :func:`welch_interval`, :func:`clopper_pearson` -- intervals whose
+  coverage is checked by simulation (:func:`.operating.interval_coverage`);
+* :func:`gee_small_sample`, :func:`gee_contrast` -- secondary: GEE with the bias-reduced
+  (Mancl-DeRouen type) covariance, separation detected first, and a t reference on clusters -
+  parameters degrees of freedom.
+
+Kept as tools, no longer any claim's primary test (their level fails for bounded rates or
+unequal spreads, see ``benchmarks/bench_infant_test_size.py`` and the CHANGELOG, 0.3.0):
+:func:`permutation_test` (raw difference of means), :func:`sign_flip_test` (assumes symmetry),
+:func:`tost` (t-based equivalence), :func:`bootstrap_ci` (percentile; covered 84-94 %).  The
+calibrated tests on the bounded rate scale are in :mod:`.calibrated`.
 
 Every random draw comes from a ``numpy.random.Generator`` the caller passes.
 """
@@ -67,10 +73,75 @@ def permutation_test(a, b, rng: np.random.Generator, *, alternative: str = "two-
     return {"estimate": float(obs), "p": _resampling_p(sb - sa, obs, alternative, extra), "method": method}
 
 
+def studentized_permutation_test(a, b, rng: np.random.Generator, *, alternative: str = "two-sided",
+                                 n_resamples: int = 20_000, max_exact: int = MAX_EXACT, chunk: int = 64) -> dict:
+    """Permutation test of Welch's statistic (mean(b) - mean(a)) / SE_Welch on per-infant values.
+
+    Exact under exchangeability (all relabellings when there are at most ``max_exact``, else a
+    seeded Monte-Carlo set with the observed labelling counted) and, because the statistic is
+    studentized, asymptotically valid when the groups' spreads differ (Janssen 1997, Statist.
+    Probab. Lett. 36:9) -- a raw difference of means is not (measured: 10 % at nominal 5 % for
+    8 vs 16 infants with infant SDs 2 and 0.5).  ``a``, ``b``: shape (n,) or (D, n) for D data sets
+    sharing one set of relabellings.  Zero spread in both groups gives an infinite statistic."""
+    from .calibrated import welch
+
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    single = a.ndim == 1
+    a, b = np.atleast_2d(a), np.atleast_2d(b)
+    x = np.concatenate([a, b], axis=1)
+    n, k = x.shape[1], b.shape[1]
+    total = math.comb(n, k)
+    if total <= max_exact:
+        mask = _exact_masks(n, k)
+        method = f"exact studentized permutation (Welch t, {total} relabellings)"
+        extra = 0
+    else:
+        mask = np.zeros((n_resamples, n), bool)
+        perm = np.argsort(rng.random((n_resamples, n)), axis=1)[:, :k]
+        mask[np.arange(n_resamples)[:, None], perm] = True
+        method = f"Monte-Carlo studentized permutation (Welch t, {n_resamples} relabellings, seeded)"
+        extra = 1
+    M = mask.astype(float)
+    obs = welch(a, b)
+    est = b.mean(axis=1) - a.mean(axis=1)
+    p = np.empty(len(x))
+    x = x - x.mean(axis=1, keepdims=True)  # Welch's t is shift-invariant; centring keeps the sums exact
+    for s in range(0, len(x), chunk):
+        xs = x[s:s + chunk]
+        s1b, s2b = xs @ M.T, (xs**2) @ M.T
+        s1a, s2a = xs.sum(1, keepdims=True) - s1b, (xs**2).sum(1, keepdims=True) - s2b
+        mb, ma = s1b / k, s1a / (n - k)
+        vb = np.maximum(s2b - k * mb**2, 0) / (k - 1)
+        va = np.maximum(s2a - (n - k) * ma**2, 0) / (n - k - 1)
+        d = mb - ma
+        se = np.sqrt(va / (n - k) + vb / k)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(se <= 1e-9, np.where(d > 1e-9, np.inf, np.where(d < -1e-9, -np.inf, 0.0)), d / se)
+        o = obs[s:s + chunk, None]
+        eps = np.where(np.isfinite(o), 1e-9 * np.maximum(1.0, np.abs(o)), 0.0)
+        if alternative == "greater":
+            hits = np.sum(t >= o - eps, axis=1)
+        elif alternative == "less":
+            hits = np.sum(t <= o + eps, axis=1)
+        else:
+            hits = np.sum(np.abs(t) >= np.abs(o) - eps, axis=1)
+        p[s:s + chunk] = (hits + extra) / (t.shape[1] + extra)
+    return {"estimate": float(est[0]) if single else est, "p": float(p[0]) if single else p,
+            "method": method, "smallest_p": float(_smallest_two_sided(total, extra, n_resamples, alternative))}
+
+
+def _smallest_two_sided(total, extra, n_resamples, alternative):
+    """The smallest p a permutation test can return (the observed labelling and, two-sided, its
+    mirror image when the groups are of equal size, always count)."""
+    if extra:
+        return 1 / (n_resamples + 1)
+    return (2 if alternative == "two-sided" else 1) / total
+
+
 def _resampling_p(null_stats: np.ndarray, obs: float, alternative: str, extra: int) -> float:
     """The share of resampled statistics at least as extreme as ``obs`` (``extra`` = 1 counts the
     observed arrangement for Monte-Carlo sets, so p >= 1/(B+1)); ties within 1e-12 count."""
-    eps = 1e-12
+    eps = 1e-9 * max(1.0, abs(obs)) if np.isfinite(obs) else 0.0
     if alternative == "greater":
         hits = np.sum(null_stats >= obs - eps)
     elif alternative == "less":
@@ -139,6 +210,39 @@ def bootstrap_ci(values, rng: np.random.Generator, *, groups=None, level: float 
     return [float(lo), float(hi)]
 
 
+def t_interval(x, level: float = 0.95) -> np.ndarray:
+    """Student t interval for the mean of per-infant values ``x`` ((n,) or (D, n))."""
+    x = np.atleast_2d(np.asarray(x, float))
+    n = x.shape[1]
+    m, se = x.mean(1), x.std(1, ddof=1) / np.sqrt(n)
+    q = sps.t.ppf(0.5 + level / 2, n - 1)
+    out = np.stack([m - q * se, m + q * se], axis=1)
+    return out[0] if out.shape[0] == 1 else out
+
+
+def welch_interval(a, b, level: float = 0.95) -> np.ndarray:
+    """Welch interval for mean(b) - mean(a) ((n,) or (D, n) each); zero spread: a point."""
+    a, b = np.atleast_2d(np.asarray(a, float)), np.atleast_2d(np.asarray(b, float))
+    va, vb = a.var(1, ddof=1) / a.shape[1], b.var(1, ddof=1) / b.shape[1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        df = (va + vb) ** 2 / (va**2 / (a.shape[1] - 1) + vb**2 / (b.shape[1] - 1))
+    df = np.where(np.isfinite(df), df, min(a.shape[1], b.shape[1]) - 1)
+    q = sps.t.ppf(0.5 + level / 2, df)
+    d = b.mean(1) - a.mean(1)
+    out = np.stack([d - q * np.sqrt(va + vb), d + q * np.sqrt(va + vb)], axis=1)
+    return out[0] if out.shape[0] == 1 else out
+
+
+def clopper_pearson(x, n, level: float = 0.95) -> np.ndarray:
+    """Exact (Clopper-Pearson) interval for a share x / n, in %."""
+    x = np.asarray(x, float)
+    a = (1 - level) / 2
+    with np.errstate(invalid="ignore"):
+        lo = np.where(x > 0, sps.beta.ppf(a, x, n - x + 1), 0.0)
+        hi = np.where(x < n, sps.beta.ppf(1 - a, x + 1, n - x), 1.0)
+    return 100 * np.stack([lo, hi], axis=-1)
+
+
 def separation(y, groups) -> list[str]:
     """Groups (e.g. age groups at the far distances) whose responses are all 0 or all 1."""
     y = np.asarray(y)
@@ -151,16 +255,23 @@ def separation(y, groups) -> list[str]:
     return out
 
 
-def gee_small_sample(formula: str, df, groups: str = "infant_id") -> dict:
+def gee_small_sample(formula: str, df, groups: str = "infant_id", separation_by: str | None = None) -> dict:
     """Secondary: binomial GEE, exchangeable, bias-reduced covariance, t(clusters - params) reference.
 
-    Separation (a group with all-0 or all-1 responses on a term) is reported, and no coefficient
-    is given then: the per-infant permutation test is the answer.
+    Separation is handled as for the mixed model: a level of ``separation_by`` with all-0 or
+    all-1 responses is detected before fitting and no coefficient is given (the per-infant tests
+    are the answer); a coefficient that diverges anyway (|log-odds| > 10) is not reported either.
     """
     import statsmodels.api as sm
     import statsmodels.formula.api as smf
 
     notes = []
+    if separation_by is not None:
+        sep = separation(df["reached"].to_numpy(), df[separation_by].to_numpy())
+        if sep:
+            return {"table": None, "separated": True, "result": None,
+                    "notes": [f"separation ({'; '.join(sep)}): the log-odds diverge; no coefficient is "
+                              "reported -- see the per-infant tests"]}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
@@ -168,7 +279,7 @@ def gee_small_sample(formula: str, df, groups: str = "infant_id") -> dict:
                         cov_struct=sm.cov_struct.Exchangeable())
             res = m.fit(cov_type="bias_reduced")
         except Exception as exc:  # noqa: BLE001 - a failed fit is a result to report
-            return {"table": None, "notes": [f"{type(exc).__name__}: {exc}"], "separated": False}
+            return {"table": None, "notes": [f"{type(exc).__name__}: {exc}"], "separated": False, "result": None}
     notes += sorted({f"{w.category.__name__}: {str(w.message).splitlines()[0]}" for w in caught})
     n_clusters = df[groups].nunique()
     dfree = max(1, n_clusters - len(res.params))
@@ -188,4 +299,21 @@ def gee_small_sample(formula: str, df, groups: str = "infant_id") -> dict:
         notes.append("separation: a coefficient diverged (|log-odds| > 10) and is not reported; "
                      "the per-infant permutation test is the answer")
     return {"table": tab, "notes": notes, "separated": separated, "df": int(dfree),
-            "method": f"GEE, bias-reduced covariance, t({dfree}) reference"}
+            "method": f"GEE, bias-reduced covariance, t({dfree}) reference", "result": res}
+
+
+def gee_contrast(g: dict, weights: dict, level: float = 0.95) -> dict | None:
+    """A linear contrast sum(w * coefficient) of a :func:`gee_small_sample` fit with the fit's
+    t(clusters - parameters) reference and bias-reduced covariance; ``None`` when the fit failed
+    or is separated (the per-infant tests are the answer then)."""
+    res = g.get("result")
+    if res is None or g["separated"]:
+        return None
+    names = list(res.params.index)
+    L = np.array([weights.get(n, 0.0) for n in names])
+    b = float(L @ np.asarray(res.params, float))
+    se = float(np.sqrt(L @ np.asarray(res.cov_params(), float) @ L))
+    q = sps.t.ppf(0.5 + level / 2, g["df"])
+    return {"log_odds": b, "ci_low": b - q * se, "ci_high": b + q * se,
+            "p": float(2 * sps.t.sf(abs(b / se), g["df"])) if se > 0 else None,
+            "odds_ratio": float(np.exp(b)), "reference": f"t({g['df']})"}
