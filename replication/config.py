@@ -326,8 +326,10 @@ class TestProtocol:
     # two "easily" reachable, one "precisely at the border", two "clearly outside", chosen "to
     # reflect [its robot's] size".  "border" keeps that design on this body: the printed offsets
     # from the paper's border (-8/-6/0/+2/+5 cm) added to this robot's measured success border;
-    # "printed" uses the printed numbers as they stand.
-    distance_anchor: str = _src("printed", "OPEN", DISTANCE_ANCHORS,
+    # "printed" uses the printed numbers as they stand.  The principle that picks the default: a
+    # replication tests the paper's design (each distance's role), not its robot's numbers -- on
+    # this body the printed 23 cm lies inside the border's own input unit, not "clearly outside".
+    distance_anchor: str = _src("border", "OPEN", DISTANCE_ANCHORS,
                                 "the paper's design (offsets from its robot's border) on this body, "
                                 "or its printed numbers")
     trials_per_distance: int = _src(10, "paper §4.3")  # paper §4.3: "Each test trial is repeated 10 times"

@@ -24,7 +24,7 @@ import itertools
 #: (dotted config field, alternative level, why it is a factor).  The default level is the
 #: configuration's own value; every reading sets each field to its default or its alternative.
 FACTORS = (
-    ("protocol.distance_anchor", "border", "printed distances vs the paper's design on this body"),
+    ("protocol.distance_anchor", "printed", "the paper's design on this body vs its printed distances"),
     ("training.exp2_distance_high_cm", 60.0, "Exp. 2 room: what 3 steps reach vs a wider room"),
     ("training.exp2_restart_reach_schedule", False, "Exp. 2 restarts the reach schedules or continues them"),
     ("training.exp2_reach_from_exp1", False, "Exp. 2 from Exp. 1's weights or fresh ones"),

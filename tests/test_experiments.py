@@ -24,7 +24,11 @@ def analytic_results(tmp_path_factory):
 
 def test_results_file_has_every_documented_field(analytic_results):
     r = analytic_results
-    assert r["distances_cm"] == [13.0, 15.0, 21.0, 23.0, 26.0]
+    # The border anchor: the paper's offsets from its 21 cm border, at this body's success border.
+    border = r["distance_anchor"]["success_border_cm"]
+    assert r["distance_anchor"]["anchor"] == "border"
+    assert r["distances_cm"] == [round(border + o, 2) for o in (-8, -6, 0, 2, 5)]
+    assert r["distance_roles"] == ["near", "near", "border", "far", "far"]
     for cond in ("exp1", "exp2_walking_blocked"):
         rp = r[cond]["reach_percent"]
         assert np.array(rp["per_seed"]).shape == (4, 5)
