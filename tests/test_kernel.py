@@ -345,3 +345,17 @@ def test_train_both_batch_equals_train_both_reading_by_reading():
         for t in want.snapshots_exp2:
             assert_nets_equal(got.snapshots_exp2[t], want.snapshots_exp2[t])
         assert got.saturated == want.saturated
+
+
+def test_trainings_in_two_threads_equal_trainings_one_after_another():
+    from concurrent.futures import ThreadPoolExecutor
+
+    def run(seed):
+        job = make_job(BASE, BODIES["measured"], [seed, seed + 1], 800, True)[0]
+        train_batch([job], engine="fast")
+        return job
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        together = list(pool.map(run, [1, 5, 9, 13]))
+    for seed, job in zip([1, 5, 9, 13], together):
+        assert_nets_equal(nets(job), nets(run(seed)))

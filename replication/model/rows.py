@@ -9,11 +9,17 @@ into each job's networks and calls its hooks, and collects each job's learning c
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 from .kernel import (BODY_ANALYTIC, BODY_MEASURED, F_ARM, F_BELOW, F_BIN, F_TAU0, I_BINNED, I_BODY,
                      I_BODY_KIND, I_NLAT, I_POST_WALK, I_READING, I_T0, I_WALK_REWARD, I_WREADING,
                      N_FPAR, N_IPAR, READINGS, W_OFFSET, W_TAU0, run_segment)
+
+# numba's default threading layer (workqueue) must not be entered from two threads at once:
+# trainings running in several threads of one process take turns per kernel call.
+_KERNEL_LOCK = threading.Lock()
 
 
 def _job_tables(job, bodies: list) -> tuple:
@@ -193,10 +199,11 @@ def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
             stops = sorted({t - c0 for rec in records for t in rec if c0 < t <= c0 + C} | {C})
             c_lo = 0
             for c_hi in stops:
-                run_segment(c_lo, c_hi, c0, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"],
-                            arrays["dist"], u, arrays["noise"], arrays["needed"], arrays["unit_post"],
-                            arrays["lat_y"], arrays["lat_pos"], arrays["lat_f"], fpar, ipar,
-                            reach_val, walk_steps, walk_cm, walk_idx, palm, sums)
+                with _KERNEL_LOCK:
+                    run_segment(c_lo, c_hi, c0, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"],
+                                arrays["dist"], u, arrays["noise"], arrays["needed"], arrays["unit_post"],
+                                arrays["lat_y"], arrays["lat_pos"], arrays["lat_f"], fpar, ipar,
+                                reach_val, walk_steps, walk_cm, walk_idx, palm, sums)
                 c_lo = c_hi
                 t = c0 + c_hi
                 due = [a for a in range(len(jobs)) if t in records[a]]

@@ -229,7 +229,9 @@ def _train_numpy(cfg: ReplicationConfig, source, reach: QNetwork, rngs: Sequence
                  steps: int, walk: QNetwork | None = None, distance_range: tuple[float, float],
                  reach_t0: int = 0, progress: bool = False, desc: str = "training",
                  on_chunk=None, record_at=(), on_record=None) -> TrainingLog:
-    """Train ``reach`` (and ``walk``, if given: Experiment 2) in place for ``steps`` steps.
+    """The numpy engine (the reference): :func:`train` as a loop over steps, vectorised over seeds.
+
+    Trains ``reach`` (and ``walk``, if given: Experiment 2) in place for ``steps`` steps.
 
     ``reach_t0`` is the reach network's schedule time before this call (Exp. 2 can continue
     Exp. 1's schedules instead of restarting them).  ``on_chunk(reach, t)`` is called after each
