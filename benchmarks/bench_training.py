@@ -3,8 +3,9 @@
 
 Prints seed*steps per second for each, the ratio fast/numpy at 100 rows, and the wall time of
 the fast kernel for 100 seeds x 50,000 steps (the paper's Exp. 1).  Not a test: speed is measured
-here, never asserted.  The machine's load average is printed before and after: other processes
-on the 2 cores change the numbers.
+here, never asserted.  The machine's load average is printed before and after, and for each run
+the cores it kept busy (its CPU seconds per wall second): other processes on the 2 cores change
+the numbers, and the fast kernel uses every core it gets.
 
 Usage: .venv/bin/python benchmarks/bench_training.py [--rows 20 100 2000] [--steps 5000]
        [--plain-steps 5000] [--full-steps 50000] [--threads N]
@@ -31,9 +32,11 @@ from replication.model.bodies import AnalyticBody  # noqa: E402
 def timed_train(cfg, src, rows, steps, engine):
     seeds = list(range(rows))
     net = QNetwork.initialise(cfg.reach, cfg.coding.n_units, seed_rngs(seeds, "reach_init"))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     train(cfg, src, net, seed_rngs(seeds, "exp1"), steps=steps, distance_range=(13, 142), engine=engine)
-    return time.perf_counter() - t0
+    dt = time.perf_counter() - t0
+    timed_train.cores = (time.process_time() - c0) / dt  # CPU seconds per wall second: cores we got
+    return dt
 
 
 def main():
@@ -65,11 +68,13 @@ def main():
             dt = timed_train(cfg, src, rows, a.steps, engine)
             rate[engine, rows] = rows * a.steps / dt
             print(f"{engine:5s} {rows:5d} rows        : {rate[engine, rows]:12,.0f} seed*steps/s  "
-                  f"({rows} x {a.steps} steps in {dt:.2f} s; {rate[engine, rows] / plain:.0f}x plain)")
+                  f"({rows} x {a.steps} steps in {dt:.2f} s; {rate[engine, rows] / plain:.0f}x plain; "
+                  f"{timed_train.cores:.2f} cores busy)")
     if ("fast", 100) in rate:
         print(f"ratio fast/numpy : {rate['fast', 100] / rate['numpy', 100]:.1f} x  (100 rows, {a.steps} steps)")
     dt = timed_train(cfg, src, 100, a.full_steps, "fast")
-    print(f"fast 100 x {a.full_steps} steps   : {dt:8.2f} s  ({100 * a.full_steps / dt:,.0f} seed*steps/s)")
+    print(f"fast 100 x {a.full_steps} steps   : {dt:8.2f} s  ({100 * a.full_steps / dt:,.0f} seed*steps/s; "
+          f"{timed_train.cores:.2f} cores busy)")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
