@@ -390,18 +390,18 @@ def fig_sensitivity(table):
     """Verdicts (rows: open choices and their values; columns: claims) as a coloured grid."""
     claims = list(table["claims"])
     rows = table["rows"]
-    colour = {"replicated": 2, "partially": 1, "not replicated": 0}
-    grid = np.array([[colour.get(r["verdicts"][c], np.nan) for c in claims] for r in rows], float)
+    colour = {"replicated": 2, "partially": 1, "not replicated": 0, "untestable": 3}
+    grid = np.array([[colour.get(r["verdicts"][c], 3) for c in claims] for r in rows], float)
     fig, ax = plt.subplots(figsize=(8, 0.3 * len(rows) + 2.0))
-    cmap = matplotlib.colors.ListedColormap([OKABE_ITO[1], OKABE_ITO[6], OKABE_ITO[2]])
-    ax.imshow(grid, cmap=cmap, vmin=0, vmax=2, aspect="auto")
+    cmap = matplotlib.colors.ListedColormap([OKABE_ITO[1], OKABE_ITO[6], OKABE_ITO[2], "#dddddd"])
+    ax.imshow(grid, cmap=cmap, vmin=0, vmax=3, aspect="auto")
     ax.set_yticks(range(len(rows)), [f"{r['choice']} = {r['value']}" for r in rows], fontsize=10)
     ax.set_xticks(range(len(claims)), [table["claim_labels"][c] for c in claims], fontsize=10,
                   rotation=20, ha="right")
     for i in range(len(rows)):
         for j in range(len(claims)):
             v = rows[i]["verdicts"][claims[j]]
-            ax.text(j, i, {"replicated": "yes", "partially": "part", "not replicated": "no"}.get(v, "?"),
+            ax.text(j, i, {"replicated": "yes", "partially": "part", "not replicated": "no"}.get(v, "n/a"),
                     ha="center", va="center", fontsize=10)
     fig.tight_layout()
     return fig
