@@ -50,6 +50,19 @@ def _exact_signs(n: int) -> np.ndarray:
     return s
 
 
+def _relabellings(n: int, k: int, rng: np.random.Generator, n_resamples: int, max_exact: int):
+    """Group-``b`` masks (R, n): every relabelling when there are at most ``max_exact``, else a
+    seeded Monte-Carlo set; with the count to add for the observed labelling (0 exact, 1 MC) and
+    the number of relabellings."""
+    total = math.comb(n, k)
+    if total <= max_exact:
+        return _exact_masks(n, k), 0, total
+    mask = np.zeros((n_resamples, n), bool)
+    perm = np.argsort(rng.random((n_resamples, n)), axis=1)[:, :k]
+    mask[np.arange(n_resamples)[:, None], perm] = True
+    return mask, 1, total
+
+
 def permutation_test(a, b, rng: np.random.Generator, *, alternative: str = "two-sided",
                      n_resamples: int = 10_000, max_exact: int = MAX_EXACT) -> dict:
     """Permutation test of mean(b) - mean(a) (per-infant values); returns estimate, p, method."""
@@ -57,17 +70,9 @@ def permutation_test(a, b, rng: np.random.Generator, *, alternative: str = "two-
     x = np.concatenate([a, b])
     n, k = len(x), len(b)
     obs = b.mean() - a.mean()
-    total = math.comb(n, k)
-    if total <= max_exact:
-        mask = _exact_masks(n, k)
-        method = f"exact permutation ({total} relabellings)"
-        extra = 0
-    else:
-        mask = np.zeros((n_resamples, n), bool)
-        perm = np.argsort(rng.random((n_resamples, n)), axis=1)[:, :k]
-        mask[np.arange(n_resamples)[:, None], perm] = True
-        method = f"Monte-Carlo permutation ({n_resamples} relabellings, seeded)"
-        extra = 1
+    mask, extra, total = _relabellings(n, k, rng, n_resamples, max_exact)
+    method = (f"exact permutation ({total} relabellings)" if not extra else
+              f"Monte-Carlo permutation ({n_resamples} relabellings, seeded)")
     sb = (mask * x).sum(axis=1) / k
     sa = ((~mask) * x).sum(axis=1) / (n - k)
     return {"estimate": float(obs), "p": _resampling_p(sb - sa, obs, alternative, extra), "method": method}
@@ -90,17 +95,9 @@ def studentized_permutation_test(a, b, rng: np.random.Generator, *, alternative:
     a, b = np.atleast_2d(a), np.atleast_2d(b)
     x = np.concatenate([a, b], axis=1)
     n, k = x.shape[1], b.shape[1]
-    total = math.comb(n, k)
-    if total <= max_exact:
-        mask = _exact_masks(n, k)
-        method = f"exact studentized permutation (Welch t, {total} relabellings)"
-        extra = 0
-    else:
-        mask = np.zeros((n_resamples, n), bool)
-        perm = np.argsort(rng.random((n_resamples, n)), axis=1)[:, :k]
-        mask[np.arange(n_resamples)[:, None], perm] = True
-        method = f"Monte-Carlo studentized permutation (Welch t, {n_resamples} relabellings, seeded)"
-        extra = 1
+    mask, extra, total = _relabellings(n, k, rng, n_resamples, max_exact)
+    method = (f"exact studentized permutation (Welch t, {total} relabellings)" if not extra else
+              f"Monte-Carlo studentized permutation (Welch t, {n_resamples} relabellings, seeded)")
     M = mask.astype(float)
     obs = welch(a, b)
     est = b.mean(axis=1) - a.mean(axis=1)
