@@ -76,12 +76,18 @@ def sensitivity(base_cfg, spec, sweeps=None, cache_dir=None, progress: bool = Fa
     """Verdicts and headline numbers for the defaults and for each swept choice (all readings
     computed together by :func:`replication.readings.run_many`: batched training, or a dask
     cluster with ``scheduler``)."""
+    import dataclasses
+
     from .config import override
     from .readings import run_many
 
     sweeps = default_sweeps() if sweeps is None else sweeps
     items = [("defaults", {})] + [(lab, ov) for lab, ovs in sweeps for ov in ovs]
-    runs = run_many([override(base_cfg, **ov) for _lab, ov in items], spec, cache_dir=cache_dir,
+    # Every row, the defaults' too, takes the walking-enabled outcome from the training body, as
+    # the robustness design does: executing every reading's commands costs minutes, and the
+    # headline run (executed) reports how far the two agree (exp2_walking_enabled.agreement).
+    swept = dataclasses.replace(spec, execute_walking=False)
+    runs = run_many([override(base_cfg, **ov) for _lab, ov in items], swept, cache_dir=cache_dir,
                     progress=progress, scheduler=scheduler)
     rows = [{"choice": label, "value": "-" if not ov else _describe(ov), "overrides": ov,
              "verdicts": verdicts(res), **headline(res)} for (label, ov), res in zip(items, runs)]

@@ -48,15 +48,15 @@ def test_every_declared_null_holds_its_level_fast_subset():
 
 def test_studentized_permutation_holds_where_the_raw_difference_does_not():
     """8 vs 16 infants, equal population means, infant SDs 2 (small group) and 0.5."""
-    from replication.infants import calibrated as cal, operating
+    from replication.infants import calibrated_compare as cmp, operating
 
     rng = np.random.default_rng(5)
     a = operating.simulate_group(rng, 1500, 8, {"far": 0.3, "sigma": 2.0})
     b = operating.simulate_group(rng, 1500, 16, {"far": 0.3, "sigma": 0.5})
     ra, rb = ca.rate(a["far_k"], a["far_m"]), ca.rate(b["far_k"], b["far_m"])
     stud = inference.studentized_permutation_test(ra, rb, rng, n_resamples=1000)["p"]
-    tab = cal.group_tables(a["far_m"][0], b["far_m"][0], 0.0, rng, two_sided=True)
-    calp = cal.groups_test(a["far_k"], a["far_m"][0], b["far_k"], b["far_m"][0], rng, tables=tab)["p"]
+    tab = cmp.group_tables(a["far_m"][0], b["far_m"][0], 0.0, rng, two_sided=True)
+    calp = cmp.groups_test(a["far_k"], a["far_m"][0], b["far_k"], b["far_m"][0], rng, tables=tab)["p"]
     combined = np.mean(np.maximum(stud, calp) < 0.05)
     assert combined <= 0.05 + 2 * np.sqrt(0.05 * 0.95 / 1500), combined
 

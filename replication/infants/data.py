@@ -17,13 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
+from .checks import InfantDataError, choose_coder, cohen_kappa, schema_rows  # noqa: F401 (re-exported)
+
 DATA_DIR = Path(__file__).resolve().parent.parent.parent / "data" / "infants"
 RECONSTRUCTED_LABEL = "Reconstructed — not the authors' data"
 ENV_VAR = "REPLICATION_INFANT_DATA"
-
-
-class InfantDataError(ValueError):
-    """A data file that does not follow the schema (the message names file, row and problem)."""
 
 
 def provenance_label(provenance: str) -> str:
@@ -95,58 +93,6 @@ class InfantData:
         return self.provenance.startswith("Reconstructed")
 
 
-def cohen_kappa(a, b) -> float:
-    """Cohen's kappa of two binary codings of the same trials (NaN if undefined)."""
-    a, b = np.asarray(a, int), np.asarray(b, int)
-    if len(a) == 0:
-        return float("nan")
-    po = float(np.mean(a == b))
-    pe = float(np.mean(a) * np.mean(b) + (1 - np.mean(a)) * (1 - np.mean(b)))
-    return float("nan") if pe == 1 else (po - pe) / (1 - pe)
-
-
-def _describe(e, where: str, key: list[str]) -> str:
-    """One frictionless error as ``FILE, row R, column 'C': <frictionless title and note>``
-    (a duplicate trial names the key's columns)."""
-    field_name = getattr(e, "field_name", None)
-    if e.type == "primary-key":
-        return f"{where}, columns {'/'.join(repr(k) for k in key)} (the trial key): {e.message}"
-    if not field_name:
-        return f"{where}: {e.message}"
-    if e.type in ("missing-cell", "extra-cell"):
-        return f"{where}, column '{field_name}': {e.message}"
-    note = f": {e.note}" if e.note else ""
-    return f"{where}, column '{field_name}': {e.title.lower()} in cell {e.cell!r}{note}"
-
-
-def _frictionless_rows(text: str, header: list[str], header_row: int, ts: dict, path: str):
-    """Validate the table against the Table Schema with ``frictionless`` and return
-    ``[(row number, typed values), ...]``; the first error is raised naming file, row and field."""
-    import frictionless as fl
-
-    spec = {f["name"]: f for f in ts["fields"]}
-    fields = [spec.get(h, {"name": h, "type": "string"}) for h in header]  # extra columns: text
-    descriptor = {"fields": fields, "missingValues": ts.get("missingValues", [""]),
-                  "primaryKey": [k for k in ts["primaryKey"] if k in header]}
-    resource = fl.Resource(text.encode("utf-8"), format="csv", schema=fl.Schema.from_descriptor(descriptor),
-                           dialect=fl.Dialect.from_descriptor({"headerRows": [header_row]}))
-    errors, rows = [], []
-    with resource:
-        for e in resource.header.errors:
-            errors.append(f"{path}, row {header_row}: {e.message}")
-        for row in resource.row_stream:
-            if any(e.type == "blank-row" for e in row.errors):  # a spreadsheet's empty line: no trial
-                continue
-            # A row's shape first (a missing or extra cell explains the cell errors after it).
-            for e in sorted(row.errors, key=lambda e: e.type not in ("missing-cell", "extra-cell")):
-                errors.append(_describe(e, f"{path}, row {row.row_number}", descriptor["primaryKey"]))
-            rows.append((row.row_number, row.to_dict()))
-    if errors:
-        more = f" ({len(errors) - 1} more error(s); `frictionless validate` lists them all)" if len(errors) > 1 else ""
-        raise InfantDataError(errors[0] + more)
-    return rows
-
-
 def parse_csv(text: str, path: str, provenance: str | None = None, coder: str | None = None) -> InfantData:
     """Parse and validate CSV text; errors name the file, row and column.
 
@@ -201,7 +147,7 @@ def parse_csv(text: str, path: str, provenance: str | None = None, coder: str | 
     n_excluded = 0
     parsed = []
     absent = {n: spec[n].get("x-default-when-absent") for n in names}
-    for r, v in _frictionless_rows("\n".join(lines), header, hrow, ts, path):
+    for r, v in schema_rows("\n".join(lines), header, hrow, ts, path):
         where = f"{path}, row {r}"
         study, dist = v["study"], float(v["distance_cm"])
         if study == 2 and v["age_group"] != "12m":
@@ -279,20 +225,6 @@ def parse_csv(text: str, path: str, provenance: str | None = None, coder: str | 
         notes.append(f"{len(second)} second-coder row(s) used for inter-rater reliability only")
     arrays = {k: np.asarray(vv) for k, vv in cols.items()}
     return InfantData(arrays, provenance, Path(path), notes, reliability, analysed, coders, n_excluded)
-
-
-def choose_coder(coders: list, coder: str | None, path: str, default: str) -> str:
-    """The coder whose rows are analysed (see :func:`parse_csv`); an error names the file's coders."""
-    if coder is not None:
-        if coder not in coders:
-            raise InfantDataError(f"{path}: --coder {coder!r} coded no row; the file's coders are {coders}")
-        return coder
-    if default in coders:
-        return default
-    if len(coders) == 1:
-        return coders[0]
-    raise InfantDataError(f"{path}: several coders {coders} and none is {default!r} (the default); "
-                          "choose the analysed one with --coder ID")
 
 
 def load_trials(path, coder: str | None = None) -> InfantData:
