@@ -153,16 +153,21 @@ class Context:
         """Test distances by their position in the protocol (e.g. (1, 2, 4): near, border, far)."""
         return tuple(self.test_distance(i) for i in positions)
 
-    def variant(self, **overrides) -> dict:
+    def variant(self, execute_walking: bool = True, **overrides) -> dict:
         """Results with some config fields changed (dotted names), measured like the base run.
 
-        Cached by content hash, so the model chapter and the sensitivity analysis share runs.
+        ``execute_walking=False``: the walking-enabled outcome from the training body, as in the
+        sensitivity rows (for pages that show no walking-enabled number; runs are then shared
+        with the sensitivity analysis by content hash).
         """
+        import dataclasses
+
         from .config import override
         from .experiments import load_or_run
 
         cfg = override(self.cfg, **overrides)
-        return load_or_run(cfg, self.spec, cache_dir=self.cache_dir, progress=self.progress)
+        spec = self.spec if execute_walking else dataclasses.replace(self.spec, execute_walking=False)
+        return load_or_run(cfg, spec, cache_dir=self.cache_dir, progress=self.progress)
 
     def infant_curve_on_robot_scale(self):
         from .infants.reconstruct import ReconstructionParams

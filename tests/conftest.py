@@ -14,3 +14,10 @@ def cache_dir(tmp_path, monkeypatch):
     d = tmp_path / "cache"
     monkeypatch.setenv("REPLICATION_CACHE", str(d))
     return d
+
+
+@pytest.fixture(scope="session")
+def robot_cache(tmp_path_factory):
+    """One cache for the command-line tests of a session: the simulated robot's measurements (the
+    walk-then-reach table takes minutes) are made once and shared; never the book's cache."""
+    return tmp_path_factory.mktemp("robot-cache")

@@ -31,17 +31,20 @@ def test_help_documents_the_figure_ids():
         assert fid in r.stdout
 
 
-def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path):
+def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path, robot_cache):
+    """Run a: the session's cache (warm or not); run b: a fresh cache holding only a copy of the
+    walk-then-reach table (minutes of PyBullet).  Their outputs must be byte-identical."""
     import json
     import os
 
     import shutil
 
+    caches = {"a": robot_cache, "b": tmp_path / "cache-b"}
     outs = []
     for name in ("a", "b"):
-        if name == "b":  # the free robot's walk-then-reach table (minutes) is shared; all else anew
-            shutil.copytree(tmp_path / "cache-a" / "walk-then-reach", tmp_path / "cache-b" / "walk-then-reach")
-        env = {**os.environ, "REPLICATION_CACHE": str(tmp_path / f"cache-{name}"), "MPLBACKEND": "Agg"}
+        if name == "b":  # the free robot's walk-then-reach table is shared; all else anew
+            shutil.copytree(robot_cache / "walk-then-reach", caches["b"] / "walk-then-reach")
+        env = {**os.environ, "REPLICATION_CACHE": str(caches[name]), "MPLBACKEND": "Agg"}
         out = tmp_path / f"out-{name}"
         r = _run(["reproduce", "--quick", "--no-progress", "--out", str(out)], env=env, timeout=900)
         assert r.returncode == 0, r.stderr[-2000:]
@@ -56,7 +59,7 @@ def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path):
     m = json.loads((a / "manifest.json").read_text())
     assert m["outputs"]["fig4a.png"]["command"] == "python -m replication figure fig4a"
     assert len(m["outputs"]["fig4a.png"]["sha256"]) == 64
-    env = {**os.environ, "REPLICATION_CACHE": str(tmp_path / "cache-a"), "MPLBACKEND": "Agg"}
+    env = {**os.environ, "REPLICATION_CACHE": str(caches["a"]), "MPLBACKEND": "Agg"}
     r = _run(["reproduce", "--quick", "--no-progress", "--out", str(a)], env=env, timeout=600)
     assert r.returncode == 0 and "wrote 0," in r.stdout
 

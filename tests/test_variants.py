@@ -13,8 +13,8 @@ PY = [sys.executable, "-m", "replication"]
 
 
 @pytest.fixture(scope="module")
-def shared_cache(tmp_path_factory):
-    return tmp_path_factory.mktemp("variant-cache")
+def shared_cache(robot_cache):
+    return robot_cache
 
 
 def _run(args, cache):

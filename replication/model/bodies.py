@@ -98,7 +98,7 @@ class MeasuredBody:
     ``lateral_cm`` (L increasing values, cm to the side; default the single offset 0, and a
     (n_steps, K, 3) table means L = 1).  A command for a ball at (d, y) targets the point
     ``targets_cm[k]`` ahead at the ball's own offset y; its palm point is interpolated linearly in
-    y across the grid, and the hand error is |palm(n, k, y) - (d, y, -below_cm)|.  Offsets outside
+    y across the grid, and the hand error is ``|palm(n, k, y) - (d, y, -below_cm)|``.  Offsets outside
     the grid are refused.  In training, each step's ball stands ``lateral_jitter_cm (2u - 1)`` to
     the side (u: the step's lateral uniform), so the grid must cover +-``lateral_jitter_cm``.
     """
@@ -282,7 +282,7 @@ class MeasuredBody:
 
 
 def _hand_error(palm, d, lateral_cm, below_cm):
-    """|palm - (d, y, -below)|: palm points (..., 3) to balls ``d`` cm ahead, ``lateral_cm`` aside."""
+    """``|palm - (d, y, -below)|``: palm points (..., 3) to balls ``d`` cm ahead, ``lateral_cm`` aside."""
     palm = np.asarray(palm, float)
     d = np.asarray(d, float)
     y = np.asarray(lateral_cm, float)
