@@ -221,9 +221,10 @@ def landing_verdicts(ctx):
 def top_flippers(summary: dict, n: int = 3) -> str:
     """The design's factors ranked by how many claims' verdicts they flip (mean flip share)."""
     fields = [f["field"] for f in summary["factors"]]
-    score = {f: sum(s["flip_share"][f] for s in summary["claims"].values()) for f in fields}
-    ranked = [f for f in sorted(fields, key=lambda f: -score[f]) if score[f] > 0][:n]
+    claims = summary["claims"].values()
+    flips = {f: sum(s["flip_share"][f] > 0 for s in claims) for f in fields}
+    share = {f: sum(s["flip_share"][f] for s in claims) for f in fields}
+    ranked = [f for f in sorted(fields, key=lambda f: (-flips[f], -share[f])) if flips[f]][:n]
     if not ranked:
         return "none (no factor of the design flips any verdict)"
-    return "; ".join(f"{f} (flips {sum(s['flip_share'][f] > 0 for s in summary['claims'].values())} "
-                     f"claims)" for f in ranked)
+    return "; ".join(f"{f} (flips {flips[f]} claims)" for f in ranked)

@@ -103,6 +103,7 @@ _STYLE = """
 #sensitivity-explorer .explorer-controls { display: grid; grid-template-columns: minmax(12em, 22em) 1fr;
   gap: 0.3em 1em; align-items: center; margin-bottom: 1em; }
 #sensitivity-explorer select { max-width: 100%; }
+#sensitivity-explorer label { overflow-wrap: anywhere; }
 #sensitivity-explorer img.explorer-panels { width: 100%; height: auto; }
 #sensitivity-explorer tr.explorer-moved td { font-weight: bold; }
 """
@@ -165,6 +166,7 @@ _DESIGN_STYLE = """
 #design-explorer .design-controls { display: grid; grid-template-columns: minmax(12em, 22em) 1fr;
   gap: 0.3em 1em; align-items: center; margin-bottom: 1em; }
 #design-explorer select { max-width: 100%; }
+#design-explorer label { overflow-wrap: anywhere; }
 #design-explorer tr.design-moved td { font-weight: bold; }
 """
 

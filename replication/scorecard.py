@@ -43,11 +43,11 @@ SETTLED_BEFORE = 0.9  # a border that only "settles" in the last 10 % of trainin
 
 CLAIMS = {
     "border": ("The border of reachable space emerges at about 21 cm", "§3, §4.2"),
-    "exp1_pattern": ("Exp. 1: the robot reaches for near (13, 15 cm) but not far (23, 26 cm) balls",
+    "exp1_pattern": ("Exp. 1: the robot reaches for near balls (the paper's 13, 15 cm) but not far ones (23, 26 cm)",
                      "§4.2-4.3, Fig. 4a"),
     "exp1_infant_match": ("Exp. 1 closely matches 12-month-old non-walking infants", "§4.3, Fig. 4a"),
-    "exp2_became_reachable": ("Exp. 2 (walking blocked): the previously unreachable 23 and 26 cm "
-                              "became reachable", "§4.4, Fig. 4b"),
+    "exp2_became_reachable": ("Exp. 2 (walking blocked): the previously unreachable far distances "
+                              "(the paper's 23 and 26 cm) became reachable", "§4.4, Fig. 4b"),
     "exp2_near_space_kept": ("Exp. 2 (walking blocked): near space stays reachable (no distance "
                              "reached in Exp. 1 is given up)", "§4.4-5 (implied)"),
     "exp2_walking_enabled": ("Walking enabled: the robot walked, reached and grasped in all cases, "
