@@ -68,7 +68,7 @@ def explorer_data(table: dict) -> dict:
 
 _SCRIPT = """
 (function () {
-  var root = document.getElementById("sensitivity-explorer");
+  var root = document.getElementById("choice-explorer");
   var data = JSON.parse(root.querySelector("script[type='application/json']").textContent);
   var img = root.querySelector("img.explorer-panels");
   var body = root.querySelector("tbody.explorer-verdicts");
@@ -100,12 +100,12 @@ _SCRIPT = """
 """
 
 _STYLE = """
-#sensitivity-explorer .explorer-controls { display: grid; grid-template-columns: minmax(12em, 22em) 1fr;
+#choice-explorer .explorer-controls { display: grid; grid-template-columns: minmax(12em, 22em) 1fr;
   gap: 0.3em 1em; align-items: center; margin-bottom: 1em; }
-#sensitivity-explorer select { max-width: 100%; }
-#sensitivity-explorer label { overflow-wrap: anywhere; }
-#sensitivity-explorer img.explorer-panels { width: 100%; height: auto; }
-#sensitivity-explorer tr.explorer-moved td { font-weight: bold; }
+#choice-explorer select { max-width: 100%; }
+#choice-explorer label { overflow-wrap: anywhere; }
+#choice-explorer img.explorer-panels { width: 100%; height: auto; }
+#choice-explorer tr.explorer-moved td { font-weight: bold; }
 """
 
 
@@ -122,7 +122,7 @@ def explorer_html(table: dict) -> str:
     base = data["views"]["defaults"]
     rows = "".join(f"<tr><td>{html.escape(r['claim'])}</td><td>{html.escape(r['verdict'])}</td></tr>"
                    for r in base["verdicts"])
-    return (f'<div id="sensitivity-explorer"><style>{_STYLE}</style>'
+    return (f'<div id="choice-explorer"><style>{_STYLE}</style>'
             f'<div class="explorer-controls">{"".join(controls)}</div>'
             f'<p>Showing: <span class="explorer-current">defaults</span></p>'
             f'<img class="explorer-panels" src="{base["image"]}" alt="Paper Fig. 4a and 4b (reproduced) for the defaults"/>'

@@ -57,7 +57,7 @@ f.onload = async () => {
   const tables = [...col.querySelectorAll("table")];
   const firstTableTop = tables.length ? tables[0].getBoundingClientRect().top + w.scrollY : null;
   let explorer = null;
-  const root = d.getElementById("sensitivity-explorer");
+  const root = d.getElementById("choice-explorer");
   if (root) {
     const img = root.querySelector("img.explorer-panels"), sel = root.querySelectorAll("select");
     const before = img.src, s1 = sel[sel.length - 1];
