@@ -1,13 +1,22 @@
 """One cache for every content-hashed intermediate result (robot measurements, trained runs).
 
 :func:`cached_json` is the only way the package caches: the key is a hash of the kind, every part
-the value depends on and the package's source; each entry stores its key parts, a schema version
-and a checksum of its value, and a corrupt or mismatched entry is reported (naming the file) and
-recomputed, never used.  Cache raw measurements only: anything that depends on a setting that is
-not in the key (e.g. a success tolerance) is derived after loading.
+the value depends on and the source of the code that computes it; each entry stores its key parts,
+a schema version and a checksum of its value, and a corrupt or mismatched entry is reported
+(naming the file) and recomputed, never used.  Cache raw measurements only: anything that depends
+on a setting that is not in the key (e.g. a success tolerance) is derived after loading.
+
+The code part of the key is the whole package's source (:func:`replication.io.code_version_hash`),
+except for the simulated robot's measurements (:data:`ROBOT_KINDS`): those are keyed by the code
+they run -- ``replication/robot/`` and the few functions it calls elsewhere in the package
+(:data:`ROBOT_EXTERNAL_FUNCTIONS`) -- and the PyBullet version (:func:`robot_code_version`), so an
+edit to a figure, a chapter or the trainer does not re-run PyBullet.  Every setting a measurement
+reads is one of its key parts (its arguments); ``tests/test_cache.py`` traces the measurements and
+fails if they run any other package code.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -43,11 +52,71 @@ def _normalise(parts):
 
 _MISSING = object()
 
+#: The cache kinds that hold simulated-robot measurements (keyed by :func:`robot_code_version`).
+ROBOT_KINDS = frozenset({"robot-trials", "walk-then-reach", "walk-reach-command", "presentations",
+                         "reach-margins", "reach-paths"})
+
+#: The functions outside ``replication/robot/`` that the robot's measurements run (the URDF is
+#: written atomically), as ``module:function``; their source is part of the robot's code version.
+ROBOT_EXTERNAL_FUNCTIONS = ("replication.io:atomic_write_text", "replication.io:atomic_write_bytes",
+                            "replication.io:_umask")
+
+
+def _function_source(root: Path, ref: str) -> str:
+    """The source text of the top-level function ``module:function`` in the package at ``root``
+    (read from the file, so that a test can hash an edited copy of the package)."""
+    import ast
+
+    module, name = ref.split(":")
+    path = root.joinpath(*module.split(".")[1:]).with_suffix(".py")
+    text = path.read_text()
+    for node in ast.parse(text).body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.name == name:
+            return ast.get_source_segment(text, node)
+    raise ValueError(f"{ref}: no function {name!r} in {path} (update cache.ROBOT_EXTERNAL_FUNCTIONS)")
+
+
+def robot_code_version(root: Path | None = None) -> str:
+    """Hash of the code the robot's measurements run: every file of ``replication/robot/``, the
+    source of :data:`ROBOT_EXTERNAL_FUNCTIONS`, and the installed PyBullet's version.  ``root`` is
+    the package directory (default: this one)."""
+    from importlib import metadata
+
+    if root is None:
+        return _robot_code_version_here()
+    root = Path(root)
+    h = hashlib.sha256()
+    for p in sorted((root / "robot").rglob("*.py")):
+        h.update(str(p.relative_to(root)).encode())
+        h.update(p.read_bytes())
+    for ref in ROBOT_EXTERNAL_FUNCTIONS:
+        h.update(ref.encode())
+        h.update(_function_source(root, ref).encode())
+    try:
+        h.update(("pybullet " + metadata.version("pybullet")).encode())
+    except metadata.PackageNotFoundError:
+        h.update(b"pybullet not installed")
+    return h.hexdigest()[:16]
+
+
+@functools.lru_cache(maxsize=1)
+def _robot_code_version_here() -> str:
+    # Once per process, like code_version_hash: one run keys all its measurements on one version.
+    return robot_code_version(Path(__file__).resolve().parent)
+
+
+def code_version(kind: str) -> str:
+    """The code part of a ``kind`` entry's key: :func:`robot_code_version` for :data:`ROBOT_KINDS`,
+    else the whole package's source hash."""
+    from .io import code_version_hash
+
+    return "robot " + robot_code_version() if kind in ROBOT_KINDS else code_version_hash()
+
 
 def _entry_path(kind: str, key_parts, cache_dir):
-    from .io import code_version_hash, content_hash
+    from .io import content_hash
 
-    parts = _normalise([key_parts, code_version_hash()])
+    parts = _normalise([key_parts, code_version(kind)])
     return cache_path(cache_dir or default_cache_dir(), kind, content_hash(kind, parts)), parts
 
 

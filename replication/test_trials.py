@@ -38,20 +38,9 @@ def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir
     lateral = jitter_cm * (2 * rng.random((len(d), T)) - 1)
 
     def compute():
-        from .robot.sim import World
-        from .robot.training_data import present_ball
+        from .robot.training_data import measure_presentations
 
-        est, err, ahead = (np.zeros((len(d), T)) for _ in range(3))
-        cells = [(i, j) for i in range(len(d)) for j in range(T)]
-        if progress:
-            from tqdm.auto import tqdm
-
-            cells = tqdm(cells, desc="test presentations", leave=False)
-        with World(fixed_base=True) as w:
-            for i, j in cells:
-                t = present_ball(w, float(d[i]), float(lateral[i, j]))
-                est[i, j], err[i, j], ahead[i, j] = t["estimate_cm"], t["hand_error_cm"], t["palm_ahead_cm"]
-        return {"estimate_cm": est.tolist(), "hand_error_cm": err.tolist(), "palm_ahead_cm": ahead.tolist()}
+        return measure_presentations(d.tolist(), lateral.tolist(), progress)
 
     raw = cached_json("presentations", [d.tolist(), lateral.tolist()], compute, cache_dir)
     out = {k: np.array(v) for k, v in raw.items()}
@@ -127,7 +116,7 @@ def execute_presentations(cfg: ReplicationConfig, steps, target_cm, lateral_cm, 
     (S, D, T, 3) relative to the shoulder before walking, the ball height, the number of distinct
     commands and how many of them were executed now."""
     from .cache import cached_json
-    from .robot.command_outcomes import execute_commands
+    from .robot.command_outcomes import command_palms
 
     shape = np.shape(steps)
     lat = np.broadcast_to(lateral_cm, shape)
@@ -146,11 +135,8 @@ def execute_presentations(cfg: ReplicationConfig, steps, target_cm, lateral_cm, 
     found = [lookup(c) for c in cmds]
     missing = [i for i, v in enumerate(found) if v is None]
     if missing:
-        ran = execute_commands(step_cm, [cmds[i] for i in missing], progress)
-        for j, i in enumerate(missing):
-            value = {"palm_rel_initial_shoulder_cm": ran["palm_rel_initial_shoulder_cm"][j],
-                     "advance_cm": ran["advance_cm"][str(cmds[i][0])], "fell": ran["fell"][str(cmds[i][0])],
-                     "ball_below_shoulder_cm": ran["ball_below_shoulder_cm"]}
+        ran = command_palms(step_cm, [cmds[i] for i in missing], progress)
+        for i, value in zip(missing, ran):
             found[i] = cached_json(kind, [step_cm, cmds[i]], lambda v=value: v, cache_dir)
     palms = np.array([v["palm_rel_initial_shoulder_cm"] for v in found], float)
     palms = palms[np.asarray(inv).ravel()].reshape(*shape, 3)

@@ -203,6 +203,15 @@ def execute_commands(step_length_cm: float, commands, progress: bool = False,
             "ball_below_shoulder_cm": 100 * BALL_BELOW_SHOULDER}
 
 
+def command_palms(step_length_cm: float, commands, progress: bool = False) -> list[dict]:
+    """:func:`execute_commands`, one entry per command (the value the walking-enabled test caches
+    per command): its palm, its step count's advance and fall, and the ball height."""
+    ran = execute_commands(step_length_cm, commands, progress)
+    return [{"palm_rel_initial_shoulder_cm": palm, "advance_cm": ran["advance_cm"][str(n)],
+             "fell": ran["fell"][str(n)], "ball_below_shoulder_cm": ran["ball_below_shoulder_cm"]}
+            for (n, _t, _y), palm in zip(ran["commands"], ran["palm_rel_initial_shoulder_cm"])]
+
+
 def hand_error_cm(palm_cm: np.ndarray, ball_cm, below_cm: float, lateral_cm=0.0) -> np.ndarray:
     """Distance (cm) from palm points (..., 3) to balls ``ball_cm`` ahead of and ``lateral_cm``
     sideways of the shoulder, ``below_cm`` below it (...)."""

@@ -10,9 +10,10 @@ networks can issue at every sideways offset of the presentations' lateral grid
 trained on.
 
 Results are cached (:func:`replication.cache.cached_json`) under a content hash of everything
-that determines them (the data config, the seed, the package's source code).  The cache holds
-errors only; success depends on the run's ``protocol.success_tolerance_cm`` and is derived after
-loading (:func:`with_success`), so a tolerance variant never reads another tolerance's successes.
+that determines them (the data config, the seed, the robot's code:
+:func:`replication.cache.robot_code_version`).  The cache holds errors only; success depends on
+the run's ``protocol.success_tolerance_cm`` and is derived after loading (:func:`with_success`),
+so a tolerance variant never reads another tolerance's successes.
 """
 from __future__ import annotations
 
@@ -64,6 +65,26 @@ def present_ball(w: World, distance_cm: float, lateral_cm: float = 0.0, reach: b
         r = reach_mod.reach(w, w.ball.position, dynamics=dynamics)
         out.update(hand_error_cm=r.hand_error_cm, palm_ahead_cm=r.horizontal_reach_cm)
     return out
+
+
+def measure_presentations(distances_cm, lateral_cm, progress: bool = False) -> dict:
+    """The test presentations as measured (fixed base): for distance ``distances_cm[i]`` and
+    sideways offset ``lateral_cm[i][j]``, the camera estimate, the reach's hand error and how far
+    ahead of the shoulder the palm ended, as lists ``[i][j]``."""
+    d = [float(x) for x in distances_cm]
+    lat = [[float(y) for y in row] for row in lateral_cm]
+    T = len(lat[0]) if lat else 0
+    est, err, ahead = (np.zeros((len(d), T)) for _ in range(3))
+    cells = [(i, j) for i in range(len(d)) for j in range(T)]
+    if progress:
+        from tqdm.auto import tqdm
+
+        cells = tqdm(cells, desc="test presentations", leave=False)
+    with World(fixed_base=True) as w:
+        for i, j in cells:
+            t = present_ball(w, d[i], lat[i][j])
+            est[i, j], err[i, j], ahead[i, j] = t["estimate_cm"], t["hand_error_cm"], t["palm_ahead_cm"]
+    return {"estimate_cm": est.tolist(), "hand_error_cm": err.tolist(), "palm_ahead_cm": ahead.tolist()}
 
 
 def collect(cfg: RobotDataConfig, rng: np.random.Generator, progress: bool = False) -> dict:
