@@ -35,17 +35,20 @@ def _build(path):
                           capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.slow
 def test_a_failing_cell_fails_the_strict_build(tmp_path):
     r = _build(_mini_book(tmp_path, "1/0"))
     assert r.returncode != 0
     assert "ZeroDivisionError" in (r.stdout + r.stderr) or "CellExecutionError" in (r.stdout + r.stderr)
 
 
+@pytest.mark.slow
 def test_stderr_in_a_cell_fails_the_strict_build(tmp_path):
     r = _build(_mini_book(tmp_path, "import sys; print('oops', file=sys.stderr)"))
     assert r.returncode != 0
 
 
+@pytest.mark.slow
 def test_a_good_cell_builds(tmp_path):
     r = _build(_mini_book(tmp_path, "print(1 + 1)"))
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
@@ -142,6 +145,7 @@ def test_lab_extra_lock_is_hashed_and_pins_the_books_versions():
     assert "lab:" in (root / "Makefile").read_text()
 
 
+@pytest.mark.slow
 @pytest.mark.browser
 def test_the_pdf_conversion_prints_a_single_page_build(tmp_path):
     from replication.pdf import html_to_pdf, single_page

@@ -24,7 +24,7 @@ PAGES = ["book/intro", "book/infants", "book/statistics", "book/model", "book/ro
          "book/experiment1", "book/experiment2", "book/scorecard", "book/explorer", "book/limitations",
          "book/deviations", "book/reproducing", "book/configuration", "book/api", "CHANGELOG"]
 
-pytestmark = pytest.mark.browser
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 HARNESS = """<!doctype html><html><body><pre id="result">pending</pre><script>
 const q = new URLSearchParams(location.search);

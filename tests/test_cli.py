@@ -4,6 +4,8 @@ import sys
 
 import pytest
 
+pytestmark = pytest.mark.slow  # subprocess or simulator tests: outside the fast loop (pytest -m "not slow")
+
 PY = [sys.executable, "-m", "replication"]
 
 

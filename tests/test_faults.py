@@ -33,6 +33,7 @@ def test_bad_booleans_name_the_variable(text):
 
 @pytest.mark.parametrize("text,needle", [("abc", "whole number"), ("0", "at least 2"), ("1", "at least 2"),
                                          ("1000000000", "GB")])
+@pytest.mark.slow
 def test_seeds_from_the_environment_are_checked_like_the_option(monkeypatch, text, needle):
     monkeypatch.setenv("REPLICATION_SEEDS", text)
     with pytest.raises(settings.SettingsError, match="REPLICATION_SEEDS") as e:
@@ -51,6 +52,7 @@ def test_quick_with_seeds_honours_both():
 
 @pytest.mark.parametrize("setup,needle", [
     ("file", "is a file"), ("under_file", "not writable"), ("readonly", "not writable")])
+@pytest.mark.slow
 def test_bad_out_folders_fail_before_any_computation(tmp_path, setup, needle):
     if setup == "file":
         out = tmp_path / "f"
@@ -71,6 +73,7 @@ def test_bad_out_folders_fail_before_any_computation(tmp_path, setup, needle):
 @pytest.mark.parametrize("var,value,needle", [
     ("REPLICATION_CACHE", "", "is empty"), ("REPLICATION_INFANT_DATA", "/no/such/file.csv", "no such file"),
     ("REPLICATION_QUICK", "maybe", "REPLICATION_QUICK")])
+@pytest.mark.slow
 def test_bad_environment_fails_before_any_computation(tmp_path, var, value, needle):
     r = _run(["results", "--out", str(tmp_path / "o")], **{var: value}) if var != "REPLICATION_QUICK" else None
     if r is None:
@@ -96,6 +99,7 @@ def test_files_honour_the_umask(tmp_path):
     assert stat.S_IMODE(p.stat().st_mode) == 0o644
 
 
+@pytest.mark.slow
 def test_figure_updates_the_manifest_and_leftover_tmp_files_are_removed(tmp_path):
     (tmp_path / ".results.json.abc.tmp").write_text("half")
     r = _run(["figure", "fig-reward", "--out", str(tmp_path), "--no-progress"])
@@ -105,6 +109,7 @@ def test_figure_updates_the_manifest_and_leftover_tmp_files_are_removed(tmp_path
     assert m["outputs"]["fig-reward.png"]["command"] == "python -m replication figure fig-reward"
 
 
+@pytest.mark.slow
 def test_a_second_run_on_a_locked_folder_refuses(tmp_path):
     import fcntl
 

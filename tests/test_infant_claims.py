@@ -109,6 +109,7 @@ def test_alignment_rule(g9, verdict):
     (HIGH * 2, ca.REPLICATED), (ALWAYS, ca.REPLICATED), (DECLINE, ca.NOT),
     (NEVER, ca.NOT),  # never reaching is not "persistently reaching", though nothing changes
     (MIXED, ca.INCONCLUSIVE)])
+@pytest.mark.slow
 def test_persistence_needs_reaching_and_equivalence_not_a_large_p(g12, verdict):
     r = _verdict("s1_12m_persistent", {"9m": HIGH, "12m": g12})
     assert r["verdict"] == verdict
@@ -134,6 +135,7 @@ def test_a_few_eager_infants_do_not_make_most():
     (DECLINE * 2, HIGH * 2, ca.REPLICATED), (HIGH * 2, HIGH * 2, ca.NOT),  # non-walkers do not change
     (DECLINE, NEVER * 2, ca.NOT),  # walkers who never reach did not "keep reaching"
     (MIXED, MIXED * 2, ca.INCONCLUSIVE)])
+@pytest.mark.slow
 def test_adjustment_rule(nw, wk, verdict):
     r = _verdict("s2_nonwalkers_adjust", {"non_walker": nw, "independent_walker": wk}, "walking_group")
     assert r["verdict"] == verdict
@@ -161,6 +163,7 @@ def _analyse_cli(path):
     return json.loads(r.stdout)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("layout", ["study1_only", "study2_only", "folder"])
 def test_infants_analyse_names_every_effect_claim(tmp_path, layout):
     if layout == "study1_only":
@@ -181,6 +184,7 @@ def test_infants_analyse_names_every_effect_claim(tmp_path, layout):
         assert (c["verdict"] == "untestable") == absent
 
 
+@pytest.mark.slow
 def test_a_folder_file_with_the_other_study_is_refused(tmp_path):
     (tmp_path / "study1.csv").write_text(data.reconstructed_path(2).read_text())
     r = subprocess.run([sys.executable, "-m", "replication", "infants", "analyse", str(tmp_path)],
@@ -188,6 +192,7 @@ def test_a_folder_file_with_the_other_study_is_refused(tmp_path):
     assert r.returncode == 2 and "study != 1" in r.stderr
 
 
+@pytest.mark.slow
 def test_separated_data_get_a_labelled_finite_answer(tmp_path):
     d = data.load_study(1)
     far = (d["distance_cm"] > ca.unreachable_beyond_cm()) & (d["age_group"] == "9m")
@@ -213,6 +218,7 @@ def _edge_file(tmp_path, name, keep):
     ("no_later.csv", lambda l: not (l.startswith("s1-12m-01,") and l.split(",")[5] in ("1", "2"))),
     ("only_12m.csv", lambda l: not l.startswith("s1-9m-")),
 ])
+@pytest.mark.slow
 def test_analyse_json_exits_0_and_names_every_exclusion(tmp_path, name, keep):
     """An infant with no far trials (or no later presentations) is a reported exclusion, never a
     NaN, and `--json` exits 0 on every file the loader accepts."""
@@ -248,6 +254,7 @@ def _double_coded(tmp_path):
     return p
 
 
+@pytest.mark.slow
 def test_the_analysed_coder_is_chosen_explicitly_and_reported(tmp_path):
     p = _double_coded(tmp_path)
     default = _analyse_cli(p)
@@ -265,6 +272,7 @@ def test_the_analysed_coder_is_chosen_explicitly_and_reported(tmp_path):
     assert bad.returncode == 2 and "coded no row" in bad.stderr and "['2', '1']" in bad.stderr
 
 
+@pytest.mark.slow
 def test_json_carries_n_every_p_and_reasons(tmp_path):
     out = _analyse_cli(_csv(tmp_path, "mine.csv", 2))
     for c in out["claims"]:
@@ -277,6 +285,7 @@ def test_json_carries_n_every_p_and_reasons(tmp_path):
     assert out["data"]["study2"]["infants"] == 24
 
 
+@pytest.mark.slow
 def test_an_unknown_walking_group_is_named_when_left_out(tmp_path):
     src = data.reconstructed_path(2).read_text().replace("s2-non_walker-01,2,12m,non_walker,",
                                                          "s2-non_walker-01,2,12m,unknown,")
@@ -320,6 +329,7 @@ def test_calibrated_building_blocks():
     assert lo == 0 and hi == pytest.approx(100 * (1 - 0.025 ** 0.1))
 
 
+@pytest.mark.slow
 def test_walkers_who_decline_refute_the_adjustment_claim():
     r = _verdict("s2_nonwalkers_adjust", {"non_walker": DECLINE * 2, "independent_walker": DECLINE * 2},
                  "walking_group")

@@ -38,6 +38,7 @@ def test_run_many_reads_and_writes_the_same_cache_entries_as_one_run(tmp_path):
     assert cached_json("k", ["b"], lambda: pytest.fail("recomputed"), tmp_path) == {"v": 2}
 
 
+@pytest.mark.slow
 def test_a_dask_cluster_gives_the_results_of_the_process(tmp_path):
     distributed = pytest.importorskip("distributed")
     here = run_many(_cfgs(), SPEC, cache_dir=tmp_path / "here")

@@ -53,6 +53,7 @@ def _modules():
     return sorted(m.name for m in pkgutil.walk_packages(replication.__path__, "replication."))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", _modules())
 def test_every_module_imports_alone(name):
     r = subprocess.run([sys.executable, "-c", f"import {name}"], capture_output=True, text=True)

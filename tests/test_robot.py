@@ -11,6 +11,8 @@ from replication.robot import body, command_outcomes, perception, reach, walk
 from replication.robot import training_data as trials
 from replication.robot.sim import World
 
+pytestmark = pytest.mark.slow  # subprocess or simulator tests: outside the fast loop (pytest -m "not slow")
+
 TOL = ReplicationConfig().protocol.success_tolerance_cm  # the default run's tolerance, passed explicitly
 
 

@@ -9,6 +9,8 @@ import pytest
 from replication.config import ConfigError
 from replication.overrides import build_config, parse_sets, sweep_grid
 
+pytestmark = pytest.mark.slow  # subprocess or simulator tests: outside the fast loop (pytest -m "not slow")
+
 PY = [sys.executable, "-m", "replication"]
 
 

@@ -90,6 +90,7 @@ def test_predicted_error_uses_the_offset_for_a_measured_body():
         assert test_trials.predicted_error(body, np.array([20.0]), 20.0, np.array([0]), 0.5) == pytest.approx([0.5])
 
 
+@pytest.mark.slow
 def test_moving_a_presentation_sideways_changes_its_executed_outcome(cache_dir):
     """The executed walking-enabled trial is simulated at the presentation's own offset: the same
     command for a ball moved 1 cm sideways ends elsewhere, so a ball placed between the two
