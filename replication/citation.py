@@ -2,25 +2,8 @@
 manifest that ``reproduce`` (or ``figure``) writes beside the figure."""
 from __future__ import annotations
 
-from pathlib import Path
-
+from .io import git_commit  # noqa: F401 (where callers of citation.git_commit find it)
 from .reproduce import FIGURES, figure_command
-
-
-def git_commit() -> dict:
-    """``{"commit": sha, "dirty": bool}`` of the package's git checkout, or ``{"commit": None}``
-    outside one (an installed package, a source archive).  Never touches the network."""
-    import subprocess
-
-    root = Path(__file__).resolve().parent.parent
-    try:
-        sha = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True,
-                             text=True, timeout=10, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, timeout=10, check=True).stdout.strip() != ""
-    except (OSError, subprocess.SubprocessError):
-        return {"commit": None, "dirty": None}
-    return {"commit": sha, "dirty": dirty}
 
 
 def cite_figure(manifest: dict, fig_id: str) -> str:

@@ -19,12 +19,15 @@ import json
 from dataclasses import dataclass, field
 from typing import Any
 
-from .model.reward import REWARD_READINGS, reward
+import numpy as np
+
 from .roles import PAPER_BORDER_CM, PAPER_DISTANCES_CM
 OUT_OF_RANGE_RULES = ("error", "edge")
 DECISION_RULES = ("max_q_threshold", "softmax_reach_vs_rest")
 NOISE_MECHANISMS = ("coin", "flip", "none")
 EXP2_REACH_INPUTS = ("pre_walk", "post_walk")
+#: Eq. (3)'s readings (:mod:`replication.model.reward` computes each).
+REWARD_READINGS = ("as_printed", "as_described", "exact_hit")
 WALK_REWARDS = ("steps_needed", "shared_reach_reward")
 REACH_ERRORS = ("continuous", "binned")
 DISTANCE_ANCHORS = ("border", "printed")
@@ -210,8 +213,6 @@ class NetworkConfig:
 
     def action_values(self):
         """What each output unit means (cm for reach, steps for walk)."""
-        import numpy as np
-
         return self.action_offset + self.action_bin * np.arange(self.n_actions)
 
 
@@ -417,15 +418,6 @@ class ReplicationConfig:
                    "reach.reward_radius", self.reach.reward_radius,
                    "the default threshold needs rho > success tolerance; set "
                    "protocol.threshold_fraction explicitly")
-
-    @property
-    def reach_threshold(self) -> float:
-        """The Q-value above which the robot reaches (rule ``max_q_threshold``)."""
-        p = self.protocol
-        if p.threshold_fraction is not None:
-            return p.threshold_fraction * self.reach.max_reward
-        return float(reward(p.success_tolerance_cm / self.reach.action_bin,
-                            self.reach.reward_radius, self.reach.reward_reading))
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

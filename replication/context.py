@@ -6,6 +6,8 @@ from dataclasses import asdict, dataclass, field
 from functools import cached_property
 from pathlib import Path
 
+import numpy as np
+
 from . import figures
 from .config import ReplicationConfig
 from .io import content_hash
@@ -73,8 +75,6 @@ class Context:
     @cached_property
     def power(self) -> dict:
         """Power of the primary tests (design sizes, swept assumptions) and a sample-size table."""
-        import numpy as np
-
         from .infants import power
 
         n = 150 if self.quick else 400
@@ -86,9 +86,7 @@ class Context:
     @cached_property
     def null_sizes(self) -> dict:
         """Each primary test's rejection rate on data with no effect (its size), by simulation."""
-        import numpy as np
-
-        from .infants.claims_analysis import null_rejection_rates
+        from .infants.operating import null_rejection_rates
 
         n = 200 if self.quick else 1000
         return {"n_sims": n, "rates": null_rejection_rates(np.random.default_rng(11), n)}

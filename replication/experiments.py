@@ -25,7 +25,7 @@ from .model.encoding import encode
 from .model.network import QNetwork
 from .model.training import TrainingJob, train_batch
 from .protocol import (border_of_reachable_space, decide_to_reach, estimate_scale,
-                       expected_reach_percent)
+                       expected_reach_percent, reach_threshold)
 from .results import build_results, summary
 from .rng import STREAMS, seed_rngs
 from .test_trials import analytic_presentations, robot_presentations, walking_enabled_test
@@ -220,7 +220,7 @@ def trajectory(cfg: ReplicationConfig, trained: Trained, estimates_cm: np.ndarra
     for t in sorted(trained.snapshots_exp2):
         reach, _walk = trained.snapshots_exp2[t]
         qmax = reach.q_map().max(axis=-1)[:, units]  # (S, D, T)
-        rates.append(expected_reach_percent(cfg, (qmax > cfg.reach_threshold).mean(axis=-1)))
+        rates.append(expected_reach_percent(cfg, (qmax > reach_threshold(cfg)).mean(axis=-1)))
         borders.append(border_of_reachable_space(cfg, reach) / scale)
         steps.append(int(t))
     return {"exp2_steps": steps, "reach_percent": summary(np.stack(rates, axis=1)),

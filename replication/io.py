@@ -4,9 +4,13 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
+import math
 import os
+import subprocess
 import tempfile
 from pathlib import Path
+
+import numpy as np
 
 
 def _umask() -> int:
@@ -40,6 +44,36 @@ def atomic_write_text(path: Path, text: str) -> Path:
 
 def atomic_write_json(path: Path, obj) -> Path:
     return atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=True, allow_nan=False) + "\n")
+
+
+def json_array(a):
+    """Array -> nested lists, rounded to 1e-6, NaN -> None (JSON has no NaN)."""
+    a = np.asarray(a)
+    if a.dtype == bool:
+        return a.tolist()
+    return nan_to_none(a.astype(float).round(6).tolist())
+
+
+def nan_to_none(x):
+    if isinstance(x, list):
+        return [nan_to_none(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def git_commit() -> dict:
+    """``{"commit": sha, "dirty": bool}`` of the package's git checkout, or ``{"commit": None}``
+    outside one (an installed package, a source archive).  Never touches the network."""
+    root = Path(__file__).resolve().parent.parent
+    try:
+        sha = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True,
+                             text=True, timeout=10, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10, check=True).stdout.strip() != ""
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": None, "dirty": None}
+    return {"commit": sha, "dirty": dirty}
 
 
 def sha256_bytes(data: bytes) -> str:

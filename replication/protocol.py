@@ -9,9 +9,22 @@ from __future__ import annotations
 import numpy as np
 
 from .config import ReplicationConfig
+from .io import json_array as _json
 from .model.encoding import encode, unit_centres
 from .model.network import QNetwork
-from .results import _json
+from .model.reward import reward
+
+
+def reach_threshold(cfg: ReplicationConfig) -> float:
+    """The Q-value above which the robot reaches (rule ``max_q_threshold``): ``threshold_fraction``
+    x the largest reward, or by default Eq. (3)'s reward for a reach that misses by the success
+    tolerance (``success_tolerance_cm`` in action bins)."""
+    p = cfg.protocol
+    if p.threshold_fraction is not None:
+        return p.threshold_fraction * cfg.reach.max_reward
+    return float(reward(p.success_tolerance_cm / cfg.reach.action_bin, cfg.reach.reward_radius,
+                        cfg.reach.reward_reading))
+
 
 def border_of_reachable_space(cfg: ReplicationConfig, reach: QNetwork) -> np.ndarray:
     """Per seed: the farthest distance (cm) at which max_k Q(x, k) is still above the threshold.
@@ -26,7 +39,7 @@ def border_of_reachable_space(cfg: ReplicationConfig, reach: QNetwork) -> np.nda
 def border_from_max_q(cfg: ReplicationConfig, q: np.ndarray) -> np.ndarray:
     """:func:`border_of_reachable_space` from max_k Q per seed and input unit, (S, n_inputs)."""
     c = unit_centres(cfg.coding)
-    thr = cfg.reach_threshold
+    thr = reach_threshold(cfg)
     out = np.full(q.shape[0], np.nan)
     for s in range(q.shape[0]):
         above = np.nonzero(q[s] > thr)[0]
@@ -57,7 +70,7 @@ def border_units(cfg: ReplicationConfig, reach: QNetwork) -> np.ndarray:
     input unit is active, so the border lies somewhere inside this unit's receptive field.
     """
     q = reach.q_map().max(axis=-1)
-    above = q > cfg.reach_threshold
+    above = q > reach_threshold(cfg)
     last = q.shape[1] - 1 - np.argmax(above[:, ::-1], axis=1)
     return np.where(above.any(axis=1), last, -1)
 
@@ -73,9 +86,9 @@ def border_at_resolution(cfg: ReplicationConfig, reach: QNetwork, scale: float) 
     S = len(j)
     lo = np.where(j >= 0, e[np.maximum(j, 0)], np.nan) / scale
     hi = np.where(j >= 0, e[np.maximum(j, 0) + 1], np.nan) / scale
-    inside = np.where(j >= 0, q[np.arange(S), np.maximum(j, 0)] - cfg.reach_threshold, np.nan)
+    inside = np.where(j >= 0, q[np.arange(S), np.maximum(j, 0)] - reach_threshold(cfg), np.nan)
     nxt = np.minimum(j + 1, q.shape[1] - 1)
-    outside = np.where((j >= 0) & (j < q.shape[1] - 1), q[np.arange(S), nxt] - cfg.reach_threshold, np.nan)
+    outside = np.where((j >= 0) & (j < q.shape[1] - 1), q[np.arange(S), nxt] - reach_threshold(cfg), np.nan)
     return {"unit_index": j.tolist(), "low_true_cm": _json(lo), "high_true_cm": _json(hi),
             "unit_width_true_cm": cfg.coding.unit_width_cm / scale,
             "margin_inside": _json(inside), "margin_outside": _json(outside),
@@ -110,7 +123,7 @@ def decide_to_reach(cfg: ReplicationConfig, reach: QNetwork, estimates_cm: np.nd
     units = encode(estimates_cm, cfg.coding, what="test depth estimate")
     qmax = reach.q_map().max(axis=-1)[:, units]  # (S, D, T)
     u = np.stack([g.random((D, T, 3)) for g in rngs])
-    thr = cfg.reach_threshold
+    thr = reach_threshold(cfg)
     if p.decision_rule == "max_q_threshold":
         intended = qmax > thr
     else:
@@ -154,49 +167,6 @@ def resolution_bound_cm(cfg: ReplicationConfig, source, distances_cm) -> list:
                  for n in steps]
         out.append(float(min(worst)))
     return out
-
-
-def border_table(results: dict, robot_data: dict, margins_row: dict, paper_border_cm: float,
-                 infant_boundary_cm: float) -> list[dict]:
-    """Every border figure the book shows, side by side, each with what it measures and where it
-    comes from -- so that 21.7, 21.9, 22.7 and 137.6 cm are not mistaken for one number.
-
-    ``margins_row`` is the ball height's row of :func:`replication.robot.margins.reach_margins`;
-    ``paper_border_cm`` is the paper's stated value (a claim, not a result);
-    ``infant_boundary_cm`` the reconstruction's assumed infant border (an OPEN parameter).
-    """
-    from .scorecard import border_claim
-
-    e1, e2 = results["exp1"], results["exp2_walking_blocked"]
-    modal = border_claim(results)["value"]["modal border unit (true cm)"]  # as the scorecard shows it
-    hi_range = results["meta"]["config"]["coding"]["high_cm"]
-    e2_mean = float(e2["border_true_cm"]["mean"])
-
-    def row(what, value, measures, source):
-        return {"border": what, "value (cm)": value, "what it measures": measures, "source": source}
-
-    return [
-        row("paper: border of reachable space", f"≈ {paper_border_cm:g}", "the paper's statement",
-            "paper §3, §4.2 (a claim, not a result)"),
-        row("arm: farthest palm along the ball line", round(float(robot_data["reach_border_cm"]), 2),
-            "how far ahead of the shoulder the palm gets (geometry)", "simulated NAO, border probes"),
-        row("arm: success border (1 cm rule)", round(float(margins_row["success_border_cm"]), 2),
-            "farthest ball reached within 1 cm", "simulated NAO, bisection (robot chapter)"),
-        row("Exp. 1: learned border, true distance (mean of seeds)",
-            round(float(e1["border_true_cm"]["mean"]), 2),
-            "where max-Q crosses the threshold, interpolated", "model, results.json exp1.border_true_cm"),
-        row("Exp. 1: learned border at the model's resolution",
-            f"{modal[0]:.2f}–{modal[1]:.2f}" if modal else "—",
-            "the farthest input unit predicted reachable (its receptive field), the seeds' modal unit",
-            "model, exp1.border_at_resolution (the scorecard's rule)"),
-        row("Exp. 2 (walking blocked): learned border", round(e2_mean, 2),
-            "as for Exp. 1" + (f"; at the range's end ({hi_range:g} cm): everything is reachable"
-                               if e2_mean >= 0.95 * hi_range else ""),
-            "model, exp2_walking_blocked.border_true_cm"),
-        row("infants: assumed reachable border", f"{infant_boundary_cm:g}",
-            "the reconstruction's border for a seated infant (leaning allowed)",
-            "OPEN parameter of the reconstruction (not the authors' data)"),
-    ]
 
 
 def distance_placement(runs: dict) -> list[dict]:

@@ -173,7 +173,7 @@ def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True)
                 outputs[name] = entry
         from . import __version__
 
-        from .citation import git_commit
+        from .io import git_commit
 
         # git commit and runtime describe this run; they are not inputs of any output file.
         manifest = {"package_version": __version__, "code_version": code_version_hash(),

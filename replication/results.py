@@ -7,13 +7,13 @@ and describes every key (the book's reproducing page is generated from it).
 from __future__ import annotations
 
 import json
-import math
 import platform
 from pathlib import Path
 
 import numpy as np
 from scipy import stats
 
+from .io import json_array as _json
 from .roles import design_distance_roles
 
 SCHEMA_ID = "reachable-by-walking-results/2"
@@ -133,22 +133,6 @@ def percent_summary(hits: np.ndarray) -> dict:
             "ci95_high": _json(100 * hi)}
 
 
-def _json(a):
-    """Array -> nested lists, rounded to 1e-6, NaN -> None (JSON has no NaN)."""
-    a = np.asarray(a)
-    if a.dtype == bool:
-        return a.tolist()
-    return _nan_to_none(a.astype(float).round(6).tolist())
-
-
-def _nan_to_none(x):
-    if isinstance(x, list):
-        return [_nan_to_none(v) for v in x]
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
-
-
 def versions() -> dict:
     import matplotlib
     import scipy
@@ -225,7 +209,7 @@ def build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walk
     from . import __version__
     from .model.encoding import outside_range
     from .protocol import (border_at_resolution, border_from_max_q, border_of_reachable_space,
-                           estimate_scale, resolution_bound_cm)
+                           estimate_scale, reach_threshold, resolution_bound_cm)
 
     seeds = list(spec.seeds)
     est = pres["estimate_cm"]
@@ -255,7 +239,7 @@ def build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walk
         # distance by one amount, so each keeps its offset's role.
         "distance_roles": design_distance_roles(given_cfg or cfg),
         "trials_per_distance": cfg.protocol.trials_per_distance,
-        "reach_threshold": cfg.reach_threshold,
+        "reach_threshold": reach_threshold(cfg),
         "success_tolerance_cm": cfg.protocol.success_tolerance_cm,
         "estimate_scale": scale,
         "exp1": {**_condition(dec1), "border_estimate_cm": summary(b1), "border_true_cm": summary(b1 / scale),

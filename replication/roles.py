@@ -13,6 +13,9 @@ import numpy as np
 PAPER_DISTANCES_CM = (13.0, 15.0, 21.0, 23.0, 26.0)
 PAPER_BORDER_CM = 21.0
 DISTANCE_ROLES = ("near", "border", "far")
+#: The paper's "in all cases" at one distance (Exp. 2, walking enabled), read over seeds x trials:
+#: >= 95 % success.  The walking-enabled rule of the scorecard and the test trials' margins read it.
+ALL_CASES_PERCENT = 95.0
 
 
 def distance_roles(distances_cm, border_cm: float = PAPER_BORDER_CM) -> list[str]:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .roles import DISTANCE_ROLES, PAPER_BORDER_CM, distance_roles
+from .roles import ALL_CASES_PERCENT, DISTANCE_ROLES, PAPER_BORDER_CM, distance_roles
 
 REPLICATED, PARTIAL, NOT, UNTESTABLE = "replicated", "partially", "not replicated", "untestable"
 INCONCLUSIVE = "inconclusive"  # infant claims: the pre-declared test decides neither way
@@ -33,7 +33,6 @@ DECISION_LEVEL = 50.0
 PAPER_UNIT_CM = (142.0 - 13.0) / 62
 # Shares of seeds for the border rule.
 MOST, HALF = 0.8, 0.5
-ALL_CASES_PERCENT = 95.0  # "in all cases" at one distance, over seeds x trials: >= 95 % success
 # Exp. 1 vs infants: largest absolute difference in reach rate at matched distances.
 MATCH_CLOSE, MATCH_LOOSE = 20.0, 35.0
 # Training length: the paper needs "approximately 50,000" steps; a seed that settles before half
@@ -354,3 +353,44 @@ def infant_rows(analysis: list[dict], claim_texts: dict, real: bool) -> list[dic
 def scorecard(results: dict, infant_rows=(), infant_percent=None, infant_label=None) -> list[dict]:
     """Every row: the robot claims from ``results``, then the infant claims' rows."""
     return [*robot_rows(results, infant_percent, infant_label), *infant_rows]
+
+
+def border_table(results: dict, robot_data: dict, margins_row: dict, paper_border_cm: float,
+                 infant_boundary_cm: float) -> list[dict]:
+    """Every border figure the book shows, side by side, each with what it measures and where it
+    comes from -- so that 21.7, 21.9, 22.7 and 137.6 cm are not mistaken for one number.
+
+    ``margins_row`` is the ball height's row of :func:`replication.robot.margins.reach_margins`;
+    ``paper_border_cm`` is the paper's stated value (a claim, not a result);
+    ``infant_boundary_cm`` the reconstruction's assumed infant border (an OPEN parameter).
+    """
+    e1, e2 = results["exp1"], results["exp2_walking_blocked"]
+    modal = border_claim(results)["value"]["modal border unit (true cm)"]  # as the scorecard shows it
+    hi_range = results["meta"]["config"]["coding"]["high_cm"]
+    e2_mean = float(e2["border_true_cm"]["mean"])
+
+    def row(what, value, measures, source):
+        return {"border": what, "value (cm)": value, "what it measures": measures, "source": source}
+
+    return [
+        row("paper: border of reachable space", f"≈ {paper_border_cm:g}", "the paper's statement",
+            "paper §3, §4.2 (a claim, not a result)"),
+        row("arm: farthest palm along the ball line", round(float(robot_data["reach_border_cm"]), 2),
+            "how far ahead of the shoulder the palm gets (geometry)", "simulated NAO, border probes"),
+        row("arm: success border (1 cm rule)", round(float(margins_row["success_border_cm"]), 2),
+            "farthest ball reached within 1 cm", "simulated NAO, bisection (robot chapter)"),
+        row("Exp. 1: learned border, true distance (mean of seeds)",
+            round(float(e1["border_true_cm"]["mean"]), 2),
+            "where max-Q crosses the threshold, interpolated", "model, results.json exp1.border_true_cm"),
+        row("Exp. 1: learned border at the model's resolution",
+            f"{modal[0]:.2f}–{modal[1]:.2f}" if modal else "—",
+            "the farthest input unit predicted reachable (its receptive field), the seeds' modal unit",
+            "model, exp1.border_at_resolution (the scorecard's rule)"),
+        row("Exp. 2 (walking blocked): learned border", round(e2_mean, 2),
+            "as for Exp. 1" + (f"; at the range's end ({hi_range:g} cm): everything is reachable"
+                               if e2_mean >= 0.95 * hi_range else ""),
+            "model, exp2_walking_blocked.border_true_cm"),
+        row("infants: assumed reachable border", f"{infant_boundary_cm:g}",
+            "the reconstruction's border for a seated infant (leaning allowed)",
+            "OPEN parameter of the reconstruction (not the authors' data)"),
+    ]

@@ -11,6 +11,8 @@ from .config import ReplicationConfig
 from .model.bodies import AnalyticBody, steps_needed
 from .model.encoding import encode
 from .protocol import greedy_actions
+from .roles import ALL_CASES_PERCENT
+
 
 def analytic_presentations(cfg: ReplicationConfig, source: AnalyticBody, rng) -> dict:
     """Test presentations for the analytic body: estimates and reach outcomes per (distance, trial)."""
@@ -253,8 +255,6 @@ def walking_enabled_test(cfg: ReplicationConfig, trained, source, pres: dict, wa
     training body's.  Success is derived from the errors at the run's
     ``protocol.success_tolerance_cm``.
     """
-    from .scorecard import ALL_CASES_PERCENT
-
     d = np.asarray(cfg.protocol.distances_cm, float)
     tol = cfg.protocol.success_tolerance_cm
     est = np.asarray(pres["estimate_cm"], float)

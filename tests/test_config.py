@@ -18,7 +18,9 @@ def test_defaults_are_the_papers_values():
 
 
 def test_default_threshold_is_reward_of_a_1cm_reach():
-    assert ReplicationConfig().reach_threshold == pytest.approx((4 - 1) ** 2)
+    from replication.protocol import reach_threshold
+
+    assert reach_threshold(ReplicationConfig()) == pytest.approx((4 - 1) ** 2)
 
 
 @pytest.mark.parametrize("field,value,needle", [

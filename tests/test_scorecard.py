@@ -276,7 +276,7 @@ def test_sensitivity_helpers_are_rules_with_both_branches():
 
 
 def test_the_border_table_lists_every_border_with_its_source():
-    from replication.protocol import border_table
+    from replication.scorecard import border_table
 
     res = {"exp1": {"border_true_cm": {"mean": 22.7},
                     "border_at_resolution": {"low_true_cm": [21.3, 21.3, None], "high_true_cm": [23.4, 23.4, None],

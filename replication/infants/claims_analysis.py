@@ -275,11 +275,3 @@ def json_safe(value):
     if isinstance(value, np.bool_):
         return bool(value)
     return value
-
-
-def null_rejection_rates(rng: np.random.Generator, n_sims: int = 1000, alpha: float = 0.05) -> dict:
-    """Each declared null's rejection rate at alpha, ``{"CLAIM: NULL (test)": rate}`` (the size
-    table of :func:`.operating.size_table` in the shape older callers read)."""
-    from .operating import size_table
-
-    return {f"{r['claim']}: {r['null']} ({r['test']})": r["size"] for r in size_table(rng, n_sims)}

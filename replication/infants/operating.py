@@ -23,7 +23,7 @@ import numpy as np
 from scipy.special import expit
 
 from . import calibrated as cal
-from .claims_analysis import VERDICTS, claim_core, claim_tables, effect_claim_ids
+from .claims_analysis import VERDICTS, claim_core, claim_tables, effect_claim_ids, intervals
 from .data import claims_document
 
 TRIALS = {"near": 6, "first": 3, "later": 6}
@@ -95,6 +95,12 @@ def size_table(rng: np.random.Generator, n_sims: int = 2000, claims=None, scale:
             rows.append({"claim": cid, "null": null["name"], "test": null["test"], "size": size, "mc_se": se,
                          "n_sims": n_sims, "holds": bool(size <= alpha + 2 * se)})
     return rows
+
+
+def null_rejection_rates(rng: np.random.Generator, n_sims: int = 1000, alpha: float = 0.05) -> dict:
+    """Each declared null's rejection rate at alpha, ``{"CLAIM: NULL (test)": rate}`` (the size
+    table of :func:`size_table` in the shape older callers read)."""
+    return {f"{r['claim']}: {r['null']} ({r['test']})": r["size"] for r in size_table(rng, n_sims)}
 
 
 def operating_characteristics(rng: np.random.Generator, n_sims: int = 1000, claims=None,
@@ -182,8 +188,6 @@ def interval_coverage(rng: np.random.Generator, n_sims: int = 500, claims=None, 
                       interval_sims: int = 1000, step_pct: float = 0.5) -> list[dict]:
     """How often each claim's 95 % intervals (:func:`.claims_analysis.intervals`) cover the
     population value, at its operating points and the real design."""
-    from .claims_analysis import intervals
-
     rows = []
     for cid in claims or effect_claim_ids():
         op = _claim(cid)["operating_points"]

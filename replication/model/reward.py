@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-REWARD_READINGS = ("as_printed", "as_described", "exact_hit")
+from ..config import REWARD_READINGS
 
 
 def reward(error_bins, radius: float, reading: str) -> np.ndarray:

@@ -81,7 +81,7 @@ def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.n
     distances, first estimates' units, steps needed, hand noise and post-walk units in rows ``sl``."""
     from .bodies import AnalyticBody, _normal, steps_needed
     from .encoding import encode, outside_range
-    from .training import lateral_offsets
+    from .steps import lateral_offsets
 
     cfg, src = job.cfg, job.source
     coding = cfg.coding
@@ -111,7 +111,7 @@ def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.n
 def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
     """Train ``jobs`` (equal :meth:`~.training.TrainingJob.shape_key`, each supported by the
     kernel) as rows of one batch; return their :class:`~.training.TrainingLog` s."""
-    from .training import _N_DRAWS, TrainingLog
+    from .steps import _N_DRAWS, TrainingLog
 
     if len({j.shape_key() for j in jobs}) != 1:
         raise ValueError("train_rows needs jobs of one shape: group them with training.batch_groups")

@@ -1,0 +1,209 @@
+"""The package's layers point only down, and its imports form no cycle -- imports inside functions
+included (an import hidden in a function is still a dependency; ``test_every_module_imports_alone``
+cannot see it).
+
+The layers, lowest first (a module may import its own layer and the layers below it, never above):
+
+0. foundation: the paper's facts and the config (``roles``, ``config``, ``overrides``) and the
+   utilities everything uses (``io``, ``settings``, ``rng``, ``cache``);
+1. model: ``model/`` (Eqs. 1-5, the analytic and measured bodies, training);
+2. robot: ``robot/`` (the simulated NAO, its command outcomes and training data);
+3. protocol: ``protocol`` (test rules, borders) and ``test_trials`` (the test presentations);
+4. experiments: ``experiments`` (the pipeline), ``readings`` (many runs at once), ``results``
+   (the record the pipeline writes: it sits beside the pipeline, not above it, because the
+   pipeline builds it) and ``infants/`` (the infant studies' analyses);
+5. verdicts and sensitivity: ``scorecard``, ``sensitivity``, ``robustness``, ``paper``;
+6. outputs: ``figures``, ``context``, ``reproduce``, ``citation``, ``explorer``, ``pdf``;
+7. command line and book: ``__main__``, ``book``.
+
+Imports inside functions are allowed for the standard library and, of third-party modules, only
+for the heavy ones in :data:`LAZY_THIRD_PARTY` (their import costs seconds or needs a display).
+"""
+from __future__ import annotations
+
+import ast
+import sys
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parent.parent / "replication"
+
+LAYERS = (
+    ("foundation", ("replication", "replication.roles", "replication.config", "replication.overrides",
+                    "replication.io", "replication.settings", "replication.rng", "replication.cache")),
+    ("model", ("replication.model",)),
+    ("robot", ("replication.robot",)),
+    ("protocol", ("replication.protocol", "replication.test_trials")),
+    ("experiments", ("replication.experiments", "replication.readings", "replication.results",
+                     "replication.infants")),
+    ("verdicts and sensitivity", ("replication.scorecard", "replication.sensitivity", "replication.robustness",
+                                  "replication.paper")),
+    ("outputs", ("replication.figures", "replication.context", "replication.reproduce", "replication.citation",
+                 "replication.explorer", "replication.pdf")),
+    ("command line and book", ("replication.__main__", "replication.book")),
+)
+
+#: Third-party modules that may be imported inside a function (to keep ``import replication.x``
+#: and the command line's start light); any other third-party import belongs at the module's top.
+LAZY_THIRD_PARTY = frozenset({"pybullet", "pybullet_data", "matplotlib", "pandas", "scipy", "statsmodels",
+                              "patsy", "jsonschema", "frictionless", "tqdm", "distributed", "dask",
+                              "IPython", "myst_nb"})
+
+
+def module_name(path: Path, root: Path) -> str:
+    parts = list(path.relative_to(root.parent).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def imports(root: Path = PACKAGE) -> list[tuple[str, str, int, bool]]:
+    """Every import statement of the package under ``root``: ``(module, imported, line, in_function)``.
+    ``imported`` is a module of the package when the import names one (``from . import figures``),
+    else the named module (``from .config import X`` -> ``replication.config``; third-party and
+    standard-library names as written)."""
+    files = {module_name(p, root): p for p in sorted(root.rglob("*.py"))}
+    out = []
+    for mod, path in files.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+        in_function = {id(n) for f in ast.walk(tree) if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda))
+                       for n in ast.walk(f)}
+        package = mod if path.name == "__init__.py" else mod.rpartition(".")[0]
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base = package.split(".")[:len(package.split(".")) - node.level + 1]
+                    parent = ".".join(base + ([node.module] if node.module else []))
+                else:
+                    parent = node.module
+                names = [f"{parent}.{a.name}" if f"{parent}.{a.name}" in files else parent for a in node.names]
+            else:
+                continue
+            out += [(mod, name, node.lineno, id(node) in in_function) for name in names]
+    return out
+
+
+def layer_of(mod: str) -> int:
+    """The layer of a package module: the longest matching prefix in :data:`LAYERS`."""
+    best, best_len = None, -1
+    for i, (_, prefixes) in enumerate(LAYERS):
+        for p in prefixes:
+            if (mod == p or mod.startswith(p + ".")) and len(p) > best_len and (p != "replication" or mod == p):
+                best, best_len = i, len(p)
+    if best is None:
+        raise KeyError(f"module {mod} has no layer: add it to LAYERS in {Path(__file__).name}")
+    return best
+
+
+def graph(edges) -> dict[str, set[str]]:
+    g: dict[str, set[str]] = {}
+    for mod, name, _, _ in edges:
+        g.setdefault(mod, set())
+        if name == "replication" or name.startswith("replication."):
+            if name != mod:
+                g[mod].add(name)
+    return g
+
+
+def upward_edges(edges) -> list[str]:
+    """Package imports from a lower layer into a higher one, as ``'module:line -> module (why)'``."""
+    bad = set()
+    for mod, name, line, lazy in edges:
+        if (name == "replication" or name.startswith("replication.")) and layer_of(name) > layer_of(mod):
+            bad.add(f"{mod}:{line} -> {name} ({LAYERS[layer_of(mod)][0]} imports "
+                    f"{LAYERS[layer_of(name)][0]}{', inside a function' if lazy else ''})")
+    return sorted(bad)
+
+
+def cycles(g: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan's algorithm)."""
+    index, low, stack, on, found = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in sorted(g.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                found.append(sorted(comp))
+
+    for v in sorted(g):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def lazy_third_party(edges) -> list[str]:
+    return sorted({f"{mod}:{line} imports {name} inside a function" for mod, name, line, lazy in edges
+                   if lazy and not (name == "replication" or name.startswith("replication."))
+                   and name.split(".")[0] not in sys.stdlib_module_names
+                   and name.split(".")[0] not in LAZY_THIRD_PARTY})
+
+
+def test_every_module_has_a_layer():
+    for mod in graph(imports()):
+        layer_of(mod)
+
+
+def test_no_import_points_up_a_layer():
+    assert upward_edges(imports()) == []
+
+
+def test_the_imports_form_no_cycle():
+    assert cycles(graph(imports())) == []
+
+
+def test_only_heavy_third_party_modules_are_imported_inside_functions():
+    assert lazy_third_party(imports()) == []
+
+
+def _plant(tmp_path, files: dict[str, str]) -> Path:
+    root = tmp_path / "replication"
+    for name, text in {"__init__.py": "", **files}.items():
+        (root / name).parent.mkdir(parents=True, exist_ok=True)
+        (root / name).write_text(text)
+    return root
+
+
+def test_a_planted_upward_import_inside_a_function_fails(tmp_path):
+    root = _plant(tmp_path, {"config.py": "def f():\n    from .figures import fig\n    return fig\n",
+                             "figures.py": "from .config import f\n", "model/__init__.py": "",
+                             "model/training.py": "from ..config import f\n"})
+    edges = imports(root)
+    assert upward_edges(edges) == ["replication.config:2 -> replication.figures (foundation imports outputs, "
+                                   "inside a function)"]
+    assert cycles(graph(edges)) == [["replication.config", "replication.figures"]]
+
+
+def test_a_planted_cycle_within_a_layer_fails(tmp_path):
+    root = _plant(tmp_path, {"model/__init__.py": "", "model/rows.py": "from . import training\n",
+                             "model/training.py": "def train():\n    from .rows import train_rows\n"})
+    edges = imports(root)
+    assert upward_edges(edges) == []
+    assert cycles(graph(edges)) == [["replication.model.rows", "replication.model.training"]]
+
+
+def test_a_light_third_party_import_inside_a_function_fails(tmp_path):
+    root = _plant(tmp_path, {"io.py": "import json\n\ndef f():\n    import numpy as np\n    import re\n"
+                                      "    import matplotlib\n"})
+    assert lazy_third_party(imports(root)) == ["replication.io:4 imports numpy inside a function"]
+
+
+def test_a_module_without_a_layer_is_named(tmp_path):
+    root = _plant(tmp_path, {"newthing.py": "from . import config\n", "config.py": ""})
+    with pytest.raises(KeyError, match="replication.newthing has no layer"):
+        [layer_of(m) for m in graph(imports(root))]
