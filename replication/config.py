@@ -52,7 +52,7 @@ def _src(default, source: str, plausible=None, why: str = ""):
 def plausible_values(section: str, name: str, net: str | None = None) -> tuple:
     """The declared plausible values of an OPEN field (empty if none are declared)."""
     cls = {"coding": InputCoding, "reach": NetworkConfig, "walk": NetworkConfig, "body": BodyStandIn,
-           "training": TrainingConfig, "protocol": TestProtocol}[section]
+           "training": TrainingConfig, "protocol": ProtocolConfig}[section]
     f = next(f for f in dataclasses.fields(cls) if f.name == name)
     vals = f.metadata.get("plausible", ())
     if isinstance(vals, dict):
@@ -319,7 +319,7 @@ class TrainingConfig:
 
 
 @dataclass(frozen=True)
-class TestProtocol:
+class ProtocolConfig:
     """Paper §4.2-4.4: the robot decides whether to reach for a ball at each test distance."""
 
     distances_cm: tuple[float, ...] = _src(PAPER_DISTANCES_CM, "paper §4.2")  # paper §4.2
@@ -393,7 +393,7 @@ class ReplicationConfig:
     walk: NetworkConfig = field(default_factory=default_walk_net)
     body: BodyStandIn = field(default_factory=BodyStandIn)
     training: TrainingConfig = field(default_factory=TrainingConfig)
-    protocol: TestProtocol = field(default_factory=TestProtocol)
+    protocol: ProtocolConfig = field(default_factory=ProtocolConfig)
 
     def __post_init__(self) -> None:
         reach_top = self.reach.action_values()[-1]

@@ -28,7 +28,7 @@ from .protocol import (border_of_reachable_space, decide_to_reach, estimate_scal
                        expected_reach_percent, reach_threshold)
 from .results import build_results, summary
 from .rng import STREAMS, seed_rngs
-from .test_trials import analytic_presentations, robot_presentations, walking_enabled_test
+from .presentations import analytic_presentations, robot_presentations, walking_enabled_test
 
 
 @dataclass(frozen=True)
@@ -230,7 +230,7 @@ def trajectory(cfg: ReplicationConfig, trained: Trained, estimates_cm: np.ndarra
 
 def at_test_distances(cfg: ReplicationConfig, source) -> ReplicationConfig:
     """``cfg`` with ``protocol.distances_cm`` replaced by the distances the robot is tested at
-    (:meth:`~replication.config.TestProtocol.test_distances_cm`: the printed ones, or the paper's
+    (:meth:`~replication.config.ProtocolConfig.test_distances_cm`: the printed ones, or the paper's
     offsets from its border added to this body's measured success border).  Training does not
     depend on the test distances, so one training serves both anchors."""
     from .config import override

@@ -2,7 +2,7 @@
 reachable space (interpolated, and at the model's resolution), and the resolution bound.
 
 Paper §4.2-4.4.  Nothing here touches the simulator; presentations and executed trials come
-from :mod:`replication.test_trials`.
+from :mod:`replication.presentations`.
 """
 from __future__ import annotations
 

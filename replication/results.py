@@ -157,8 +157,8 @@ def _percentiles(err: np.ndarray, q: float) -> list:
 
 def _walking_enabled(cfg, source, walking: dict, pct, d, resolution_bound_cm) -> dict:
     """The ``exp2_walking_enabled`` block: executed per presentation beside the training body's
-    prediction (:func:`replication.test_trials.walking_enabled_test`)."""
-    from .test_trials import AGREEMENT_PP
+    prediction (:func:`replication.presentations.walking_enabled_test`)."""
+    from .presentations import AGREEMENT_PP
 
     ex, pr = walking["success"], walking["predicted_success"]
     gap = np.abs(100.0 * ex.mean(axis=(0, 2)) - 100.0 * pr.mean(axis=(0, 2)))

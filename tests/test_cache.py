@@ -7,7 +7,7 @@ import pytest
 
 from replication import cache
 from replication.config import ReplicationConfig, override
-from replication.test_trials import robot_presentations
+from replication.presentations import robot_presentations
 
 
 def test_changing_the_tolerance_gives_a_fresh_answer_from_the_same_raw_measurements(cache_dir):

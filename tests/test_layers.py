@@ -8,7 +8,7 @@ The layers, lowest first (a module may import its own layer and the layers below
    utilities everything uses (``io``, ``settings``, ``rng``, ``cache``);
 1. model: ``model/`` (Eqs. 1-5, the analytic and measured bodies, training);
 2. robot: ``robot/`` (the simulated NAO, its command outcomes and training data);
-3. protocol: ``protocol`` (test rules, borders) and ``test_trials`` (the test presentations);
+3. protocol: ``protocol`` (test rules, borders) and ``presentations`` (the test trials);
 4. experiments: ``experiments`` (the pipeline), ``readings`` (many runs at once), ``results``
    (the record the pipeline writes: it sits beside the pipeline, not above it, because the
    pipeline builds it) and ``infants/`` (the infant studies' analyses);
@@ -34,7 +34,7 @@ LAYERS = (
                     "replication.io", "replication.settings", "replication.rng", "replication.cache")),
     ("model", ("replication.model",)),
     ("robot", ("replication.robot",)),
-    ("protocol", ("replication.protocol", "replication.test_trials")),
+    ("protocol", ("replication.protocol", "replication.presentations")),
     ("experiments", ("replication.experiments", "replication.readings", "replication.results",
                      "replication.infants")),
     ("verdicts and sensitivity", ("replication.scorecard", "replication.sensitivity", "replication.robustness",

@@ -101,3 +101,14 @@ def test_measured_body_fast_path_is_bit_identical_to_the_general_one():
                   distance_range=(13.0, 33.0), engine="numpy")
             nets.append(reach)
         assert nets[0].v.tobytes() == nets[1].v.tobytes() and nets[0].w.tobytes() == nets[1].w.tobytes()
+
+
+def test_both_bodies_provide_the_body_protocol_and_only_the_measured_one_the_indexed_fast_path():
+    from replication.model.bodies import AnalyticBody, MeasuredBody
+    from replication.model.body_interface import Body, IndexedBody
+
+    members = [m for m in vars(Body) if not m.startswith("_")]
+    assert {"estimate", "reach_error", "walk", "reach_border_cm"} <= set(members)
+    for cls in (AnalyticBody, MeasuredBody):
+        assert [m for m in members if not hasattr(cls, m)] == [], cls
+    assert issubclass(MeasuredBody, IndexedBody) and not issubclass(AnalyticBody, IndexedBody)

@@ -6,7 +6,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from replication import test_trials
+from replication import presentations
 from replication.config import ReplicationConfig
 from replication.robot import command_outcomes
 from replication.robot import training_data as trials
@@ -69,7 +69,7 @@ def _palms(e_along, off=0.0, d=20.0, y=0.0):
     ([0.5] * 18 + [5.0] * 2, 0.0, None, None),  # 90 %: no uniform shift brings the two misses in
 ])
 def test_overshoot_margin(errors, off, farther, nearer):
-    m = test_trials.overshoot_margin(_palms(errors, off), 20.0, 0.0, BELOW, TOL, 95.0)
+    m = presentations.overshoot_margin(_palms(errors, off), 20.0, 0.0, BELOW, TOL, 95.0)
     for got, want in ((m["farther"], farther), (m["nearer"], nearer)):
         assert (got is None) if want is None else got == pytest.approx(want, abs=1e-6)
 
@@ -80,14 +80,14 @@ def test_predicted_error_uses_the_offset_for_a_measured_body():
              "palm_rel_initial_shoulder_cm": [[[[t, y, -BELOW] for y in (-1.0, 0.0, 1.0)] for t in (20.0, 21.0)]]}
     data = {"trials": {"true_cm": list(np.linspace(13, 40, 8)), "estimate_cm": list(np.linspace(13, 40, 8))}}
     body = trials.measured_body(data, table, TOL)
-    on_line = test_trials.predicted_error(body, np.array([20.0]), 20.0, np.array([0]), 0.0)
+    on_line = presentations.predicted_error(body, np.array([20.0]), 20.0, np.array([0]), 0.0)
     assert on_line == pytest.approx([0.0], abs=1e-9)
     if "lateral_cm" in {f.name for f in dataclasses.fields(type(body))}:
         # a body with a lateral axis: the palm follows the ball sideways
-        assert test_trials.predicted_error(body, np.array([20.0]), 20.0, np.array([0]), 0.5) == pytest.approx([0.0], abs=1e-9)
+        assert presentations.predicted_error(body, np.array([20.0]), 20.0, np.array([0]), 0.5) == pytest.approx([0.0], abs=1e-9)
     else:
         # a body on the shoulder line only: the offset is a miss
-        assert test_trials.predicted_error(body, np.array([20.0]), 20.0, np.array([0]), 0.5) == pytest.approx([0.5])
+        assert presentations.predicted_error(body, np.array([20.0]), 20.0, np.array([0]), 0.5) == pytest.approx([0.5])
 
 
 @pytest.mark.slow
@@ -114,7 +114,7 @@ def test_moving_a_presentation_sideways_changes_its_executed_outcome(cache_dir):
 
     def run(lat):
         pres = {"estimate_cm": np.array([[d, d]]), "lateral_cm": np.array([lat])}
-        return test_trials.walking_enabled_test(cfg, nets, source, pres, table, cache_dir)
+        return presentations.walking_enabled_test(cfg, nets, source, pres, table, cache_dir)
 
     moved = run([0.0, 1.0])  # the second presentation moved 1 cm sideways
     same = run([0.0, 0.0])

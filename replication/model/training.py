@@ -37,6 +37,7 @@ from .network import QNetwork
 from .policy import learning_rate, sample_actions, temperature
 from .reward import reward
 from .bodies import steps_needed
+from .body_interface import Body, IndexedBody
 from .steps import _N_DRAWS, TrainingLog, lateral_offsets  # noqa: F401 (callers read them here too)
 
 
@@ -58,7 +59,7 @@ class TrainingJob:
     """
 
     cfg: ReplicationConfig
-    source: object
+    source: Body
     reach: QNetwork
     rngs: Sequence[np.random.Generator]
     steps: int
@@ -170,7 +171,7 @@ def train_batch(jobs: Sequence[TrainingJob], *, engine: str = "auto", progress: 
     return logs
 
 
-def train(cfg: ReplicationConfig, source, reach: QNetwork, rngs: Sequence[np.random.Generator], *,
+def train(cfg: ReplicationConfig, source: Body, reach: QNetwork, rngs: Sequence[np.random.Generator], *,
           steps: int, walk: QNetwork | None = None, distance_range: tuple[float, float],
           reach_t0: int = 0, progress: bool = False, desc: str = "training",
           on_chunk=None, record_at=(), on_record=None, engine: str = "auto") -> TrainingLog:
@@ -192,7 +193,7 @@ def train(cfg: ReplicationConfig, source, reach: QNetwork, rngs: Sequence[np.ran
     return train_batch([job], engine=engine, progress=progress, desc=desc)[0]
 
 
-def _train_numpy(cfg: ReplicationConfig, source, reach: QNetwork, rngs: Sequence[np.random.Generator], *,
+def _train_numpy(cfg: ReplicationConfig, source: Body, reach: QNetwork, rngs: Sequence[np.random.Generator], *,
                  steps: int, walk: QNetwork | None = None, distance_range: tuple[float, float],
                  reach_t0: int = 0, progress: bool = False, desc: str = "training",
                  on_chunk=None, record_at=(), on_record=None) -> TrainingLog:
@@ -221,7 +222,7 @@ def _train_numpy(cfg: ReplicationConfig, source, reach: QNetwork, rngs: Sequence
         chunks = tqdm(chunks, desc=desc, unit="chunk", leave=False)
     record_at = frozenset(int(t) for t in record_at)
     # Measured body whose commands are exactly the reach actions: look outcomes up by index.
-    fast = hasattr(source, "commands_match") and source.commands_match(reach_actions)
+    fast = isinstance(source, IndexedBody) and source.commands_match(reach_actions)
     walk_steps = wnet.action_values()
     if fast and walk is not None and not np.all(walk_steps == np.rint(walk_steps)):
         fast = False
