@@ -5,6 +5,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from .settings import DEFAULT_SEEDS, QUICK_SEEDS
+
 
 def _parser() -> argparse.ArgumentParser:
     from .reproduce import FIGURES
@@ -20,9 +22,9 @@ def _parser() -> argparse.ArgumentParser:
     def common(sp):
         sp.add_argument("--out", type=Path, default=Path("out"), help="output folder (default: out/)")
         sp.add_argument("--seeds", type=_positive, default=None,
-                        help="independently trained seeds (default 20; 5 with --quick)")
+                        help=f"independently trained seeds (default {DEFAULT_SEEDS}; {QUICK_SEEDS} with --quick)")
         sp.add_argument("--quick", action="store_true",
-                        help="10x shorter training and 60 robot trials (smoke run; default 5 seeds)")
+                        help=f"10x shorter training and 60 robot trials (smoke run; default {QUICK_SEEDS} seeds)")
         sp.add_argument("--no-progress", action="store_true", help="no progress bars")
         variant(sp)
 
@@ -53,7 +55,7 @@ def _parser() -> argparse.ArgumentParser:
     sw = sub.add_parser("sweep", help="your own sweep: every combination of --set values, "
                         "a table of verdicts and a figure")
     sw.add_argument("--out", type=Path, default=Path("sweep"), help="output folder (default: sweep/)")
-    sw.add_argument("--seeds", type=_positive, default=None, help="seeds (default 20; 5 with --quick)")
+    sw.add_argument("--seeds", type=_positive, default=None, help=f"seeds (default {DEFAULT_SEEDS}; {QUICK_SEEDS} with --quick)")
     sw.add_argument("--quick", action="store_true", help="10x shorter training (smoke run)")
     sw.add_argument("--no-progress", action="store_true", help="no progress bars")
     sw.add_argument("--config", type=Path, default=None, metavar="FILE.toml", help="base config file")

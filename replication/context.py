@@ -10,14 +10,16 @@ import numpy as np
 
 from . import figures
 from .config import ReplicationConfig
+from .infants.data import is_reconstructed
 from .io import content_hash
+from .settings import DEFAULT_SEEDS, QUICK_SEEDS
 
 
 @dataclass
 class Context:
     """Everything the figures draw, computed lazily and cached (on disk by content hash)."""
 
-    n_seeds: int | None = None  # None: 20, or 5 in quick mode
+    n_seeds: int | None = None  # None: settings.DEFAULT_SEEDS, or QUICK_SEEDS in quick mode
     quick: bool = False
     cache_dir: Path | None = None
     progress: bool = False
@@ -41,8 +43,8 @@ class Context:
         from .experiments import RunSpec
 
         if self.quick:
-            return RunSpec(seeds=tuple(range(self.n_seeds or 5)), robot_trials=60, fast_training=True)
-        return RunSpec(seeds=tuple(range(self.n_seeds or 20)))
+            return RunSpec(seeds=tuple(range(self.n_seeds or QUICK_SEEDS)), robot_trials=60, fast_training=True)
+        return RunSpec(seeds=tuple(range(self.n_seeds or DEFAULT_SEEDS)))
 
     def key(self) -> str:
         return content_hash(asdict(self.spec), self.cfg.to_dict(), self.quick)
@@ -109,7 +111,7 @@ class Context:
 
     @property
     def infants_real(self) -> bool:
-        return not self.study2["provenance"].startswith("Reconstructed")
+        return not is_reconstructed(self.study2["provenance"])
 
     @cached_property
     def infant_analysis(self) -> list[dict]:
@@ -177,6 +179,6 @@ class Context:
         from .infants.data import RECONSTRUCTED_LABEL
 
         label = "12-month non-walkers, scaled by reach border"
-        if self.study2["provenance"].startswith("Reconstructed"):
+        if is_reconstructed(self.study2["provenance"]):
             label += f" ({RECONSTRUCTED_LABEL})"
         return x, y, label

@@ -28,6 +28,7 @@ from .protocol import (border_of_reachable_space, decide_to_reach, estimate_scal
                        expected_reach_percent, reach_threshold)
 from .results import build_results, summary
 from .rng import STREAMS, seed_rngs
+from .settings import DEFAULT_SEEDS
 from .presentations import analytic_presentations, robot_presentations, walking_enabled_test
 
 
@@ -35,7 +36,7 @@ from .presentations import analytic_presentations, robot_presentations, walking_
 class RunSpec:
     """What to run: how many seeds, which body, which robot data."""
 
-    seeds: tuple = tuple(range(20))
+    seeds: tuple = tuple(range(DEFAULT_SEEDS))
     body: str = "robot"  # "robot" (simulated NAO) or "analytic" (the fast stand-in)
     robot_data_seed: int = 2012
     robot_trials: int = 160

@@ -15,6 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from .config import ReplicationConfig  # noqa: E402
+from .infants.data import is_reconstructed  # noqa: E402
 
 # One style for every figure: images at 200 dpi (about twice their displayed width on the page),
 # text no smaller than 9 pt at the displayed size, and the colour-blind-safe Okabe-Ito palette.
@@ -380,7 +381,7 @@ def fig_trajectory(results: dict, study2: dict):
     axes[2].set_xticks(range(len(groups)), [g.replace("_", " ") for g in groups], rotation=20, ha="right", fontsize=10)
     axes[2].set_ylabel("% far reaches (infants)")
     axes[2].set_ylim(0, 100)
-    if study2["provenance"].startswith("Reconstructed"):
+    if is_reconstructed(study2["provenance"]):
         axes[2].set_title("infants: reconstructed,\nnot the authors' data", fontsize=10)
     fig.tight_layout()
     return fig

@@ -286,7 +286,7 @@ def test_reach_margins_bracket_the_border_and_grow_with_the_ball_height():
     assert borders == sorted(borders, reverse=True)  # a lower ball is harder to reach
     with World(fixed_base=True) as w:
         b = margins.success_border_cm(w, TOL)
-        assert margins.hand_error_cm(w, b) < TOL <= margins.hand_error_cm(w, b + 0.02)
+        assert margins.kinematic_hand_error_cm(w, b) < TOL <= margins.kinematic_hand_error_cm(w, b + 0.02)
         with pytest.raises(ValueError, match="lo_cm"):
             margins.success_border_cm(w, TOL, lo_cm=25.0, hi_cm=30.0)
         with pytest.raises(ValueError, match="hi_cm"):

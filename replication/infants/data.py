@@ -24,9 +24,15 @@ RECONSTRUCTED_LABEL = "Reconstructed — not the authors' data"
 ENV_VAR = "REPLICATION_INFANT_DATA"
 
 
+def is_reconstructed(provenance: str) -> bool:
+    """Whether a provenance (a data file's header comment) marks the reconstructed, not the
+    authors', data -- the one check every table, caption and rule uses."""
+    return provenance.startswith("Reconstructed")
+
+
 def provenance_label(provenance: str) -> str:
     """The label every table and caption carries: the reconstruction notice, or the user's file."""
-    return RECONSTRUCTED_LABEL if provenance.startswith("Reconstructed") else provenance
+    return RECONSTRUCTED_LABEL if is_reconstructed(provenance) else provenance
 
 
 def claims_document() -> dict:
@@ -90,7 +96,7 @@ class InfantData:
 
     @property
     def is_reconstructed(self) -> bool:
-        return self.provenance.startswith("Reconstructed")
+        return is_reconstructed(self.provenance)
 
 
 def parse_csv(text: str, path: str, provenance: str | None = None, coder: str | None = None) -> InfantData:
@@ -204,7 +210,7 @@ def parse_csv(text: str, path: str, provenance: str | None = None, coder: str | 
     if not cols["infant_id"]:
         raise InfantDataError(f"{path}: no data rows (after {n_excluded} excluded)")
     if provenance is None:
-        provenance = next((h for h in header_comments if h.startswith("Reconstructed")),
+        provenance = next((h for h in header_comments if is_reconstructed(h)),
                           f"User-supplied data: {path}")
     notes = []
     if len(coders) > 1 or coder is not None:

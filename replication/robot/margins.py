@@ -33,7 +33,7 @@ def _rest(w: World) -> None:
     w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
 
 
-def hand_error_cm(w: World, distance_cm: float, start_deg=reach_mod.IK_START_DEG) -> float:
+def kinematic_hand_error_cm(w: World, distance_cm: float, start_deg=reach_mod.IK_START_DEG) -> float:
     """The palm's error (cm) when the robot reaches (kinematically, IK from ``start_deg``) for a
     ball ``distance_cm`` ahead of the shoulder (at the world's ball height)."""
     _rest(w)
@@ -72,23 +72,23 @@ def with_same_success(rows: list[dict], tolerance_cm: float) -> list[dict]:
 
 def best_error_cm(w: World, distance_cm: float) -> float:
     """The smallest palm error (cm) over the multi-start IK search: what the arm could achieve."""
-    return min(hand_error_cm(w, distance_cm, s) for s in _BEST_STARTS)
+    return min(kinematic_hand_error_cm(w, distance_cm, s) for s in _BEST_STARTS)
 
 
 def success_border_cm(w: World, tolerance_cm: float, lo_cm: float = 18.0, hi_cm: float = 30.0,
                       resolution_cm: float = 0.01) -> float:
     """The farthest distance at which the robot's reach still succeeds (error < ``tolerance_cm``),
     by bisection between a distance that succeeds and one that fails."""
-    if not hand_error_cm(w, lo_cm) < tolerance_cm:
+    if not kinematic_hand_error_cm(w, lo_cm) < tolerance_cm:
         raise ValueError(f"a ball at {lo_cm} cm is already missed by {tolerance_cm} cm or more: "
                          "give a smaller lo_cm")
-    if hand_error_cm(w, hi_cm) < tolerance_cm:
+    if kinematic_hand_error_cm(w, hi_cm) < tolerance_cm:
         raise ValueError(f"a ball at {hi_cm} cm is still reached within {tolerance_cm} cm: "
                          "give a larger hi_cm")
     lo, hi = lo_cm, hi_cm
     while hi - lo > resolution_cm:
         mid = (lo + hi) / 2
-        lo, hi = (mid, hi) if hand_error_cm(w, mid) < tolerance_cm else (lo, mid)
+        lo, hi = (mid, hi) if kinematic_hand_error_cm(w, mid) < tolerance_cm else (lo, mid)
     return lo
 
 
@@ -104,7 +104,7 @@ def reach_margins(below_cm=BALL_HEIGHTS_CM, at_cm: float = 23.0, *, tolerance_cm
             rows.append({"ball_below_shoulder_cm": float(b),
                          "success_border_cm": success_border_cm(w, tolerance_cm),
                          "error_at_cm": float(at_cm),
-                         "robot_error_cm": hand_error_cm(w, at_cm),
+                         "robot_error_cm": kinematic_hand_error_cm(w, at_cm),
                          "best_error_cm": best_error_cm(w, at_cm),
                          "geometric_border_cm": far.horizontal_reach_cm})
     return rows
