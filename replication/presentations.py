@@ -3,14 +3,20 @@ enabled: the networks' greedy commands for each presentation, walked and reached
 the presentation's own sideways offset, beside what the training body predicts for them."""
 from __future__ import annotations
 
+import dataclasses
+import inspect
 from pathlib import Path
 
 import numpy as np
 
+from .cache import cached_json
 from .config import ReplicationConfig
 from .model.bodies import AnalyticBody, steps_needed
-from .model.encoding import encode
+from .model.encoding import encode, outside_range
 from .protocol import greedy_actions
+from .robot.command_outcomes import execute_commands, hand_error_cm
+from .robot.sim import World
+from .robot.training_data import present_ball
 from .roles import ALL_CASES_PERCENT
 
 
@@ -33,16 +39,11 @@ def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir
     Only the raw measurements are cached; ``success`` is derived after loading from the current
     ``protocol.success_tolerance_cm``.
     """
-    from .cache import cached_json
-
     d = np.asarray(cfg.protocol.distances_cm, float)
     T = cfg.protocol.trials_per_distance
     lateral = jitter_cm * (2 * rng.random((len(d), T)) - 1)
 
     def compute():
-        from .robot.sim import World
-        from .robot.training_data import present_ball
-
         est, err, ahead = (np.zeros((len(d), T)) for _ in range(3))
         cells = [(i, j) for i in range(len(d)) for j in range(T)]
         if progress:
@@ -97,14 +98,10 @@ def predicted_error(source, target_cm, d_cm, steps, lateral_cm) -> np.ndarray:
     and ``lateral_cm`` sideways.  A body with a lateral axis is asked at the offset; a measured
     body without one gives its palm on the shoulder line, compared with the ball at its offset;
     the analytic stand-in's error model is one-dimensional (no offset)."""
-    import inspect
-
     params = inspect.signature(source.reach_error).parameters
     if "lateral" in params or "lateral_cm" in params or len(params) >= 5:
         return source.reach_error(target_cm, d_cm, 0.5, steps, lateral_cm)
     if hasattr(source, "palm") and hasattr(source, "below_cm"):
-        from .robot.command_outcomes import hand_error_cm
-
         t = np.broadcast_to(target_cm, np.broadcast_shapes(np.shape(target_cm), np.shape(steps)))
         return hand_error_cm(source.palm(t, np.broadcast_to(steps, t.shape)), d_cm, source.below_cm, lateral_cm)
     return source.reach_error(target_cm, d_cm, 0.5, steps)
@@ -128,9 +125,6 @@ def execute_presentations(cfg: ReplicationConfig, steps, target_cm, lateral_cm, 
     (the results do not depend on the grouping: a test checks it).  Returns the palm per command
     (S, D, T, 3) relative to the shoulder before walking, the ball height, the number of distinct
     commands and how many of them were executed now."""
-    from .cache import cached_json
-    from .robot.command_outcomes import execute_commands
-
     shape = np.shape(steps)
     lat = np.broadcast_to(lateral_cm, shape)
     keys = np.stack([np.asarray(steps, float), np.asarray(target_cm, float), lat], axis=-1).reshape(-1, 3)
@@ -208,10 +202,6 @@ def estimate_bias_margin(cfg: ReplicationConfig, trained, source, estimates_cm, 
     the training body predicts it for the commands the networks then choose (a search over
     :data:`BIAS_SEARCH_PERCENT`; ``None``: no flip within it, or the distance's biased estimates
     leave the input range first).  This is the test-time part of ``body.estimate_calibration``."""
-    import dataclasses
-
-    from .model.encoding import outside_range
-
     d = np.asarray(cfg.protocol.distances_cm, float)
     tol = cfg.protocol.success_tolerance_cm
     est = np.asarray(estimates_cm, float)
@@ -265,8 +255,6 @@ def walking_enabled_test(cfg: ReplicationConfig, trained, source, pres: dict, wa
            "predicted_hand_error_cm": predicted, "steps_needed": steps_needed(d, source),
            "rule_percent": float(ALL_CASES_PERCENT)}
     if walk_table is not None:
-        from .robot.command_outcomes import hand_error_cm
-
         ex = execute_presentations(cfg, steps, target_cm, lateral[None], cache_dir, progress)
         out["hand_error_cm"] = hand_error_cm(ex["palm_cm"], d[None, :, None], ex["below_cm"], lateral[None])
         out["executed_in"] = ("PyBullet: each presentation's commands walked and reached fresh at its "

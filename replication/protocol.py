@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .config import ReplicationConfig
+from .config import InputCoding, ReplicationConfig
 from .io import json_array as _json
-from .model.encoding import encode, unit_centres
+from .model.encoding import encode, unit_centres, unit_edges
 from .model.network import QNetwork
 from .model.reward import reward
 
@@ -78,8 +78,6 @@ def border_units(cfg: ReplicationConfig, reach: QNetwork) -> np.ndarray:
 def border_at_resolution(cfg: ReplicationConfig, reach: QNetwork, scale: float) -> dict:
     """The border as the model represents it: per seed the crossing unit's receptive field (as a
     true distance), and how far max-Q at that unit and the next stands from the threshold."""
-    from .model.encoding import unit_edges
-
     j = border_units(cfg, reach)
     e = unit_edges(cfg.coding)
     q = reach.q_map().max(axis=-1)
@@ -154,8 +152,6 @@ def resolution_bound_cm(cfg: ReplicationConfig, source, distances_cm) -> list:
     (steps, target) pair's worst error is the bound: above the success tolerance, no network can
     meet "< 1 cm" at all of them.
     """
-    from .model.encoding import unit_edges
-
     e = unit_edges(cfg.coding) / source.estimate_ratio  # receptive fields as true distances
     targets = cfg.reach.action_values()
     steps = cfg.walk.action_values()
@@ -177,9 +173,6 @@ def distance_placement(runs: dict) -> list[dict]:
     falls in (as true distances) and whether that is the unit the border itself falls in, and the
     Exp. 1 reach rate -- the numbers that say whether "clearly outside" holds on this robot.
     """
-    from .config import InputCoding
-    from .model.encoding import unit_edges
-
     out = []
     for anchor, r in runs.items():
         coding = InputCoding(**r["meta"]["config"]["coding"])
@@ -208,9 +201,6 @@ def far_input_drift(results: dict) -> dict:
     after Exp. 1 and after Exp. 2, and the share of (seed, unit) pairs above the decision
     threshold after each -- inputs that no training step in Exp. 2 touched, whose Q still moved.
     """
-    from .config import InputCoding
-    from .model.encoding import unit_centres
-
     cfg = results["meta"]["config"]
     x = unit_centres(InputCoding(**cfg["coding"])) / results["estimate_scale"]
     far = x > cfg["training"]["exp2_distance_high_cm"]
