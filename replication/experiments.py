@@ -25,17 +25,18 @@ from .model.encoding import encode
 from .model.network import QNetwork
 from .model.training import TrainingJob, train_batch
 from .protocol import (border_of_reachable_space, decide_to_reach, estimate_scale,
-                       expected_reach_percent)
+                       expected_reach_percent, reach_threshold)
 from .results import build_results, summary
 from .rng import STREAMS, seed_rngs
-from .test_trials import analytic_presentations, robot_presentations, walking_enabled_test
+from .settings import DEFAULT_SEEDS
+from .presentations import analytic_presentations, robot_presentations, walking_enabled_test
 
 
 @dataclass(frozen=True)
 class RunSpec:
     """What to run: how many seeds, which body, which robot data."""
 
-    seeds: tuple = tuple(range(20))
+    seeds: tuple = tuple(range(DEFAULT_SEEDS))
     body: str = "robot"  # "robot" (simulated NAO) or "analytic" (the fast stand-in)
     robot_data_seed: int = 2012
     robot_trials: int = 160
@@ -220,7 +221,7 @@ def trajectory(cfg: ReplicationConfig, trained: Trained, estimates_cm: np.ndarra
     for t in sorted(trained.snapshots_exp2):
         reach, _walk = trained.snapshots_exp2[t]
         qmax = reach.q_map().max(axis=-1)[:, units]  # (S, D, T)
-        rates.append(expected_reach_percent(cfg, (qmax > cfg.reach_threshold).mean(axis=-1)))
+        rates.append(expected_reach_percent(cfg, (qmax > reach_threshold(cfg)).mean(axis=-1)))
         borders.append(border_of_reachable_space(cfg, reach) / scale)
         steps.append(int(t))
     return {"exp2_steps": steps, "reach_percent": summary(np.stack(rates, axis=1)),
@@ -230,7 +231,7 @@ def trajectory(cfg: ReplicationConfig, trained: Trained, estimates_cm: np.ndarra
 
 def at_test_distances(cfg: ReplicationConfig, source) -> ReplicationConfig:
     """``cfg`` with ``protocol.distances_cm`` replaced by the distances the robot is tested at
-    (:meth:`~replication.config.TestProtocol.test_distances_cm`: the printed ones, or the paper's
+    (:meth:`~replication.config.ProtocolConfig.test_distances_cm`: the printed ones, or the paper's
     offsets from its border added to this body's measured success border).  Training does not
     depend on the test distances, so one training serves both anchors."""
     from .config import override

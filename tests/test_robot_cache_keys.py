@@ -72,7 +72,7 @@ def test_the_settings_a_measurement_reads_are_its_key_parts(cache_dir, monkeypat
     step count, targets, lateral jitter; the robot data config and seed; the presentations'
     distances and offsets) and reused when nothing it reads changes."""
     from replication.robot import command_outcomes, training_data
-    from replication.test_trials import robot_presentations
+    from replication.presentations import robot_presentations
 
     runs = []
 
@@ -106,7 +106,9 @@ def test_the_settings_a_measurement_reads_are_its_key_parts(cache_dir, monkeypat
         measured.append((tuple(d), tuple(map(tuple, lat))))
         return {k: [[1.0] * len(lat[0])] * len(d) for k in ("estimate_cm", "hand_error_cm", "palm_ahead_cm")}
 
-    monkeypatch.setattr(training_data, "measure_presentations", fake_presentations)
+    from replication import presentations
+
+    monkeypatch.setattr(presentations, "measure_presentations", fake_presentations)
     cfg = override(ReplicationConfig(), **{"protocol.distances_cm": (22.5, 30.0), "protocol.trials_per_distance": 2})
     trained_only = override(cfg, **{"protocol.success_tolerance_cm": 0.5})  # not read by the measurement
     for c, jitter in ((cfg, 1.0), (trained_only, 1.0), (cfg, 0.5),

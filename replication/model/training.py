@@ -26,7 +26,7 @@ Engines: :func:`_train_numpy` is the reference loop, vectorised over seeds; the 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Iterable, Sequence
 
 import numpy as np
@@ -37,40 +37,8 @@ from .network import QNetwork
 from .policy import learning_rate, sample_actions, temperature
 from .reward import reward
 from .bodies import steps_needed
-
-# Uniforms per step: distance, estimate, reach action, hand, walk action, post-walk estimate,
-# the ball's lateral offset.
-_N_DRAWS = 7
-
-
-def lateral_offsets(source, u_lateral) -> np.ndarray:
-    """The training ball's sideways offset (cm) per step: ``lateral_jitter_cm (2u - 1)`` for a body
-    with a lateral jitter (:class:`~.bodies.MeasuredBody`), else on the line (0)."""
-    jitter = float(getattr(source, "lateral_jitter_cm", 0.0) or 0.0)
-    if jitter == 0.0:
-        return np.zeros(np.shape(u_lateral))
-    return jitter * (2 * u_lateral - 1)
-
-
-@dataclass
-class TrainingLog:
-    """Per-chunk means for each seed: rewards and errors (learning curves)."""
-
-    steps: list = field(default_factory=list)  # last step of each chunk
-    reach_reward: list = field(default_factory=list)  # (S,) per chunk
-    reach_error_cm: list = field(default_factory=list)
-    walk_reward: list = field(default_factory=list)
-    walk_hit: list = field(default_factory=list)  # fraction of chosen steps == steps needed
-    n_saturated_estimates: int = 0  # estimates outside the input range (coding.out_of_range)
-    n_estimates: int = 0
-
-    def as_arrays(self) -> dict:
-        out = {"steps": np.asarray(self.steps)}
-        for k in ("reach_reward", "reach_error_cm", "walk_reward", "walk_hit"):
-            v = getattr(self, k)
-            if v:
-                out[k] = np.stack(v, axis=1)  # (S, n_chunks)
-        return out
+from .body_interface import Body, IndexedBody
+from .steps import _N_DRAWS, TrainingLog, lateral_offsets  # noqa: F401 (callers read them here too)
 
 
 def _reach_error_bins(err_cm, net: NetworkConfig, mode: str) -> np.ndarray:
@@ -91,7 +59,7 @@ class TrainingJob:
     """
 
     cfg: ReplicationConfig
-    source: object
+    source: Body
     reach: QNetwork
     rngs: Sequence[np.random.Generator]
     steps: int
@@ -203,7 +171,7 @@ def train_batch(jobs: Sequence[TrainingJob], *, engine: str = "auto", progress: 
     return logs
 
 
-def train(cfg: ReplicationConfig, source, reach: QNetwork, rngs: Sequence[np.random.Generator], *,
+def train(cfg: ReplicationConfig, source: Body, reach: QNetwork, rngs: Sequence[np.random.Generator], *,
           steps: int, walk: QNetwork | None = None, distance_range: tuple[float, float],
           reach_t0: int = 0, progress: bool = False, desc: str = "training",
           on_chunk=None, record_at=(), on_record=None, engine: str = "auto") -> TrainingLog:
@@ -225,7 +193,7 @@ def train(cfg: ReplicationConfig, source, reach: QNetwork, rngs: Sequence[np.ran
     return train_batch([job], engine=engine, progress=progress, desc=desc)[0]
 
 
-def _train_numpy(cfg: ReplicationConfig, source, reach: QNetwork, rngs: Sequence[np.random.Generator], *,
+def _train_numpy(cfg: ReplicationConfig, source: Body, reach: QNetwork, rngs: Sequence[np.random.Generator], *,
                  steps: int, walk: QNetwork | None = None, distance_range: tuple[float, float],
                  reach_t0: int = 0, progress: bool = False, desc: str = "training",
                  on_chunk=None, record_at=(), on_record=None) -> TrainingLog:
@@ -254,7 +222,7 @@ def _train_numpy(cfg: ReplicationConfig, source, reach: QNetwork, rngs: Sequence
         chunks = tqdm(chunks, desc=desc, unit="chunk", leave=False)
     record_at = frozenset(int(t) for t in record_at)
     # Measured body whose commands are exactly the reach actions: look outcomes up by index.
-    fast = hasattr(source, "commands_match") and source.commands_match(reach_actions)
+    fast = isinstance(source, IndexedBody) and source.commands_match(reach_actions)
     walk_steps = wnet.action_values()
     if fast and walk is not None and not np.all(walk_steps == np.rint(walk_steps)):
         fast = False
