@@ -121,6 +121,7 @@ LEG_LIMITS_DEG = {  # approx: Aldebaran V4 values, not in the fact sheet
 }
 
 # --- primitive collision/visual shapes (this replication's own) -----------------------------
+TORSO_SHELL = "TorsoShell"  # the massless link that carries the torso's box (see urdf_text)
 TORSO_BOX = ((0.08, 0.11, 0.17), (-0.005, 0.0, 0.03))  # size, centre in the torso frame
 HEAD_SPHERE = (0.055, (0.0, 0.0, 0.05))  # radius, centre from the HeadPitch joint
 UPPER_ARM_RADIUS = 0.02
@@ -270,8 +271,14 @@ def urdf_text() -> str:
     joints: list[str] = []
     m = MASS
     (tx, ty, tz), tc = TORSO_BOX
-    links.append(_Link("torso", m["torso"], _inertia_box(m["torso"], tx, ty, tz), com=_com("torso"),
-                       shape="box", size=(tx, ty, tz), origin=tc, colour="0.95 0.95 0.95 1"))
+    links.append(_Link("torso", m["torso"], _inertia_box(m["torso"], tx, ty, tz), com=_com("torso")))
+    # The torso's box sits on a massless child link: PyBullet's self-collision (all ancestors
+    # excluded, so the capsules meeting at a joint do not fight) would otherwise never let the
+    # arms or the head touch the torso, which is every link's ancestor.  On its own link the chest
+    # is solid for the arms, the head and the legs (see sim.World).
+    links.append(_Link(TORSO_SHELL, 1e-4, (1e-8, 1e-8, 1e-8), shape="box", size=(tx, ty, tz), origin=tc,
+                       colour="0.95 0.95 0.95 1"))
+    joints.append(_joint_xml(f"{TORSO_SHELL}Fixed", "torso", TORSO_SHELL, (0, 0, 0), None))
     links.append(_Link("Neck", m["neck"], _inertia_sphere(m["neck"], 0.02), com=_com("neck")))
     hr, hc = HEAD_SPHERE
     links.append(_Link("Head", m["head"], _inertia_sphere(m["head"], hr), com=_com("head"), shape="sphere",

@@ -8,18 +8,10 @@ dynamic one), cheap enough to run in the robot chapter: nothing here is random.
 """
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 
 from . import body, reach as reach_mod
 from .sim import World
-
-#: Starts of the multi-start search for the best achievable pose (degrees, left-side signs):
-#: the IK's own start plus a grid over shoulder roll, elbow yaw and elbow roll.
-_BEST_STARTS = [reach_mod.IK_START_DEG] + [
-    (0.0, sr, ey, er, 0.0) for sr, ey, er in itertools.product((-10.0, 20.0), (-60.0, 60.0), (-5.0, -60.0))]
-
 
 #: The ball heights below the shoulder (cm) the robot chapter sweeps.
 BALL_HEIGHTS_CM = (0.0, 1.5, 3.0, 4.5, 6.0)
@@ -33,11 +25,11 @@ def _rest(w: World) -> None:
     w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
 
 
-def hand_error_cm(w: World, distance_cm: float, start_deg=reach_mod.IK_START_DEG) -> float:
-    """The palm's error (cm) when the robot reaches (kinematically, IK from ``start_deg``) for a
-    ball ``distance_cm`` ahead of the shoulder (at the world's ball height)."""
+def hand_error_cm(w: World, distance_cm: float) -> float:
+    """The palm's error (cm) when the robot reaches (kinematically: the best pose, set directly)
+    for a ball ``distance_cm`` ahead of the shoulder (at the world's ball height)."""
     _rest(w)
-    return reach_mod.reach(w, w.ball_point(distance_cm), dynamics=False, start_deg=start_deg).hand_error_cm
+    return reach_mod.reach(w, w.ball_point(distance_cm), dynamics=False).hand_error_cm
 
 
 def compare_reach_paths(distances_cm=PATH_CHECK_DISTANCES_CM, lateral_cm=PATH_CHECK_LATERAL_CM) -> list[dict]:
@@ -70,11 +62,6 @@ def with_same_success(rows: list[dict], tolerance_cm: float) -> list[dict]:
             for r in rows]
 
 
-def best_error_cm(w: World, distance_cm: float) -> float:
-    """The smallest palm error (cm) over the multi-start IK search: what the arm could achieve."""
-    return min(hand_error_cm(w, distance_cm, s) for s in _BEST_STARTS)
-
-
 def success_border_cm(w: World, tolerance_cm: float, lo_cm: float = 18.0, hi_cm: float = 30.0,
                       resolution_cm: float = 0.01) -> float:
     """The farthest distance at which the robot's reach still succeeds (error < ``tolerance_cm``),
@@ -93,8 +80,9 @@ def success_border_cm(w: World, tolerance_cm: float, lo_cm: float = 18.0, hi_cm:
 
 
 def reach_margins(below_cm=BALL_HEIGHTS_CM, at_cm: float = 23.0, *, tolerance_cm: float) -> list[dict]:
-    """One row per ball height: the success border, the robot's error and the best achievable
-    error at ``at_cm``, and the geometric border (palm ahead of the shoulder for a far target)."""
+    """One row per ball height: the success border, the robot's error at ``at_cm`` (its reach
+    takes the best pose, :func:`.arm.best_pose`), and the geometric border (palm ahead of the
+    shoulder for a far target)."""
     rows = []
     with World(fixed_base=True) as w:
         for b in below_cm:
@@ -105,7 +93,6 @@ def reach_margins(below_cm=BALL_HEIGHTS_CM, at_cm: float = 23.0, *, tolerance_cm
                          "success_border_cm": success_border_cm(w, tolerance_cm),
                          "error_at_cm": float(at_cm),
                          "robot_error_cm": hand_error_cm(w, at_cm),
-                         "best_error_cm": best_error_cm(w, at_cm),
                          "geometric_border_cm": far.horizontal_reach_cm})
     return rows
 

@@ -1,13 +1,17 @@
 """The reaching skill: move the palm point to a commanded target.
 
-Damped-least-squares inverse kinematics over the five arm joints (ShoulderPitch, ShoulderRoll,
-ElbowYaw, ElbowRoll, WristYaw) with the documented joint limits, then position control of those
-joints over simulated time.  A target beyond the arm converges to the arm's closest pose, so a
-ball at 23 or 26 cm is missed because the arm is 21.9 cm long, not because of a rule.  The error
-that is always recorded is the palm point's distance to the ball centre at the end of the motion;
-success is that error below the run's ``protocol.success_tolerance_cm`` (judged only when the
-caller gives it: the skill itself knows no tolerance).  Self-collision is on in the world; any contact between the arm
-and the rest of the body at the end is recorded.
+The pose is the best one the arm has: of all poses of the five arm joints (ShoulderPitch,
+ShoulderRoll, ElbowYaw, ElbowRoll, WristYaw) within their documented limits, the one whose palm
+point is closest to the target (:func:`.arm.best_pose`: a global grid search, then a bounded local
+refinement; the test suite checks it against an independent dense search on 39 balls), refusing
+poses that put the arm into the chest, the head, the other arm or a thigh.  The chosen joint angles
+are then executed under position control over simulated time (torque- and speed-capped motors).
+A target beyond the arm gets the arm's closest pose, so a far ball is missed because the arm is too
+short, not because of a rule.  The error that is always recorded is the palm point's distance to
+the ball centre at the end of the motion; success is that error below the run's
+``protocol.success_tolerance_cm`` (judged only when the caller gives it: the skill itself knows no
+tolerance).  The chest, head and limbs are solid in the dynamics (see :class:`.sim.World`); any
+contact between the arm and the rest of the body at the end is recorded.
 """
 from __future__ import annotations
 
@@ -16,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import body
-from .sim import TIME_STEP, World, quiet_native_output
+from . import arm, body
+from .sim import TIME_STEP, World
 
 REACH_SECONDS = 1.5
 
@@ -33,66 +37,54 @@ class ReachResult:
     joint_angles_deg: dict
 
 
-#: The IK's start: a forward, slightly bent arm (left side; degrees), so the damped iteration stays
-#: on the natural branch.
-IK_START_DEG = (0.0, 5.0, 0.0, -30.0, 0.0)
+def torso_pose(world: World) -> tuple[np.ndarray, np.ndarray]:
+    """The torso frame's origin (m) and rotation matrix in the world (the base's inertial frame
+    has no rotation in the URDF, so the base orientation is the torso frame's)."""
+    _pos, orn = world.p.getBasePositionAndOrientation(world.robot, physicsClientId=world.cid)
+    return world.link_position("torso"), np.array(world.p.getMatrixFromQuaternion(orn)).reshape(3, 3)
 
 
-def solve_ik(world: World, target: np.ndarray, side: str = "L", iterations: int = 200,
-             damping: float = 0.02, start_deg=IK_START_DEG) -> dict[str, float]:
-    """Joint angles that bring the palm point closest to ``target`` within the joint limits
-    (damped least squares from ``start_deg``, left-side signs; a local search)."""
+def arm_is_clear(world: World, side: str, q) -> bool:
+    """True if the ``side`` arm at pose ``q`` (rad, ARM_JOINTS order) stays out of the chest, the
+    head, the other arm and the legs (closest points; the arm's joints are put back after)."""
     p = world.p
-    names = [f"{side}{j}" for j in body.ARM_JOINTS]
-    idx = [world.joint[n][0] for n in names]
-    lo = np.array([world.joint[n][1] for n in names])
-    hi = np.array([world.joint[n][2] for n in names])
-    mirror = np.array([1, 1, 1, 1, 1]) if side == "L" else np.array([1, -1, -1, -1, -1])
-    q = np.clip(np.radians(np.asarray(start_deg, float)) * mirror, lo, hi)
-    n_dof = sum(1 for j in range(p.getNumJoints(world.robot, physicsClientId=world.cid))
-                if p.getJointInfo(world.robot, j, physicsClientId=world.cid)[2] != p.JOINT_FIXED)
-    movable = [j for j in range(p.getNumJoints(world.robot, physicsClientId=world.cid))
-               if p.getJointInfo(world.robot, j, physicsClientId=world.cid)[2] != p.JOINT_FIXED]
-    saved = {j: p.getJointState(world.robot, j, physicsClientId=world.cid)[0] for j in idx}
-    palm = world.link["%sPalm" % side]
-    for _ in range(iterations):
-        for j, qi in zip(idx, q):
-            p.resetJointState(world.robot, j, float(qi), physicsClientId=world.cid)
-        pos = np.array(p.getLinkState(world.robot, palm, computeForwardKinematics=True,
-                                      physicsClientId=world.cid)[4])
-        err = target - pos
-        if np.linalg.norm(err) < 1e-5:
-            break
-        qs = [p.getJointState(world.robot, j, physicsClientId=world.cid)[0] for j in movable]
-        with quiet_native_output():  # Bullet warns (C-level) about the 45-degree hip axis
-            jac_t, _ = p.calculateJacobian(world.robot, palm, [0, 0, 0], qs, [0.0] * n_dof,
-                                           [0.0] * n_dof, physicsClientId=world.cid)
-        J = np.array(jac_t)
-        base = J.shape[1] - n_dof  # a floating base adds 6 leading columns
-        J = J[:, [base + movable.index(j) for j in idx]]
-        dq = J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(3), err)
-        q = np.clip(q + np.clip(dq, -0.2, 0.2), lo, hi)
-    for j, qi in saved.items():
-        p.resetJointState(world.robot, j, qi, physicsClientId=world.cid)
-    return dict(zip(names, q.tolist()))
+    idx = [world.joint[f"{side}{j}"][0] for j in body.ARM_JOINTS]
+    saved = [p.getJointState(world.robot, j, physicsClientId=world.cid)[:2] for j in idx]
+    for j, qi in zip(idx, q):
+        p.resetJointState(world.robot, j, float(qi), physicsClientId=world.cid)
+    clear = world.arm_penetration_m(side) <= 0.0
+    for j, (qi, vi) in zip(idx, saved):
+        p.resetJointState(world.robot, j, qi, targetVelocity=vi, physicsClientId=world.cid)
+    return clear
+
+
+def solve_ik(world: World, target: np.ndarray, side: str = "L") -> dict[str, float]:
+    """Joint angles that bring the palm point closest to ``target`` (world, m) within the joint
+    limits, refusing poses that put the arm into the body: :func:`.arm.best_pose` (a global
+    search over the arm's five joints, then a bounded local refinement) in the torso frame as it
+    stands now."""
+    origin, rot = torso_pose(world)
+    local = rot.T @ (np.asarray(target, float) - origin)
+    q, _err = arm.best_pose(local, side, clear=lambda qq: arm_is_clear(world, side, qq))
+    return {f"{side}{j}": float(a) for j, a in zip(body.ARM_JOINTS, q)}
 
 
 def reach(world: World, target, side: str = "L", seconds: float = REACH_SECONDS,
-          success_tolerance_cm: float | None = None, dynamics: bool = True,
-          start_deg=IK_START_DEG) -> ReachResult:
+          success_tolerance_cm: float | None = None, dynamics: bool = True) -> ReachResult:
     """Reach for ``target`` (world coordinates, m) and report where the palm ended up.
 
     ``dynamics=True`` executes the IK solution under position control for ``seconds`` of simulated
     time (torque-limited motors, gravity, a free base reacting); ``dynamics=False`` sets the IK
     solution directly and reads the palm by forward kinematics -- on a fixed base the two agree
-    (tested on a grid of distances: within 0.05 cm; measured ~0.0001 cm), at a fraction of the
-    cost.  On a free base the torso sways while the arm moves, so walking trials keep dynamics.
-    ``start_deg`` is the IK's start (:func:`solve_ik`).  ``success`` is the error below
+    (the test suite requires less than 0.05 cm on a grid of balls; the robot chapter prints the
+    measured difference), at a fraction of the cost.  On a free base the torso sways while the
+    arm moves, so walking trials keep dynamics.
+    The pose is :func:`solve_ik`'s (the best one, arm out of the body).  ``success`` is the error below
     ``success_tolerance_cm`` (pass the run's ``protocol.success_tolerance_cm``); without a
     tolerance it is ``None`` -- the error is always there.
     """
     target = np.asarray(target, float)
-    angles = solve_ik(world, target, side, start_deg=start_deg)
+    angles = solve_ik(world, target, side)
     p = world.p
     world.set_joints(angles, reset=not dynamics)
     if dynamics:

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import body, stance
+from .mesh import BALL_MESH_SUBDIVISIONS, icosphere_obj  # noqa: F401 (the ball's mesh)
 
 TIME_STEP = 1.0 / 240.0
 BALL_RADIUS = 0.03  # m; the paper's photographed ball is a few cm across (OPEN)
@@ -59,40 +60,6 @@ def import_pybullet():
     return pybullet, pybullet_data
 
 
-BALL_MESH_SUBDIVISIONS = 4  # icosphere: 2,562 vertices (a GEOM_SPHERE renders as a 42-point hull)
-
-
-def icosphere_obj(subdivisions: int = BALL_MESH_SUBDIVISIONS) -> str:
-    """A unit icosphere as OBJ text: the ball is drawn as this fine mesh so that its rendered
-    silhouette is a true disc (PyBullet's tiny renderer draws GEOM_SPHERE as a coarse hull that
-    covers ~93 % of the disc, biasing the familiar-size estimate by ~+3 %)."""
-    t = (1 + 5 ** 0.5) / 2
-    verts = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t),
-             (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
-    verts = [tuple(np.array(v) / np.linalg.norm(v)) for v in verts]
-    faces = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
-             (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
-             (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
-    for _ in range(subdivisions):
-        cache, new = {}, []
-
-        def mid(a, b):
-            key = (min(a, b), max(a, b))
-            if key not in cache:
-                v = (np.array(verts[a]) + np.array(verts[b])) / 2
-                verts.append(tuple(v / np.linalg.norm(v)))
-                cache[key] = len(verts) - 1
-            return cache[key]
-
-        for a, b, c in faces:
-            ab, bc, ca = mid(a, b), mid(b, c), mid(c, a)
-            new += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
-        faces = new
-    lines = [f"v {x:.7f} {y:.7f} {z:.7f}" for x, y, z in verts]
-    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in faces]
-    return "\n".join(lines) + "\n"
-
-
 class LoadMonitor:
     """The largest applied torque (N m) and joint speed (rad/s) each joint reached while attached
     (``world.load_monitor = LoadMonitor()``): checks that no motion exceeds NAO's actuators."""
@@ -129,10 +96,16 @@ class World:
     """One DIRECT-mode PyBullet world with the NAO standing on a floor.
 
     ``fixed_base=True`` bolts the torso in place (reaching trials: the robot does not lean or
-    step); ``False`` leaves it free on its feet (walking).
+    step); ``False`` leaves it free on its feet (walking).  ``effort_scale`` multiplies every
+    motor's torque cap (1: NAO's published limits; other values only for counterfactual checks of
+    what the caps do, :mod:`.actuators`).
     """
 
-    def __init__(self, fixed_base: bool = True, urdf_dir: str | Path | None = None):
+    def __init__(self, fixed_base: bool = True, urdf_dir: str | Path | None = None,
+                 effort_scale: float = 1.0):
+        if not effort_scale > 0:
+            raise ValueError(f"effort_scale = {effort_scale}: give a positive multiple of the torque caps")
+        self.effort_scale = float(effort_scale)
         p, pd = import_pybullet()
         self.p = p
         self.fixed_base = fixed_base
@@ -153,8 +126,9 @@ class World:
         self.floor = p.loadURDF(os.path.join(pd.getDataPath(), "plane.urdf"), physicsClientId=self.cid)
         p.changeDynamics(self.floor, -1, lateralFriction=1.0, physicsClientId=self.cid)
         # Self-collision except between a link and any of its ancestors (so the capsules meeting at
-        # an elbow or a hip do not fight).  That rule also drops every pair with the torso (the
-        # root): :meth:`arm_touches_torso` checks those pairs by closest points instead.
+        # an elbow or a hip do not fight).  The torso's box sits on its own massless child link
+        # (``body.TORSO_SHELL``), an ancestor of no other link, so arm-torso, hand-head and
+        # leg-torso contacts are solid in the dynamics, not only detected.
         flags = p.URDF_USE_SELF_COLLISION | p.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS
         with quiet_native_output():
             self.robot = p.loadURDF(str(urdf), basePosition=(0, 0, stance.standing_height()),
@@ -205,7 +179,8 @@ class World:
             if reset:
                 p.resetJointState(self.robot, j, q, physicsClientId=self.cid)
             effort, velocity = self.actuator[name]
-            p.setJointMotorControl2(self.robot, j, p.POSITION_CONTROL, targetPosition=q, force=effort,
+            p.setJointMotorControl2(self.robot, j, p.POSITION_CONTROL, targetPosition=q,
+                                    force=self.effort_scale * effort,
                                     maxVelocity=min(body.COMMAND_SPEED_RAD_S, velocity),
                                     physicsClientId=self.cid)
 
@@ -232,10 +207,28 @@ class World:
     def shoulder_position(self, side: str = "L") -> np.ndarray:
         return self.link_position(f"{side}Shoulder")
 
+    #: The links an arm can run into: the chest, the head, the other arm, the legs.
+    BODY_LINKS = (body.TORSO_SHELL, "Head", "LBicep", "LForeArm", "LHand", "RBicep", "RForeArm", "RHand",
+                  "LThigh", "RThigh")
+
+    def arm_penetration_m(self, side: str = "L") -> float:
+        """How deep (m, >= 0) the ``side`` arm's upper arm, forearm or hand reaches into the chest,
+        the head, the other arm or a thigh (0 when they are apart or only touch)."""
+        deepest = 0.0
+        own = [self.link[f"{side}{n}"] for n in ("Bicep", "ForeArm", "Hand")]
+        others = [self.link[n] for n in self.BODY_LINKS if self.link[n] not in own]
+        for a in own:
+            for b in others:
+                for c in self.p.getClosestPoints(self.robot, self.robot, 0.0, linkIndexA=a, linkIndexB=b,
+                                                 physicsClientId=self.cid):
+                    deepest = max(deepest, -c[8])
+        return deepest
+
     def arm_touches_torso(self, side: str = "L") -> bool:
         """True if the forearm or hand of ``side`` touches or penetrates the torso (closest points)."""
+        shell = self.link[body.TORSO_SHELL]
         for name in ("ForeArm", "Hand"):
-            if self.p.getClosestPoints(self.robot, self.robot, 0.0, linkIndexA=-1,
+            if self.p.getClosestPoints(self.robot, self.robot, 0.0, linkIndexA=shell,
                                        linkIndexB=self.link[f"{side}{name}"], physicsClientId=self.cid):
                 return True
         return False
