@@ -198,3 +198,49 @@ def test_a_hand_driven_into_the_head_stays_outside():
         w.set_joints(into_head, reset=False)
         w.step(480)
         assert w.arm_penetration_m("L") < 0.002
+
+
+def test_the_crosscheck_sees_every_mass_carrying_link_and_random_poses():
+    from replication.robot import crosscheck
+
+    ref = crosscheck.load_reference()  # the vendored numbers of qibullet 1.4.6's nao.urdf
+    res = crosscheck.crosscheck(ref)
+    s = res["summary"]
+    heavy = {n for n, link in ref["links"].items() if link["mass"] > crosscheck.MASS_CARRYING_KG}
+    assert {r["ref"] for r in res["links"]} == heavy and not s["unmatched"]
+    assert {r["ours"] for r in res["links"]} >= {"LHand", "LFoot", "LAnkle"}  # matched by role, not name
+    assert s["fk_poses"] == crosscheck.RANDOM_POSES + 1
+    # one frame differs: qibullet's right palm offset is 12.13 mm below the wrist axis, the left
+    # one and Aldebaran's published HandOffsetZ 12.31 mm (the model keeps the published value)
+    assert {r["role"] for r in res["fk"] if r["max_mm"] > 1e-6} == {"RHand"}
+    assert s["worst_com_mm"] < 1e-6
+    assert all(len(r["inertia_diag_ratio"]) == 3 for r in res["links"])
+    assert s["inertia_ratio_min"] < 0.5 < 1.5 < s["inertia_ratio_max"]  # primitive shapes, not the CAD's
+
+
+def test_a_moved_joint_shows_in_the_crosscheck(monkeypatch):
+    from replication.robot import crosscheck
+
+    monkeypatch.setattr(body, "UPPER_ARM_LENGTH", body.UPPER_ARM_LENGTH + 0.001)
+    res = crosscheck.crosscheck(crosscheck.load_reference())
+    assert res["summary"]["worst_fk_mm"] > 0.9 and res["summary"]["worst_origin_mm"] > 0.9
+
+
+def test_the_torque_caps_are_naos_and_bind_during_a_reach():
+    """Fails if a cap is removed or raised: in the table (against SoftBank's model, vendored) or in
+    the motors (the applied torque is measured, not the setting)."""
+    from replication.robot import actuators, crosscheck
+
+    ref = crosscheck.load_reference()
+    with World(fixed_base=True) as w:
+        for name, (effort, _velocity) in w.actuator.items():
+            assert effort == pytest.approx(ref["joints"][name]["effort"], rel=1e-3), name
+    cap = ref["joints"]["LShoulderPitch"]["effort"]
+    real = actuators.reach_under_caps(17.0)
+    assert real["max_torque_nm"]["LShoulderPitch"] <= cap * (1 + 1e-6)
+    assert real["seconds_at_cap"]["LShoulderPitch"] > 0  # it binds
+    raised = actuators.reach_under_caps(17.0, effort_scale=actuators.RAISED_CAPS)
+    assert raised["max_torque_nm"]["LShoulderPitch"] > 2 * cap  # what the check sees on a raised cap
+    assert raised["seconds_at_cap"]["LShoulderPitch"] == 0
+    assert raised["settling_s"] < real["settling_s"]  # the caps slow the reach
+    assert abs(raised["hand_error_cm"] - real["hand_error_cm"]) < 0.05  # and cost no accuracy here

@@ -46,14 +46,28 @@ CAMERA_HFOV_DEG = 60.9
 CAMERA_VFOV_DEG = 47.6
 CAMERA_RESOLUTION = (640, 480)
 
-# --- masses, kg (Aldebaran "masses" page, V4) -----------------------------------------------
-# V4: the NAO sold from December 2011, so the version a 2012 study most likely used (the paper does
-# not say; a V3.3 is the other candidate, 4.996 kg).  V5 (2014, 5.305 kg) is not used.
-MASS = {
-    "torso": 1.0496, "neck": 0.064, "head": 0.605,
-    "shoulder": 0.075, "biceps": 0.158, "elbow": 0.065, "forearm": 0.078, "hand": 0.185,
-    "pelvis": 0.071, "hip": 0.131, "thigh": 0.390, "tibia": 0.292, "ankle": 0.134, "foot": 0.162,
+# --- masses, kg, per robot version ----------------------------------------------------------
+#: The NAO version whose link masses the model carries: a named choice (OPEN -- the paper does not
+#: say which NAO it used).  V4 is the NAO sold from December 2011, so the version a 2012 study most
+#: likely used (a V3.3 is the other candidate, 4.996 kg); V5 (2014) is the robot SoftBank's model
+#: in qibullet describes.  Lengths, joint limits, centres of mass and actuators are the same table
+#: for both here (the cross-check, ``tools/crosscheck_nao_urdf.py``, prints every difference).
+ROBOT_VERSION = "V4"
+MASS_TABLES = {
+    "V4": {"torso": 1.0496, "neck": 0.064, "head": 0.605,
+           "shoulder": 0.075, "biceps": 0.158, "elbow": 0.065, "forearm": 0.078, "hand": 0.185,
+           "pelvis": 0.071, "hip": 0.131, "thigh": 0.390, "tibia": 0.292, "ankle": 0.134, "foot": 0.162},
+    "V5": {"torso": 1.04956, "neck": 0.07842, "head": 0.60533,
+           "shoulder": 0.09304, "biceps": 0.15777, "elbow": 0.06483, "forearm": 0.07761, "hand": 0.18533,
+           "pelvis": 0.06981, "hip": 0.14053, "thigh": 0.38968, "tibia": 0.30142, "ankle": 0.13416,
+           "foot": 0.17184},
 }
+MASS_SOURCES = {
+    "V4": "Aldebaran's 'masses' page for the NAO H25 V4 (doc.aldebaran.com, robots/masses_robot_v4)",
+    "V5": "SoftBank's NAO model as qibullet 1.4.6 ships it (nao.urdf <inertial><mass>)",
+}
+MASS = MASS_TABLES[ROBOT_VERSION]
+MASS_SOURCE = MASS_SOURCES[ROBOT_VERSION]
 
 # --- centres of mass, m, in each link's own frame (left side; the right side mirrors y) --------
 # Aldebaran's published table as SoftBank's NAO model carries it (qibullet 1.4.6 ``nao.urdf``,
@@ -180,7 +194,7 @@ def total_mass() -> float:
     return m["torso"] + m["neck"] + m["head"] + 2 * arm + 2 * leg
 
 
-PARAMETER_TABLE[-4] = ("Link masses", f"V4 table, total {total_mass():.3f} kg", "kg", "Aldebaran doc")
+PARAMETER_TABLE[-4] = ("Link masses", f"{ROBOT_VERSION} table, total {total_mass():.3f} kg", "kg", MASS_SOURCE)
 
 
 # --- URDF generation -------------------------------------------------------------------------
