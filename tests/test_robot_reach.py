@@ -244,3 +244,13 @@ def test_the_torque_caps_are_naos_and_bind_during_a_reach():
     assert raised["seconds_at_cap"]["LShoulderPitch"] == 0
     assert raised["settling_s"] < real["settling_s"]  # the caps slow the reach
     assert abs(raised["hand_error_cm"] - real["hand_error_cm"]) < 0.05  # and cost no accuracy here
+
+
+def test_the_gaze_check_reports_a_head_at_its_pitch_limit():
+    from replication.robot import perception
+
+    near, far = perception.gaze_check((17.0, 40.0))
+    assert near["pitch_at_limit"] and near["head_pitch_deg"] == pytest.approx(body.HEAD_LIMITS_DEG["HeadPitch"][1])
+    assert near["off_centre_px"] > 5  # the ball is not centred there
+    assert not far["pitch_at_limit"] and far["off_centre_px"] < 2
+    assert abs(near["estimate_error_percent"]) < 1 and abs(far["estimate_error_percent"]) < 1

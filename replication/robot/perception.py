@@ -122,3 +122,36 @@ def estimate_depth(world: World, side: str = "L", servo_iterations: int = 3) -> 
     ball = K["position"] + dist * ray
     sh = world.shoulder_position(side)
     return DepthEstimate(100.0 * float(ball[0] - sh[0]), cam, pitch, yaw, blob.n_pixels, dist)
+
+
+#: The balls (cm) at which the chapter reports where the gaze ends.
+GAZE_CHECK_DISTANCES_CM = (13.0, 15.0, 17.0, 19.0, 21.0, 23.0, 26.0, 40.0, 100.0)
+
+
+def gaze_check(distances_cm=GAZE_CHECK_DISTANCES_CM) -> list[dict]:
+    """Where the gaze controller leaves the head for balls on the ball line (fixed base, arms at
+    rest): camera, head pitch, whether the pitch is at its limit, how far the ball's centroid is
+    from the image centre (px at :data:`IMAGE_SIZE`), and the estimate's relative error."""
+    from .sim import World
+
+    lo, hi = body.HEAD_LIMITS_DEG["HeadPitch"]
+    rows = []
+    with World(fixed_base=True) as w:
+        for d in distances_cm:
+            w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
+            w.place_ball(d / 100)
+            est = estimate_depth(w)
+            rgb, k = w.camera_image(est.camera, *IMAGE_SIZE)
+            blob = find_ball(rgb, k["f_px"])
+            rows.append({"distance_cm": float(d), "camera": est.camera, "head_pitch_deg": float(est.head_pitch_deg),
+                         "pitch_at_limit": bool(min(est.head_pitch_deg - lo, hi - est.head_pitch_deg) < 1e-6),
+                         "off_centre_px": float(math.hypot(*blob.centroid_px)),
+                         "estimate_error_percent": 100 * (est.estimate_cm / d - 1)})
+    return rows
+
+
+def cached_gaze_check(cache_dir=None) -> list[dict]:
+    """:func:`gaze_check` at :data:`GAZE_CHECK_DISTANCES_CM`, cached on disk."""
+    from ..cache import cached_json
+
+    return cached_json("gaze-check", [list(GAZE_CHECK_DISTANCES_CM)], gaze_check, cache_dir)

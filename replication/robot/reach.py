@@ -3,7 +3,8 @@
 The pose is the best one the arm has: of all poses of the five arm joints (ShoulderPitch,
 ShoulderRoll, ElbowYaw, ElbowRoll, WristYaw) within their documented limits, the one whose palm
 point is closest to the target (:func:`.arm.best_pose`: a global grid search, then a bounded local
-refinement; the test suite checks it against an independent dense search on 39 balls), refusing
+refinement; the test suite checks it against an independent dense search on a grid of balls at
+three heights, 13-30 cm), refusing
 poses that put the arm into the chest, the head, the other arm or a thigh.  The chosen joint angles
 are then executed under position control over simulated time (torque- and speed-capped motors).
 A target beyond the arm gets the arm's closest pose, so a far ball is missed because the arm is too
