@@ -103,6 +103,7 @@ def _replay_error_cm(w, q, target):
     return 100 * float(np.linalg.norm(w.link_position("LPalm") - target))
 
 
+@pytest.mark.slow
 def test_the_reach_is_within_0_05_cm_of_an_independent_dense_search(dense):
     rows = []
     with World(fixed_base=True) as w:
