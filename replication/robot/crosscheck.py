@@ -16,6 +16,7 @@ import hashlib
 import json
 import math
 import xml.etree.ElementTree as ET
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -74,6 +75,11 @@ def load_reference(path=VENDORED_REFERENCE) -> dict:
     return ref
 
 
+@lru_cache(maxsize=None)
+def _rot_cached(rpy: tuple) -> np.ndarray:
+    return _rot(rpy)
+
+
 def _rot(rpy):
     r, p, y = rpy
     rx = np.array([[1, 0, 0], [0, math.cos(r), -math.sin(r)], [0, math.sin(r), math.cos(r)]])
@@ -101,19 +107,28 @@ def roles(model: dict, reference: bool) -> dict:
 
 def frame_in_torso(model: dict, link: str, q: dict) -> np.ndarray:
     """Position of ``link``'s frame relative to the torso frame, joints at ``q`` (rad, by name)."""
+    return frames_in_torso(model, [link], q)[link]
+
+
+def frames_in_torso(model: dict, links, q: dict) -> dict:
+    """Positions of several frames relative to the torso frame, joints at ``q`` (one traversal:
+    each link's transform is computed once)."""
     by_child = {j["child"]: (n, j) for n, j in model["joints"].items()}
-    chain = []
-    while link != "torso":
-        n, j = by_child[link]
-        chain.append((n, j))
-        link = j["parent"]
-    pos, rot = np.zeros(3), np.eye(3)
-    for n, j in reversed(chain):
-        pos = pos + rot @ np.array(j["xyz"])
-        rot = rot @ _rot(j["rpy"])
-        if j["type"] in ("revolute", "continuous"):
-            rot = rot @ _axis_rot(j["axis"], q.get(n, 0.0))
-    return pos
+    memo = {"torso": (np.zeros(3), np.eye(3))}
+
+    def pose(link):
+        if link not in memo:
+            n, j = by_child[link]
+            pos, rot = pose(j["parent"])
+            pos = pos + rot @ np.asarray(j["xyz"])
+            if any(j["rpy"]):
+                rot = rot @ _rot_cached(tuple(j["rpy"]))
+            if j["type"] in ("revolute", "continuous"):
+                rot = rot @ _axis_rot(j["axis"], q.get(n, 0.0))
+            memo[link] = (pos, rot)
+        return memo[link]
+
+    return {link: pose(link)[0] for link in links}
 
 
 def crosscheck(ref: dict, rng=None) -> dict:
@@ -151,11 +166,13 @@ def crosscheck(ref: dict, rng=None) -> dict:
     poses = [{n: 0.0 for n in revolute}]
     for _ in range(RANDOM_POSES):
         poses.append({n: float(rng.uniform(ours["joints"][n]["lower"], ours["joints"][n]["upper"])) for n in revolute})
-    fk = []
-    for role in shared:
-        d = [1000 * float(np.linalg.norm(frame_in_torso(ours, r_ours[role], q) - frame_in_torso(ref, r_ref[role], q)))
-             for q in poses]
-        fk.append({"role": role, "ours": r_ours[role], "ref": r_ref[role], "zero_pose_mm": d[0], "max_mm": max(d)})
+    dist = np.zeros((len(poses), len(shared)))
+    for i, q in enumerate(poses):
+        a = frames_in_torso(ours, [r_ours[role] for role in shared], q)
+        b = frames_in_torso(ref, [r_ref[role] for role in shared], q)
+        dist[i] = [1000 * np.linalg.norm(a[r_ours[role]] - b[r_ref[role]]) for role in shared]
+    fk = [{"role": role, "ours": r_ours[role], "ref": r_ref[role], "zero_pose_mm": float(dist[0, k]),
+           "max_mm": float(dist[:, k].max())} for k, role in enumerate(shared)]
     ratios = np.concatenate([r["inertia_diag_ratio"] for r in links])
     summary = {"joints": len(joints), "mass_carrying_links_matched": len(links), "unmatched": unmatched,
                "worst_origin_mm": max(r["origin_mm"] for r in joints), "worst_limit_deg": max(r["limit_deg"] for r in joints),
