@@ -1,0 +1,235 @@
+"""The scorecard in words: one sentence per claim saying what was found, with units, and for a
+*partially* which part held; and the landing page's opening sentences.
+
+Pure functions over scorecard rows (:mod:`replication.scorecard`): every number in the sentences
+is read from the row's ``value``, and the wording is chosen from the numbers (no "at most 0.0").
+"""
+from __future__ import annotations
+
+from .scorecard import ALL_CASES_PERCENT, DECISION_LEVEL, HALF, HIGH_RATE, LOW_RATE, MOST, PARTIAL
+
+
+def _pct(x) -> str:
+    return "—" if x is None else f"{x:.0f} %" if abs(x - round(x)) < 0.05 else f"{x:.1f} %"
+
+
+def _and(xs) -> str:
+    xs = list(xs)
+    return " and ".join(xs) if len(xs) <= 2 else ", ".join(xs[:-1]) + " and " + xs[-1]
+
+
+def _cm_list(xs) -> str:
+    return _and(f"{x:g}" for x in xs)
+
+
+def _rates(d: dict) -> str:
+    """``{"near (13, 15 cm)": [95, 90]}`` -> ``"95 % and 90 % at 13 and 15 cm"``."""
+    (key, vals), = d.items()
+    where = key[key.index("(") + 1:key.index(")")].replace(" cm", "").split(", ")
+    return f"{_and(_pct(v) for v in vals)} at {_and(where)} cm"
+
+
+def _border(v, verdict):
+    unit = v["modal border unit (true cm)"]
+    share = v["share of seeds near 21 cm"]
+    where = "no seed has a border" if unit is None else \
+        f"the most common border unit spans {unit[0]:.1f}–{unit[1]:.1f} cm (true distance)"
+    s = (f"{where}; {share:.0%} of seeds put it within one input unit ({v['input unit (true cm)']:.2f} cm) "
+         "of the paper's 21 cm")
+    if verdict == PARTIAL:
+        s += f" — more than {HALF:.0%}, fewer than the {MOST:.0%} the rule asks"
+    return s
+
+
+def _pattern(v, verdict):
+    near, far = [(k, x) for k, x in v.items()]
+    s = f"reached {_rates(dict([near]))} (near) and {_rates(dict([far]))} (far)"
+    if verdict == PARTIAL:
+        ok_near = all(x >= HIGH_RATE for x in near[1])
+        s += (f" — the near part held (≥ {HIGH_RATE:g} %), the far part did not (≤ {LOW_RATE:g} % asked)"
+              if ok_near else
+              f" — the far part held (≤ {LOW_RATE:g} %), the near part did not (≥ {HIGH_RATE:g} % asked)")
+    return s
+
+
+def _became(v, verdict):
+    parts, held = [], []
+    for d, x in v.items():
+        parts.append(f"{d}: {_pct(x['Exp. 1'])} before walking, {_pct(x['Exp. 2'])} after")
+        lo1, hi1 = x["Exp. 1 CI"]
+        lo2, hi2 = x["Exp. 2 CI"]
+        ok = hi1 is not None and hi1 < DECISION_LEVEL and lo2 is not None and lo2 > DECISION_LEVEL
+        held.append((d, ok))
+    s = "reach rate at the far distances — " + "; ".join(parts)
+    if verdict == PARTIAL:
+        yes = [d for d, ok in held if ok]
+        no = [d for d, ok in held if not ok]
+        s += (f" — held at {', '.join(yes)} (intervals clear of {DECISION_LEVEL:g} % on both sides), "
+              f"not at {', '.join(no)}")
+    return s
+
+
+def _kept(v, verdict):
+    kept, lost, shaky = v["reached in Exp. 1 (cm)"], v["given up in Exp. 2 (cm)"], v["uncertain (cm)"]
+    if not kept:
+        return "no distance was reached on more than half of the trials in Exp. 1"
+    if lost:
+        return f"of the distances reached in Exp. 1 ({_cm_list(kept)} cm), {_cm_list(lost)} cm fell below {DECISION_LEVEL:g} % in Exp. 2"
+    if shaky:
+        return (f"every distance reached in Exp. 1 ({_cm_list(kept)} cm) is still reached on average, but at "
+                f"{_cm_list(shaky)} cm the interval reaches below {DECISION_LEVEL:g} %")
+    return f"every distance reached in Exp. 1 ({_cm_list(kept)} cm) is still reached, intervals above {DECISION_LEVEL:g} %"
+
+
+def _walking(v, verdict):
+    succ, d = v["success % per distance"], v["distances"]
+    held = v["distances where it holds"]
+    s = "successful walk-and-reach: " + "; ".join(f"{_pct(x)} at {y:g} cm" for x, y in zip(succ, d))
+    if verdict == PARTIAL:
+        s += (f" — held (≥ {ALL_CASES_PERCENT:g} %) at {_cm_list(held)} cm, "
+              f"not at {_cm_list([y for y in d if y not in held])} cm")
+    return s
+
+
+def _length(v, verdict, ci):
+    m = v["median settle step"]
+    never = v["seeds never settled"]
+    if m is None:
+        return f"the border did not settle before the end of training in most seeds ({never} of {v['seeds']})"
+    s = f"the border settles after a median of {m:,.0f} steps"
+    if ci and None not in ci:
+        s += f" (95 % interval {ci[0]:,.0f}–{ci[1]:,.0f})"
+    s += f" of {v['of']:,}"
+    if never:
+        s += f"; {never} of {v['seeds']} seeds never settle"
+    if verdict == PARTIAL:
+        s += " — fewer steps than the paper's 50,000 suffice"
+    return s
+
+
+_TEXT = {"border": _border, "exp1_pattern": _pattern, "exp2_became_reachable": _became,
+         "exp2_near_space_kept": _kept, "exp2_walking_enabled": _walking}
+
+
+def finding(row: dict) -> str:
+    """What was found for one scorecard row, as a sentence with units (untestable: why)."""
+    v = row.get("value")
+    if row["verdict"] == "untestable" or v is None:
+        rule = row.get("rule", "")
+        return "not testable: " + (rule.split(": ", 1)[1] if rule.startswith("untestable") and ": " in rule else rule)
+    if row["id"] == "training_length":
+        text = _length(v, row["verdict"], row.get("ci95"))
+    elif row["id"] in _TEXT:
+        text = _TEXT[row["id"]](v, row["verdict"])
+    else:
+        return str(v)
+    return text[0].upper() + text[1:] + "."
+
+
+def verdict_counts(rows) -> dict:
+    out = {}
+    for r in rows:
+        out[r["verdict"]] = out.get(r["verdict"], 0) + 1
+    return out
+
+
+def opening(robot: list[dict], infant: list[dict], top_flippers: str) -> str:
+    """The landing page's first paragraph: claim, finding, what it hangs on (3-5 sentences)."""
+    testable = [r for r in robot if r["verdict"] != "untestable"]
+    c = verdict_counts(testable)
+    parts = [f"{c[k]} {k}" for k in ("replicated", "partially", "not replicated") if c.get(k)]
+    found = ", ".join(parts[:-1]) + (" and " if len(parts) > 1 else "") + parts[-1] if parts else "none decided"
+    n_untest = len(robot) - len(testable) + sum(r["verdict"] == "untestable" for r in infant)
+    return (
+        "**The paper claims** that a robot which learns to reach and then learns to walk comes to treat "
+        "balls it could reach *by walking* as reachable, and reaches for them even when it cannot walk — "
+        "the distance error 12-month-old infants make as they learn to walk. "
+        f"**This replication finds**, on a simulated NAO robot, that of the {len(testable)} robot and "
+        f"model claims a computation can decide, {found} (\"partially\": one part of a claim held, the "
+        f"other did not; the table says which). "
+        f"{n_untest} claims cannot be tested here, most of them about infants: the paper publishes no "
+        "infant data, and the infant data in this book are reconstructed. "
+        f"**The verdicts hang on** choices the paper leaves open; those that flip the most are {top_flippers}.")
+
+
+#: Human names of the open choices (``config.open_choices`` fields), for tables and the explorer.
+CHOICE_LABELS = {
+    "coding.out_of_range": "input outside the coded range",
+    "reach.action_offset": "reach actions: first action (cm)",
+    "reach.hidden_units": "reach net: hidden units",
+    "reach.temperature_floor_fraction": "reach net: softmax temperature floor (share of start)",
+    "reach.reward_reading": "reach reward: reading of Eq. (3)",
+    "walk.action_offset": "walk actions: first action (steps)",
+    "walk.hidden_units": "walk net: hidden units",
+    "walk.temperature_floor_fraction": "walk net: softmax temperature floor (share of start)",
+    "walk.reward_reading": "walk reward: reading of Eq. (3)",
+    "body.step_length_cm": "step length (cm)",
+    "body.estimate_rel_bias": "depth estimate: relative bias",
+    "body.estimate_rel_sd": "depth estimate: relative noise (SD)",
+    "body.hand_error_sd_cm": "hand error SD (cm)",
+    "body.estimate_calibration": "depth estimate: calibration error",
+    "training.exp2_steps": "Exp. 2 training steps",
+    "training.distance_low_cm": "Exp. 1 training: nearest ball (cm)",
+    "training.distance_high_cm": "Exp. 1 training: farthest ball (cm)",
+    "training.exp2_distance_low_cm": "Exp. 2 training: nearest ball (cm)",
+    "training.exp2_distance_high_cm": "Exp. 2 training: farthest ball (cm)",
+    "training.exp2_reach_input": "Exp. 2: reach net sees the distance before or after walking",
+    "training.exp2_reach_from_exp1": "Exp. 2 starts from the Exp. 1 reach net",
+    "training.exp2_restart_reach_schedule": "Exp. 2 restarts the reach net's learning schedule",
+    "training.walk_reward": "walk net's reward",
+    "training.reach_error": "reach error: continuous or binned",
+    "protocol.distance_anchor": "where the test distances are placed",
+    "protocol.decision_rule": "rule that turns Q-values into a reach",
+    "protocol.threshold_fraction": "decision threshold (share of the reward scale)",
+    "protocol.success_tolerance_cm": "success tolerance (cm)",
+    "protocol.decision_temperature": "decision temperature",
+    "protocol.noise_mechanism": "the paper's \"20 % random variation\"",
+    "execute_walking": "walking executed in the simulator",
+}
+
+#: Human names of values that are codes.
+VALUE_LABELS = {
+    "border": "by this robot's border", "printed": "at the printed cm",
+    "as_described": "as described in the text", "as_printed": "as printed", "exact_hit": "exact hit only",
+    "max_q_threshold": "best Q above a threshold", "softmax_reach_vs_rest": "softmax: reach vs the rest",
+    "coin": "fair coin on 20 %", "flip": "decision flipped on 20 %", "none": "none",
+    "pre_walk": "before walking", "post_walk": "after walking", "steps_needed": "steps the distance needs",
+    "shared_reach_reward": "the reach reward, shared", "continuous": "continuous", "binned": "binned",
+    "edge": "clamped to the edge unit", "True": "yes", "False": "no", "None": "from the reward scale",
+}
+
+
+def choice_label(field: str) -> str:
+    """A reader's name for an open choice (its config key in parentheses is left to the caller)."""
+    return CHOICE_LABELS.get(field, field.split(".")[-1].replace("_", " "))
+
+
+def value_label(value) -> str:
+    """A reader's name for a choice's value: codes in words, booleans as yes/no, numbers as given."""
+    s = str(value)
+    return VALUE_LABELS.get(s, s)
+
+
+def agreement_sentence(gap_pp: float, limit_pp: float) -> str:
+    """How far the training body's predicted success is from the executed one, worded by value."""
+    if gap_pp < 0.05:
+        return (f"agrees with the executed success at every distance (the run requires them within "
+                f"{limit_pp:g} percentage points)")
+    return (f"differs from the executed success by at most {gap_pp:.1f} percentage points (the run "
+            f"requires at most {limit_pp:g})")
+
+
+def steps_sentence(distances, steps_correct_percent) -> str:
+    """Where the walking network picks the number of steps a distance needs, worded by value:
+    names the distances where it does not, and says "never" for 0 %."""
+    pairs = [(d, float(p)) for d, p in zip(distances, steps_correct_percent) if p is not None]
+    short = [(d, p) for d, p in pairs if p < 99.95]
+    if not short:
+        return "The walking network picks the number of steps each test distance needs in every (seed, trial) cell."
+    def one(d, p):
+        return (f"never at {d:g} cm" if p < 0.05 else f"in {_pct(p)} of cells at {d:g} cm")
+    full = [d for d, p in pairs if p >= 99.95]
+    text = "The walking network picks the number of steps a distance needs " + "; ".join(one(d, p) for d, p in short)
+    if full:
+        text += f", and always at {_cm_list(full)} cm"
+    return text + "."

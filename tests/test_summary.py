@@ -1,0 +1,91 @@
+"""The scorecard in words (replication.summary): each claim's sentence carries its numbers with
+units, a "partially" names the part that held, and the wording follows the numbers."""
+from replication import summary
+from replication.scorecard import CLAIMS
+
+
+def _row(cid, value, verdict, ci95=None):
+    return {"id": cid, "claim": CLAIMS[cid][0], "source": CLAIMS[cid][1], "value": value, "ci95": ci95,
+            "verdict": verdict, "rule": "r"}
+
+
+def test_border_partially_says_the_share_held_short_of_the_rule():
+    v = {"modal border unit (true cm)": [20.1, 22.2], "share of seeds near 21 cm": 0.6, "input unit (true cm)": 2.08}
+    text = summary.finding(_row("border", v, "partially"))
+    assert "20.1–22.2 cm" in text and "60%" in text and "2.08 cm" in text and "80%" in text
+
+
+def test_pattern_partially_names_the_part_that_held():
+    v = {"near (13, 15 cm)": [90.0, 85.0], "far (23, 26 cm)": [60.0, 20.0]}
+    text = summary.finding(_row("exp1_pattern", v, "partially"))
+    assert "90 % and 85 % at 13 and 15 cm" in text
+    assert "the near part held" in text and "far part did not" in text
+    v = {"near (13, 15 cm)": [50.0, 85.0], "far (23, 26 cm)": [10.0, 20.0]}
+    assert "the far part held" in summary.finding(_row("exp1_pattern", v, "partially"))
+    assert "held" not in summary.finding(_row("exp1_pattern", v, "replicated"))
+
+
+def test_became_reachable_partially_names_the_distances():
+    v = {"23 cm": {"Exp. 1": 10.0, "Exp. 1 CI": [5, 20], "Exp. 2": 90.0, "Exp. 2 CI": [80, 95]},
+         "26 cm": {"Exp. 1": 10.0, "Exp. 1 CI": [5, 20], "Exp. 2": 55.0, "Exp. 2 CI": [40, 70]}}
+    text = summary.finding(_row("exp2_became_reachable", v, "partially"))
+    assert "23 cm: 10 % before walking, 90 % after" in text
+    assert "held at 23 cm" in text and "not at 26 cm" in text
+
+
+def test_near_space_kept_each_branch():
+    base = {"reached in Exp. 1 (cm)": [13, 15], "given up in Exp. 2 (cm)": [], "uncertain (cm)": []}
+    assert "still reached" in summary.finding(_row("exp2_near_space_kept", base, "replicated"))
+    lost = {**base, "given up in Exp. 2 (cm)": [15]}
+    assert "15 cm fell below 50 %" in summary.finding(_row("exp2_near_space_kept", lost, "not replicated"))
+    shaky = {**base, "uncertain (cm)": [15]}
+    assert "interval reaches below" in summary.finding(_row("exp2_near_space_kept", shaky, "partially"))
+    none = {**base, "reached in Exp. 1 (cm)": []}
+    assert "No distance" in summary.finding(_row("exp2_near_space_kept", none, "not replicated"))
+
+
+def test_walking_enabled_partially_names_where_it_held():
+    v = {"success % per distance": [100.0, 100.0, 100.0, 87.5, 100.0], "distances": [13, 15, 21, 23, 26],
+         "distances where it holds": [13, 15, 21, 26], "worst case over each input unit's balls (cm)": None}
+    text = summary.finding(_row("exp2_walking_enabled", v, "partially"))
+    assert "87.5 % at 23 cm" in text and "held (≥ 95 %) at 13, 15, 21 and 26 cm" in text and "not at 23 cm" in text
+
+
+def test_training_length_with_and_without_a_median():
+    v = {"median settle step": 30000.0, "share of seeds settled by 25,000": 0.4, "seeds never settled": 2,
+         "seeds": 20, "of": 50000}
+    text = summary.finding(_row("training_length", v, "replicated", [20000.0, 40000.0]))
+    assert "30,000 steps" in text and "20,000–40,000" in text and "2 of 20 seeds never settle" in text
+    v["median settle step"] = None
+    assert "did not settle" in summary.finding(_row("training_length", v, "not replicated", [None, None]))
+
+
+def test_untestable_says_why():
+    row = {"id": "exp1_infant_match", "verdict": "untestable", "value": None,
+           "rule": "needs the infants' per-distance reach rates, which are unpublished"}
+    assert summary.finding(row).startswith("not testable: needs the infants'")
+
+
+def test_sentences_chosen_by_value_never_say_zero_point_zero():
+    assert "0.0" not in summary.agreement_sentence(0.0, 5)
+    assert "agrees" in summary.agreement_sentence(0.0, 5)
+    assert "at most 2.5 percentage points" in summary.agreement_sentence(2.5, 5)
+    text = summary.steps_sentence([13, 15, 21, 23, 26], [100, 100, 100, 0.0, 100])
+    assert "never at 23 cm" in text and "0.0" not in text and "always at 13, 15, 21 and 26 cm" in text
+    assert "every (seed, trial) cell" in summary.steps_sentence([13, 15], [100, 100])
+
+
+def test_opening_counts_the_verdicts_and_names_what_they_hang_on():
+    rows = [{"verdict": v} for v in ("replicated", "replicated", "partially", "not replicated", "untestable")]
+    text = summary.opening(rows, [{"verdict": "untestable"}] * 3, "where the test distances are placed")
+    assert "of the 4 robot and model claims" in text and "2 replicated, 1 partially and 1 not replicated" in text
+    assert "4 claims cannot be tested" in text and "where the test distances are placed" in text
+    assert 3 <= text.count(". ") + 1 <= 6
+
+
+def test_every_open_choice_has_a_human_label():
+    from replication.config import open_choices
+
+    for c in open_choices():
+        assert summary.choice_label(c["field"]) != c["field"], c["field"]
+    assert summary.value_label(True) == "yes" and summary.value_label("as_printed") == "as printed"
