@@ -114,8 +114,9 @@ def test_cite_figure_names_version_commit_command_seeds_and_sha():
          "outputs": {"fig4a.png": entry}}
     text = cite_figure(m, "fig4a")
     for part in ("9.9.9", "git commit 0123456789ab (with local changes)", "`python -m replication figure fig4a`",
-                 "seeds 0-19", "sha256 " + "ab" * 32, "12.5 s"):
+                 "seeds 0-19", "sha256 " + "ab" * 32):
         assert part in text, part
+    assert "12.5" not in text and "took" not in text  # a run's duration is no part of a citation
     m["git"] = {"commit": None}
     assert "no git checkout" in cite_figure(m, "fig4a")
     with pytest.raises(KeyError, match="figure fig4b"):
