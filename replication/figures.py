@@ -28,12 +28,35 @@ plt.rcParams.update({"figure.dpi": 100, "savefig.dpi": 200, "font.size": 11, "ax
 ROBOT_C, INFANT_C, EXP2_C, SINGLE_C = OKABE_ITO[0], "#7f7f7f", OKABE_ITO[1], OKABE_ITO[2]
 
 
-def _band(ax, x, summ, color, label, marker="o"):
-    m = np.array(summ["mean"], float)
+def _band(ax, x, summ, color, label, marker="o", **line):
+    m = np.array([np.nan if v is None else v for v in summ["mean"]], float)
     lo = np.array([np.nan if v is None else v for v in summ["ci95_low"]], float)
     hi = np.array([np.nan if v is None else v for v in summ["ci95_high"]], float)
-    ax.plot(x, m, marker=marker, color=color, label=label)
+    ax.plot(x, m, marker=marker, color=color, label=label, **line)
     ax.fill_between(x, lo, hi, color=color, alpha=0.2, lw=0)
+
+
+def _title_lines(text: str, width: int = 58) -> str:
+    """A title wrapped to lines of at most ``width`` characters (a long provenance line would run
+    off the canvas)."""
+    import textwrap
+
+    return "\n".join(textwrap.fill(part, width) for part in str(text).split("\n"))
+
+
+def _rule_bands(ax, x, roles, high, low, width):
+    """The paper's stated pattern as the rule's bands: near distances at or above ``high`` %, far
+    ones at or below ``low`` % (light boxes behind the curves)."""
+    first = True
+    for xi, r in zip(x, roles):
+        if r not in ("near", "far"):
+            continue
+        y0, y1 = (high, 100) if r == "near" else (0, low)
+        ax.add_patch(matplotlib.patches.Rectangle((xi - width / 2, y0), width, y1 - y0, color=OKABE_ITO[6],
+                                                  alpha=0.3, lw=0, zorder=0,
+                                                  label=f"paper's pattern: near >= {high:g} %, far <= {low:g} %"
+                                                  if first else None))
+        first = False
 
 
 # --- infants ------------------------------------------------------------------------------
@@ -55,7 +78,7 @@ def fig1_far_reach_by_walking_group(s2: dict):
     ax.set_xticks(range(3), labels)
     ax.set_ylabel("% reaches to far distances")
     ax.set_ylim(0, 105)
-    ax.set_title(f"Far reaching by walking group\n{s2['provenance']}", fontsize=10)
+    ax.set_title(_title_lines(f"Far reaching by walking group\n{s2['provenance']}", 60), fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -71,7 +94,7 @@ def fig_infant_age_curves(s1: dict):
     ax.set_ylabel("% trials with a reach")
     ax.set_ylim(-3, 103)
     ax.legend(frameon=False)
-    ax.set_title(f"Study 1: reaching by age and distance\n{s1['provenance']}", fontsize=10)
+    ax.set_title(_title_lines(f"Study 1: reaching by age and distance\n{s1['provenance']}", 60), fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -122,12 +145,28 @@ def fig_learning_curves(results: dict):
     _band(axes[0], x, tr["exp1_reward"], ROBOT_C, "reward per step", marker="")
     axes[0].set_xlabel("training step")
     axes[0].set_ylabel("mean reward (Eq. 3)")
-    _band(axes[1], np.asarray(tr["exp1_border_steps"]), tr["exp1_border_cm"], ROBOT_C, "border", marker=".")
-    axes[1].set_xscale("symlog", linthresh=10_000)
-    axes[1].set_xlabel("training step (linear to 10,000, then log)")
-    axes[1].set_ylabel("border of reachable space (estimate cm)")
+    axes[0].set_title("reward", fontsize=11)
+    bx = np.asarray(tr["exp1_border_steps"], float)
+    _band(axes[1], bx, tr["exp1_border_cm"], ROBOT_C, "border", marker=".")
+    mean = np.array([np.nan if v is None else v for v in tr["exp1_border_cm"]["mean"]], float)
+    if not np.isfinite(mean).any():
+        axes[1].text(0.5, 0.5, "no seed has a border in this run\n(no input above the decision threshold)",
+                     transform=axes[1].transAxes, ha="center", va="center", fontsize=10, color="0.3")
+    elif not np.isfinite(mean[0]):
+        first = bx[np.flatnonzero(np.isfinite(mean))[0]]
+        axes[1].axvspan(0, first, color="0.9", lw=0, zorder=0)
+        axes[1].text(first / 2, 12, f"no border yet\n(before step {first:,.0f})", ha="center",
+                     va="bottom", fontsize=10, color="0.3")
+    axes[1].set_xlabel("training step")
+    axes[1].set_ylabel("border (depth estimate, cm)")
     axes[1].set_ylim(10, 45)
-    fig.suptitle(f"{len(results['meta']['seeds'])} seeds, mean and 95 % CI", fontsize=10)
+    axes[1].set_title("border of reachable space", fontsize=11)
+    thousands = matplotlib.ticker.FuncFormatter(lambda v, _: "0" if abs(v) < 0.5 else f"{v / 1000:g}k")
+    for ax in axes:
+        ax.set_xlim(0, max(float(x[-1]), float(bx[-1])) * 1.02)
+        ax.xaxis.set_major_formatter(thousands)
+    fig.suptitle(f"Exp. 1 training: {len(results['meta']['seeds'])} seeds, mean and 95 % CI (t interval over seeds)",
+                 fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -277,7 +316,10 @@ def fig4a(results: dict, infant_x=None, infant_y=None, infant_label: str = ""):
     """Fig. 4a: Exp. 1 reach attempts per distance: single run, seeds' mean + CI, infants."""
     d = np.asarray(results["distances_cm"])
     e1 = results["exp1"]
-    fig, ax = plt.subplots(figsize=(6.4, 5.2))
+    fig, ax = plt.subplots(figsize=(6.4, 5.6))
+    from .scorecard import HIGH_RATE, LOW_RATE, roles
+
+    _rule_bands(ax, d, roles(results), HIGH_RATE, LOW_RATE, width=1.2)
     _band(ax, d, e1["reach_percent"], ROBOT_C,
           f"robot, {len(results['meta']['seeds'])} seeds (mean, 95 % CI)")
     ax.plot(d, e1["single_run_percent"], "s--", color=SINGLE_C, ms=4,
@@ -296,7 +338,17 @@ def fig4a(results: dict, infant_x=None, infant_y=None, infant_label: str = ""):
 def fig4b(results: dict):
     """Fig. 4b: Exp. 2 with walking blocked beside Exp. 1."""
     d = np.asarray(results["distances_cm"])
-    fig, ax = plt.subplots(figsize=(6.4, 5.0))
+    fig, ax = plt.subplots(figsize=(6.4, 5.4))
+    from .scorecard import DECISION_LEVEL, roles
+
+    first = True
+    for xi, r in zip(d, roles(results)):
+        if r == "far":
+            ax.add_patch(matplotlib.patches.Rectangle((xi - 0.6, DECISION_LEVEL), 1.2, 100 - DECISION_LEVEL,
+                                                      color=OKABE_ITO[6], alpha=0.3, lw=0, zorder=0,
+                                                      label=f"paper's claim: far distances reached (> {DECISION_LEVEL:g} %)"
+                                                      if first else None))
+            first = False
     _band(ax, d, results["exp1"]["reach_percent"], ROBOT_C, "Exp. 1: before walking")
     _band(ax, d, results["exp2_walking_blocked"]["reach_percent"], EXP2_C,
           "Exp. 2: after walking, walking blocked")
@@ -319,8 +371,11 @@ def fig_walking_enabled(results: dict):
     w = results["exp2_walking_enabled"]
     tol = results["success_tolerance_cm"]
     fig, axes = plt.subplots(2, 1, figsize=(7.5, 8.0))
-    _band(axes[0], d, w["success_percent"], EXP2_C, f"success, error < {tol:g} cm\n(executed per presentation)")
-    _band(axes[0], d, w["success_le_tolerance_percent"], ROBOT_C, f"success, error <= {tol:g} cm", marker="s")
+    # the two success lines often coincide: the first is drawn wide underneath so both stay visible
+    _band(axes[0], d, w["success_percent"], EXP2_C, f"success, error < {tol:g} cm\n(executed per presentation)",
+          lw=5, ms=10, alpha=0.6)
+    _band(axes[0], d, w["success_le_tolerance_percent"], ROBOT_C, f"success, error <= {tol:g} cm", marker="s",
+          ms=4)
     axes[0].set_title("success per distance", fontsize=11)
     axes[0].plot(d, w["predicted_success_percent"]["mean"], "x", color="k", ms=6,
                  label="predicted by\nthe training body")
@@ -376,33 +431,59 @@ def fig_trajectory(results: dict, study2: dict):
     axes[1].set_ylabel("border of reachable space (true cm)")
     groups = [g for g in ("non_walker", "walker_with_help", "independent_walker") if g in study2["far_percent_by_group"]]
     vals = [float(study2["far_percent_by_group"][g]) for g in groups]
-    axes[2].bar(range(len(groups)), vals, color=["#999999", EXP2_C, OKABE_ITO[3]][:len(groups)])
-    axes[2].set_xticks(range(len(groups)), [g.replace("_", " ") for g in groups], rotation=20, ha="right", fontsize=10)
+    # greys: the infant groups share no colour with the robot's distances
+    axes[2].bar(range(len(groups)), vals, color=["#d9d9d9", "#a6a6a6", "#6e6e6e"][:len(groups)])
+    names = {"non_walker": "non-\nwalkers", "walker_with_help": "with\nhelp", "independent_walker": "indep.\nwalkers"}
+    axes[2].set_xticks(range(len(groups)), [names[g] for g in groups], fontsize=10)
     axes[2].set_ylabel("% far reaches (infants)")
     axes[2].set_ylim(0, 100)
     if study2["provenance"].startswith("Reconstructed"):
-        axes[2].set_title("infants: reconstructed,\nnot the authors' data", fontsize=10)
+        axes[2].set_title("infants: reconstructed,\nnot the authors' data", fontsize=10, pad=12)
     fig.tight_layout()
     return fig
 
 
+#: Short, horizontal column labels for the claims in the verdict grids (two lines each).
+CLAIM_SHORT = {"border": "border\n~21 cm", "exp1_pattern": "Exp. 1\nnear/far", "exp1_infant_match": "Exp. 1\n~infants",
+               "exp2_became_reachable": "Exp. 2\nfar reached", "exp2_near_space_kept": "Exp. 2\nnear kept",
+               "exp2_walking_enabled": "walking\nenabled", "training_length": "training\nlength"}
+
+
 def fig_sensitivity(table):
-    """Verdicts (rows: open choices and their values; columns: claims) as a coloured grid."""
+    """Verdicts (rows: open choices and their values, in words; columns: claims, short labels,
+    horizontal) as a coloured grid with the verdict written in each cell."""
+    from .summary import choice_label, value_label
+
     claims = list(table["claims"])
     rows = table["rows"]
     colour = {"replicated": 2, "partially": 1, "not replicated": 0, "untestable": 3}
     grid = np.array([[colour.get(r["verdicts"][c], 3) for c in claims] for r in rows], float)
-    fig, ax = plt.subplots(figsize=(8, 0.3 * len(rows) + 2.0))
+    fig, ax = plt.subplots(figsize=(7.7, 0.36 * len(rows) + 1.6))  # 7.7 in: shown at full size
     cmap = matplotlib.colors.ListedColormap([OKABE_ITO[1], OKABE_ITO[6], OKABE_ITO[2], "#dddddd"])
     ax.imshow(grid, cmap=cmap, vmin=0, vmax=3, aspect="auto")
-    ax.set_yticks(range(len(rows)), [f"{r['choice']} = {r['value']}" for r in rows], fontsize=10)
-    ax.set_xticks(range(len(claims)), [table["claim_labels"][c] for c in claims], fontsize=10,
-                  rotation=20, ha="right")
+
+    def row_label(r):
+        if r["value"] in ("-", None) or r["choice"] in ("defaults", "default"):
+            return "all defaults"
+        name, value = choice_label(r["choice"]), value_label(r["value"])
+        name = name if len(name) <= 38 else name[:37] + "…"  # the value is never cut
+        return f"{name}: {value if len(value) <= 24 else value[:23] + '…'}"
+
+    ax.set_yticks(range(len(rows)), [row_label(r) for r in rows], fontsize=9)
+    ax.set_xticks(range(len(claims)), [CLAIM_SHORT.get(c, table["claim_labels"][c][:14]) for c in claims],
+                  fontsize=9)
+    ax.xaxis.tick_top()
+    ax.tick_params(length=0)
     for i in range(len(rows)):
         for j in range(len(claims)):
             v = rows[i]["verdicts"][claims[j]]
             ax.text(j, i, {"replicated": "yes", "partially": "part", "not replicated": "no"}.get(v, "n/a"),
-                    ha="center", va="center", fontsize=10)
+                    ha="center", va="center", fontsize=9)
+    for i in range(1, len(rows)):
+        if rows[i]["choice"] != rows[i - 1]["choice"]:
+            ax.axhline(i - 0.5, color="white", lw=2)
+    for side in ("top", "right", "left", "bottom"):
+        ax.spines[side].set_visible(False)
     fig.tight_layout()
     return fig
 
@@ -428,13 +509,13 @@ def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None):
             title = f"{d} cm"
             if walk_steps is not None and walk_steps[i]:
                 wr = walk_mod.walk(w, walk_steps[i], 0.04)
-                title += f", {walk_steps[i]} step(s) ({wr.advance_cm:.1f} cm)"
+                title += f", {walk_steps[i]} step{'s' if walk_steps[i] != 1 else ''} ({wr.advance_cm:.1f} cm)"
             ball = w.ball_point(d, shoulder=sh0)
             r = reach_mod.reach(w, ball)
             img = w.external_image(sh0 + np.array([0.1, 0, -0.12]), distance=0.7, yaw=0, pitch=-10,
                                    width=320, height=280)
             axes[i].imshow(img)
-            axes[i].set_title(f"{title}: error {r.hand_error_cm:.2f} cm", fontsize=10)
+            axes[i].set_title(f"{title}\nerror {r.hand_error_cm:.2f} cm", fontsize=10)
             axes[i].set_xticks([])
             axes[i].set_yticks([])
     fig.tight_layout()
