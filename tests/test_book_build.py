@@ -56,7 +56,7 @@ def test_toc_lists_every_chapter_and_each_is_an_executable_myst_notebook():
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
     files = [toc["root"]] + [c["file"] for c in toc["chapters"]]
     expected = ["intro", "infants", "statistics", "model", "robot", "experiment1", "experiment2",
-                "scorecard", "explorer", "limitations", "deviations", "reproducing", "configuration",
+                "scorecard", "explorer", "limitations", "deviations", "reproducing", "results-keys", "configuration",
                 "api", "CHANGELOG"]
     assert [Path(f).name for f in files] == expected
     for f in files[:-2]:  # the API page is autodoc and the changelog plain text, not notebooks
@@ -166,3 +166,16 @@ def test_the_pdf_conversion_prints_a_single_page_build(tmp_path):
         html_to_pdf(tmp_path / "missing.html", tmp_path / "x.pdf")
     with pytest.raises(FileNotFoundError, match="no single-page build"):
         single_page(tmp_path / "nothing")
+
+
+def test_a_figure_with_clipped_text_fails_the_strict_build(tmp_path):
+    """book.glue_figure runs the layout check (replication.figcheck) on every figure the book shows."""
+    cell = ("import matplotlib\nmatplotlib.use('Agg')\nimport matplotlib.pyplot as plt\n"
+            "from replication import book\n"
+            "fig, ax = plt.subplots(figsize=(2, 1.5))\n"
+            "ax.set_title('a planted title far too long for a two-inch figure')\n"
+            "book.glue_figure('fig4a', fig)")
+    r = _build(_mini_book(tmp_path, cell))
+    assert r.returncode != 0
+    reports = "".join(p.read_text() for p in (tmp_path / "_build" / "html" / "reports").glob("*.log"))
+    assert "FigureLayoutError" in reports and "outside the canvas" in reports, reports[-2000:]
