@@ -22,6 +22,7 @@ exclude_patterns:
   - out
   - README.md
   - "**/.ipynb_checkpoints"
+  - book/_generated  # downloads written at build (the chapters as .ipynb): not pages
 
 execute:
   # Every notebook is executed at build time. CI builds from a clean _build. For local drafting
@@ -47,6 +48,8 @@ sphinx:
     - sphinx-mathjax-offline
     - sphinx.ext.autodoc
     - sphinx.ext.viewcode
+    # the book's own: chapters as .ipynb downloads, BibTeX, figure alt texts (replication/sphinx_ext.py)
+    - replication.sphinx_ext
   config:
     autodoc_typehints: none
     autodoc_member_order: bysource
@@ -64,7 +67,7 @@ sphinx:
     nb_merge_streams: true
     html_last_updated_fmt: ""
     html_static_path: ["_static"]
-    html_css_files: ["print.css"]  # make pdf: no permalink markers or page navigation in print
+    html_css_files: ["print.css", "book.css"]  # print.css: make pdf (no permalink markers or page navigation in print)
     mathjax3_config:
       tex:
         tags: ams

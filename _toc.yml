@@ -12,6 +12,7 @@ chapters:
   - file: book/limitations
   - file: book/deviations
   - file: book/reproducing
+  - file: book/results-keys
   - file: book/configuration
   - file: book/api
   - file: CHANGELOG

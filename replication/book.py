@@ -3,6 +3,9 @@
 Chapters hold narration only; anything worth testing lives in the package.  Tables are pandas
 DataFrames (rendered as HTML by MyST-NB); figures are glued under an id and placed with a
 numbered, captioned ``{glue:figure}`` directive whose caption names its CLI command.
+
+The module is over 300 lines because it is the one place the chapters' tables are made (each a
+short function with its caption, units and wording), so that every page formats alike.
 """
 from __future__ import annotations
 
@@ -28,24 +31,74 @@ def context() -> Context:
     return Context.from_env(progress=False)
 
 
-def _table_html(df) -> str:
+def _table_html(df, caption: str | None = None) -> str:
+    import html
+
     import pandas as pd
 
     plain = isinstance(df.index, pd.RangeIndex)
-    return ('<div style="overflow-x:auto">' + df.to_html(index=not plain, border=0, classes="dataframe",
-                                                        float_format=lambda x: f"{x:.6g}") + "</div>")
+    body = df.to_html(index=not plain, border=0, classes="dataframe", float_format=_number)
+    if caption:
+        head, rest = body.split(">", 1)
+        body = f"{head}><caption>{html.escape(caption)}</caption>{rest}"
+    return '<div style="overflow-x:auto">' + body + "</div>"
+
+
+def _number(x) -> str:
+    """A table's float: at most three decimals, trailing zeros dropped (no "90.500"); below 0.01,
+    two significant digits (a small value never shows as 0)."""
+    import math
+
+    if not math.isfinite(x):
+        return "—" if math.isnan(x) else str(x)
+    if x != 0 and abs(x) < 0.01:
+        return f"{x:.2g}"
+    text = f"{x:.3f}".rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
+
+
+def table(df, caption: str):
+    """A table with a caption (every table in the book has one: the browser checks fail on a
+    table without), no 0..n-1 index, booleans as yes/no, and its own scroll box when wide."""
+    from IPython.display import HTML
+
+    if not caption or not caption.strip():
+        raise ValueError("book.table: give the table a caption (what it shows, with units)")
+    df = df.copy()
+    for c in df.columns:
+        if df[c].dtype == bool:
+            df[c] = df[c].map({True: "yes", False: "no"})
+    return HTML(_table_html(df, caption))
 
 
 def glue_figure(fig_id: str, fig=None):
-    """Build figure ``fig_id`` (or take ``fig``) and glue it, as the very PNG the CLI writes."""
+    """Build figure ``fig_id`` (or take ``fig``), check its layout
+    (:func:`replication.figcheck.check_layout`: a defect fails the build) and glue it, as the very
+    PNG the CLI writes.  Its alt text -- the figure registry's description -- is recorded under the
+    PNG's sha256 (the file name MyST-NB gives it), for :mod:`replication.sphinx_ext` to set."""
+    import hashlib
+
     from IPython.display import Image
     from myst_nb import glue
 
+    from .figcheck import check_layout
+
     fig = fig if fig is not None else FIGURES[fig_id][1](context())
-    glue(fig_id, Image(data=render_png(fig), format="png"), display=False)
+    check_layout(fig, fig_id)
+    png = render_png(fig)
+    ALT_DIR.mkdir(parents=True, exist_ok=True)
+    (ALT_DIR / f"{hashlib.sha256(png).hexdigest()}.txt").write_text(alt_text(fig_id), encoding="utf-8")
+    glue(fig_id, Image(data=png, format="png"), display=False)
+
+
+def alt_text(fig_id: str) -> str:
+    """A figure's alt text: its description in the figure registry (never a file path)."""
+    desc = FIGURES[fig_id][0] if fig_id in FIGURES else fig_id
+    return f"{desc}."
 
 
 GENERATED = Path(__file__).resolve().parent.parent / "book" / "_generated"
+ALT_DIR = GENERATED / "alt"
 
 
 @lru_cache(maxsize=1)
@@ -69,6 +122,22 @@ def glue_value(name: str, value):
     if hasattr(value, "item") and getattr(value, "shape", None) == ():
         value = value.item()
     glue(name, value, display=False)
+
+
+def figure_download(fig_id: str) -> "Markdown":
+    """Write figure ``fig_id`` into ``book/_generated`` as ``reproduce`` writes it (PNG and its
+    manifest entry) and return how to cite it, as Markdown (the page links the PNG with the
+    ``{download}`` role beside it)."""
+    import json
+
+    from IPython.display import Markdown
+
+    from .citation import cite_figure
+    from .reproduce import reproduce
+
+    reproduce(GENERATED, context(), only=[fig_id], with_results=False)
+    manifest = json.loads((GENERATED / "manifest.json").read_text())
+    return Markdown("> **Cite this figure:** " + cite_figure(manifest, fig_id))
 
 
 def command(fig_id: str) -> str:
@@ -129,28 +198,36 @@ def fit_table(fit):
     return t.round(3)
 
 
-def scorecard_table(rows):
+def scorecard_table(rows, caption: str | None = None):
+    """Every scorecard row: the claim, the paper's source, what was found (in words, with units),
+    its 95 % interval where the rule has one, the verdict and the rule."""
     import pandas as pd
+
+    from .summary import finding
 
     def fmt(v):
         if isinstance(v, float):
-            return f"{v:.2f}"
-        if isinstance(v, dict):
-            return "; ".join(f"{k}: {fmt(x)}" for k, x in v.items())
-        if isinstance(v, list):
-            return "[" + ", ".join(fmt(x) for x in v) + "]"
+            return f"{v:,.2f}"
+        if isinstance(v, (list, tuple)):
+            return "—" if all(x is None for x in v) else "–".join(fmt(x) for x in v)
         return "" if v is None else str(v)
 
-    return scroll_table(pd.DataFrame([{"claim": r["claim"], "paper": r["source"],
-                                       "reproduced": "—" if r["verdict"] == "untestable" else fmt(r["value"]),
-                                       "95 % CI": fmt(r["ci95"]), "verdict": r["verdict"], "rule": r["rule"]}
-                                      for r in rows]))
+    df = pd.DataFrame([{"claim": r["claim"], "paper": r["source"],
+                        "reproduced": "—" if r["verdict"] == "untestable" else finding(r),
+                        "95 % interval": fmt(r["ci95"]) if r.get("ci95") is not None else "",
+                        "verdict": r["verdict"],
+                        "rule": r["rule"]} for r in rows])
+    if not df["95 % interval"].str.strip().any():
+        df = df.drop(columns="95 % interval")
+    return scroll_table(df, caption)
 
 
-def scroll_table(df):
+def scroll_table(df, caption: str | None = None):
     """A table without index that scrolls inside its own box when wider than the page."""
     from IPython.display import HTML
 
+    if caption:
+        return table(df.reset_index(drop=True), caption)
     return HTML(_table_html(df.reset_index(drop=True)))
 
 
@@ -179,8 +256,11 @@ def robustness_text(entry: dict | None) -> str:
     """One cell: the share of design readings with this verdict and what flips it."""
     if entry is None:
         return "—"
-    share = f"{100 * entry['share_same_verdict']:.0f} % of {entry['readings']}"
-    flips = ", ".join(f"{f} ({100 * entry['flip_share'][f]:.0f} %)" for f in entry["flipped_by"])
+    from .summary import choice_label
+
+    share = f"{100 * entry['share_same_verdict']:.0f} % of {entry['readings']} readings"
+    flips = ", ".join(f"{choice_label(f)} ({100 * entry['flip_share'][f]:.0f} % of its changes)"
+                      for f in entry["flipped_by"])
     return share + ("; flipped by " + flips if flips else "; no factor flips it")
 
 
@@ -199,23 +279,38 @@ def robustness_table(summary: dict, claim_labels: dict):
 
 
 def landing_verdicts(ctx):
-    """The landing page's table: each claim's verdict with the distances anchored at this body's
-    border and at the printed numbers, its robustness over the design, and the reproduced value."""
+    """The landing page's table: each claim, what this replication finds (in words, with units;
+    a "partially" says which part held), its verdict with the distances anchored at this body's
+    border and at the printed numbers, and its robustness over the design."""
     import pandas as pd
 
     from .scorecard import CLAIMS, robot_rows
+    from .summary import finding
 
-    other = "printed" if ctx.cfg.protocol.distance_anchor == "border" else "border"
+    anchor = ctx.cfg.protocol.distance_anchor
+    other = "printed" if anchor == "border" else "border"
+    name = {"border": "distances by this robot's border", "printed": "the paper's printed distances"}
     alt = {r["id"]: r["verdict"] for r in robot_rows(ctx.variant(**{"protocol.distance_anchor": other}))}
     rows = []
     for r in ctx.scorecard_rows:
         if r["id"] not in CLAIMS:
             continue
-        rows.append({"claim": r["claim"],
-                     f"verdict ({ctx.cfg.protocol.distance_anchor} distances)": r["verdict"],
-                     f"verdict ({other} distances)": alt.get(r["id"], "—"),
-                     "robustness (readings with this verdict)": robustness_text(r.get("robustness"))})
+        rows.append({"claim (paper section)": f"{r['claim']} ({r['source']})",
+                     "what this replication finds": finding(r),
+                     f"verdict ({name[anchor]})": r["verdict"],
+                     f"verdict ({name[other]})": alt.get(r["id"], "—"),
+                     "robustness (share of readings with this verdict)": robustness_text(r.get("robustness"))})
     return pd.DataFrame(rows)
+
+
+def opening(ctx) -> str:
+    """The landing page's first paragraph (Markdown), computed from this build's verdicts."""
+    from .scorecard import CLAIMS
+    from .summary import opening as _opening
+
+    rows = ctx.scorecard_rows
+    return _opening([r for r in rows if r["id"] in CLAIMS], [r for r in rows if r["id"] not in CLAIMS],
+                    top_flippers(ctx.robustness))
 
 
 def top_flippers(summary: dict, n: int = 3) -> str:
@@ -227,4 +322,23 @@ def top_flippers(summary: dict, n: int = 3) -> str:
     ranked = [f for f in sorted(fields, key=lambda f: (-flips[f], -share[f])) if flips[f]][:n]
     if not ranked:
         return "none (no factor of the design flips any verdict)"
-    return "; ".join(f"{f} (flips {flips[f]} claims)" for f in ranked)
+    from .summary import choice_label
+
+    return "; ".join(f"{choice_label(f)} (`{f}`, flips {flips[f]} claim{'s' if flips[f] != 1 else ''})"
+                     for f in ranked)
+
+
+#: The infant claims' ``source`` and ``study`` codes (``data/infants/claims.json``) in words.
+SOURCE_NAMES = {"P": "this paper (RobotDoC 2012)", "J": "journal version (2013; abstract only)"}
+STUDY_NAMES = {0: "both studies / general", 1: "Study 1 (9 vs 12 months)", 2: "Study 2 (12 months, by walking)"}
+
+
+def claims_table(claims, studies=None):
+    """The infant claims with their codes in words: source P = this paper, J = its journal
+    version; study 0 = a claim about both studies or none in particular."""
+    import pandas as pd
+
+    rows = [{"claim": c["text"], "study": STUDY_NAMES.get(c["study"], str(c["study"])), "kind": c["kind"],
+             "source": SOURCE_NAMES.get(c["source"], c["source"]), "where": c["page"], "id": c["id"]}
+            for c in claims if studies is None or c["study"] in studies]
+    return pd.DataFrame(rows)

@@ -105,18 +105,29 @@ _STYLE = """
 #choice-explorer select { max-width: 100%; }
 #choice-explorer label { overflow-wrap: anywhere; }
 #choice-explorer img.explorer-panels { width: 100%; height: auto; }
+#choice-explorer caption, #design-explorer caption { caption-side: top; text-align: left; }
+@media (max-width: 40em) {
+  #choice-explorer .explorer-controls, #design-explorer .design-controls { grid-template-columns: 1fr; }
+  #choice-explorer select, #design-explorer select { width: 100%; }
+}
 #choice-explorer tr.explorer-moved td { font-weight: bold; }
 """
 
 
 def explorer_html(table: dict) -> str:
     """The explorer as one self-contained HTML fragment (data, style and script inline)."""
+    from .config import open_choices
+    from .summary import choice_label, value_label
+
     data = explorer_data(table)
+    defaults = {c["field"]: c["default"] for c in open_choices()}
     controls = []
     for i, (choice, values) in enumerate(data["choices"].items()):
-        opts = ['<option value="defaults">default</option>'] + [
-            f'<option value="{html.escape(v)}">{html.escape(v)}</option>' for v in values]
-        controls.append(f'<label for="explorer-choice-{i}">{html.escape(choice)}</label>'
+        default = f"default: {value_label(defaults[choice])}" if choice in defaults else "default"
+        opts = [f'<option value="defaults">{html.escape(default)}</option>'] + [
+            f'<option value="{html.escape(v)}">{html.escape(value_label(v))}</option>' for v in values]
+        controls.append(f'<label for="explorer-choice-{i}">{html.escape(choice_label(choice))} '
+                        f'(<code>{html.escape(choice)}</code>)</label>'
                         f'<select id="explorer-choice-{i}" data-choice="{html.escape(choice)}">{"".join(opts)}</select>')
     payload = json.dumps(data).replace("</", "<\\/")
     base = data["views"]["defaults"]
@@ -126,7 +137,8 @@ def explorer_html(table: dict) -> str:
             f'<div class="explorer-controls">{"".join(controls)}</div>'
             f'<p>Showing: <span class="explorer-current">defaults</span></p>'
             f'<img class="explorer-panels" src="{base["image"]}" alt="Paper Fig. 4a and 4b (reproduced) for the defaults"/>'
-            f'<table class="explorer-table"><thead><tr><th>claim</th><th>verdict</th></tr></thead>'
+            f'<table class="explorer-table"><caption>Verdicts under the choice shown (bold: moved '
+            f'from the defaults)</caption><thead><tr><th>claim</th><th>verdict</th></tr></thead>'
             f'<tbody class="explorer-verdicts">{rows}</tbody></table>'
             f'<noscript><p>The explorer needs JavaScript; the same rows are in the scorecard\'s '
             f'sensitivity table.</p></noscript>'
@@ -191,12 +203,15 @@ def design_explorer_html(summary: dict, claim_labels: dict) -> str:
     """A select box per factor of the robustness design; any combination shows its verdicts.
 
     The design is a full factorial, so every combination of the boxes is a computed reading."""
+    from .summary import choice_label, value_label
+
     data = design_data(summary, claim_labels)
     controls = []
     for i, f in enumerate(data["factors"]):
-        opts = (f'<option value="0">{html.escape(str(f["default"]))} (default)</option>'
-                f'<option value="1">{html.escape(str(f["alternative"]))}</option>')
-        controls.append(f'<label for="design-factor-{i}">{html.escape(f["field"])}</label>'
+        opts = (f'<option value="0">{html.escape(value_label(f["default"]))} (default)</option>'
+                f'<option value="1">{html.escape(value_label(f["alternative"]))}</option>')
+        controls.append(f'<label for="design-factor-{i}">{html.escape(choice_label(f["field"]))} '
+                        f'(<code>{html.escape(f["field"])}</code>)</label>'
                         f'<select id="design-factor-{i}">{opts}</select>')
     payload = json.dumps(data).replace("</", "<\\/")
     first = data["readings"]["0" * len(data["factors"])]
@@ -205,7 +220,8 @@ def design_explorer_html(summary: dict, claim_labels: dict) -> str:
     return (f'<div id="design-explorer"><style>{_DESIGN_STYLE}</style>'
             f'<div class="design-controls">{"".join(controls)}</div>'
             f'<p>Showing: <span class="design-current">{html.escape(first["label"])}</span></p>'
-            f'<table class="explorer-table"><thead><tr><th>claim</th><th>verdict</th></tr></thead>'
+            f'<table class="explorer-table"><caption>Verdicts of the reading set above (bold: differs '
+            f'from the headline)</caption><thead><tr><th>claim</th><th>verdict</th></tr></thead>'
             f'<tbody class="design-verdicts">{rows}</tbody></table>'
             f'<noscript><p>The explorer needs JavaScript; the same readings are in the scorecard\'s '
             f'robustness table.</p></noscript>'

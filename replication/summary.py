@@ -137,7 +137,8 @@ def opening(robot: list[dict], infant: list[dict], top_flippers: str) -> str:
     """The landing page's first paragraph: claim, finding, what it hangs on (3-5 sentences)."""
     testable = [r for r in robot if r["verdict"] != "untestable"]
     c = verdict_counts(testable)
-    parts = [f"{c[k]} {k}" for k in ("replicated", "partially", "not replicated") if c.get(k)]
+    words = {"replicated": "replicated", "partially": "partially replicated", "not replicated": "not replicated"}
+    parts = [f"{c[k]} {words[k]}" for k in ("replicated", "partially", "not replicated") if c.get(k)]
     found = ", ".join(parts[:-1]) + (" and " if len(parts) > 1 else "") + parts[-1] if parts else "none decided"
     n_untest = len(robot) - len(testable) + sum(r["verdict"] == "untestable" for r in infant)
     return (
@@ -157,11 +158,11 @@ CHOICE_LABELS = {
     "coding.out_of_range": "input outside the coded range",
     "reach.action_offset": "reach actions: first action (cm)",
     "reach.hidden_units": "reach net: hidden units",
-    "reach.temperature_floor_fraction": "reach net: softmax temperature floor (share of start)",
+    "reach.temperature_floor_fraction": "reach net: temperature floor (share)",
     "reach.reward_reading": "reach reward: reading of Eq. (3)",
     "walk.action_offset": "walk actions: first action (steps)",
     "walk.hidden_units": "walk net: hidden units",
-    "walk.temperature_floor_fraction": "walk net: softmax temperature floor (share of start)",
+    "walk.temperature_floor_fraction": "walk net: temperature floor (share)",
     "walk.reward_reading": "walk reward: reading of Eq. (3)",
     "body.step_length_cm": "step length (cm)",
     "body.estimate_rel_bias": "depth estimate: relative bias",
