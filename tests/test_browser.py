@@ -22,7 +22,7 @@ HTML = ROOT / "_build" / "html"
 SHOTS = ROOT / "_build" / "screenshots"
 PAGES = ["book/intro", "book/infants", "book/statistics", "book/model", "book/robot",
          "book/experiment1", "book/experiment2", "book/scorecard", "book/explorer", "book/limitations",
-         "book/deviations", "book/reproducing", "book/configuration", "book/api", "CHANGELOG"]
+         "book/deviations", "book/reproducing", "book/results-keys", "book/configuration", "book/api", "CHANGELOG"]
 
 pytestmark = pytest.mark.browser
 
@@ -68,8 +68,34 @@ f.onload = async () => {
       rows: root.querySelectorAll("tbody.explorer-verdicts tr").length};
   }
   const downloads = [...d.querySelectorAll("a.download")].map(a => a.getAttribute("href"));
+  const uncaptioned = tables.filter(t => { const c = t.querySelector("caption");
+      return !c || !c.textContent.trim(); }).map(t => (t.textContent || "").trim().slice(0, 60));
+  const badAlt = [...col.querySelectorAll("img")].filter(i => { const a = (i.getAttribute("alt") || "").trim();
+      return !a || /[\\/]|\.(png|jpe?g|svg|gif)$/i.test(a); })
+    .map(i => (i.getAttribute("src") || "").slice(0, 60) + " alt=" + JSON.stringify(i.getAttribute("alt")));
+  // a figure's ink touching the edge of its image: text or lines clipped by the canvas
+  const clipped = [];
+  for (const i of col.querySelectorAll("figure img")) {
+    if (!i.complete || !i.naturalWidth) continue;
+    const c = d.createElement("canvas"); c.width = i.naturalWidth; c.height = i.naturalHeight;
+    const g = c.getContext("2d"); g.drawImage(i, 0, 0);
+    const W = c.width, H = c.height; let ink = 0;
+    const px = g.getImageData(0, 0, W, H).data;
+    const dark = (x, y) => { const k = 4 * (y * W + x); return px[k + 3] > 0 && (px[k] < 200 || px[k + 1] < 200 || px[k + 2] < 200); };
+    for (let x = 0; x < W; x++) { if (dark(x, 0)) ink++; if (dark(x, H - 1)) ink++; }
+    for (let y = 0; y < H; y++) { if (dark(0, y)) ink++; if (dark(W - 1, y)) ink++; }
+    if (ink > 2) clipped.push((i.getAttribute("src") || "").slice(-40) + ": " + ink + " edge pixels");
+  }
+  // each figure followed (within a few elements) by a PNG download and a cite sentence
+  const uncited = [...col.querySelectorAll("figure")].filter(fg => {
+      let e = fg.nextElementSibling, png = false, cite = false;
+      for (let k = 0; e && k < 4; k++, e = e.nextElementSibling) {
+        if (e.querySelector && e.querySelector("a.download[href$='.png']")) png = true;
+        if (/Cite this figure/.test(e.textContent || "")) cite = true;
+      }
+      return !(png && cite); }).map(fg => (fg.querySelector("figcaption") || fg).textContent.slice(0, 60));
   const out = {imgs, mathSrc, mathOut, mathjax: !!(w.MathJax && w.MathJax.version), wide, figimgs,
-    captions, firstTableTop, explorer, downloads,
+    captions, firstTableTop, explorer, downloads, uncaptioned, badAlt, clipped, uncited,
     traceback: /Traceback \\(most recent call last\\)/.test(text),
     stderr: d.querySelectorAll(".stderr, .output.stderr, [data-mime-type='application/vnd.jupyter.stderr']").length};
   document.getElementById("result").textContent = "RESULT" + JSON.stringify(out) + "END";
@@ -91,21 +117,52 @@ def _flags(tmp):
             f"--user-data-dir={tmp}"]
 
 
+# A page with the defects the checks must catch: a figure whose text runs off its canvas (drawn by
+# matplotlib, as the book's figures are), an image with a file path as alt text, a figure without
+# download or cite sentence, and a table without caption.
+PLANTED = """<!doctype html><html><body><main>
+<figure><img src="/__planted.png" alt="../_build/jupyter_execute/abc.png">
+<figcaption>A planted figure. python -m replication figure planted</figcaption></figure>
+<table><tr><th>a</th></tr><tr><td>1</td></tr></table>
+</main></body></html>"""
+
+
+def _planted_png() -> bytes:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from replication.reproduce import render_png
+
+    fig, ax = plt.subplots(figsize=(3, 2))
+    ax.plot([0, 1], [0, 1])
+    ax.set_title("a title far too long for this small canvas, clipped at both ends")
+    return render_png(fig)
+
+
+def _serve(handler, body: bytes, ctype: str):
+    handler.send_response(200)
+    handler.send_header("Content-Type", ctype)
+    handler.send_header("Content-Length", str(len(body)))
+    handler.end_headers()
+    handler.wfile.write(body)
+
+
 @pytest.fixture(scope="module")
 def server():
     if not (HTML / "index.html").exists():
         pytest.fail("the book is not built: run `make book` first")
+    planted_png = _planted_png()
 
     class Handler(http.server.SimpleHTTPRequestHandler):
         def do_GET(self):
             if self.path.startswith("/__harness.html"):
-                body = HARNESS.encode()
-                self.send_response(200)
-                self.send_header("Content-Type", "text/html")
-                self.send_header("Content-Length", str(len(body)))
-                self.end_headers()
-                self.wfile.write(body)
-                return
+                return _serve(self, HARNESS.encode(), "text/html")
+            if self.path.startswith("/__planted.html"):
+                return _serve(self, PLANTED.encode(), "text/html")
+            if self.path.startswith("/__planted.png"):
+                return _serve(self, planted_png, "image/png")
             super().do_GET()
 
         def log_message(self, *a):
@@ -118,19 +175,24 @@ def server():
     httpd.shutdown()
 
 
+def _harness(exe, server, url: str) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        r = subprocess.run([exe, *_flags(tmp), "--virtual-time-budget=30000", "--dump-dom",
+                            f"{server}/__harness.html?page={url}"], capture_output=True, text=True, timeout=180)
+    m = re.search(r"RESULT(.*?)END", r.stdout, re.S)
+    assert m, f"{url}: the harness produced no result (stderr: {r.stderr[-500:]})"
+    import html as _html
+
+    return json.loads(_html.unescape(m.group(1)))
+
+
 @pytest.fixture(scope="module")
 def checks(server):
     exe = _chromium()
     out = {}
     SHOTS.mkdir(parents=True, exist_ok=True)
     for page in PAGES:
-        with tempfile.TemporaryDirectory() as tmp:
-            r = subprocess.run([exe, *_flags(tmp), "--virtual-time-budget=30000", "--dump-dom",
-                                f"{server}/__harness.html?page=/{page}.html"],
-                               capture_output=True, text=True, timeout=180)
-        m = re.search(r"RESULT(.*?)END", r.stdout, re.S)
-        assert m, f"{page}: the harness produced no result (stderr: {r.stderr[-500:]})"
-        out[page] = json.loads(m.group(1).replace("&quot;", '"').replace("&amp;", "&"))
+        out[page] = _harness(exe, server, f"/{page}.html")
         with tempfile.TemporaryDirectory() as tmp:
             subprocess.run([exe, *_flags(tmp), "--window-size=1280,2400", "--virtual-time-budget=20000",
                             "--hide-scrollbars",
@@ -266,3 +328,59 @@ def test_every_download_link_resolves_to_a_file():
                 assert target.is_file() and target.stat().st_size > 0, f"{page}: {href}"
                 n += 1
     assert n >= 10, f"only {n} download links in the book"
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_every_table_has_a_caption(checks, page):
+    assert not checks[page]["uncaptioned"], f"{page}: tables without a caption: {checks[page]['uncaptioned']}"
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_no_image_has_a_file_path_or_nothing_as_alt_text(checks, page):
+    assert not checks[page]["badAlt"], f"{page}: {checks[page]['badAlt']}"
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_no_figure_has_ink_at_the_edge_of_its_image(checks, page):
+    assert not checks[page]["clipped"], f"{page}: figures clipped at their canvas: {checks[page]['clipped']}"
+
+
+@pytest.mark.parametrize("page", ["book/experiment1", "book/experiment2"])
+def test_every_figure_on_the_experiment_pages_has_a_png_download_and_a_cite_sentence(checks, page):
+    assert checks[page]["captions"], page
+    assert not checks[page]["uncited"], f"{page}: figures without download and cite sentence: {checks[page]['uncited']}"
+
+
+def test_the_checks_catch_a_planted_clipped_figure_path_alt_and_uncaptioned_table(server):
+    r = _harness(_chromium(), server, "/__planted.html")
+    assert r["clipped"], r  # the planted figure's title runs off its canvas
+    assert r["uncaptioned"] == ["a1"], r
+    assert r["badAlt"] and r["uncited"], r
+
+
+def test_every_chapter_is_downloadable_as_a_notebook():
+    import nbformat
+    import yaml
+
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    names = [Path(f).name for f in [toc["root"]] + [c["file"] for c in toc["chapters"]]
+             if "format_name: myst" in (ROOT / f"{f}.md").read_text()[:600]]
+    assert len(names) >= 12
+    for name in names:
+        page = HTML / "book" / f"{name}.html"
+        parser = _Links()
+        parser.feed(page.read_text(encoding="utf-8"))
+        hrefs = [h for h in parser.hrefs if h.endswith(f"/{name}.ipynb") and "_downloads/" in h]
+        assert hrefs, f"{name}: no link to {name}.ipynb"
+        nb = nbformat.read(str((page.parent / unquote(hrefs[0])).resolve()), as_version=4)
+        nbformat.validate(nb)
+        assert any(c.cell_type == "code" for c in nb.cells), name
+
+
+def test_citation_files_are_downloadable():
+    text = (HTML / "book" / "reproducing.html").read_text(encoding="utf-8")
+    assert re.search(r'href="[^"]*_downloads/[^"]*/CITATION\.cff"', text)
+    m = re.search(r'href="([^"]*_downloads/[^"]*/citation\.bib)"', text)
+    assert m, "no BibTeX download"
+    bib = (HTML / "book" / unquote(m.group(1))).read_text(encoding="utf-8")
+    assert "@inproceedings{grzyb2012reachable," in bib and "@software{" in bib

@@ -78,7 +78,7 @@ def test_sentences_chosen_by_value_never_say_zero_point_zero():
 def test_opening_counts_the_verdicts_and_names_what_they_hang_on():
     rows = [{"verdict": v} for v in ("replicated", "replicated", "partially", "not replicated", "untestable")]
     text = summary.opening(rows, [{"verdict": "untestable"}] * 3, "where the test distances are placed")
-    assert "of the 4 robot and model claims" in text and "2 replicated, 1 partially and 1 not replicated" in text
+    assert "of the 4 robot and model claims" in text and "2 replicated, 1 partially replicated and 1 not replicated" in text
     assert "4 claims cannot be tested" in text and "where the test distances are placed" in text
     assert 3 <= text.count(". ") + 1 <= 6
 
