@@ -96,6 +96,9 @@ f.onload = async () => {
       return !(png && cite); }).map(fg => (fg.querySelector("figcaption") || fg).textContent.slice(0, 60));
   const out = {imgs, mathSrc, mathOut, mathjax: !!(w.MathJax && w.MathJax.version), wide, figimgs,
     captions, firstTableTop, explorer, downloads, uncaptioned, badAlt, clipped, uncited,
+    duplicateIds: (() => { const seen = {}, dup = new Set();
+      d.querySelectorAll("[id]").forEach(e => { if (seen[e.id]) dup.add(e.id); seen[e.id] = 1; });
+      return [...dup].slice(0, 10); })(),
     traceback: /Traceback \\(most recent call last\\)/.test(text),
     stderr: d.querySelectorAll(".stderr, .output.stderr, [data-mime-type='application/vnd.jupyter.stderr']").length};
   document.getElementById("result").textContent = "RESULT" + JSON.stringify(out) + "END";
@@ -384,3 +387,8 @@ def test_citation_files_are_downloadable():
     assert m, "no BibTeX download"
     bib = (HTML / "book" / unquote(m.group(1))).read_text(encoding="utf-8")
     assert "@inproceedings{grzyb2012reachable," in bib and "@software{" in bib
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_no_two_elements_share_an_id(checks, page):
+    assert not checks[page]["duplicateIds"], f"{page}: ids used twice: {checks[page]['duplicateIds']}"
