@@ -238,8 +238,11 @@ def open_choices_table():
 
     from .config import open_choices
 
-    return pd.DataFrame([{"field": c["field"], "default": str(c["default"]),
-                          "plausible values": ", ".join(map(str, c["plausible"])),
+    from .summary import choice_label, value_label
+
+    return pd.DataFrame([{"choice": choice_label(c["field"]), "config key": c["field"],
+                          "default": value_label(c["default"]),
+                          "plausible values": ", ".join(map(value_label, c["plausible"])),
                           "swept": "yes" if len(c["plausible"]) > 1 else "no (one value)", "why": c["why"]}
                          for c in open_choices()])
 
@@ -248,8 +251,11 @@ def design_table(summary: dict):
     """The robustness design's factors: default, alternative and why each is a factor."""
     import pandas as pd
 
-    return pd.DataFrame([{"factor": f["field"], "default": str(f["default"]),
-                          "alternative": str(f["alternative"]), "why": f["why"]} for f in summary["factors"]])
+    from .summary import choice_label, value_label
+
+    return pd.DataFrame([{"factor": choice_label(f["field"]), "config key": f["field"],
+                          "default": value_label(f["default"]), "alternative": value_label(f["alternative"]),
+                          "why": f["why"]} for f in summary["factors"]])
 
 
 def robustness_text(entry: dict | None) -> str:
@@ -269,12 +275,14 @@ def robustness_table(summary: dict, claim_labels: dict):
     seen, and the share of one-factor changes that flip it, per factor."""
     import pandas as pd
 
+    from .summary import choice_label
+
     rows = []
     for c, s in summary["claims"].items():
         rows.append({"claim": claim_labels.get(c, c), "headline verdict": s["headline_verdict"],
                      "same verdict (% of readings)": round(100 * s["share_same_verdict"], 1),
                      "verdicts seen": ", ".join(s["verdicts_seen"]),
-                     **{f"flips: {f}": f"{100 * x:.0f} %" for f, x in s["flip_share"].items()}})
+                     **{f"flipped by: {choice_label(f)}": f"{100 * x:.0f} %" for f, x in s["flip_share"].items()}})
     return pd.DataFrame(rows)
 
 
