@@ -50,6 +50,8 @@ def _png_data_uri(fig) -> str:
 
 def explorer_data(table: dict) -> dict:
     """Everything the page shows, keyed by ``"choice = value"`` (``"defaults"`` for the base)."""
+    from .summary import choice_label, value_label
+
     rows = table["rows"]
     base = rows[0]
     choices: dict[str, list[str]] = {}
@@ -62,7 +64,9 @@ def explorer_data(table: dict) -> dict:
             "image": _png_data_uri(panels(r, base)),
             "verdicts": [{"claim": table["claim_labels"][c], "verdict": v[c],
                           "moved": v[c] != base["verdicts"][c]} for c in table["claims"]],
-            "border_cm": round(float(r["exp1_border_true_cm"]), 2)}
+            "border_cm": None if r["exp1_border_true_cm"] is None else round(float(r["exp1_border_true_cm"]), 2),
+            "label": "every choice at its default" if r is base else
+            f"{choice_label(r['choice'])}: {value_label(r['value'])}"}
     return {"choices": choices, "views": views}
 
 
@@ -78,7 +82,7 @@ _SCRIPT = """
     var v = data.views[key];
     img.src = v.image;
     img.alt = "Paper Fig. 4a and 4b (reproduced) for " + key;
-    label.textContent = key + " (Exp. 1 border " + v.border_cm + " cm)";
+    label.textContent = (v.label || key) + (v.border_cm === null ? " (no Exp. 1 border)" : " (Exp. 1 border " + v.border_cm + " cm)");
     body.innerHTML = "";
     v.verdicts.forEach(function (r) {
       var tr = document.createElement("tr");
