@@ -444,8 +444,8 @@ def fig_trajectory(results: dict, study2: dict):
 
 
 #: Short, horizontal column labels for the claims in the verdict grids (two lines each).
-CLAIM_SHORT = {"border": "border\n~21 cm", "exp1_pattern": "Exp. 1\nnear/far", "exp1_infant_match": "Exp. 1\n~infants",
-               "exp2_became_reachable": "Exp. 2\nfar reached", "exp2_near_space_kept": "Exp. 2\nnear kept",
+CLAIM_SHORT = {"border": "border\n~21 cm", "exp1_pattern": "Exp. 1\nnear/\nfar", "exp1_infant_match": "Exp. 1\n~infants",
+               "exp2_became_reachable": "Exp. 2\nfar\nreached", "exp2_near_space_kept": "Exp. 2\nnear\nkept",
                "exp2_walking_enabled": "walking\nenabled", "training_length": "training\nlength"}
 
 
@@ -466,7 +466,9 @@ def fig_sensitivity(table):
         if r["value"] in ("-", None) or r["choice"] in ("defaults", "default"):
             return "all defaults"
         name, value = choice_label(r["choice"]), value_label(r["value"])
-        name = name if len(name) <= 38 else name[:37] + "…"  # the value is never cut
+        if "=" in str(r["value"]):  # a joint sweep: its name says what it sets
+            return name if len(name) <= 60 else name[:59] + "…"
+        name = name if len(name) <= 34 else name[:33] + "…"  # the value is cut only past 24 characters
         return f"{name}: {value if len(value) <= 24 else value[:23] + '…'}"
 
     ax.set_yticks(range(len(rows)), [row_label(r) for r in rows], fontsize=9)
