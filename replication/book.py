@@ -129,13 +129,16 @@ def figure_download(fig_id: str) -> "Markdown":
     manifest entry) and return how to cite it, as Markdown (the page links the PNG with the
     ``{download}`` role beside it)."""
     import json
+    import warnings
 
     from IPython.display import Markdown
 
     from .citation import cite_figure
     from .reproduce import reproduce
 
-    reproduce(GENERATED, context(), only=[fig_id], with_results=False)
+    with warnings.catch_warnings():  # tqdm.auto's notice that the kernel has no ipywidgets
+        warnings.filterwarnings("ignore", message="IProgress not found")
+        reproduce(GENERATED, context(), only=[fig_id], with_results=False)
     manifest = json.loads((GENERATED / "manifest.json").read_text())
     return Markdown("> **Cite this figure:** " + cite_figure(manifest, fig_id))
 
