@@ -210,14 +210,16 @@ def scorecard_table(rows, caption: str | None = None):
 
     def fmt(v):
         if isinstance(v, float):
-            return f"{v:,.2f}"
+            return f"{v:,.4g}" if abs(v) < 1000 else f"{v:,.0f}"
         if isinstance(v, (list, tuple)):
             return "—" if all(x is None for x in v) else "–".join(fmt(x) for x in v)
         return "" if v is None else str(v)
 
     df = pd.DataFrame([{"claim": r["claim"], "paper": r["source"],
                         "reproduced": "—" if r["verdict"] == "untestable" else finding(r),
-                        "95 % interval": fmt(r["ci95"]) if r.get("ci95") is not None else "",
+                        # the training-length sentence states its own interval
+                        "95 % interval": fmt(r["ci95"]) if r.get("ci95") is not None
+                        and r["id"] != "training_length" else "",
                         "verdict": r["verdict"],
                         "rule": r["rule"]} for r in rows])
     if not df["95 % interval"].str.strip().any():
