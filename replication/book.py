@@ -124,7 +124,7 @@ def glue_value(name: str, value):
     glue(name, value, display=False)
 
 
-def figure_download(fig_id: str) -> "Markdown":
+def figure_download(fig_id: str):
     """Write figure ``fig_id`` into ``book/_generated`` as ``reproduce`` writes it (PNG and its
     manifest entry) and return how to cite it, as Markdown (the page links the PNG with the
     ``{download}`` role beside it)."""
