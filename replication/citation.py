@@ -2,6 +2,10 @@
 manifest that ``reproduce`` (or ``figure``) writes beside the figure."""
 from __future__ import annotations
 
+from pathlib import Path
+
+import yaml
+
 from .io import git_commit  # noqa: F401 (where callers of citation.git_commit find it)
 from .reproduce import FIGURES, figure_command
 
@@ -40,8 +44,6 @@ def _bib_people(people) -> str:
 def bibtex(cff_path: Path | None = None) -> str:
     """BibTeX entries for the package and the paper (``preferred-citation``), made from
     ``CITATION.cff`` so that the two citation files cannot disagree."""
-    import yaml
-
     cff_path = cff_path or Path(__file__).resolve().parent.parent / "CITATION.cff"
     cff = yaml.safe_load(cff_path.read_text(encoding="utf-8"))
     year = str(cff.get("date-released", ""))[:4]

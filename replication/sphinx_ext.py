@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import yaml
+
 from .book import ALT_DIR, GENERATED
 
 NOTEBOOKS = GENERATED / "notebooks"
@@ -19,8 +21,6 @@ NOTEBOOKS = GENERATED / "notebooks"
 
 def chapters(root: Path) -> list[Path]:
     """The toc's documents that are MyST notebooks (their front matter names ``format_name: myst``)."""
-    import yaml
-
     toc = yaml.safe_load((root / "_toc.yml").read_text(encoding="utf-8"))
     files = [toc["root"]] + [c["file"] for c in toc.get("chapters", [])]
     out = []

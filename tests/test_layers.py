@@ -40,15 +40,15 @@ LAYERS = (
     ("verdicts and sensitivity", ("replication.scorecard", "replication.sensitivity", "replication.robustness",
                                   "replication.paper")),
     ("outputs", ("replication.figures", "replication.context", "replication.reproduce", "replication.citation",
-                 "replication.explorer", "replication.pdf")),
-    ("command line and book", ("replication.__main__", "replication.book")),
+                 "replication.explorer", "replication.pdf", "replication.figcheck", "replication.summary")),
+    ("command line and book", ("replication.__main__", "replication.book", "replication.sphinx_ext")),
 )
 
 #: Third-party modules that may be imported inside a function (to keep ``import replication.x``
 #: and the command line's start light); any other third-party import belongs at the module's top.
 LAZY_THIRD_PARTY = frozenset({"pybullet", "pybullet_data", "matplotlib", "pandas", "scipy", "statsmodels",
                               "patsy", "jsonschema", "frictionless", "tqdm", "distributed", "dask",
-                              "IPython", "myst_nb"})
+                              "IPython", "myst_nb", "nbformat", "docutils"})
 
 
 def module_name(path: Path, root: Path) -> str:
