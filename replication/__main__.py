@@ -6,6 +6,9 @@ import sys
 from pathlib import Path
 
 
+SWEEP_CONFIRM_RUNS = 500  # a larger sweep needs --yes (it is told its size first)
+
+
 def _parser() -> argparse.ArgumentParser:
     from .reproduce import FIGURES
 
@@ -18,7 +21,8 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     def common(sp):
-        sp.add_argument("--out", type=Path, default=Path("out"), help="output folder (default: out/)")
+        sp.add_argument("--out", default="out", help="output folder (default: out/; not /, your home "
+                        "folder or the repository root)")
         sp.add_argument("--seeds", type=_positive, default=None,
                         help="independently trained seeds (default 20; 5 with --quick)")
         sp.add_argument("--quick", action="store_true",
@@ -52,13 +56,15 @@ def _parser() -> argparse.ArgumentParser:
     isub.add_parser("reconstruct", help="regenerate the reconstructed infant data files (and SHA256SUMS)")
     sw = sub.add_parser("sweep", help="your own sweep: every combination of --set values, "
                         "a table of verdicts and a figure")
-    sw.add_argument("--out", type=Path, default=Path("sweep"), help="output folder (default: sweep/)")
+    sw.add_argument("--out", default="sweep", help="output folder (default: sweep/)")
     sw.add_argument("--seeds", type=_positive, default=None, help="seeds (default 20; 5 with --quick)")
     sw.add_argument("--quick", action="store_true", help="10x shorter training (smoke run)")
     sw.add_argument("--no-progress", action="store_true", help="no progress bars")
     sw.add_argument("--config", type=Path, default=None, metavar="FILE.toml", help="base config file")
     sw.add_argument("--set", action="append", default=[], required=True, metavar="SECTION.FIELD=V1,V2",
                     help="a field and its values (repeatable; the grid is every combination)")
+    sw.add_argument("--yes", action="store_true",
+                    help=f"run a sweep larger than {SWEEP_CONFIRM_RUNS} trained runs (seeds x configurations)")
     sw.add_argument("--scheduler", default=None, metavar="ADDRESS",
                     help="run the readings on an existing dask.distributed cluster, e.g. "
                          "tcp://127.0.0.1:8786 (default: in this process, batched)")
@@ -79,6 +85,29 @@ def _positive(text: str) -> int:
 
 
 def main(argv=None) -> int:
+    """The command line; every user error exits 2 with one line on stderr, Ctrl-C 130."""
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        print("interrupted: stopped (files are written whole or not at all; rerun to finish)", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # e.g. `... | head`
+        return 0
+    except MemoryError:
+        print("error: out of memory: use fewer seeds, a smaller --set value or a smaller data file",
+              file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: BLE001 - the package's own user errors, named here
+        from .errors import user_error
+
+        msg = user_error(exc)
+        if msg is None:
+            raise
+        print(f"error: {msg}", file=sys.stderr)
+        return 2
+
+
+def _main(argv=None) -> int:
     args = _parser().parse_args(argv)
     from .context import Context
     from .reproduce import FIGURES, reproduce
@@ -89,47 +118,75 @@ def main(argv=None) -> int:
         return 0
     if args.command == "infants":
         return _infants(args)
-    from .config import ConfigError
     from .overrides import build_config, config_rows
-    from .settings import SettingsError, cache_dir_from_env, infant_data_from_env, writable_dir
+    from .settings import cache_dir_from_env, infant_data_from_env, writable_dir
 
-    try:  # every setting is checked before anything is computed
-        cfg = build_config(args.config, args.set if args.command != "sweep" else ())
-        if args.command == "config":
-            for r in config_rows(cfg, only_changed=args.what == "diff"):
-                print(f"{r['field']:42s} {str(r['value']):24s} default {str(r['default']):16s} {r['source']}")
-            return 0
-        writable_dir(args.out, "--out")
-        cache_dir_from_env()
-        infant_data_from_env()
-        ctx = Context(n_seeds=args.seeds, quick=args.quick, progress=not args.no_progress, cfg=cfg)
-        if args.command == "sweep":
-            return _sweep(ctx, args)
-        if args.command == "reproduce":
-            out = reproduce(args.out, ctx)
-        elif args.command == "figure":
-            out = reproduce(args.out, ctx, only=[args.id], with_results=False)
-        else:  # results
-            out = reproduce(args.out, ctx, only=[])
-    except (SettingsError, ConfigError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    # every setting is checked before anything is computed (errors: exit 2, see main)
+    cfg = build_config(args.config, args.set if args.command != "sweep" else ())
+    if args.command == "config":
+        for r in config_rows(cfg, only_changed=args.what == "diff"):
+            print(f"{r['field']:42s} {str(r['value']):24s} default {str(r['default']):16s} {r['source']}")
+        return 0
+    args.out = writable_dir(args.out, "--out")
+    cache_dir_from_env()
+    _check_infant_data(infant_data_from_env(), both=args.command in ("reproduce", "results"))
+    ctx = Context(n_seeds=args.seeds, quick=args.quick, progress=not args.no_progress, cfg=cfg)
+    if args.command == "sweep":
+        return _sweep(ctx, args)
+    if args.command == "reproduce":
+        out = reproduce(args.out, ctx)
+    elif args.command == "figure":
+        out = reproduce(args.out, ctx, only=[args.id], with_results=False)
+    else:  # results
+        out = reproduce(args.out, ctx, only=[])
     print(f"wrote {len(out['written'])}, unchanged {len(out['skipped'])}; manifest: {out['manifest']}")
     return 0
 
 
+def _check_infant_data(path, both: bool) -> None:
+    """``REPLICATION_INFANT_DATA``, loaded and validated before any work (the loader keeps it):
+    a bad file is an :class:`InfantDataError` naming file, row and column; ``both``: the command
+    needs both studies."""
+    if path is None:
+        return
+    from .infants.data import ENV_VAR, InfantDataError, load_path
+
+    studies = load_path(path)
+    missing = [s for s in (1, 2) if studies[s] is None]
+    if both and missing:
+        raise InfantDataError(f"{ENV_VAR} = {str(path)!r}: no Study {missing[0]} rows; this command needs "
+                              "both studies (`python -m replication infants analyse` takes either), or unset "
+                              f"{ENV_VAR} for the reconstruction")
+
+
 def _sweep(ctx, args) -> int:
+    from .overrides import sweep_grid, sweep_size
+    from .reproduce import SWEEP_NAMES, check_targets, out_lock, remove_leftover_tmp
+    from .settings import SettingsError
+
+    grid = sweep_grid(args.set, base=ctx.cfg)  # every combination validated before any run
+    size = sweep_size(grid, ctx.cfg, len(ctx.spec.seeds))
+    scheduler = _scheduler(args.scheduler)
+    print(f"sweep: {size['configs']} configurations (the base included) x {len(ctx.spec.seeds)} seeds = "
+          f"{size['runs']:,} trained runs, {size['training_steps']:,} training steps", file=sys.stderr)
+    if size["runs"] > SWEEP_CONFIRM_RUNS and not args.yes:
+        raise SettingsError(f"sweep of {size['runs']:,} trained runs is past {SWEEP_CONFIRM_RUNS}: pass --yes to "
+                            "run it, or sweep fewer values or seeds")
+    with out_lock(args.out):
+        check_targets(args.out, SWEEP_NAMES)
+        remove_leftover_tmp(args.out, SWEEP_NAMES)
+        return _sweep_locked(ctx, args, grid, scheduler)
+
+
+def _sweep_locked(ctx, args, grid, scheduler) -> int:
     import csv
     import io
     import json
 
     from .io import atomic_write_bytes, atomic_write_json, atomic_write_text
-    from .overrides import sweep_grid
     from .reproduce import render_png
     from .sensitivity import sensitivity
 
-    grid = sweep_grid(args.set)
-    scheduler = _scheduler(args.scheduler)
     try:
         table = sensitivity(ctx.cfg, ctx.spec, [("sweep", grid)], cache_dir=ctx.cache_dir,
                             progress=ctx.progress, scheduler=scheduler)
@@ -185,13 +242,9 @@ def _infants(args) -> int:
     import json
 
     from .infants.claims_analysis import analyse, json_safe
-    from .infants.data import InfantDataError, load_path
+    from .infants.data import load_path
 
-    try:
-        studies = load_path(args.path, coder=args.coder)
-    except InfantDataError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    studies = load_path(args.path, coder=args.coder)  # InfantDataError: exit 2 (see main)
     rows = analyse(studies)
     info = {}
     for s, d in studies.items():

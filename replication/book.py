@@ -96,8 +96,12 @@ def config_table(cfg: ReplicationConfig | None = None, sections=None):
 
 
 def labelled(df, caption: str, precision: int = 3):
-    """A table with a caption line (e.g. the data's provenance) and no index column."""
-    return (df.style.set_caption(caption).hide(axis="index").format(precision=precision)
+    """A table with a caption line (e.g. the data's provenance) and no index column.  Cells,
+    column labels and caption are HTML-escaped: they may come from a lab's file or a config."""
+    import html
+
+    return (df.style.set_caption(html.escape(str(caption))).hide(axis="index")
+            .format(precision=precision, escape="html").format_index(escape="html", axis=1)
             .set_table_attributes('class="table dataframe"'))
 
 

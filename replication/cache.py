@@ -51,13 +51,35 @@ def _entry_path(kind: str, key_parts, cache_dir):
     return cache_path(cache_dir or default_cache_dir(), kind, content_hash(kind, parts)), parts
 
 
+#: Checks of a kind's cached value beyond its checksum (a checksum can be recomputed by whoever
+#: edits the entry): ``kind -> "module:function"``, the function raising ``ValueError``.
+VALIDATORS = {"results": "replication.results:validate"}
+
+
+def _validate(kind: str, value) -> None:
+    import importlib
+
+    spec = VALIDATORS.get(kind)
+    if spec:
+        mod, fn = spec.split(":")
+        getattr(importlib.import_module(mod), fn)(value, f"cache entry ({kind})")
+
+
 def _lookup(path: Path, kind: str, parts):
-    """The cached value at ``path``, or ``_MISSING`` (a bad entry is reported, then missing)."""
-    if not path.exists():
+    """The cached value at ``path``, or ``_MISSING`` (a bad entry is reported, then missing).
+
+    Nothing read back is trusted: an entry that is not a regular file (a folder, a FIFO that
+    would hang) is recomputed; the JSON is parsed strictly (no duplicate keys, no NaN, bounded
+    nesting), and a kind with a validator (:data:`VALIDATORS`) has its value checked."""
+    if not (path.exists() or path.is_symlink()):
         return _MISSING
     problem = None
     try:
-        entry = json.loads(path.read_text())
+        if not path.is_file() or path.is_symlink():
+            raise OSError("not a regular file")
+        from .strictjson import strict_json_loads
+
+        entry = strict_json_loads(path.read_text(encoding="utf-8"), max_depth=64)
         if not isinstance(entry, dict) or entry.get("schema") != ENTRY_SCHEMA:
             problem = "not a cache entry of this version"
         elif entry.get("kind") != kind or entry.get("key_parts") != parts:
@@ -65,6 +87,7 @@ def _lookup(path: Path, kind: str, parts):
         elif entry.get("sha256") != _checksum(entry.get("value")):
             problem = "its checksum does not match (edited or corrupt)"
         else:
+            _validate(kind, entry["value"])
             return entry["value"]
     except (OSError, ValueError) as exc:
         problem = f"unreadable ({type(exc).__name__}: {exc})"
@@ -76,8 +99,14 @@ def _store(path: Path, kind: str, parts, value):
     from .io import atomic_write_json
 
     value = json.loads(json.dumps(value, allow_nan=False))
-    atomic_write_json(path, {"schema": ENTRY_SCHEMA, "kind": kind, "key_parts": parts,
-                             "sha256": _checksum(value), "value": value})
+    entry = {"schema": ENTRY_SCHEMA, "kind": kind, "key_parts": parts, "sha256": _checksum(value), "value": value}
+    try:
+        if (path.exists() or path.is_symlink()) and (not path.is_file() or path.is_symlink()):
+            raise OSError("a folder or other non-regular file is in the way")
+        atomic_write_json(path, entry)
+    except OSError as exc:  # e.g. an immutable entry, a folder in the way, a full disk: use it uncached
+        warnings.warn(f"cache entry {path} could not be stored ({exc}); the value is used uncached",
+                      CacheWarning, stacklevel=3)
     return value
 
 

@@ -107,6 +107,24 @@ def _check(cond: bool, where: str, value: Any, fix: str) -> None:
         raise ConfigError(f"{where} = {value!r} is not allowed: {fix}")
 
 
+# Upper bounds that keep one run's memory and time bounded (issue 26): each is far above any
+# value the paper or the sweeps use, and far below what would exhaust memory or run for days.
+MAX_UNITS = 10_000  # input units, actions, hidden units: weight matrices stay under ~1 GB
+MAX_STEPS = 10_000_000  # training steps per experiment: 200x the paper's 50,000
+MAX_SCHEDULE_STEPS = 1_000_000_000  # decay horizons of tau and epsilon (Eqs. 2, 5)
+MAX_TRIALS = 10_000  # test trials per distance (the paper: 10)
+MAX_DISTANCES = 100  # test distances (the paper: 5)
+MAX_CM = 10_000.0  # any length in cm: 100 m, far beyond a room
+MAX_LEARNING_RATE = 10.0  # Eq. 5's epsilon_0 (the paper: 0.05); larger diverges at once
+MAX_TEMPERATURE = 1e6  # Eq. 2's tau_0 and the softmax decision's temperature
+MAX_INIT_RANGE = 100.0  # initial weight ranges (the paper: 0.1 and 1)
+
+
+def _at_most(where: str, value, bound, what: str) -> None:
+    b = f"{int(bound):,}" if float(bound).is_integer() else f"{bound:g}"
+    _check(value <= bound, where, value, f"at most {b}{' ' + what if what else ''} (bounds the run's memory and time)")
+
+
 def _choice(where: str, value: str, allowed: tuple[str, ...]) -> None:
     _check(value in allowed, where, value, f"use one of {', '.join(allowed)}")
 
@@ -131,6 +149,8 @@ class InputCoding:
         _check(self.n_units >= 2, "coding.n_units", self.n_units, "need at least 2 input units")
         _check(0 < self.low_cm < self.high_cm, "coding.low_cm/high_cm",
                (self.low_cm, self.high_cm), "need 0 < low_cm < high_cm")
+        _at_most("coding.n_units", self.n_units, MAX_UNITS, "input units")
+        _at_most("coding.high_cm", self.high_cm, MAX_CM, "cm")
         _choice("coding.out_of_range", self.out_of_range, OUT_OF_RANGE_RULES)
 
     @property
@@ -192,6 +212,18 @@ class NetworkConfig:
         _choice(f"{p}.reward_reading", self.reward_reading, REWARD_READINGS)
         _check(self.init_hidden_range >= 0 and self.init_output_range >= 0, f"{p}.init_*_range",
                (self.init_hidden_range, self.init_output_range), "must be >= 0")
+        _at_most(f"{p}.n_actions", self.n_actions, MAX_UNITS, "actions")
+        _at_most(f"{p}.hidden_units", self.hidden_units, MAX_UNITS, "hidden units")
+        _at_most(f"{p}.action_bin", self.action_bin, MAX_CM, "cm (or steps) per action")
+        _check(abs(self.action_offset) <= MAX_CM, f"{p}.action_offset", self.action_offset,
+               f"between -{MAX_CM:,g} and {MAX_CM:,g} (bounds the run's memory and time)")
+        _at_most(f"{p}.reward_radius", self.reward_radius, MAX_CM, "bins")
+        _at_most(f"{p}.softmax_temperature0", self.softmax_temperature0, MAX_TEMPERATURE, "")
+        _at_most(f"{p}.temperature_decay_steps", self.temperature_decay_steps, MAX_SCHEDULE_STEPS, "steps")
+        _at_most(f"{p}.learning_rate0", self.learning_rate0, MAX_LEARNING_RATE, "")
+        _at_most(f"{p}.learning_rate_decay_steps", self.learning_rate_decay_steps, MAX_SCHEDULE_STEPS, "steps")
+        _at_most(f"{p}.init_hidden_range", self.init_hidden_range, MAX_INIT_RANGE, "")
+        _at_most(f"{p}.init_output_range", self.init_output_range, MAX_INIT_RANGE, "")
 
     @property
     def max_reward(self) -> float:
@@ -266,6 +298,9 @@ class BodyStandIn:
                "must be >= 0")
         _check(abs(self.estimate_calibration) < 0.5, "body.estimate_calibration", self.estimate_calibration,
                "use a relative miscalibration between -0.5 and 0.5")
+        for name in ("arm_reach_cm", "step_length_cm", "hand_error_sd_cm"):
+            _at_most(f"body.{name}", getattr(self, name), MAX_CM, "cm")
+        _at_most("body.estimate_rel_sd", self.estimate_rel_sd, 10.0, "(a relative spread)")
 
 
 @dataclass(frozen=True)
@@ -315,6 +350,11 @@ class TrainingConfig:
         _choice("training.walk_reward", self.walk_reward, WALK_REWARDS)
         _choice("training.reach_error", self.reach_error, REACH_ERRORS)
         _check(self.chunk_steps >= 1, "training.chunk_steps", self.chunk_steps, "must be >= 1")
+        _at_most("training.reach_steps", self.reach_steps, MAX_STEPS, "steps")
+        _at_most("training.exp2_steps", self.exp2_steps, MAX_STEPS, "steps")
+        _at_most("training.chunk_steps", self.chunk_steps, 1_000_000, "steps")
+        _at_most("training.distance_high_cm", self.distance_high_cm, MAX_CM, "cm")
+        _at_most("training.exp2_distance_high_cm", self.exp2_distance_high_cm, MAX_CM, "cm")
 
 
 @dataclass(frozen=True)
@@ -355,6 +395,11 @@ class TestProtocol:
                "protocol.distances_cm", self.distances_cm, "give positive distances in cm")
         _check(self.trials_per_distance >= 1, "protocol.trials_per_distance",
                self.trials_per_distance, "must be >= 1")
+        _at_most("protocol.trials_per_distance", self.trials_per_distance, MAX_TRIALS, "trials")
+        _at_most("protocol.distances_cm", len(self.distances_cm), MAX_DISTANCES, "distances")
+        _at_most("protocol.distances_cm", max(self.distances_cm), MAX_CM, "cm")
+        _at_most("protocol.success_tolerance_cm", self.success_tolerance_cm, MAX_CM, "cm")
+        _at_most("protocol.decision_temperature", self.decision_temperature, MAX_TEMPERATURE, "")
         _choice("protocol.decision_rule", self.decision_rule, DECISION_RULES)
         if self.threshold_fraction is not None:
             _check(0 <= self.threshold_fraction <= 1, "protocol.threshold_fraction",

@@ -6,9 +6,11 @@ from dataclasses import asdict, dataclass, field
 from functools import cached_property
 from pathlib import Path
 
-from . import figures
 from .config import ReplicationConfig
 from .io import content_hash
+from .lazy import LazyModule
+
+figures = LazyModule("replication.figures")  # imported at the first figure (not for a usage error)
 
 
 @dataclass

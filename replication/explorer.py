@@ -109,6 +109,13 @@ _STYLE = """
 """
 
 
+def script_json(data) -> str:
+    """``data`` as JSON safe inside ``<script type="application/json">``: every ``<``, ``>`` and ``&``
+    written as a ``\\u`` escape (``JSON.parse`` reads the same value), so no string from data or
+    config can close the element or open a comment (``</script>``, ``<!--<script>``)."""
+    return (json.dumps(data).replace("&", "\\u0026").replace("<", "\\u003c").replace(">", "\\u003e"))
+
+
 def explorer_html(table: dict) -> str:
     """The explorer as one self-contained HTML fragment (data, style and script inline)."""
     data = explorer_data(table)
@@ -118,7 +125,7 @@ def explorer_html(table: dict) -> str:
             f'<option value="{html.escape(v)}">{html.escape(v)}</option>' for v in values]
         controls.append(f'<label for="explorer-choice-{i}">{html.escape(choice)}</label>'
                         f'<select id="explorer-choice-{i}" data-choice="{html.escape(choice)}">{"".join(opts)}</select>')
-    payload = json.dumps(data).replace("</", "<\\/")
+    payload = script_json(data)
     base = data["views"]["defaults"]
     rows = "".join(f"<tr><td>{html.escape(r['claim'])}</td><td>{html.escape(r['verdict'])}</td></tr>"
                    for r in base["verdicts"])
@@ -198,7 +205,7 @@ def design_explorer_html(summary: dict, claim_labels: dict) -> str:
                 f'<option value="1">{html.escape(str(f["alternative"]))}</option>')
         controls.append(f'<label for="design-factor-{i}">{html.escape(f["field"])}</label>'
                         f'<select id="design-factor-{i}">{opts}</select>')
-    payload = json.dumps(data).replace("</", "<\\/")
+    payload = script_json(data)
     first = data["readings"]["0" * len(data["factors"])]
     rows = "".join(f"<tr><td>{html.escape(r['claim'])}</td><td>{html.escape(r['verdict'])}</td></tr>"
                    for r in first["verdicts"])

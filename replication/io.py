@@ -15,12 +15,36 @@ def _umask() -> int:
     return old
 
 
+class DiskFullError(OSError):
+    """No space left where a file was being written: names the folder, the bytes needed and free."""
+
+
+def _disk_full(path: Path, needed: int) -> DiskFullError:
+    import errno
+    import shutil
+
+    try:
+        free = f"{shutil.disk_usage(path.parent).free:,} bytes free"
+    except OSError:
+        free = "free space unknown"
+    return DiskFullError(errno.ENOSPC, f"no space left in {path.parent}: writing {path.name} needs "
+                         f"{needed:,} bytes, {free}; free some space or choose another folder")
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> Path:
     """Write via a temporary file and a rename; the file's mode honours the umask (0644 under
-    022), unlike ``mkstemp``'s 0600."""
+    022), unlike ``mkstemp``'s 0600.  A full disk raises :class:`DiskFullError` (the old file
+    stays whole)."""
+    import errno
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+            raise _disk_full(path, len(data)) from None
+        raise
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
@@ -28,8 +52,10 @@ def atomic_write_bytes(path: Path, data: bytes) -> Path:
             os.fsync(fh.fileno())
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         Path(tmp).unlink(missing_ok=True)
+        if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
+            raise _disk_full(path, len(data)) from None
         raise
     return path
 

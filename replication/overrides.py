@@ -10,6 +10,9 @@ from pathlib import Path
 from .config import ConfigError, ReplicationConfig, override
 from .settings import FALSE, TRUE
 
+MAX_CONFIG_BYTES = 1_000_000
+MAX_SWEEP_COMBINATIONS = 10_000  # refused even with --yes: the grid alone would not fit a day
+
 
 def _field_type(section: str, name: str):
     cfg = ReplicationConfig()
@@ -73,10 +76,17 @@ def load_toml(path) -> dict:
     import tomllib
 
     p = Path(path)
+    if not p.is_file():  # a folder, a FIFO (would hang) or nothing
+        raise ConfigError(f"--config {p}: no such file (or not a regular file); give a TOML file")
+    if p.stat().st_size > MAX_CONFIG_BYTES:
+        raise ConfigError(f"--config {p}: {p.stat().st_size:,} bytes; a config file is at most "
+                          f"{MAX_CONFIG_BYTES:,} bytes")
     try:
-        doc = tomllib.loads(p.read_text())
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise ConfigError(f"{p}: not a readable TOML config ({exc})") from None
+        doc = tomllib.loads(p.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"--config {p}: not UTF-8 text (byte {exc.start}); save it as UTF-8") from None
+    except (OSError, tomllib.TOMLDecodeError, RecursionError) as exc:
+        raise ConfigError(f"--config {p}: not a readable TOML config ({exc})") from None
     out = {}
     for section, fields in doc.items():
         if not isinstance(fields, dict):
@@ -97,18 +107,52 @@ def build_config(config_file=None, sets=()) -> ReplicationConfig:
     return override(ReplicationConfig(), **changes) if changes else ReplicationConfig()
 
 
-def sweep_grid(sets) -> list[dict]:
-    """``--set a=1,2 --set b=x`` -> every combination, as dotted overrides."""
+def sweep_grid(sets, base: ReplicationConfig | None = None) -> list[dict]:
+    """``--set a=1,2 --set b=x`` -> every combination, as dotted overrides.
+
+    The grid's size is checked before it is built (at most :data:`MAX_SWEEP_COMBINATIONS`), a
+    field given twice is refused, and with ``base`` every combination is validated as a config
+    (the error names the combination) -- all before any run starts."""
     axes = []
     for item in sets or ():
         if "=" not in item:
             raise ConfigError(f"--set {item!r}: write section.field=VALUE[,VALUE...]")
         k, v = item.split("=", 1)
         k = k.strip()
+        if any(a[0][0] == k for a in axes if a):
+            raise ConfigError(f"--set {k}: given twice; give every value once, e.g. --set {k}=1,2")
         t = _field_type(*k.split(".", 1)) if "." in k else None
         values = [v] if typing.get_origin(t) is tuple else v.split(",")
+        if len(values) > MAX_SWEEP_COMBINATIONS:
+            raise ConfigError(f"--set {k}: {len(values):,} values; a sweep takes at most "
+                              f"{MAX_SWEEP_COMBINATIONS:,} combinations")
         axes.append([(k, parse_value(k, x)) for x in values])
-    return [dict(combo) for combo in itertools.product(*axes)]
+    n = 1
+    for a in axes:
+        n *= len(a)
+    if n > MAX_SWEEP_COMBINATIONS:
+        raise ConfigError(f"--set: {n:,} combinations ({' x '.join(str(len(a)) for a in axes)}); a sweep "
+                          f"takes at most {MAX_SWEEP_COMBINATIONS:,}: sweep fewer values or fewer fields")
+    grid = [dict(combo) for combo in itertools.product(*axes)]
+    if base is not None:
+        for combo in grid:
+            try:
+                override(base, **combo)
+            except ConfigError as exc:
+                raise ConfigError(f"sweep combination {_describe(combo)}: {exc}") from None
+    return grid
+
+
+def _describe(combo: dict) -> str:
+    return ", ".join(f"{k}={v}" for k, v in combo.items())
+
+
+def sweep_size(grid: list[dict], base: ReplicationConfig, n_seeds: int) -> dict:
+    """How big a sweep is: its configurations (the base included), trained runs (x seeds) and
+    training steps (each run's Exp. 1 and Exp. 2 steps)."""
+    cfgs = [base] + [override(base, **c) for c in grid]
+    steps = sum(c.training.reach_steps + c.training.exp2_steps for c in cfgs) * n_seeds
+    return {"configs": len(cfgs), "runs": len(cfgs) * n_seeds, "training_steps": steps}
 
 
 def config_rows(cfg: ReplicationConfig, only_changed: bool = False) -> list[dict]:

@@ -9,14 +9,16 @@ from __future__ import annotations
 
 import contextlib
 import io
-import json
 import os
 from dataclasses import asdict
 from pathlib import Path
 
-from . import figures
 from .context import Context
+from .lazy import LazyModule
 from .io import atomic_write_bytes, atomic_write_json, code_version_hash, content_hash, sha256_file
+
+
+figures = LazyModule("replication.figures")  # imported at the first figure drawn
 
 
 def _fig4a(ctx):
@@ -87,13 +89,17 @@ def input_hash(ctx: Context, fig_id: str) -> str:
 
 
 @contextlib.contextmanager
-def _out_lock(out_dir: Path):
+def out_lock(out_dir: Path):
     """An exclusive lock on the output folder: a second run refuses with a clear message."""
     import fcntl
 
     from .settings import SettingsError
 
-    fh = open(out_dir / ".replication.lock", "a")
+    lock = out_dir / ".replication.lock"
+    if (lock.exists() or lock.is_symlink()) and not _regular(lock):
+        raise SettingsError(f"--out {out_dir}: {lock.name} there is not a regular file; remove it or "
+                            "choose another folder")
+    fh = open(lock, "a")
     try:
         try:
             fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -105,13 +111,83 @@ def _out_lock(out_dir: Path):
         fh.close()
 
 
-def _remove_leftover_tmp(out_dir: Path) -> list[str]:
-    """Temporary files a killed run left behind (atomic writes rename them into place)."""
+#: The names of the files ``reproduce`` writes into ``--out`` (and the sweep's): the only files,
+#: with their atomic writes' temporary ``.NAME.*.tmp`` files, it ever replaces or deletes there.
+OUTPUT_NAMES = ("results.json", "scorecard.json", "manifest.json", *(f"{f}.png" for f in FIGURES))
+SWEEP_NAMES = ("sweep.csv", "sweep.json", "sweep.png")
+
+
+def _warn(text: str) -> None:
+    import sys
+
+    print(f"warning: {text}", file=sys.stderr)
+
+
+def _regular(path: Path) -> bool:
+    """A regular file, not a link, folder, FIFO or device (reading those could hang or leave --out)."""
+    return path.is_file() and not path.is_symlink()
+
+
+def remove_leftover_tmp(out_dir: Path, names=OUTPUT_NAMES) -> list[str]:
+    """Temporary files a killed run left behind (atomic writes rename them into place): only
+    ``.NAME.*.tmp`` of this package's own output ``names``; a user's ``.draft.tmp`` stays."""
     gone = []
-    for t in out_dir.glob(".*.tmp"):
-        t.unlink(missing_ok=True)
-        gone.append(t.name)
+    for name in names:
+        for t in out_dir.glob(f".{glob_escape(name)}.*.tmp"):
+            if _regular(t):
+                t.unlink(missing_ok=True)
+                gone.append(t.name)
     return gone
+
+
+def glob_escape(name: str) -> str:
+    import glob
+
+    return glob.escape(name)
+
+
+def check_targets(out_dir: Path, names) -> None:
+    """Refuse, before any work, an output name that is taken by a folder, FIFO or device."""
+    from .settings import SettingsError
+
+    for name in names:
+        p = out_dir / name
+        if (p.exists() or p.is_symlink()) and not p.is_symlink() and not p.is_file():
+            raise SettingsError(f"--out {out_dir}: {name} there is not a regular file (a folder, FIFO or "
+                                "device); move it away or choose another folder")
+
+
+def read_manifest(mpath: Path) -> dict:
+    """The old manifest's ``outputs``, trusting nothing: a manifest that is not a regular file or
+    not a JSON object is ignored, and so are entries naming anything but a regular file directly
+    inside ``--out`` (each with a warning)."""
+    if not (mpath.exists() or mpath.is_symlink()):
+        return {}
+    if not _regular(mpath):
+        _warn(f"{mpath} is not a regular file; ignored")
+        return {}
+    try:
+        if mpath.stat().st_size > 50_000_000:
+            raise ValueError("larger than 50 MB")
+        from .strictjson import strict_json_loads
+
+        old = strict_json_loads(mpath.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError) as exc:
+        _warn(f"{mpath} is not a readable manifest ({exc}); ignored")
+        return {}
+    outputs = old.get("outputs") if isinstance(old, dict) else None
+    if not isinstance(outputs, dict):
+        _warn(f"{mpath} has no 'outputs' object; ignored")
+        return {}
+    kept = {}
+    for name, entry in outputs.items():
+        path = mpath.parent / name
+        if (not isinstance(entry, dict) or name in ("", ".", "..") or Path(name).name != name
+                or "\0" in name or not _regular(path)):
+            _warn(f"{mpath}: entry {name[:80]!r} is not a regular file directly in {mpath.parent}; ignored")
+            continue
+        kept[name] = entry
+    return kept
 
 
 def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True) -> dict:
@@ -133,14 +209,14 @@ def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True)
     started = time.perf_counter()
 
     out_dir = writable_dir(out_dir, "--out")
-    with _out_lock(out_dir):
-        _remove_leftover_tmp(out_dir)
+    ids = list(FIGURES) if only is None else list(only)
+    with out_lock(out_dir):
+        targets = ["manifest.json", *(("results.json", "scorecard.json") if with_results else ()),
+                   *(f"{f}.png" for f in ids)]
+        check_targets(out_dir, targets)
+        remove_leftover_tmp(out_dir)
         mpath = out_dir / "manifest.json"
-        try:
-            old = json.loads(mpath.read_text()) if mpath.exists() else {"outputs": {}}
-            old_outputs = dict(old.get("outputs", {}))
-        except ValueError:
-            old_outputs = {}
+        old_outputs = read_manifest(mpath)
         mpath.unlink(missing_ok=True)
         outputs, skipped, written = {}, [], []
         run_key = ctx.key()
@@ -148,7 +224,7 @@ def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True)
         def keep_or_write(name: str, input_hash: str, write, **extra):
             path = out_dir / name
             prev = old_outputs.get(name, {})
-            if path.exists() and prev.get("input_hash") == input_hash and prev.get("sha256") == sha256_file(path):
+            if _regular(path) and prev.get("input_hash") == input_hash and prev.get("sha256") == sha256_file(path):
                 skipped.append(name)
             else:
                 write(path)
@@ -162,14 +238,13 @@ def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True)
             keep_or_write("scorecard.json", content_hash("scorecard", res_hash, _data_checksums()),
                           lambda p: atomic_write_json(p, {"schema": "reachable-by-walking-scorecard/1",
                                                           "rows": ctx.scorecard_rows}))
-        ids = list(FIGURES) if only is None else list(only)
         for fig_id in tqdm(ids, desc="figures", disable=not ctx.progress):
             keep_or_write(f"{fig_id}.png", input_hash(ctx, fig_id),
                           lambda p, f=fig_id: atomic_write_bytes(p, render_png(FIGURES[f][1](ctx))),
                           title=FIGURES[fig_id][0], command=figure_command(fig_id))
         for name, entry in old_outputs.items():  # untouched outputs: keep if still intact
             path = out_dir / name
-            if name not in outputs and path.exists() and entry.get("sha256") == sha256_file(path):
+            if name not in outputs and _regular(path) and entry.get("sha256") == sha256_file(path):
                 outputs[name] = entry
         from . import __version__
 

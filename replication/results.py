@@ -18,6 +18,7 @@ from .roles import design_distance_roles
 
 SCHEMA_ID = "reachable-by-walking-results/2"
 SCHEMA_PATH = Path(__file__).resolve().parent / "schemas" / "results.schema.json"
+from .strictjson import strict_json_loads  # noqa: E402,F401 (the loader of everything read back)
 
 
 class ResultsError(ValueError):
@@ -41,13 +42,22 @@ def validate(results: dict, where: str = "results") -> dict:
     return results
 
 
+MAX_RESULTS_BYTES = 500_000_000
+
+
 def load_results(path) -> dict:
     """A results file, validated; errors name the file and the key."""
     p = Path(path)
     try:
-        data = json.loads(p.read_text())
+        if not p.is_file():
+            raise OSError(f"{p} is not a regular file")
+        if p.stat().st_size > MAX_RESULTS_BYTES:
+            raise ValueError(f"larger than {MAX_RESULTS_BYTES:,} bytes")
+        data = strict_json_loads(p.read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
         raise ResultsError(f"{p}: not a readable JSON results file ({type(exc).__name__}: {exc})") from None
+    if not isinstance(data, dict):
+        raise ResultsError(f"{p}: key (top level): not a JSON object (schema {SCHEMA_ID})")
     return validate(data, str(p))
 
 
@@ -230,6 +240,11 @@ def build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walk
     seeds = list(spec.seeds)
     est = pres["estimate_cm"]
     q1, q2 = trained.reach_exp1.q_map(), trained.reach_exp2.q_map()
+    if not (np.all(np.isfinite(q1)) and np.all(np.isfinite(q2)) and np.all(np.isfinite(trained.walk.q_map()))):
+        from .config import ConfigError
+
+        raise ConfigError("training diverged (Q values overflowed to inf/NaN): lower reach.learning_rate0 / "
+                          "walk.learning_rate0 or the initial weight ranges; no verdict is published")
     scale = estimate_scale(source)
     b1 = border_of_reachable_space(cfg, trained.reach_exp1)
     b2 = border_of_reachable_space(cfg, trained.reach_exp2)

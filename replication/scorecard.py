@@ -352,5 +352,18 @@ def infant_rows(analysis: list[dict], claim_texts: dict, real: bool) -> list[dic
 
 
 def scorecard(results: dict, infant_rows=(), infant_percent=None, infant_label=None) -> list[dict]:
-    """Every row: the robot claims from ``results``, then the infant claims' rows."""
-    return [*robot_rows(results, infant_percent, infant_label), *infant_rows]
+    """Every row: the robot claims from ``results``, then the infant claims' rows.  A number that
+    cannot be computed is ``None`` (null in scorecard.json), never NaN."""
+    return _no_nan([*robot_rows(results, infant_percent, infant_label), *infant_rows])
+
+
+def _no_nan(x):
+    import math
+
+    if isinstance(x, dict):
+        return {k: _no_nan(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return type(x)(_no_nan(v) for v in x)
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x

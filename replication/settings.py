@@ -30,10 +30,12 @@ def parse_bool(text: str, name: str) -> bool:
 
 
 def parse_seeds(text, name: str = "--seeds") -> int:
-    try:
-        v = int(str(text).strip())
-    except ValueError:
-        raise SettingsError(f"{name} = {text!r}: must be a whole number of seeds") from None
+    import re
+
+    t = str(text).strip()
+    if not re.fullmatch(r"[0-9]{1,30}", t):  # digits only: int() would read "3_0" as 30, "٣" as 3
+        raise SettingsError(f"{name} = {text!r}: must be a whole number of seeds written in digits, e.g. 20")
+    v = int(t)
     if v < MIN_SEEDS:
         raise SettingsError(f"{name} = {v}: need at least {MIN_SEEDS} seeds for a confidence interval")
     if v > MAX_SEEDS:
@@ -52,18 +54,42 @@ def env_seeds(name: str = "REPLICATION_SEEDS") -> int | None:
     return None if v is None else parse_seeds(v, name)
 
 
+def _forbidden_out(p: Path) -> str | None:
+    """Why ``p`` may not be an output folder: the root, the home folder, the repository root
+    (or a folder holding one of them), where a run's files would mix with everything else."""
+    try:
+        r = p.expanduser().resolve()
+    except (OSError, RuntimeError):
+        return None
+    repo = Path(__file__).resolve().parent.parent
+    named = {Path(r.anchor): "the file-system root", Path.home().resolve(): "your home folder",
+             repo: "the repository root"}
+    for place, label in named.items():
+        if r == place or r in place.parents:
+            return label if r == place else f"a folder holding {label} ({place})"
+    return None
+
+
 def writable_dir(path, what: str) -> Path:
-    """Create ``path`` if needed and prove it writable, before any computation."""
+    """Create ``path`` if needed and prove it writable, before any computation.
+
+    ``path`` must be a non-empty name that is not the file-system root, the home folder or the
+    repository root (nor a folder above them)."""
+    if path is None or str(path).strip() == "":
+        raise SettingsError(f"{what} is empty: give a folder (or leave it out for the default)")
     p = Path(path)
-    if str(path) == "":
-        raise SettingsError(f"{what} is empty: give a folder (or unset it for the default)")
-    if p.exists() and not p.is_dir():
+    if "\0" in str(path):
+        raise SettingsError(f"{what} {str(path)!r} holds a NUL character: give a folder name")
+    why = _forbidden_out(p)
+    if why and what == "--out":
+        raise SettingsError(f"{what} {str(path)!r} is {why}: give a folder of its own, e.g. --out out")
+    if (p.exists() or p.is_symlink()) and not p.is_dir():
         raise SettingsError(f"{what} {p} is a file, not a folder: give a folder")
     try:
         p.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=p, prefix=".write-test-"):
             pass
-    except OSError as exc:
+    except (OSError, ValueError) as exc:
         raise SettingsError(f"{what} {p} is not writable ({exc.strerror or exc}): choose another folder") from None
     return p
 

@@ -121,13 +121,14 @@ def test_power_rejects_impossible_inputs():
 
 
 def test_bom_comments_exclusions_extra_columns_and_second_coder(tmp_path):
-    rows = ["#id,1,9m,unknown,30,0,1,1,0,0,,1,note", "b,1,9m,unknown,30,0,1,1,0,1,fussy,1,",
+    rows = ["id#1,1,9m,unknown,30,0,1,1,0,0,,1,note", "b,1,9m,unknown,30,0,1,1,0,1,fussy,1,",
             "b,1,9m,unknown,37,0,0,0,0,0,,1,", "b,1,9m,unknown,37,0,1,0,0,0,,2,"]
     header = HEADER + ",excluded,exclusion_reason,coder_id,lab_note"
     p = tmp_path / "lab.csv"
     p.write_text("\ufeff# my lab's data\n" + "\n".join([header, *rows]) + "\n", encoding="utf-8")
     d = data.load_trials(p)
-    assert d["infant_id"].tolist() == ["#id", "b"]  # a '#' after the header is data
+    assert d["infant_id"].tolist() == ["id#1", "b"]  # a '#' after the header is data (a leading one is
+    # refused as a stray comment line: tests/test_hostile.py)
     assert any("1 excluded" in n for n in d.notes) and any("lab_note" in n for n in d.notes)
     assert d.reliability["n_double_coded"] == 1 and "kappa_reached" in d.reliability
     assert d["lab_note"].tolist() == ["note", ""]

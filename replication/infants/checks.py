@@ -6,6 +6,22 @@ from __future__ import annotations
 import numpy as np
 
 
+def file_signature(p):
+    """What identifies a file or folder's content cheaply: path, size and mtime (of its study files)."""
+    from pathlib import Path
+
+    p = Path(p)
+    files = [p / f"study{s}.csv" for s in (1, 2)] if p.is_dir() else [p]
+    out = [str(p.resolve())]
+    for f in files:
+        try:
+            st = f.stat()
+            out.append((f.name, st.st_size, st.st_mtime_ns, st.st_ino))
+        except OSError:
+            out.append((f.name, None))
+    return tuple(out)
+
+
 class InfantDataError(ValueError):
     """A data file that does not follow the schema (the message names file, row and problem)."""
 
@@ -27,12 +43,18 @@ def describe_error(e, where: str, key: list[str]) -> str:
 def schema_rows(text: str, header: list[str], header_row: int, ts: dict, path: str):
     """Validate the table against the Table Schema with ``frictionless`` and return
     ``[(row number, typed values), ...]``; the first error is raised naming file, row and field."""
-    import frictionless as fl
-
     spec = {f["name"]: f for f in ts["fields"]}
     fields = [spec.get(h, {"name": h, "type": "string"}) for h in header]  # extra columns: text
     descriptor = {"fields": fields, "missingValues": ts.get("missingValues", [""]),
                   "primaryKey": [k for k in ts["primaryKey"] if k in header]}
+    if descriptor["missingValues"] == [""]:  # a canonical file: linear time, same rows (see .fastrows)
+        from .fastrows import canonical_rows
+
+        fast = canonical_rows(text, header, header_row, fields, descriptor["primaryKey"])
+        if fast is not None:
+            return fast
+    import frictionless as fl
+
     resource = fl.Resource(text.encode("utf-8"), format="csv", schema=fl.Schema.from_descriptor(descriptor),
                            dialect=fl.Dialect.from_descriptor({"headerRows": [header_row]}))
     errors, rows = [], []

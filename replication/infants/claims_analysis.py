@@ -52,32 +52,53 @@ def per_infant(data: InfantData) -> dict:
     lim = unreachable_beyond_cm()
     far = data["distance_cm"] > lim
     ids = data["infant_id"]
+    r, t = data["reached"].astype(int), data["trial_index"]
+    # One pass over the rows (linear in the file): each row's infant index, infants in order of
+    # first appearance.
+    uniq, first, inv = np.unique(ids, return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    g, n = rank[np.ravel(inv)], len(uniq)
+    sel = {"near": ~far, "far": far, "first": far & (t == 0), "later": far & (t > 0)}
+    km = {kind: (np.bincount(g[m], weights=r[m], minlength=n).round().astype(int),
+                 np.bincount(g[m], minlength=n)) for kind, m in sel.items()}
+    first_row = first[order]
     out = {k: [] for k in ("infant_id", "age_group", "walking_group",
                            *[f"{kind}_{x}" for kind in KINDS for x in "km"])}
-    excluded, no_change, no_near = [], [], []
-    for i in dict.fromkeys(ids.tolist()):
-        mine = ids == i
-        r, t = data["reached"].astype(int), data["trial_index"]
-        sel = {"near": mine & ~far, "far": mine & far, "first": mine & far & (t == 0),
-               "later": mine & far & (t > 0)}
-        if not sel["far"].any():
+    excluded, no_change, no_near, no_change_ids, no_near_ids = [], [], [], [], []
+    for j in range(n):
+        i = ids[first_row[j]]
+        if not km["far"][1][j]:
             excluded.append(f"infant {i}: no trials at the unreachable distances (> {lim:g} cm), left out")
             continue
         out["infant_id"].append(str(i))
-        out["age_group"].append(str(data["age_group"][mine][0]))
-        out["walking_group"].append(str(data["walking_group"][mine][0]))
-        for kind, m in sel.items():
-            out[f"{kind}_k"].append(int(r[m].sum()))
-            out[f"{kind}_m"].append(int(m.sum()))
-        if not (sel["first"].any() and sel["later"].any()):
-            no_change.append(f"infant {i}: no {'first' if not sel['first'].any() else 'later'} presentation "
+        out["age_group"].append(str(data["age_group"][first_row[j]]))
+        out["walking_group"].append(str(data["walking_group"][first_row[j]]))
+        for kind in sel:
+            out[f"{kind}_k"].append(int(km[kind][0][j]))
+            out[f"{kind}_m"].append(int(km[kind][1][j]))
+        if not (km["first"][1][j] and km["later"][1][j]):
+            no_change.append(f"infant {i}: no {'first' if not km['first'][1][j] else 'later'} presentation "
                              "of an unreachable distance (left out of the change tests)")
-        if not sel["near"].any():
+            no_change_ids.append(str(i))
+        if not km["near"][1][j]:
             no_near.append(f"infant {i}: no trials at the reachable distances (left out of the near test)")
+            no_near_ids.append(str(i))
     res = {k: np.asarray(v, dtype=str if k in ("infant_id", "age_group", "walking_group") else int)
            for k, v in out.items()}
-    res.update(excluded=excluded, no_change=no_change, no_near=no_near)
+    res.update(excluded=excluded, no_change=no_change, no_near=no_near, no_change_ids=no_change_ids,
+               no_near_ids=no_near_ids)
     return res
+
+
+def _notes_of(p: dict, kind: str, members) -> list[str]:
+    """The ``no_change`` / ``no_near`` notes of the infants in ``members`` (one set look-up each)."""
+    ids = p.get(f"{kind}_ids")
+    keep = set(map(str, members))
+    if ids is None:  # a table built by hand: match the notes' infant names
+        return [x for x in p[kind] if any(x.startswith(f"infant {i}:") for i in keep)]
+    return [x for x, i in zip(p[kind], ids) if i in keep]
 
 
 def _groups(cid: str, p: dict) -> tuple[dict, list[str]]:
@@ -90,9 +111,8 @@ def _groups(cid: str, p: dict) -> tuple[dict, list[str]]:
             return {"a": _pick(p, g9), "b": _pick(p, g12)}, notes
         if cid == "s1_9m_aligned":
             return {"g": _pick(p, g9), "gn": _pick(p, g9 & (p["near_m"] > 0))}, \
-                [n for n in p["no_near"] if any(n.startswith(f"infant {i}:") for i in p["infant_id"][g9])]
-        return {"g": _pick(p, g12), "gc": _pick(p, g12 & change_ok)}, \
-            [n for n in p["no_change"] if any(n.startswith(f"infant {i}:") for i in p["infant_id"][g12])]
+                _notes_of(p, "no_near", p["infant_id"][g9])
+        return {"g": _pick(p, g12), "gc": _pick(p, g12 & change_ok)}, _notes_of(p, "no_change", p["infant_id"][g12])
     wk = np.isin(p["walking_group"], WALKERS)
     nw = p["walking_group"] == "non_walker"
     unknown = ~(wk | nw)
@@ -106,7 +126,7 @@ def _groups(cid: str, p: dict) -> tuple[dict, list[str]]:
         return {"g": _pick(p, ok)}, [f"{int((~ok).sum())} infant(s) without a first presentation of an "
                                       "unreachable distance left out"] if (~ok).any() else []
     return {"gnw": _pick(p, nw & change_ok), "gwk": _pick(p, wk & change_ok)}, notes + \
-        [n for n in p["no_change"] if any(n.startswith(f"infant {i}:") for i in p["infant_id"][nw | wk])]
+        _notes_of(p, "no_change", p["infant_id"][nw | wk])
 
 
 MIN_INFANTS = 2  # a studentized statistic needs two infants a group

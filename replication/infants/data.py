@@ -17,11 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .checks import InfantDataError, choose_coder, cohen_kappa, schema_rows  # noqa: F401 (re-exported)
+from .checks import InfantDataError, choose_coder, cohen_kappa, file_signature, schema_rows  # noqa: F401 (re-exported)
 
 DATA_DIR = Path(__file__).resolve().parent.parent.parent / "data" / "infants"
 RECONSTRUCTED_LABEL = "Reconstructed — not the authors' data"
 ENV_VAR = "REPLICATION_INFANT_DATA"
+MAX_FILE_BYTES = 1_000_000_000  # the loader holds the file's text and its columns in memory
 
 
 def provenance_label(provenance: str) -> str:
@@ -167,6 +168,10 @@ def parse_csv(text: str, path: str, provenance: str | None = None, coder: str | 
         excluded = int(v["excluded"]) if v.get("excluded") is not None else int(absent["excluded"])
         if excluded and not v.get("exclusion_reason"):
             raise InfantDataError(f"{where}, column 'exclusion_reason': an excluded row needs a reason")
+        iid = v["infant_id"]
+        if iid != iid.strip() or not iid.isprintable() or iid.startswith("#"):
+            raise InfantDataError(f"{where}, column 'infant_id': {iid!r} holds invisible characters, edge "
+                                  "spaces or a leading '#' (a stray comment line?); fix or remove the row")
         row_coder = v.get("coder_id") or absent["coder_id"]
         key = (study, v["infant_id"], dist, int(v["trial_index"]), row_coder)
         ident = (study, v["infant_id"])
@@ -234,10 +239,18 @@ def load_trials(path, coder: str | None = None) -> InfantData:
     if path.is_dir():
         raise InfantDataError(f"{path}: is a folder; give a CSV file (or a folder with study1.csv / "
                               "study2.csv where a folder is accepted)")
+    if not path.is_file():  # a FIFO or device: reading it could block for ever
+        raise InfantDataError(f"{path}: not a regular file (a FIFO, socket or device); give a CSV file")
+    size = path.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise InfantDataError(f"{path}: {size:,} bytes; an infant trials file is at most {MAX_FILE_BYTES:,} "
+                              "bytes (about 20 million trials): split it by study")
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise InfantDataError(f"{path}: not UTF-8 text (byte {exc.start}); save it as 'CSV UTF-8'") from None
+    except OSError as exc:
+        raise InfantDataError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     return parse_csv(text, str(path), coder=coder)
 
 
@@ -260,13 +273,29 @@ def load_study(study: int) -> InfantData:
     return load_trials(p)
 
 
+_LOADED: dict = {}
+
+
 def load_path(path, coder: str | None = None) -> dict:
     """A lab's file or folder as ``{1: InfantData | None, 2: InfantData | None}``.
 
     A file may hold either study or both; a folder holds ``study1.csv`` and/or ``study2.csv``.
-    A study with no rows is ``None`` (its claims are then untestable, not an error).
+    A study with no rows is ``None`` (its claims are then untestable, not an error).  The last
+    loaded file is kept (keyed by path, size and modification time), so the command line's check
+    before any work and the analyses after it read a large file once.
     """
     p = Path(path)
+    if p.exists():
+        key = (file_signature(p), coder)
+        if key not in _LOADED:
+            _LOADED.clear()
+            _LOADED[key] = _load_path(p, coder)
+        hit = _LOADED[key]
+        return {s: (None if d is None else d.where(np.ones(len(d), bool))) for s, d in hit.items()}
+    return _load_path(p, coder)
+
+
+def _load_path(p: Path, coder: str | None) -> dict:
     if not p.exists():
         raise InfantDataError(f"{p}: no such file or folder; give a CSV in the schema of "
                               "data/infants/trials.schema.json, or a folder with study1.csv / study2.csv")
