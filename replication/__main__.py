@@ -152,6 +152,9 @@ def _check_infant_data(path, both: bool) -> None:
     from .infants.data import ENV_VAR, InfantDataError, load_path
 
     studies = load_path(path)
+    from .infants.claims_analysis import check_design_size
+
+    check_design_size(studies)
     missing = [s for s in (1, 2) if studies[s] is None]
     if both and missing:
         raise InfantDataError(f"{ENV_VAR} = {str(path)!r}: no Study {missing[0]} rows; this command needs "
@@ -241,10 +244,11 @@ def _infants(args) -> int:
         return 0
     import json
 
-    from .infants.claims_analysis import analyse, json_safe
+    from .infants.claims_analysis import analyse, check_design_size, json_safe
     from .infants.data import load_path
 
     studies = load_path(args.path, coder=args.coder)  # InfantDataError: exit 2 (see main)
+    check_design_size(studies)  # before any test runs
     rows = analyse(studies)
     info = {}
     for s, d in studies.items():

@@ -408,3 +408,27 @@ def test_reproduce_keeps_a_users_files(tmp_path, robot_cache):
                        capture_output=True, text=True, env=env, timeout=1800)
     assert r.returncode == 0, r.stderr[-2000:]
     assert (out / ".draft.tmp").read_text() == "draft" and (out / "notes.txt").read_text() == "notes"
+
+
+def test_a_study_too_large_for_the_monte_carlo_tests_is_refused_before_they_run(world, monkeypatch, capsys):
+    import replication.infants.claims_analysis as ca
+
+    monkeypatch.setattr(ca, "MAX_ANALYSED_INFANTS", 10)
+    monkeypatch.setattr(ca, "analyse_claim", lambda *a, **k: pytest.fail("a test ran"))
+    before = _tree(world)
+    assert cli.main(["infants", "analyse", str(STUDY2)]) == 2
+    monkeypatch.setenv("REPLICATION_INFANT_DATA", str(STUDY2))
+    assert cli.main(["results", "--quick", "--out", str(world / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all("24 infants" in e and "at most 10 infants" in e for e in err), err
+    assert _tree(world, skip=world / "out") == {k: v for k, v in before.items() if not k.startswith("out")}
+
+
+@pytest.mark.parametrize("path", ["http://example.org/x.csv", "/etc/hostname", "../x.csv"])
+def test_package_validation_never_leaves_the_package_folder(tmp_path, path):
+    from replication.infants.package import validate
+
+    d = tmp_path / "datapackage.json"
+    d.write_text(json.dumps({"name": "x", "resources": [{"name": "r", "path": path}]}))
+    errors = validate(d)
+    assert errors and errors[0]["type"] == "resource-path" and path in errors[0]["message"]

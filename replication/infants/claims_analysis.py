@@ -258,12 +258,36 @@ GROUP_NAMES = {"s1_12m_more": {"a": "9m", "b": "12m"}, "s1_9m_aligned": {"g": "9
                "s2_nonwalkers_adjust": {"gnw": "non-walkers", "gwk": "walkers"}}
 
 
+#: The most infants a study may have for the pre-declared tests: their Monte-Carlo relabellings and
+#: null simulations hold 20,000 x infants numbers per test (memory and time grow with the file; the
+#: loader and the per-infant step are linear, these tests are not bounded below that product).
+MAX_ANALYSED_INFANTS = 2_000
+
+
+def check_design_size(studies: dict) -> None:
+    """Refuse, before any test runs, a study with more infants than :data:`MAX_ANALYSED_INFANTS`."""
+    from .data import InfantDataError
+
+    for s, d in studies.items():
+        if d is None:
+            continue
+        n = len(np.unique(d["infant_id"]))
+        if n > MAX_ANALYSED_INFANTS:
+            raise InfantDataError(
+                f"{d.path}: Study {s} has {n:,} infants; the pre-declared Monte-Carlo tests run on at most "
+                f"{MAX_ANALYSED_INFANTS:,} infants a study (their relabellings and null simulations grow as "
+                f"20,000 x infants: gigabytes and hours beyond); analyse sites or cohorts in files of at most "
+                f"{MAX_ANALYSED_INFANTS:,} infants")
+
+
 def analyse(studies: dict) -> list[dict]:
     """Every effect claim's pre-declared test on ``{study number: InfantData}`` (either may be absent).
 
     Each claim draws from its own Generator seeded from (:data:`SEED`, claim index), so a claim's
-    answer does not depend on which other claims run.
+    answer does not depend on which other claims run.  A study larger than
+    :data:`MAX_ANALYSED_INFANTS` infants is refused first (:func:`check_design_size`).
     """
+    check_design_size(studies)
     ids = effect_claim_ids()
     assert set(ids) == set(STUDY_OF), "claims.json and the analysis functions disagree"
     pers = {s: per_infant(d) for s, d in studies.items() if d is not None and len(d)}

@@ -50,6 +50,12 @@ def validate(descriptor: Path = DESCRIPTOR) -> list[dict]:
     (empty when the package is valid)."""
     import frictionless as fl
 
+    remote = [r.get("path") for r in json.loads(Path(descriptor).read_text(encoding="utf-8")).get("resources", [])
+              if not isinstance(r.get("path"), str) or "://" in r["path"] or Path(r["path"]).is_absolute()
+              or ".." in Path(r["path"]).parts]
+    if remote:  # never fetch or read outside the package's folder
+        return [{"resource": None, "row": None, "field": None, "type": "resource-path",
+                 "message": f"resource path {remote[0]!r} is not a relative path inside the package's folder"}]
     report = fl.Package(str(descriptor)).validate()
     out = []
     for task in report.tasks:
