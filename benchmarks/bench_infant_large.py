@@ -7,10 +7,10 @@ infants: 1,000,005 rows) and runs, each in a fresh process:
 2. ``python -m replication infants analyse FILE``: above ``MAX_ANALYSED_INFANTS`` a study is
    refused at once (exit 2, one line) -- the Monte-Carlo tests are not linear in infants.
 
-Prints ``STEP: wall W s, peak RSS M MB (ratio to the limits of issue 26: time T, memory R)``;
+Prints ``STEP: wall W s (CPU C s), peak RSS M MB (ratio to the limits of issue 26: time T, memory R)``;
 the limits are 2 min and 4 GB.  The machine's load average is printed too: on a loaded machine
-the times are upper bounds.  Exit status 1 if step 1 exceeds a limit, or step 2 neither finishes
-nor refuses with exit 2 and one line.
+the wall times are upper bounds (the CPU time is the process's own).  Exit status 1 if step 1
+exceeds a limit, or step 2 neither finishes nor refuses with exit 2 and one line.
 Run: ``PYTHONPATH=. .venv/bin/python benchmarks/bench_infant_large.py [N infants]``
 """
 import os
@@ -50,14 +50,15 @@ def write_file(path: Path, n_infants: int, seed: int = 20261215) -> int:
 
 
 def _run(argv, env, tmp):
-    """Run ``argv``; (exit status, wall s, peak RSS MB, stdout, stderr) of that process alone."""
+    """Run ``argv``; (exit status, wall s, CPU s, peak RSS MB, stdout, stderr) of that process alone."""
     out, err = Path(tmp) / "out.txt", Path(tmp) / "err.txt"
     t0 = time.perf_counter()
     with open(out, "w") as fo, open(err, "w") as fe:
         proc = subprocess.Popen(argv, stdout=fo, stderr=fe, env=env)
         _pid, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - t0
-    return os.waitstatus_to_exitcode(status), wall, usage.ru_maxrss / 1024, out.read_text(), err.read_text()
+    return (os.waitstatus_to_exitcode(status), wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024,
+            out.read_text(), err.read_text())
 
 
 LINEAR = """
@@ -80,8 +81,8 @@ def main() -> int:
         print(f"file: {rows:,} rows, {n:,} infants, {f.stat().st_size / 1e6:.0f} MB")
         for name, argv in (("linear steps", [sys.executable, "-c", LINEAR, str(f)]),
                            ("infants analyse", [sys.executable, "-m", "replication", "infants", "analyse", str(f)])):
-            rc, wall, peak, out, err = _run(argv, env, tmp)
-            print(f"{name}: exit {rc}, wall {wall:.1f} s, peak RSS {peak:.0f} MB (ratio to the limits: time "
+            rc, wall, cpu, peak, out, err = _run(argv, env, tmp)
+            print(f"{name}: exit {rc}, wall {wall:.1f} s (CPU {cpu:.1f} s), peak RSS {peak:.0f} MB (ratio to the limits: time "
                   f"{wall / LIMIT_S:.2f}, memory {peak / LIMIT_MB:.2f}); load average {os.getloadavg()[0]:.1f} "
                   f"on {os.cpu_count()} cores")
             print("  " + (out.strip().splitlines() or [""])[-1][:300])
