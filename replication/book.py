@@ -100,7 +100,7 @@ def labelled(df, caption: str, precision: int = 3):
     column labels and caption are HTML-escaped: they may come from a lab's file or a config."""
     import html
 
-    return (df.style.set_caption(html.escape(str(caption))).hide(axis="index")
+    return (df.style.set_caption(html.escape(str(caption), quote=False)).hide(axis="index")
             .format(precision=precision, escape="html").format_index(escape="html", axis=1)
             .set_table_attributes('class="table dataframe"'))
 

@@ -56,13 +56,17 @@ def _entry_path(kind: str, key_parts, cache_dir):
 VALIDATORS = {"results": "replication.results:validate"}
 
 
-def _validate(kind: str, value) -> None:
+_VALIDATED: set = set()  # (kind, checksum) of values already validated in this process
+
+
+def _validate(kind: str, value, checksum: str) -> None:
     import importlib
 
     spec = VALIDATORS.get(kind)
-    if spec:
+    if spec and (kind, checksum) not in _VALIDATED:
         mod, fn = spec.split(":")
         getattr(importlib.import_module(mod), fn)(value, f"cache entry ({kind})")
+        _VALIDATED.add((kind, checksum))
 
 
 def _lookup(path: Path, kind: str, parts):
@@ -87,7 +91,7 @@ def _lookup(path: Path, kind: str, parts):
         elif entry.get("sha256") != _checksum(entry.get("value")):
             problem = "its checksum does not match (edited or corrupt)"
         else:
-            _validate(kind, entry["value"])
+            _validate(kind, entry["value"], entry["sha256"])
             return entry["value"]
     except (OSError, ValueError) as exc:
         problem = f"unreadable ({type(exc).__name__}: {exc})"
