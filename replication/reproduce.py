@@ -181,12 +181,14 @@ def read_manifest(mpath: Path) -> dict:
         return {}
     kept = {}
     for name, entry in outputs.items():
+        safe = isinstance(entry, dict) and name not in ("", ".", "..") and Path(name).name == name \
+            and "\0" not in name
         path = mpath.parent / name
-        if (not isinstance(entry, dict) or name in ("", ".", "..") or Path(name).name != name
-                or "\0" in name or not _regular(path)):
+        if not safe or ((path.exists() or path.is_symlink()) and not _regular(path)):
             _warn(f"{mpath}: entry {name[:80]!r} is not a regular file directly in {mpath.parent}; ignored")
             continue
-        kept[name] = entry
+        if _regular(path):  # an output since deleted is dropped silently, as before
+            kept[name] = entry
     return kept
 
 
