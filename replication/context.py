@@ -8,11 +8,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import figures
 from .config import ReplicationConfig
 from .infants.data import is_reconstructed
 from .io import content_hash
+from .lazy import LazyModule
 from .settings import DEFAULT_SEEDS, QUICK_SEEDS
+
+figures = LazyModule("replication.figures")  # imported at the first figure (not for a usage error)
 
 
 @dataclass

@@ -118,6 +118,13 @@ _STYLE = """
 """
 
 
+def script_json(data) -> str:
+    """``data`` as JSON safe inside ``<script type="application/json">``: every ``<``, ``>`` and ``&``
+    written as a ``\\u`` escape (``JSON.parse`` reads the same value), so no string from data or
+    config can close the element or open a comment (``</script>``, ``<!--<script>``)."""
+    return (json.dumps(data).replace("&", "\\u0026").replace("<", "\\u003c").replace(">", "\\u003e"))
+
+
 def explorer_html(table: dict) -> str:
     """The explorer as one self-contained HTML fragment (data, style and script inline)."""
     from .config import open_choices
@@ -133,7 +140,7 @@ def explorer_html(table: dict) -> str:
         controls.append(f'<label for="explorer-choice-{i}">{html.escape(choice_label(choice))} '
                         f'(<code>{html.escape(choice)}</code>)</label>'
                         f'<select id="explorer-choice-{i}" data-choice="{html.escape(choice)}">{"".join(opts)}</select>')
-    payload = json.dumps(data).replace("</", "<\\/")
+    payload = script_json(data)
     base = data["views"]["defaults"]
     rows = "".join(f"<tr><td>{html.escape(r['claim'])}</td><td>{html.escape(r['verdict'])}</td></tr>"
                    for r in base["verdicts"])
@@ -217,7 +224,7 @@ def design_explorer_html(summary: dict, claim_labels: dict) -> str:
         controls.append(f'<label for="design-factor-{i}">{html.escape(choice_label(f["field"]))} '
                         f'(<code>{html.escape(f["field"])}</code>)</label>'
                         f'<select id="design-factor-{i}">{opts}</select>')
-    payload = json.dumps(data).replace("</", "<\\/")
+    payload = script_json(data)
     first = data["readings"]["0" * len(data["factors"])]
     rows = "".join(f"<tr><td>{html.escape(r['claim'])}</td><td>{html.escape(r['verdict'])}</td></tr>"
                    for r in first["verdicts"])

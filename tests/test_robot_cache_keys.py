@@ -57,12 +57,14 @@ def _count(kind, key_parts, cache_dir):
 
 
 def test_an_edit_elsewhere_keeps_robot_entries_and_an_edit_to_the_robot_code_drops_them(cache_dir, monkeypatch):
-    for kind in ("walk-then-reach", "results"):
+    # "infant-operating": a kind keyed by the whole package (and, unlike "results", with no schema
+    # that would refuse this test's placeholder value)
+    for kind in ("walk-then-reach", "infant-operating"):
         assert _count(kind, ["k"], cache_dir) == 1
         assert _count(kind, ["k"], cache_dir) == 0
     monkeypatch.setattr(io, "code_version_hash", lambda: "another package source")
     assert _count("walk-then-reach", ["k"], cache_dir) == 0  # the robot's measurement is kept
-    assert _count("results", ["k"], cache_dir) == 1  # a trained run is recomputed
+    assert _count("infant-operating", ["k"], cache_dir) == 1  # a package-keyed entry is recomputed
     monkeypatch.setattr(cache, "_robot_code_version_here", lambda: "another robot source")
     assert _count("walk-then-reach", ["k"], cache_dir) == 1
 
