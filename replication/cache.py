@@ -53,7 +53,7 @@ def _normalise(parts):
 _MISSING = object()
 
 #: The cache kinds that hold simulated-robot measurements (keyed by :func:`robot_code_version`).
-ROBOT_KINDS = frozenset({"robot-trials", "walk-then-reach", "walk-reach-command", "presentations",
+ROBOT_KINDS = frozenset({"robot-trials", "walk-then-reach-row", "walk-reach-command", "presentations",
                          "reach-margins", "reach-paths"})
 
 #: The functions outside ``replication/robot/`` that the robot's measurements run (the URDF is

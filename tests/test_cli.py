@@ -43,7 +43,7 @@ def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path, robot_c
     outs = []
     for name in ("a", "b"):
         if name == "b":  # the free robot's walk-then-reach table is shared; all else anew
-            shutil.copytree(robot_cache / "walk-then-reach", caches["b"] / "walk-then-reach")
+            shutil.copytree(robot_cache / "walk-then-reach-row", caches["b"] / "walk-then-reach-row")
         env = {**os.environ, "REPLICATION_CACHE": str(caches[name]), "MPLBACKEND": "Agg"}
         out = tmp_path / f"out-{name}"
         r = _run(["reproduce", "--quick", "--no-progress", "--out", str(out)], env=env, timeout=900)

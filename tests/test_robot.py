@@ -173,6 +173,11 @@ def test_walk_then_reach_table_does_not_depend_on_the_process_split():
     # executing the same commands one by one gives the table's palms
     ex = command_outcomes.execute_commands(4.0, [(1, 30.0, 1.0), (0, 20.0, -1.0)], workers=1)
     assert ex["palm_rel_initial_shoulder_cm"] == [p[1, 1, 1].tolist(), p[0, 0, 0].tolist()]
+    # a row measured on its own is the table's row; the standing row takes no step, so it is the
+    # same at another step length (tables of the step-length sweep share it)
+    (standing,) = command_outcomes.measure_walk_then_reach_rows([0], 3.0, (20.0, 30.0), (-1.0, 1.0), workers=1)
+    assert standing == {"n_steps": 0, "advance_cm": a["advance_cm"][0], "drift_cm": a["drift_cm"][0],
+                        "fell": a["fell"][0], "palms": a["palm_rel_initial_shoulder_cm"][0]}
 
 
 def test_cylinder_inertia_along_its_real_axis_matches_the_rotated_tensor():

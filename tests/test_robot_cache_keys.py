@@ -57,14 +57,14 @@ def _count(kind, key_parts, cache_dir):
 
 
 def test_an_edit_elsewhere_keeps_robot_entries_and_an_edit_to_the_robot_code_drops_them(cache_dir, monkeypatch):
-    for kind in ("walk-then-reach", "results"):
+    for kind in ("walk-then-reach-row", "results"):
         assert _count(kind, ["k"], cache_dir) == 1
         assert _count(kind, ["k"], cache_dir) == 0
     monkeypatch.setattr(io, "code_version_hash", lambda: "another package source")
-    assert _count("walk-then-reach", ["k"], cache_dir) == 0  # the robot's measurement is kept
+    assert _count("walk-then-reach-row", ["k"], cache_dir) == 0  # the robot's measurement is kept
     assert _count("results", ["k"], cache_dir) == 1  # a trained run is recomputed
     monkeypatch.setattr(cache, "_robot_code_version_here", lambda: "another robot source")
-    assert _count("walk-then-reach", ["k"], cache_dir) == 1
+    assert _count("walk-then-reach-row", ["k"], cache_dir) == 1
 
 
 def test_the_settings_a_measurement_reads_are_its_key_parts(cache_dir, monkeypatch):
@@ -76,17 +76,24 @@ def test_the_settings_a_measurement_reads_are_its_key_parts(cache_dir, monkeypat
 
     runs = []
 
-    def fake_table(n_steps_max, step_length_cm, targets, grid, progress=False):
-        runs.append(("table", n_steps_max, step_length_cm, tuple(targets), tuple(grid)))
-        return {"n": n_steps_max}
+    def fake_rows(counts, step_length_cm, targets, grid, progress=False):
+        counts = list(counts)
+        runs.append([(step_length_cm, n, tuple(targets), tuple(grid)) for n in counts])
+        return [{"n_steps": n, "advance_cm": 0.0, "drift_cm": 0.0, "fell": False, "palms": []} for n in counts]
 
-    monkeypatch.setattr(command_outcomes, "measure_walk_then_reach", fake_table)
+    monkeypatch.setattr(command_outcomes, "measure_walk_then_reach_rows", fake_rows)
     base = dict(step_length_cm=4.0, n_steps_max=2, targets_cm=[20.0, 21.0], lateral_jitter_cm=1.0)
-    variants = [{}, {"step_length_cm": 3.0}, {"n_steps_max": 3}, {"targets_cm": [20.0, 22.0]},
-                {"lateral_jitter_cm": 0.5}]
-    for v in variants + variants:
-        training_data.walk_then_reach(cache_dir=cache_dir, **{**base, **v})
-    assert len(runs) == len(variants) == len(set(runs))
+    variants = [({}, [0, 1, 2]),
+                ({"step_length_cm": 3.0}, [1, 2]),  # the standing row takes no step: shared
+                ({"n_steps_max": 3}, [3]),  # the rows of 0-2 steps are the base table's
+                ({"targets_cm": [20.0, 22.0]}, [0, 1, 2]), ({"lateral_jitter_cm": 0.5}, [0, 1, 2])]
+    for v, rows in variants:
+        runs.clear()
+        table = training_data.walk_then_reach(cache_dir=cache_dir, **{**base, **v})
+        assert [n for n_run in runs for _s, n, _t, _g in n_run] == rows, v
+        assert table["n_steps"] == list(range({**base, **v}["n_steps_max"] + 1))
+        runs.clear()
+        assert training_data.walk_then_reach(cache_dir=cache_dir, **{**base, **v}) == table and not runs
 
     collected = []
     monkeypatch.setattr(training_data, "collect",
@@ -157,7 +164,7 @@ def test_the_robot_measurements_run_no_package_code_outside_their_code_version(m
     def measurements():
         training_data.collect(training_data.RobotDataConfig(n_trials=8, border_probe_cm=(22.0,),
                                                             walk_probe_steps=1), np.random.default_rng(1))
-        command_outcomes.measure_walk_then_reach(0, 4.0, [21.0], [-1.0, 1.0])
+        command_outcomes.measure_walk_then_reach_rows([0], 4.0, [21.0], [-1.0, 1.0])
         command_outcomes.command_palms(4.0, [(1, 21.0, 0.5)])
         training_data.measure_presentations([22.5], [[0.3]])
         margins.reach_margins(below_cm=(0.0,), tolerance_cm=1.0)
@@ -166,3 +173,4 @@ def test_the_robot_measurements_run_no_package_code_outside_their_code_version(m
     seen = _trace_package_calls_under_robot(measurements)
     assert seen <= set(cache.ROBOT_EXTERNAL_FUNCTIONS), sorted(seen - set(cache.ROBOT_EXTERNAL_FUNCTIONS))
     assert seen, "the tracer saw no call outside replication/robot/ (the URDF is written by io)"
+

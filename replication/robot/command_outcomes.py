@@ -144,30 +144,60 @@ def measure_walk_then_reach(n_steps_max: int, step_length_cm: float, targets_cm,
     sideways of the initial shoulder is ``|palm - (d, y, -below)|``.  Each step count's commands are
     split into two jobs, run in up to ``workers`` processes; each job starts from a freshly settled
     robot, so the table does not depend on how the jobs are split (a test checks it against one
-    process).
+    process), and it is :func:`walk_then_reach_table` of its rows
+    (:func:`measure_walk_then_reach_rows`, measured apart or together).
     """
     if n_steps_max < 0:
         raise ValueError(f"n_steps_max = {n_steps_max}: give a step count >= 0")
+    rows = measure_walk_then_reach_rows(range(n_steps_max + 1), step_length_cm, targets_cm, lateral_cm,
+                                        progress, workers)
+    return walk_then_reach_table(rows, step_length_cm, targets_cm, lateral_cm)
+
+
+def _check_grid(targets_cm, lateral_cm):
     targets = [float(t) for t in targets_cm]
     laterals = [float(y) for y in lateral_cm]
     if not laterals or np.any(np.diff(laterals) <= 0):
         raise ValueError(f"lateral grid {laterals}: give increasing sideways offsets (cm)")
+    return targets, laterals
+
+
+def measure_walk_then_reach_rows(step_counts, step_length_cm: float, targets_cm, lateral_cm=(0.0,),
+                                 progress: bool = False, workers: int | None = None) -> list[dict]:
+    """One row of the walk-then-reach table per step count in ``step_counts``: the advance,
+    sideways drift and fall of the walk, and the palms ``[k][l]`` (target ``k``, offset ``l``).
+
+    A row depends only on its own step count (every job starts from a freshly settled robot), and
+    the row of 0 steps (standing) does not depend on the step length: no step is taken (a test
+    checks both)."""
+    counts = [int(n) for n in step_counts]
+    if any(n < 0 for n in counts):
+        raise ValueError(f"step counts {counts}: give step counts >= 0")
+    targets, laterals = _check_grid(targets_cm, lateral_cm)
     pairs = [(t, y) for t in targets for y in laterals]  # target-major: index k * L + l
-    jobs = [((n, i), n, part) for n in range(n_steps_max + 1) for i, part in enumerate(_halves(pairs))]
+    jobs = [((n, i), n, part) for n in counts for i, part in enumerate(_halves(pairs))]
     done = _run_jobs(jobs, step_length_cm, workers, progress, "walk then reach")
     L = len(laterals)
-    out = {"n_steps": list(range(n_steps_max + 1)), "targets_cm": targets, "lateral_cm": laterals,
-           "commanded_step_cm": float(step_length_cm), "advance_cm": [], "drift_cm": [],
-           "fell": [], "palm_rel_initial_shoulder_cm": [],
-           "ball_below_shoulder_cm": 100 * BALL_BELOW_SHOULDER}
-    for n in out["n_steps"]:
+    rows = []
+    for n in counts:
         first = done[(n, 0)]
-        out["advance_cm"].append(first["advance_cm"])
-        out["drift_cm"].append(first["drift_cm"])
-        out["fell"].append(first["fell"])
         flat = [p for i in range(2) if (n, i) in done for p in done[(n, i)]["palms"]]
-        out["palm_rel_initial_shoulder_cm"].append([flat[k * L:(k + 1) * L] for k in range(len(targets))])
-    return out
+        rows.append({"n_steps": n, "advance_cm": first["advance_cm"], "drift_cm": first["drift_cm"],
+                     "fell": first["fell"], "palms": [flat[k * L:(k + 1) * L] for k in range(len(targets))]})
+    return rows
+
+
+def walk_then_reach_table(rows: list[dict], step_length_cm: float, targets_cm, lateral_cm=(0.0,)) -> dict:
+    """The walk-then-reach table (see :func:`measure_walk_then_reach`) of its rows for 0, 1, ...
+    steps, in order."""
+    targets, laterals = _check_grid(targets_cm, lateral_cm)
+    if [r["n_steps"] for r in rows] != list(range(len(rows))):
+        raise ValueError(f"rows for step counts {[r['n_steps'] for r in rows]}: give the rows for 0, 1, ... steps")
+    return {"n_steps": [r["n_steps"] for r in rows], "targets_cm": targets, "lateral_cm": laterals,
+            "commanded_step_cm": float(step_length_cm), "advance_cm": [r["advance_cm"] for r in rows],
+            "drift_cm": [r["drift_cm"] for r in rows], "fell": [r["fell"] for r in rows],
+            "palm_rel_initial_shoulder_cm": [r["palms"] for r in rows],
+            "ball_below_shoulder_cm": 100 * BALL_BELOW_SHOULDER}
 
 
 def execute_commands(step_length_cm: float, commands, progress: bool = False,

@@ -173,18 +173,35 @@ def walk_then_reach(step_length_cm: float, n_steps_max: int, targets_cm, cache_d
                     lateral_points: int = command_outcomes.LATERAL_GRID_POINTS) -> dict:
     """The free robot's walk-then-reach table (:func:`.command_outcomes.measure_walk_then_reach`)
     on the lateral grid spanning the presentations' sideways jitter (``lateral_jitter_cm``, the
-    run's ``presentation_jitter_cm``: one body for training and test), cached."""
-    from ..cache import cached_json
+    run's ``presentation_jitter_cm``: one body for training and test).
 
+    Cached row by row (one entry per step count, :func:`walk_then_reach_row_key`), the rows not
+    cached measured together: tables that differ only in the step length share their standing row,
+    and a table with more step counts reuses the rows of one with fewer."""
+    from ..cache import cached_json_many
+
+    if n_steps_max < 0:
+        raise ValueError(f"n_steps_max = {n_steps_max}: give a step count >= 0")
     targets = [float(t) for t in targets_cm]
     grid = command_outcomes.lateral_grid(lateral_jitter_cm, lateral_points)
+    counts = list(range(int(n_steps_max) + 1))
 
-    def compute():
-        table = command_outcomes.measure_walk_then_reach(n_steps_max, step_length_cm, targets, grid, progress)
-        return {**table, "lateral_jitter_cm": float(lateral_jitter_cm)}
+    def compute(missing):
+        return command_outcomes.measure_walk_then_reach_rows([counts[i] for i in missing], step_length_cm,
+                                                             targets, grid, progress)
 
-    return cached_json("walk-then-reach", [float(step_length_cm), int(n_steps_max), targets, grid],
-                       compute, cache_dir)
+    rows = cached_json_many("walk-then-reach-row",
+                            [walk_then_reach_row_key(step_length_cm, n, targets, grid) for n in counts],
+                            compute, cache_dir)
+    table = command_outcomes.walk_then_reach_table(rows, step_length_cm, targets, grid)
+    return {**table, "lateral_jitter_cm": float(lateral_jitter_cm)}
+
+
+def walk_then_reach_row_key(step_length_cm: float, n_steps: int, targets_cm, grid) -> list:
+    """The key parts of one row of the walk-then-reach table: the step length (``None`` for the
+    standing row, which takes no step), the step count, the reach targets and the lateral grid."""
+    step = float(step_length_cm) if n_steps > 0 else None
+    return [step, int(n_steps), [float(t) for t in targets_cm], [float(y) for y in grid]]
 
 
 def _body_has_lateral_axis() -> bool:
