@@ -178,3 +178,37 @@ def cached_json_many(kind: str, key_parts_list, compute_many: Callable[[list], l
         for i, v in zip(missing, values):
             out[i] = _store(slots[i][0], kind, slots[i][1], v)
     return out
+
+
+def share_robot_entries(source_dir, target_dir) -> int:
+    """Copy the robot measurements cached in ``source_dir`` into ``target_dir`` (e.g. a test
+    session's measurements into the book's cache of the same clone), and return how many.
+
+    Only entries that are sound (schema, kind, checksum) and keyed by *this* checkout's robot code
+    version (:func:`code_version`) are copied, never over an existing entry: a copied entry is
+    found only under the key it was computed for, so sharing it is the same as computing it."""
+    source_dir, target_dir = Path(source_dir), Path(target_dir)
+    n = 0
+    for kind in sorted(ROBOT_KINDS):
+        version = code_version(kind)
+        for path in sorted((source_dir / kind).glob("*.json")):
+            target = target_dir / kind / path.name
+            if target.exists():
+                continue
+            try:
+                entry = json.loads(path.read_text())
+            except (OSError, ValueError):
+                continue
+            if not (isinstance(entry, dict) and entry.get("schema") == ENTRY_SCHEMA and entry.get("kind") == kind
+                    and isinstance(entry.get("key_parts"), list) and len(entry["key_parts"]) == 2
+                    and entry["key_parts"][1] == version and entry.get("sha256") == _checksum(entry.get("value"))):
+                continue
+            from .io import content_hash
+
+            if content_hash(kind, entry["key_parts"]) != path.stem:
+                continue  # not where its key puts it
+            from .io import atomic_write_bytes
+
+            atomic_write_bytes(target, path.read_bytes())
+            n += 1
+    return n

@@ -19,5 +19,15 @@ def cache_dir(tmp_path, monkeypatch):
 @pytest.fixture(scope="session")
 def robot_cache(tmp_path_factory):
     """One cache for the command-line tests of a session: the simulated robot's measurements (the
-    walk-then-reach table takes minutes) are made once and shared; never the book's cache."""
-    return tmp_path_factory.mktemp("robot-cache")
+    walk-then-reach table takes minutes) are made once and shared; never the book's cache.
+
+    With ``REPLICATION_SHARE_ROBOT_CACHE=DIR`` (``tools/test.sh``: the book's cache, built next),
+    the session's robot measurements are copied there at the end: each entry keyed by this
+    checkout's robot code version, never over an existing one (:func:`replication.cache.share_robot_entries`)."""
+    d = tmp_path_factory.mktemp("robot-cache")
+    yield d
+    target = os.environ.get("REPLICATION_SHARE_ROBOT_CACHE")
+    if target:
+        from replication.cache import share_robot_entries
+
+        share_robot_entries(d, target)

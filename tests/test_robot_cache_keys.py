@@ -174,3 +174,25 @@ def test_the_robot_measurements_run_no_package_code_outside_their_code_version(m
     assert seen <= set(cache.ROBOT_EXTERNAL_FUNCTIONS), sorted(seen - set(cache.ROBOT_EXTERNAL_FUNCTIONS))
     assert seen, "the tracer saw no call outside replication/robot/ (the URDF is written by io)"
 
+
+
+def test_sharing_copies_only_sound_robot_entries_of_this_code_version(tmp_path, monkeypatch):
+    src, dst = tmp_path / "tests", tmp_path / "book"
+    assert _count("walk-then-reach-row", ["mine"], src) == 1
+    assert _count("results", ["trained"], src) == 1  # not a robot measurement: never shared
+    with monkeypatch.context() as m:
+        m.setattr(cache, "_robot_code_version_here", lambda: "another robot source")
+        assert _count("walk-then-reach-row", ["stale"], src) == 1
+    assert _count("presentations", ["corrupt"], src) == 1
+    (corrupt,) = (src / "presentations").glob("*.json")
+    corrupt.write_text(corrupt.read_text().replace('"v": 1.0', '"v": 2.0'))
+    assert _count("robot-trials", ["existing"], src) == 1
+    cache.cached_json("robot-trials", ["existing"], lambda: {"v": 3.0}, dst)  # another value: kept
+    (existing,) = (dst / "robot-trials").glob("*.json")
+    before = existing.read_bytes()
+    assert cache.share_robot_entries(src, dst) == 1
+    assert _count("walk-then-reach-row", ["mine"], dst) == 0  # found where its key puts it
+    assert existing.read_bytes() == before
+    assert not (dst / "results").exists() and not (dst / "presentations").exists()
+    assert len(list((dst / "walk-then-reach-row").glob("*.json"))) == 1
+    assert cache.share_robot_entries(src, dst) == 0

@@ -7,7 +7,8 @@ bash tools/setup-env.sh
 export PYTHONHASHSEED=0 MPLBACKEND=Agg
 start=$(date +%s)
 echo "== 1/3 pytest (package, CLI, notebooks' contracts)"
-.venv/bin/python -m pytest -m "not browser and not book" -q --durations=12
+# The tests' robot measurements (keyed by the robot's code version) go on to the book's cache.
+REPLICATION_SHARE_ROBOT_CACHE="${REPLICATION_CACHE:-$PWD/.cache}" .venv/bin/python -m pytest -m "not browser and not book" -q --durations=12
 echo "== 2/3 strict executed book build"
 bash tools/book.sh
 echo "== 3/3 the built book in a real browser"
