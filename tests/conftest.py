@@ -23,7 +23,8 @@ def robot_cache(tmp_path_factory):
 
     With ``REPLICATION_SHARE_ROBOT_CACHE=DIR`` (``tools/test.sh``: the book's cache, built next),
     the session's robot measurements are copied there at the end: each entry keyed by this
-    checkout's robot code version, never over an existing one (:func:`replication.cache.share_robot_entries`)."""
+    checkout's robot code version, never over an existing one (:func:`replication.cache.share_robot_entries`).
+    So only real measurements may go in here: a test that fakes or corrupts one uses ``cache_dir``."""
     d = tmp_path_factory.mktemp("robot-cache")
     yield d
     target = os.environ.get("REPLICATION_SHARE_ROBOT_CACHE")

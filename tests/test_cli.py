@@ -33,7 +33,10 @@ def test_help_documents_the_figure_ids():
 
 def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path, robot_cache):
     """Run a: the session's cache (warm or not); run b: a fresh cache holding only a copy of the
-    walk-then-reach table (minutes of PyBullet).  Their outputs must be byte-identical."""
+    walk-then-reach table (minutes of PyBullet).  Their outputs must be byte-identical.  Two seeds
+    (the fewest the command takes): whether a fresh run reproduces a cached one byte for byte does
+    not depend on how many seeds are trained, and every seed's walking-enabled commands are
+    executed in PyBullet."""
     import json
     import os
 
@@ -46,7 +49,7 @@ def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path, robot_c
             shutil.copytree(robot_cache / "walk-then-reach-row", caches["b"] / "walk-then-reach-row")
         env = {**os.environ, "REPLICATION_CACHE": str(caches[name]), "MPLBACKEND": "Agg"}
         out = tmp_path / f"out-{name}"
-        r = _run(["reproduce", "--quick", "--no-progress", "--out", str(out)], env=env, timeout=900)
+        r = _run(["reproduce", "--quick", "--seeds", "2", "--no-progress", "--out", str(out)], env=env, timeout=900)
         assert r.returncode == 0, r.stderr[-2000:]
         outs.append(out)
     a, b = outs
@@ -60,7 +63,7 @@ def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path, robot_c
     assert m["outputs"]["fig4a.png"]["command"] == "python -m replication figure fig4a"
     assert len(m["outputs"]["fig4a.png"]["sha256"]) == 64
     env = {**os.environ, "REPLICATION_CACHE": str(caches["a"]), "MPLBACKEND": "Agg"}
-    r = _run(["reproduce", "--quick", "--no-progress", "--out", str(a)], env=env, timeout=600)
+    r = _run(["reproduce", "--quick", "--seeds", "2", "--no-progress", "--out", str(a)], env=env, timeout=600)
     assert r.returncode == 0 and "wrote 0," in r.stdout
 
 

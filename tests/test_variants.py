@@ -45,8 +45,9 @@ def test_a_wrong_field_or_value_exits_2_with_the_config_message(tmp_path, args):
 
 
 def test_results_with_an_override_record_it(tmp_path, shared_cache):
-    r = _run(["results", "--quick", "--no-progress", "--set", "reach.hidden_units=5", "--out", str(tmp_path)],
-             shared_cache)
+    # two seeds: that the override is recorded does not depend on how many seeds are trained
+    r = _run(["results", "--quick", "--seeds", "2", "--no-progress", "--set", "reach.hidden_units=5",
+              "--out", str(tmp_path)], shared_cache)
     assert r.returncode == 0, r.stderr
     res = json.loads((tmp_path / "results.json").read_text())
     assert res["meta"]["config"]["reach"]["hidden_units"] == 5
