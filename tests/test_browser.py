@@ -71,7 +71,7 @@ f.onload = async () => {
   const uncaptioned = tables.filter(t => { const c = t.querySelector("caption");
       return !c || !c.textContent.trim(); }).map(t => (t.textContent || "").trim().slice(0, 60));
   const badAlt = [...col.querySelectorAll("img")].filter(i => { const a = (i.getAttribute("alt") || "").trim();
-      return !a || /[\\/]|\.(png|jpe?g|svg|gif)$/i.test(a); })
+      return !a || /[\\/]|\\.(png|jpe?g|svg|gif)$/i.test(a); })
     .map(i => (i.getAttribute("src") || "").slice(0, 60) + " alt=" + JSON.stringify(i.getAttribute("alt")));
   // a figure's ink touching the edge of its image: text or lines clipped by the canvas
   const clipped = [];
