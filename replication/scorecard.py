@@ -368,42 +368,65 @@ def _no_nan(x):
     return x
 
 
-def border_table(results: dict, robot_data: dict, margins_row: dict, paper_border_cm: float,
-                 infant_boundary_cm: float) -> list[dict]:
-    """Every border figure the book shows, side by side, each with what it measures and where it
-    comes from -- so that 21.7, 21.9, 22.7 and 137.6 cm are not mistaken for one number.
+def borders(results: dict, robot_data: dict, margins_row: dict, paper_border_cm: float,
+            infant_boundary_cm: float) -> dict[str, dict]:
+    """Every border figure the book shows, keyed by name, each with what it measures and where it
+    comes from -- the one source every page reads a border from, so that 21.7, 21.9, 22.7, 22.8
+    and 137.6 cm are not mistaken for one number.
 
     ``margins_row`` is the ball height's row of :func:`replication.robot.margins.reach_margins`;
     ``paper_border_cm`` is the paper's stated value (a claim, not a result);
     ``infant_boundary_cm`` the reconstruction's assumed infant border (an OPEN parameter).
+    Keys: ``paper``, ``arm_palm``, ``arm_success`` (fixed base, kinematic best pose, by bisection),
+    ``training_success`` (the training body's measured reach commands), ``exp1_true``,
+    ``exp1_resolution``, ``exp2_blocked``, ``infants``.
     """
     e1, e2 = results["exp1"], results["exp2_walking_blocked"]
     modal = border_claim(results)["value"]["modal border unit (true cm)"]  # as the scorecard shows it
     hi_range = results["meta"]["config"]["coding"]["high_cm"]
     e2_mean = float(e2["border_true_cm"]["mean"])
+    body = results["meta"].get("body", {})
 
     def row(what, value, measures, source):
         return {"border": what, "value (cm)": value, "what it measures": measures, "source": source}
 
-    return [
-        row("paper: border of reachable space", f"≈ {paper_border_cm:g}", "the paper's statement",
-            "paper §3, §4.2 (a claim, not a result)"),
-        row("arm: farthest palm along the ball line", round(float(robot_data["reach_border_cm"]), 2),
-            "how far ahead of the shoulder the palm gets (geometry)", "simulated NAO, border probes"),
-        row("arm: success border (1 cm rule)", round(float(margins_row["success_border_cm"]), 2),
-            "farthest ball reached within 1 cm", "simulated NAO, bisection (robot chapter)"),
-        row("Exp. 1: learned border, true distance (mean of seeds)",
-            round(float(e1["border_true_cm"]["mean"]), 2),
-            "where max-Q crosses the threshold, interpolated", "model, results.json exp1.border_true_cm"),
-        row("Exp. 1: learned border at the model's resolution",
-            f"{modal[0]:.2f}–{modal[1]:.2f}" if modal else "—",
-            "the farthest input unit predicted reachable (its receptive field), the seeds' modal unit",
-            "model, exp1.border_at_resolution (the scorecard's rule)"),
-        row("Exp. 2 (walking blocked): learned border", round(e2_mean, 2),
-            "as for Exp. 1" + (f"; at the range's end ({hi_range:g} cm): everything is reachable"
-                               if e2_mean >= 0.95 * hi_range else ""),
-            "model, exp2_walking_blocked.border_true_cm"),
-        row("infants: assumed reachable border", f"{infant_boundary_cm:g}",
-            "the reconstruction's border for a seated infant (leaning allowed)",
-            "OPEN parameter of the reconstruction (not the authors' data)"),
-    ]
+    out = {
+        "paper": row("paper: border of reachable space", f"≈ {paper_border_cm:g}", "the paper's statement",
+                     "paper §3, §4.2 (a claim, not a result)"),
+        "arm_palm": row("arm: farthest palm along the ball line", round(float(robot_data["reach_border_cm"]), 2),
+                        "how far ahead of the shoulder the palm gets (geometry)", "simulated NAO, border probes"),
+        "arm_success": row("arm: success border, fixed base (1 cm rule)",
+                           round(float(margins_row["success_border_cm"]), 2),
+                           "farthest ball at Exp. 1's height the best arm pose reaches within 1 cm "
+                           "(kinematic reach, bisection to 0.01 cm)",
+                           "simulated NAO, robot.margins.reach_margins (robot chapter)"),
+    }
+    if "success_border_cm" in body:
+        out["training_success"] = row(
+            "training body: success border (1 cm rule)", round(float(body["success_border_cm"]), 2),
+            "farthest ball, standing, that one of the measured reach commands the networks can issue "
+            "hits within 1 cm (0.01 cm grid); the border the training reward and the steps needed use",
+            "simulated NAO's walk-then-reach table, results.json meta.body.success_border_cm")
+    out.update({
+        "exp1_true": row("Exp. 1: learned border, true distance (mean of seeds)",
+                         round(float(e1["border_true_cm"]["mean"]), 2),
+                         "where max-Q crosses the threshold, interpolated", "model, results.json exp1.border_true_cm"),
+        "exp1_resolution": row("Exp. 1: learned border at the model's resolution",
+                               f"{modal[0]:.2f}–{modal[1]:.2f}" if modal else "—",
+                               "the farthest input unit predicted reachable (its receptive field), the seeds' modal unit",
+                               "model, exp1.border_at_resolution (the scorecard's rule)"),
+        "exp2_blocked": row("Exp. 2 (walking blocked): learned border", round(e2_mean, 2),
+                            "as for Exp. 1" + (f"; at the range's end ({hi_range:g} cm): everything is reachable"
+                                               if e2_mean >= 0.95 * hi_range else ""),
+                            "model, exp2_walking_blocked.border_true_cm"),
+        "infants": row("infants: assumed reachable border", f"{infant_boundary_cm:g}",
+                       "the reconstruction's border for a seated infant (leaning allowed)",
+                       "OPEN parameter of the reconstruction (not the authors' data)"),
+    })
+    return out
+
+
+def border_table(results: dict, robot_data: dict, margins_row: dict, paper_border_cm: float,
+                 infant_boundary_cm: float) -> list[dict]:
+    """The rows of :func:`borders`, in order: the book's table of every border figure."""
+    return list(borders(results, robot_data, margins_row, paper_border_cm, infant_boundary_cm).values())

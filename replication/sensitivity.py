@@ -148,3 +148,44 @@ def readings_table(table: dict, choices=EXP2_READINGS):
         row["walking enabled"] = r["verdicts"]["exp2_walking_enabled"]
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _count(n: int, one: str, many: str) -> str:
+    return f"{n} {one if n == 1 else many}"
+
+
+def summary_sentence(table: dict, claims=None) -> str:
+    """One computed sentence on the sensitivity runs ``table`` (the rows :func:`sensitivity`
+    returns), for the pages that point to the full presentation instead of repeating it: how many
+    one-at-a-time changes were rerun, how many move a verdict of ``claims`` (default: every claim),
+    and which of those claims no change moves. Worded by value (no "0 of ...")."""
+    claims = list(table["claims"] if claims is None else claims)
+    labels = table.get("claim_labels", CLAIM_LABELS)
+    moved = moved_verdicts(table)
+    changes = table["rows"][1:]
+    base = table["rows"][0]["verdicts"]
+    movers = [r for r in changes if any(r["verdicts"][c] != base[c] for c in claims)]
+    steady = [labels.get(c, c) for c in claims if not moved[c]]
+    head = f"Of {_count(len(changes), 'one-at-a-time change', 'one-at-a-time changes')} of an open choice, "
+    if not movers:
+        head += "none moves a verdict" + ("" if claims == list(table["claims"]) else " of these claims")
+    elif len(movers) == len(changes):
+        head += "every one moves at least one verdict"
+    else:
+        head += f"{len(movers)} move{'s' if len(movers) == 1 else ''} at least one verdict"
+    if movers and steady:
+        head += "; " + (steady[0] if len(steady) == 1 else ", ".join(steady[:-1]) + " and " + steady[-1]) + \
+                (" holds" if len(steady) == 1 else " hold") + " under every change"
+    elif movers:
+        head += "; no claim holds under every change"
+    return head
+
+
+def border_range_sentence(table: dict) -> str:
+    """The Exp. 1 border (true distance, rounded to 0.1 cm as in the full sensitivity table) over the
+    sensitivity runs: its range and the defaults' value, as one sentence."""
+    b = [round(float(r["exp1_border_true_cm"]), 1) for r in table["rows"]]
+    if min(b) == max(b):
+        return f"the Exp. 1 border (true distance) is {b[0]:.1f} cm under every choice"
+    return (f"the Exp. 1 border (true distance) ranges from {min(b):.1f} to {max(b):.1f} cm over the "
+            f"choices (defaults: {b[0]:.1f} cm)")

@@ -282,11 +282,47 @@ def test_the_border_table_lists_every_border_with_its_source():
                     "border_at_resolution": {"low_true_cm": [21.3, 21.3, None], "high_true_cm": [23.4, 23.4, None],
                                              "unit_index": [4, 4, -1]}},
            "exp2_walking_blocked": {"border_true_cm": {"mean": 140.0}},
-           "meta": {"config": {"coding": {"high_cm": 142.0}}}}
+           "meta": {"config": {"coding": {"high_cm": 142.0}}, "body": {"success_border_cm": 22.84}}}
     res["exp1"]["border_at_resolution"]["low_true_cm"][2] = float("nan")
     res["exp1"]["border_at_resolution"]["high_true_cm"][2] = float("nan")
     rows = border_table(res, {"reach_border_cm": 21.9}, {"success_border_cm": 22.69}, 21.0, 42.0)
     values = [r["value (cm)"] for r in rows]
-    assert values == ["≈ 21", 21.9, 22.69, 22.7, "21.30–23.40", 140.0, "42"]
-    assert "everything is reachable" in rows[5]["what it measures"]
-    assert "claim, not a result" in rows[0]["source"] and "OPEN" in rows[6]["source"]
+    assert values == ["≈ 21", 21.9, 22.69, 22.84, 22.7, "21.30–23.40", 140.0, "42"]
+    assert "everything is reachable" in rows[6]["what it measures"]
+    assert "claim, not a result" in rows[0]["source"] and "OPEN" in rows[7]["source"]
+
+
+def test_each_page_reads_its_border_by_name_and_the_two_success_borders_are_told_apart():
+    from replication.scorecard import borders
+
+    res = {"exp1": {"border_true_cm": {"mean": 22.7},
+                    "border_at_resolution": {"low_true_cm": [21.3], "high_true_cm": [23.4], "unit_index": [4]}},
+           "exp2_walking_blocked": {"border_true_cm": {"mean": 30.0}},
+           "meta": {"config": {"coding": {"high_cm": 142.0}}, "body": {"success_border_cm": 22.84}}}
+    b = borders(res, {"reach_border_cm": 21.9}, {"success_border_cm": 22.69}, 21.0, 42.0)
+    assert b["arm_success"]["value (cm)"] == 22.69 and b["training_success"]["value (cm)"] == 22.84
+    assert "kinematic" in b["arm_success"]["what it measures"]
+    assert "measured reach commands" in b["training_success"]["what it measures"]
+    assert b["arm_success"]["border"] != b["training_success"]["border"]
+
+
+def test_the_sensitivity_summary_sentence_is_worded_by_value():
+    from replication.sensitivity import border_range_sentence, summary_sentence
+
+    def table(*verdicts, borders=None):
+        rows = [{"choice": "defaults" if i == 0 else "H", "value": "-" if i == 0 else i,
+                 "verdicts": {"a": va, "b": vb}, "exp1_border_true_cm": (borders or [22.04] * len(verdicts))[i]}
+                for i, (va, vb) in enumerate(verdicts)]
+        return {"claims": ["a", "b"], "claim_labels": {"a": "A", "b": "B"}, "rows": rows}
+
+    ok = ("replicated", "replicated")
+    assert summary_sentence(table(ok, ok, ok)) == "Of 2 one-at-a-time changes of an open choice, none moves a verdict"
+    s = summary_sentence(table(ok, ("partially", "replicated"), ok))
+    assert s == "Of 2 one-at-a-time changes of an open choice, 1 moves at least one verdict; B holds under every change"
+    s = summary_sentence(table(ok, ("partially", "replicated"), ("replicated", "partially")))
+    assert s.endswith("every one moves at least one verdict; no claim holds under every change")
+    assert summary_sentence(table(ok, ("partially", "replicated")), claims=["b"]).endswith(
+        "none moves a verdict of these claims")
+    assert border_range_sentence(table(ok, ok)) == "the Exp. 1 border (true distance) is 22.0 cm under every choice"
+    assert border_range_sentence(table(ok, ok, ok, borders=[22.04, 21.96, 23.1])) == (
+        "the Exp. 1 border (true distance) ranges from 22.0 to 23.1 cm over the choices (defaults: 22.0 cm)")
