@@ -205,29 +205,58 @@ def fig_q_map(cfg: ReplicationConfig, condition: dict, threshold: float):
 
 
 # --- robot --------------------------------------------------------------------------------
+#: The outside view's field of view and clip planes, as :meth:`replication.robot.sim.World.external_image`
+#: renders it (a test checks the projection against the rendered ball).
+_EXTERNAL_FOV_DEG, _EXTERNAL_NEAR_M, _EXTERNAL_FAR_M = 40, 0.01, 10
+
+
+def external_pixel(world, point, target, distance, yaw, pitch, width, height) -> tuple[float, float]:
+    """Where the world point ``point`` (m) lands, as (column, row) pixels, in the image
+    ``world.external_image(target, distance, yaw, pitch, width, height)`` renders."""
+    p = world.p
+    view = np.array(p.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0, 2)).reshape(4, 4).T
+    proj = np.array(p.computeProjectionMatrixFOV(fov=_EXTERNAL_FOV_DEG, aspect=width / height,
+                                                 nearVal=_EXTERNAL_NEAR_M, farVal=_EXTERNAL_FAR_M)).reshape(4, 4).T
+    clip = proj @ view @ np.r_[np.asarray(point, float), 1.0]
+    ndc = clip[:3] / clip[3]
+    return float((ndc[0] + 1) / 2 * width), float((1 - ndc[1]) / 2 * height)
+
+
 def fig_robot_views(distances_cm=(13, 15, 21, 23, 26)):
-    """The robot and the ball at each test distance, from outside and from its own camera."""
+    """The robot and the ball at each test distance, from the side (one fixed camera, so the ball
+    moves away across the panels, with the shoulder marked and the distance drawn from it) and from
+    its own camera."""
     from .robot import perception
     from .robot.sim import World
 
     n = len(distances_cm)
     fig, axes = plt.subplots(2, n, figsize=(min(8.0, 2.2 * n), 4.4))
+    size = 320
     with World(fixed_base=True) as w:
+        sh = w.shoulder_position("L")
+        view = dict(target=sh + np.array([0.13, 0, -0.07]), distance=0.5, yaw=0, pitch=-5, width=size, height=size)
         for i, d in enumerate(distances_cm):
-            w.place_ball(d / 100)
+            ball = w.place_ball(d / 100)
             est = perception.estimate_depth(w)
             rgb, _ = w.camera_image(est.camera, *perception.IMAGE_SIZE)
-            sh = w.shoulder_position("L")
-            ext = w.external_image(sh + np.array([0.13, 0, -0.07]), distance=0.5, yaw=0, pitch=-5,
-                                   width=320, height=320)
+            ext = w.external_image(**view)
             axes[0, i].imshow(ext)
-            axes[0, i].set_title(f"ball at {d} cm", fontsize=10)
+            (sx, sy), (bx, by) = (external_pixel(w, q, **view) for q in (sh, ball.position))
+            axes[0, i].axvline(sx, color="k", ls="--", lw=0.8)
+            axes[0, i].annotate("", xy=(bx, by), xytext=(sx, by),
+                                arrowprops=dict(arrowstyle="<->", color="k", lw=1, shrinkA=0, shrinkB=0))
+            axes[0, i].text((sx + bx) / 2, by + 0.09 * size, f"{d:g} cm", ha="center", va="top", fontsize=9,
+                            bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.85))
+            axes[0, i].set_xlim(0, size)
+            axes[0, i].set_ylim(size, 0)
+            axes[0, i].set_title(f"ball at {d:g} cm", fontsize=10)
             axes[1, i].imshow(rgb)
             cam = "top" if est.camera == "CameraTop" else "bottom"
             axes[1, i].set_title(f"{cam} camera\nestimate {est.estimate_cm:.1f} cm", fontsize=10)
             for ax in axes[:, i]:
                 ax.set_xticks([])
                 ax.set_yticks([])
+    axes[0, 0].text(sx + 4, 0.06 * size, "shoulder", ha="left", va="top", fontsize=8)
     fig.tight_layout()
     return fig
 
@@ -276,29 +305,43 @@ def fig_reach_envelope(robot_data: dict):
     return fig
 
 
-def fig_walking_strip(n_steps: int = 2, frames: int = 6):
-    """Snapshots of the simulated gait (physics, free base), taken between gait phases."""
+def fig_walking_strip(n_steps: int = 2, frames: int | None = None):
+    """Snapshots of the simulated gait (physics, free base) from one fixed side camera: the start,
+    then during and after each step (``frames`` evenly spaced phases instead, if given). Each
+    panel marks where the torso is (solid) and, once it has moved, where it started (dashed), and
+    says how far it has advanced."""
     from .robot import walk as walk_mod
     from .robot.sim import World
 
-    per = max(1, walk_mod.n_phases(n_steps) // (frames - 1))
-    shots = []
+    total = walk_mod.n_phases(n_steps)
+    per_step = walk_mod.n_phases(1)
+    if frames is None:
+        at = [0] + [per_step * s + d for s in range(n_steps) for d in (per_step // 2, per_step)]
+        names = ["start"] + [f"{when} step {s + 1}" for s in range(n_steps) for when in ("during", "after")]
+    else:
+        at = sorted({int(round(k)) for k in np.linspace(0, total, frames)})
+        names = [f"{k / per_step:.2g} of {n_steps} steps" for k in at]
+    view = dict(target=np.array([0.05, 0.0, 0.25]), distance=1.1, yaw=0, pitch=-5, width=240, height=300)
+    shots = {}
 
     def snap(w, k):
-        if k % per == 0 and len(shots) < frames:
-            img = w.external_image(np.array([0.05, 0.0, 0.25]), distance=1.1, yaw=0, pitch=-5,
-                                   width=240, height=300)
-            shots.append((img, w.link_position("torso")[0]))
+        if k in at and k not in shots:
+            torso = np.asarray(w.link_position("torso"), float)
+            shots[k] = (w.external_image(**view), torso, external_pixel(w, torso, **view)[0])
 
-    fig, axes = plt.subplots(1, frames, figsize=(min(8.0, 2 * frames), 3.2))
+    fig, axes = plt.subplots(1, len(at), figsize=(min(8.0, 1.6 * len(at)), 3.0))
     with World(fixed_base=False) as w:
         walk_mod.settle_standing(w)
         walk_mod.walk(w, n_steps, 0.04, on_phase=snap)
-        while len(shots) < frames:
-            snap(w, 0)
-    for ax, (img, x) in zip(axes, shots):
+        snap(w, total)
+    x0, px0 = shots[at[0]][1][0], shots[at[0]][2]
+    for ax, k, name in zip(np.atleast_1d(axes), at, names):
+        img, torso, px = shots[k]
         ax.imshow(img)
-        ax.set_title(f"torso x = {100 * x:.1f} cm", fontsize=10)
+        if abs(px - px0) >= 2:  # a line under the other would be hidden
+            ax.axvline(px0, color="k", ls="--", lw=0.8)
+        ax.axvline(px, color="tab:orange", lw=1.2)
+        ax.set_title(f"{name}\ntorso +{100 * (torso[0] - x0):.1f} cm", fontsize=9)
         ax.set_xticks([])
         ax.set_yticks([])
     fig.tight_layout()

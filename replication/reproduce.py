@@ -36,11 +36,11 @@ FIGURES = {
                  lambda c: figures.fig_q_map(c.cfg, c.results["exp1"], c.results["reach_threshold"])),
     "fig-qmap-exp2": ("Q-value map after walking (Exp. 2)",
                       lambda c: figures.fig_q_map(c.cfg, c.results["exp2_walking_blocked"], c.results["reach_threshold"])),
-    "fig-robot-views": ("The simulated NAO and the ball at the five test distances",
+    "fig-robot-views": ("The simulated NAO and the ball at the five test distances, the distance from the shoulder drawn",
                         lambda c: figures.fig_robot_views(tuple(c.results["distances_cm"]))),
     "fig-depth": ("Familiar-size depth estimate against true distance", lambda c: figures.fig_depth_error(c.robot_data)),
     "fig-envelope": ("Reach envelope around the 21 cm border", lambda c: figures.fig_reach_envelope(c.robot_data)),
-    "fig-walk": ("Walking sequence (physics)", lambda c: figures.fig_walking_strip()),
+    "fig-walk": ("Walking sequence (physics): the torso advancing during and after each step", lambda c: figures.fig_walking_strip()),
     "fig-reach-setup": ("Exp. 1 set-up: reaching for balls at the second, third and fifth test distances",
                         lambda c: figures.fig_reach_snapshots(c.setup_distances((1, 2, 4)))),
     "fig-walk-reach-setup": ("Exp. 2 set-up (scripted: the steps each distance needs), walking, then "

@@ -98,3 +98,40 @@ def test_every_registered_figure_passes_the_layout_check(robot_cache, monkeypatc
         if problems:
             failures[fid] = problems
     assert not failures, failures
+
+
+def test_the_outside_views_projection_lands_on_the_rendered_ball():
+    """The marks drawn on the outside views (shoulder, distance arrow, torso lines) come from
+    figures.external_pixel; checked against where the renderer actually draws the red ball."""
+    import numpy as np
+
+    from replication.robot.sim import World
+
+    with World(fixed_base=True) as w:
+        sh = w.shoulder_position("L")
+        view = dict(target=sh + np.array([0.13, 0, -0.07]), distance=0.5, yaw=0, pitch=-5, width=320, height=320)
+        seen = []
+        for d in (13, 26):
+            ball = w.place_ball(d / 100)
+            img = w.external_image(**view).astype(int)
+            red = (img[:, :, 0] > 100) & (img[:, :, 1] < 60) & (img[:, :, 2] < 60)
+            rows, cols = np.nonzero(red)
+            col, row = figures.external_pixel(w, ball.position, **view)
+            # the ball's centre is inside the red pixels' box (the lit top is redder than its shaded side)
+            assert cols.min() < col < cols.max() and rows.min() < row < rows.max(), (d, col, row)
+            seen.append((col, 0.5 * (cols.min() + cols.max())))
+        # and the 13 cm of ball travel project to the distance the rendered ball moved
+        assert abs((seen[1][0] - seen[0][0]) - (seen[1][1] - seen[0][1])) < 4, seen
+
+
+@pytest.mark.parametrize("kw", [{}, {"n_steps": 1}, {"frames": 6}])
+def test_the_walking_strip_marks_the_torso_advancing(kw):
+    fig = figures.fig_walking_strip(**kw)
+    titles = [ax.get_title() for ax in fig.axes]
+    advanced = [float(t.split("torso +")[1].split(" cm")[0]) for t in titles]
+    problems = figcheck.layout_problems(fig)
+    _close(fig)
+    assert problems == []
+    assert advanced[0] == 0.0 and advanced[-1] > 0.5 * 4.0 * kw.get("n_steps", 2), titles
+    if "frames" not in kw:
+        assert titles[0].startswith("start") and titles[-1].startswith(f"after step {kw.get('n_steps', 2)}")
