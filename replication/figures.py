@@ -407,6 +407,44 @@ def fig4b(results: dict):
     return fig
 
 
+def fig_key(results: dict, infant_x=None, infant_y=None, infant_label: str = ""):
+    """The landing page's key figure: paper Fig. 4a and 4b reproduced side by side, compact --
+    Exp. 1 (before walking) with the reconstructed infant curve and the rule's bands for the
+    paper's near/far pattern; Exp. 2 (walking blocked) beside Exp. 1 with the band for the paper's
+    claim that the far distances are then reached. Means over seeds with their 95 % intervals."""
+    from .scorecard import DECISION_LEVEL, HIGH_RATE, LOW_RATE, roles
+
+    d = np.asarray(results["distances_cm"])
+    n = len(results["meta"]["seeds"])
+    fig, axes = plt.subplots(1, 2, figsize=(8, 4.4), sharey=True)
+    ax = axes[0]
+    _rule_bands(ax, d, roles(results), HIGH_RATE, LOW_RATE, width=1.2)
+    _band(ax, d, results["exp1"]["reach_percent"], ROBOT_C, f"robot ({n} seeds)")
+    if infant_x is not None:
+        ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=_title_lines(infant_label.replace(" (", "\n("), 40))
+    ax.set_title("Exp. 1, before walking\n(paper Fig. 4a)", fontsize=10)
+    ax = axes[1]
+    first = True
+    for xi, r in zip(d, roles(results)):
+        if r == "far":
+            ax.add_patch(matplotlib.patches.Rectangle((xi - 0.6, DECISION_LEVEL), 1.2, 100 - DECISION_LEVEL,
+                                                      color=OKABE_ITO[6], alpha=0.3, lw=0, zorder=0,
+                                                      label=f"paper: far reached (> {DECISION_LEVEL:g} %)"
+                                                      if first else None))
+            first = False
+    _band(ax, d, results["exp1"]["reach_percent"], ROBOT_C, "Exp. 1")
+    _band(ax, d, results["exp2_walking_blocked"]["reach_percent"], EXP2_C, "Exp. 2, walking blocked")
+    ax.set_title("Exp. 2, after learning to walk\n(paper Fig. 4b)", fontsize=10)
+    for ax in axes:
+        ax.set_xticks(d, [f"{x:g}" for x in d])
+        ax.set_xlabel("distance ahead of the shoulder (cm)")
+        ax.set_ylim(-3, 103)
+        ax.legend(frameon=False, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=1)
+    axes[0].set_ylabel("% reach attempts")
+    fig.tight_layout()
+    return fig
+
+
 def fig_walking_enabled(results: dict):
     """Walking enabled, per distance: success at both tolerances (each presentation executed in
     the simulator), what the training body predicts, the resolution bound and the reach error

@@ -26,6 +26,11 @@ def _fig4a(ctx):
     return figures.fig4a(ctx.results, x, y, label)
 
 
+def _fig_key(ctx):
+    x, y, label = ctx.infant_curve_on_robot_scale()
+    return figures.fig_key(ctx.results, x, y, label)
+
+
 FIGURES = {
     "fig1": ("Paper Fig. 1 (re-drawn, reconstructed data): far reaching by walking group", lambda c: figures.fig1_far_reach_by_walking_group(c.study2)),
     "fig-age": ("Study 1: 9- vs 12-month reach rate by distance", lambda c: figures.fig_infant_age_curves(c.study1)),
@@ -48,6 +53,8 @@ FIGURES = {
                              lambda c: figures.fig_reach_snapshots(
                                  c.setup_distances((2, 3, 4)), walk_steps=c.steps_needed_at(c.setup_distances((2, 3, 4))))),
     "fig4a": ("Paper Fig. 4a (reproduced): Exp. 1 reach attempts per distance", _fig4a),
+    "fig-key": ("Key result: Exp. 1 reach attempts per distance beside the infants' (paper Fig. 4a), and Exp. 2 "
+                "with walking blocked beside Exp. 1 (paper Fig. 4b)", _fig_key),
     "fig4b": ("Paper Fig. 4b (reproduced): Exp. 2 (walking blocked) beside Exp. 1", lambda c: figures.fig4b(c.results)),
     "fig-walking-enabled": ("Exp. 2 with walking enabled: success and reach error",
                             lambda c: figures.fig_walking_enabled(c.results)),

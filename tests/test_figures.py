@@ -135,3 +135,22 @@ def test_the_walking_strip_marks_the_torso_advancing(kw):
     assert advanced[0] == 0.0 and advanced[-1] > 0.5 * 4.0 * kw.get("n_steps", 2), titles
     if "frames" not in kw:
         assert titles[0].startswith("start") and titles[-1].startswith(f"after step {kw.get('n_steps', 2)}")
+
+
+def test_the_key_figure_draws_both_reproductions_with_the_claims_bands():
+    def summ(m):
+        return {"mean": m, "ci95_low": [max(0, v - 10) for v in m], "ci95_high": [min(100, v + 10) for v in m]}
+
+    res = {"distances_cm": [13, 15, 21, 23, 26], "meta": {"seeds": list(range(20))},
+           "exp1": {"reach_percent": summ([95, 90, 85, 10, 5])},
+           "exp2_walking_blocked": {"reach_percent": summ([95, 95, 90, 80, 75])}}
+    fig = figures.fig_key(res, [12, 14, 20, 25, 30], [90, 85, 60, 20, 10],
+                          "12-month non-walkers, scaled by reach border (Reconstructed — not the authors' data)")
+    labels = [[t.get_text() for t in ax.get_legend().get_texts()] for ax in fig.axes]
+    titles = [ax.get_title() for ax in fig.axes]
+    problems = figcheck.layout_problems(fig)
+    _close(fig)
+    assert problems == []
+    assert "Fig. 4a" in titles[0] and "Fig. 4b" in titles[1]
+    assert any(lab.startswith("paper's pattern") for lab in labels[0]) and any("Reconstructed" in lab for lab in labels[0])
+    assert any(lab.startswith("paper: far reached") for lab in labels[1])
