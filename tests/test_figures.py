@@ -98,3 +98,59 @@ def test_every_registered_figure_passes_the_layout_check(robot_cache, monkeypatc
         if problems:
             failures[fid] = problems
     assert not failures, failures
+
+
+def test_the_outside_views_projection_lands_on_the_rendered_ball():
+    """The marks drawn on the outside views (shoulder, distance arrow, torso lines) come from
+    figures.external_pixel; checked against where the renderer actually draws the red ball."""
+    import numpy as np
+
+    from replication.robot.sim import World
+
+    with World(fixed_base=True) as w:
+        sh = w.shoulder_position("L")
+        view = dict(target=sh + np.array([0.13, 0, -0.07]), distance=0.5, yaw=0, pitch=-5, width=320, height=320)
+        seen = []
+        for d in (13, 26):
+            ball = w.place_ball(d / 100)
+            img = w.external_image(**view).astype(int)
+            red = (img[:, :, 0] > 100) & (img[:, :, 1] < 60) & (img[:, :, 2] < 60)
+            rows, cols = np.nonzero(red)
+            col, row = figures.external_pixel(w, ball.position, **view)
+            # the ball's centre is inside the red pixels' box (the lit top is redder than its shaded side)
+            assert cols.min() < col < cols.max() and rows.min() < row < rows.max(), (d, col, row)
+            seen.append((col, 0.5 * (cols.min() + cols.max())))
+        # and the 13 cm of ball travel project to the distance the rendered ball moved
+        assert abs((seen[1][0] - seen[0][0]) - (seen[1][1] - seen[0][1])) < 4, seen
+
+
+@pytest.mark.parametrize("kw", [{}, {"n_steps": 1}, {"frames": 6}])
+def test_the_walking_strip_marks_the_torso_advancing(kw):
+    fig = figures.fig_walking_strip(**kw)
+    titles = [ax.get_title() for ax in fig.axes]
+    advanced = [float(t.split("torso +")[1].split(" cm")[0]) for t in titles]
+    problems = figcheck.layout_problems(fig)
+    _close(fig)
+    assert problems == []
+    assert advanced[0] == 0.0 and advanced[-1] > 0.5 * 4.0 * kw.get("n_steps", 2), titles
+    if "frames" not in kw:
+        assert titles[0].startswith("start") and titles[-1].startswith(f"after step {kw.get('n_steps', 2)}")
+
+
+def test_the_key_figure_draws_both_reproductions_with_the_claims_bands():
+    def summ(m):
+        return {"mean": m, "ci95_low": [max(0, v - 10) for v in m], "ci95_high": [min(100, v + 10) for v in m]}
+
+    res = {"distances_cm": [13, 15, 21, 23, 26], "meta": {"seeds": list(range(20))},
+           "exp1": {"reach_percent": summ([95, 90, 85, 10, 5])},
+           "exp2_walking_blocked": {"reach_percent": summ([95, 95, 90, 80, 75])}}
+    fig = figures.fig_key(res, [12, 14, 20, 25, 30], [90, 85, 60, 20, 10],
+                          "12-month non-walkers, scaled by reach border (Reconstructed — not the authors' data)")
+    labels = [[t.get_text() for t in ax.get_legend().get_texts()] for ax in fig.axes]
+    titles = [ax.get_title() for ax in fig.axes]
+    problems = figcheck.layout_problems(fig)
+    _close(fig)
+    assert problems == []
+    assert "Fig. 4a" in titles[0] and "Fig. 4b" in titles[1]
+    assert any(lab.startswith("paper's pattern") for lab in labels[0]) and any("Reconstructed" in lab for lab in labels[0])
+    assert any(lab.startswith("paper: far reached") for lab in labels[1])
