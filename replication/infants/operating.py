@@ -27,6 +27,8 @@ from .claims_analysis import VERDICTS, claim_core, claim_tables, effect_claim_id
 from .data import claims_document
 
 TRIALS = {"near": 6, "first": 3, "later": 6}
+#: The group sizes (infants a group) beside the real design at which the operating characteristics are computed.
+OC_GROUP_SIZES = (16, 32)
 DESIGN_N = {"9m": 8, "12m": 8, "non_walker": 8, "walkers": 16, "infants": 24}
 # which simulated group feeds which of a claim's group slots
 SLOTS = {"s1_12m_more": {"a": "9m", "b": "12m"}, "s1_9m_aligned": {"g": "9m", "gn": "9m"},
@@ -104,7 +106,7 @@ def null_rejection_rates(rng: np.random.Generator, n_sims: int = 1000, alpha: fl
 
 
 def operating_characteristics(rng: np.random.Generator, n_sims: int = 1000, claims=None,
-                              sizes=("design", 16, 32), scale: float = 1.0, n_resamples: int = 2000) -> list[dict]:
+                              sizes=("design", *OC_GROUP_SIZES), scale: float = 1.0, n_resamples: int = 2000) -> list[dict]:
     """P(each verdict) for every claim when true at its smallest effect of interest, null, and
     reversed, at the real design and at 16 and 32 infants a group (Study 2's walkers: twice the
     non-walkers, as in the design; ``s2_first_trial``: 24, 48, 96 infants)."""
