@@ -274,7 +274,7 @@ def robustness_text(entry: dict | None) -> str:
     from .summary import choice_label
 
     share = f"{100 * entry['share_same_verdict']:.0f} % of {entry['readings']} readings"
-    flips = ", ".join(f"{choice_label(f)} ({100 * entry['flip_share'][f]:.0f} % of its changes)"
+    flips = ", ".join(f"{choice_label(f)} (changing it alone flips it in {100 * entry['flip_share'][f]:.0f} % of cases)"
                       for f in entry["flipped_by"])
     return share + ("; flipped by " + flips if flips else "; no factor flips it")
 

@@ -150,7 +150,23 @@ def opening(robot: list[dict], infant: list[dict], top_flippers: str) -> str:
         f"other did not; the table says which). "
         f"{n_untest} claims cannot be tested here, most of them about infants: the paper publishes no "
         "infant data, and the infant data in this book are reconstructed. "
-        f"**The verdicts hang on** choices the paper leaves open; those that flip the most are {top_flippers}.")
+        f"**The verdicts hang on** choices the paper leaves open; those that flip the most are {top_flippers}."
+        + robustness_caveat(testable))
+
+
+def robustness_caveat(rows: list[dict]) -> str:
+    """A sentence (with its leading space) naming how many of the decided verdicts are held by
+    fewer than half of the robustness design's readings; empty when none is."""
+    judged = [r for r in rows if r.get("robustness")]
+    minority = [r["robustness"] for r in judged if r["robustness"]["share_same_verdict"] < 0.5]
+    if not minority:
+        return ""
+    n = minority[0]["readings"]
+    shares = _and(f"{100 * m['share_same_verdict']:.0f} %" for m in minority)
+    return (f" **Not settled:** across the robustness design ({n} readings of the open choices), "
+            f"{len(minority)} of these {len(rows)} verdicts are given by fewer than half of the readings "
+            f"({shares}; see the robustness column): they are this book's verdicts at its defaults, "
+            "not results that hold whatever the paper meant.")
 
 
 #: Human names of the open choices (``config.open_choices`` fields), for tables and the explorer.
@@ -218,6 +234,23 @@ def agreement_sentence(gap_pp: float, limit_pp: float) -> str:
                 f"{limit_pp:g} percentage points)")
     return (f"differs from the executed success by at most {gap_pp:.1f} percentage points (the run "
             f"requires at most {limit_pp:g})")
+
+
+def agreement_check_sentence(agreement: dict, distances_cm) -> str:
+    """The executed-vs-predicted walking-enabled check (``exp2_walking_enabled.agreement``), worded
+    by its outcome: when it fails, the distances where the gap exceeds the run's limit, by how much,
+    and what that means for the readings that use the prediction."""
+    gaps = [float(g) for g in agreement["gap_pp"]]
+    limit = float(agreement["tolerance_pp"])
+    over = [(float(d), g) for d, g in zip(distances_cm, gaps) if g > limit]
+    if not over:
+        return agreement_sentence(max(gaps), limit)
+    where = _and(f"{d:g} cm ({g:.1f} points)" for d, g in over)
+    one = len(over) == 1
+    return (f"fails the run's check: it differs from the executed success by more than the "
+            f"{limit:g} percentage points the run allows at {where}; the readings that use the "
+            f"prediction (the sensitivity and robustness rows) are uncertain by about that much at "
+            f"{'that distance' if one else 'those distances'}")
 
 
 def steps_sentence(distances, steps_correct_percent) -> str:

@@ -89,3 +89,24 @@ def test_every_open_choice_has_a_human_label():
     for c in open_choices():
         assert summary.choice_label(c["field"]) != c["field"], c["field"]
     assert summary.value_label(True) == "yes" and summary.value_label("as_printed") == "as printed"
+
+
+def test_the_agreement_check_is_worded_by_its_outcome():
+    ok = {"gap_pp": [0.0, 2.5, 1.0], "tolerance_pp": 5.0, "agree": True}
+    assert "at most 2.5 percentage points" in summary.agreement_check_sentence(ok, [14.84, 22.84, 24.84])
+    bad = {"gap_pp": [0.0, 9.5, 1.0], "tolerance_pp": 5.0, "agree": False}
+    text = summary.agreement_check_sentence(bad, [14.84, 22.84, 24.84])
+    assert text.startswith("fails the run's check") and "22.84 cm (9.5 points)" in text
+    assert "14.84" not in text and "that distance" in text
+
+
+def test_the_opening_says_when_verdicts_are_a_minority_of_the_design():
+    def row(v, share):
+        return {"verdict": v, "robustness": {"share_same_verdict": share, "readings": 64}}
+
+    settled = [row("replicated", 1.0), row("partially", 0.5)]
+    assert summary.robustness_caveat(settled) == ""
+    mixed = [row("replicated", 1.0), row("replicated", 0.156), row("partially", 0.094)]
+    text = summary.robustness_caveat(mixed)
+    assert "2 of these 3 verdicts" in text and "16 % and 9 %" in text and "64 readings" in text
+    assert "Not settled" in summary.opening(mixed, [], "x")
