@@ -436,10 +436,13 @@ def fig_key(results: dict, infant_x=None, infant_y=None, infant_label: str = "")
     _band(ax, d, results["exp2_walking_blocked"]["reach_percent"], EXP2_C, "Exp. 2, walking blocked")
     ax.set_title("Exp. 2, after learning to walk\n(paper Fig. 4b)", fontsize=10)
     for ax in axes:
-        ax.set_xticks(d, [f"{x:g}" for x in d])
+        # every other label a row lower: the test distances can lie 2 cm apart on a compact axis
+        ax.set_xticks(d[::2], [f"{x:g}" for x in d[::2]])
+        ax.set_xticks(d[1::2], [f"{x:g}" for x in d[1::2]], minor=True)
+        ax.tick_params(axis="x", which="minor", pad=16, length=plt.rcParams["xtick.major.size"])
         ax.set_xlabel("distance ahead of the shoulder (cm)")
         ax.set_ylim(-3, 103)
-        ax.legend(frameon=False, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=1)
+        ax.legend(frameon=False, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=1)
     axes[0].set_ylabel("% reach attempts")
     fig.tight_layout()
     return fig
