@@ -37,11 +37,44 @@ def _table_html(df, caption: str | None = None) -> str:
     import pandas as pd
 
     plain = isinstance(df.index, pd.RangeIndex)
-    body = df.to_html(index=not plain, border=0, classes="dataframe", float_format=_number)
+    # a missing value is a blank cell (never "NaN" or "None")
+    body = df.to_html(index=not plain, border=0, classes="dataframe", float_format=_number, na_rep="")
     if caption:
         head, rest = body.split(">", 1)
         body = f"{head}><caption>{html.escape(caption)}</caption>{rest}"
-    return '<div style="overflow-x:auto">' + body + "</div>"
+    return '<div style="overflow-x:auto">' + _code_spans(body) + "</div>"
+
+
+def _code_spans(escaped_html: str) -> str:
+    """Text between backticks in a cell (e.g. a schema's description naming a command) as code,
+    as Markdown would show it; the text was HTML-escaped before, so no tag can come from it."""
+    import re
+
+    return re.sub(r"`([^`<>]+)`", r"<code>\1</code>", escaped_html)
+
+
+def cell(value):
+    """A table cell as a reader wants it: booleans as yes/no, a missing value (None, NaN) blank,
+    anything else as given.  A value already written as text the Python way (``"True"``,
+    ``"False"``, ``"None"``, e.g. a sweep's value label) is read the same."""
+    import math
+
+    if type(value).__name__ in ("bool", "bool_"):  # Python's and numpy's booleans
+        return "yes" if value else "no"
+    if isinstance(value, str) and value in ("True", "False"):
+        return "yes" if value == "True" else "no"
+    if value is None or (isinstance(value, str) and value == "None") or (isinstance(value, float) and math.isnan(value)):
+        return ""
+    return value
+
+
+def at_most(value: float, unit: str, decimals: int = 3) -> str:
+    """A largest difference in words chosen by its value: "at most 0.012 mm", or "less than
+    0.001 mm" when it rounds to zero at ``decimals`` (never "at most 0.000 mm")."""
+    v = abs(float(value))
+    if round(v, decimals) == 0:
+        return f"less than {10.0 ** -decimals:.{decimals}f} {unit}"
+    return f"at most {v:.{decimals}f} {unit}"
 
 
 def _number(x) -> str:
@@ -59,7 +92,8 @@ def _number(x) -> str:
 
 def table(df, caption: str):
     """A table with a caption (every table in the book has one: the browser checks fail on a
-    table without), no 0..n-1 index, booleans as yes/no, and its own scroll box when wide."""
+    table without), no 0..n-1 index, booleans as yes/no, missing values blank (:func:`cell`),
+    text in backticks as code, and its own scroll box when wide."""
     from IPython.display import HTML
 
     if not caption or not caption.strip():
@@ -68,6 +102,8 @@ def table(df, caption: str):
     for c in df.columns:
         if df[c].dtype == bool:
             df[c] = df[c].map({True: "yes", False: "no"})
+        elif df[c].dtype == object:
+            df[c] = df[c].map(cell)
     return HTML(_table_html(df, caption))
 
 
@@ -163,7 +199,10 @@ def config_table(cfg: ReplicationConfig | None = None, sections=None):
             if f.name == "name":
                 continue
             key = f"{sec.name}.{f.name}"
-            rows.append({"field": key, "value": str(getattr(sub, f.name)), "source": f.metadata.get("source", "")})
+            v = getattr(sub, f.name)
+            # booleans and None stay themselves: book.table shows them as yes/no and blank
+            rows.append({"field": key, "value": v if v is None or isinstance(v, bool) else str(v),
+                         "source": f.metadata.get("source", "")})
     return pd.DataFrame(rows)
 
 

@@ -125,20 +125,59 @@ def script_json(data) -> str:
     return (json.dumps(data).replace("&", "\\u0026").replace("<", "\\u003c").replace(">", "\\u003e"))
 
 
+def choice_keys(table: dict, choice: str) -> list[str]:
+    """The config keys the sweep rows of ``choice`` change (read from the rows' overrides), in order."""
+    keys: list[str] = []
+    for r in table["rows"][1:]:
+        if r["choice"] == choice:
+            keys += [k for k in r.get("overrides", {}) if k not in keys]
+    return keys or ([choice] if "." in choice else [])
+
+
+def default_text(keys: list[str], cfg=None) -> str:
+    """The default value of a sweep's config keys in words: one value when every key has the same
+    default (both networks' layer size), else ``key = value`` for each; empty without keys."""
+    from .config import ReplicationConfig
+    from .summary import value_label
+
+    cfg = cfg or ReplicationConfig()
+
+    def get(key):
+        obj = cfg
+        for part in key.split("."):
+            obj = getattr(obj, part)
+        return obj
+
+    vals = [value_label(get(k)) for k in keys]
+    if len(set(vals)) == 1:
+        return vals[0]
+    return ", ".join(f"{k} = {v}" for k, v in zip(keys, vals))
+
+
+def choice_heading(table: dict, choice: str, defaults: dict) -> tuple[str, str]:
+    """A select box's label (HTML: the choice's name, its config key in parentheses, or nothing
+    for a sweep of several keys, whose name says it) and its first option ("default: value")."""
+    from .summary import choice_label, value_label
+
+    keys = choice_keys(table, choice)
+    where = f" (<code>{html.escape(keys[0])}</code>)" if len(keys) == 1 else ""
+    value = value_label(defaults[choice]) if choice in defaults else default_text(keys)
+    return html.escape(choice_label(choice)) + where, ("default: " + value) if value else "default"
+
+
 def explorer_html(table: dict) -> str:
     """The explorer as one self-contained HTML fragment (data, style and script inline)."""
     from .config import open_choices
-    from .summary import choice_label, value_label
+    from .summary import value_label
 
     data = explorer_data(table)
     defaults = {c["field"]: c["default"] for c in open_choices()}
     controls = []
     for i, (choice, values) in enumerate(data["choices"].items()):
-        default = f"default: {value_label(defaults[choice])}" if choice in defaults else "default"
+        label, default = choice_heading(table, choice, defaults)
         opts = [f'<option value="defaults">{html.escape(default)}</option>'] + [
             f'<option value="{html.escape(v)}">{html.escape(value_label(v))}</option>' for v in values]
-        controls.append(f'<label for="explorer-choice-{i}">{html.escape(choice_label(choice))} '
-                        f'(<code>{html.escape(choice)}</code>)</label>'
+        controls.append(f'<label for="explorer-choice-{i}">{label}</label>'
                         f'<select id="explorer-choice-{i}" data-choice="{html.escape(choice)}">{"".join(opts)}</select>')
     payload = script_json(data)
     base = data["views"]["defaults"]

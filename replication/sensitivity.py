@@ -13,6 +13,10 @@ CLAIM_LABELS = {"border": "border ~21 cm", "exp1_pattern": "Exp. 1 near/far",
                 "exp2_near_space_kept": "near space kept",
                 "exp2_walking_enabled": "walk+reach < 1 cm", "training_length": "needs ~50k steps"}
 assert set(CLAIM_LABELS) <= set(CLAIMS)
+#: Labels of the robustness design's claims (the scorecard's robustness table and the explorer's
+#: design panel read this one dict): the sensitivity claims' and the infant match's.
+DESIGN_CLAIM_LABELS = {**CLAIM_LABELS, "exp1_infant_match": "Exp. 1 matches infants"}
+assert set(DESIGN_CLAIM_LABELS) <= set(CLAIMS)
 
 
 #: Sweeps that change several fields together, each with its reason (the one-field sweeps come

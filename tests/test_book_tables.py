@@ -1,0 +1,87 @@
+"""The chapters' table and wording helpers (replication.book) and the explorer's select labels:
+booleans as yes/no, missing values blank, backticked text as code, bounds worded by value."""
+import math
+
+import numpy as np
+import pandas as pd
+
+from replication import book, explorer
+from replication.sensitivity import CLAIM_LABELS, DESIGN_CLAIM_LABELS
+
+
+def test_cell_yes_no_blank_and_numbers_untouched():
+    assert [book.cell(v) for v in (True, np.bool_(False), "True", "False")] == ["yes", "no", "yes", "no"]
+    assert [book.cell(v) for v in (None, "None", float("nan"), np.float64("nan"))] == ["", "", "", ""]
+    assert book.cell(3) == 3 and book.cell(2.5) == 2.5 and book.cell("none") == "none"
+
+
+def test_table_shows_missing_blank_and_booleans_as_words():
+    html = book.table(pd.DataFrame({"x (cm)": [0.072, math.nan], "flag": [True, None],
+                                    "v": ["False", 3]}), "caption").data
+    assert "NaN" not in html and "None" not in html and "True" not in html and "False" not in html
+    assert "<td>0.072</td>" in html and "<td></td>" in html
+    assert "<td>yes</td>" in html and "<td>no</td>" in html and "<td>3</td>" in html
+
+
+def test_backticked_text_is_code_and_still_escaped():
+    html = book.table(pd.DataFrame({"meaning": ["chosen with `infants analyse --coder ID`", "<b>x</b>"]}),
+                      "c").data
+    assert "<code>infants analyse --coder ID</code>" in html and "`" not in html
+    assert "<b>" not in html and "&lt;b&gt;" in html
+
+
+def test_config_table_has_no_python_literals():
+    html = book.table(book.config_table(), "c").data
+    assert "<td>True</td>" not in html and "<td>False</td>" not in html and "<td>None</td>" not in html
+    assert "<td>yes</td>" in html
+
+
+def test_at_most_is_worded_by_value():
+    assert book.at_most(0.0004, "mm") == "less than 0.001 mm"
+    assert book.at_most(0.0, "cm") == "less than 0.001 cm"
+    assert book.at_most(0.0123, "mm") == "at most 0.012 mm"
+    assert book.at_most(-0.5, "cm", decimals=1) == "at most 0.5 cm"
+
+
+def _table():
+    rows = [{"choice": "defaults", "value": "-", "overrides": {}},
+            {"choice": "reach.hidden_units", "value": "5", "overrides": {"reach.hidden_units": 5}},
+            {"choice": "hidden units H (both nets)", "value": "5",
+             "overrides": {"reach.hidden_units": 5, "walk.hidden_units": 5}},
+            {"choice": "walk.learning_rate_decay_steps", "value": "50000",
+             "overrides": {"walk.learning_rate_decay_steps": 50000}}]
+    return {"rows": rows}
+
+
+def test_select_label_names_the_config_key_or_nothing_and_the_default_value():
+    from replication.config import ReplicationConfig
+
+    cfg = ReplicationConfig()
+    t = _table()
+    label, default = explorer.choice_heading(t, "reach.hidden_units", {"reach.hidden_units": 20})
+    assert label.endswith("(<code>reach.hidden_units</code>)") and default == "default: 20"
+    label, default = explorer.choice_heading(t, "hidden units H (both nets)", {})
+    assert label == "hidden units H (both nets)"  # several keys: no key in parentheses, no repeat
+    assert cfg.reach.hidden_units == cfg.walk.hidden_units
+    assert default == f"default: {cfg.reach.hidden_units}"
+    label, default = explorer.choice_heading(t, "walk.learning_rate_decay_steps", {})
+    assert "(<code>walk.learning_rate_decay_steps</code>)" in label
+    assert default == f"default: {cfg.walk.learning_rate_decay_steps}"
+
+
+def test_default_text_names_each_key_when_defaults_differ():
+    from replication.config import ReplicationConfig
+
+    cfg = ReplicationConfig()
+    text = explorer.default_text(["reach.hidden_units", "protocol.success_tolerance_cm"], cfg)
+    assert text == f"reach.hidden_units = {cfg.reach.hidden_units}, protocol.success_tolerance_cm = {cfg.protocol.success_tolerance_cm}"
+    assert explorer.default_text([]) == ""
+
+
+def test_design_panel_labels_every_claim_of_the_design():
+    summary = {"factors": [{"field": "reach.hidden_units", "default": 20, "alternative": 50}],
+               "claims": {c: {"headline_verdict": "replicated"} for c in DESIGN_CLAIM_LABELS},
+               "readings": [{"overrides": {}, "verdicts": {c: "replicated" for c in DESIGN_CLAIM_LABELS}}]}
+    shown = [v["claim"] for v in explorer.design_data(summary, DESIGN_CLAIM_LABELS)["readings"]["0"]["verdicts"]]
+    assert "exp1_infant_match" not in shown and DESIGN_CLAIM_LABELS["exp1_infant_match"] in shown
+    assert set(CLAIM_LABELS) < set(DESIGN_CLAIM_LABELS)
