@@ -53,17 +53,18 @@ def _code_spans(escaped_html: str) -> str:
     return re.sub(r"`([^`<>]+)`", r"<code>\1</code>", escaped_html)
 
 
-def cell(value):
+def cell(value, text: bool = True):
     """A table cell as a reader wants it: booleans as yes/no, a missing value (None, NaN) blank,
-    anything else as given.  A value already written as text the Python way (``"True"``,
-    ``"False"``, ``"None"``, e.g. a sweep's value label) is read the same."""
+    anything else as given.  With ``text``, a value already written as text the Python way
+    (``"True"``, ``"False"``, ``"None"``, e.g. a sweep's value label) is read the same; data
+    tables pass ``text=False`` so that a lab's own text stays as written."""
     import math
 
     if type(value).__name__ in ("bool", "bool_"):  # Python's and numpy's booleans
         return "yes" if value else "no"
-    if isinstance(value, str) and value in ("True", "False"):
+    if text and isinstance(value, str) and value in ("True", "False"):
         return "yes" if value == "True" else "no"
-    if value is None or (isinstance(value, str) and value == "None") or (isinstance(value, float) and math.isnan(value)):
+    if value is None or (text and isinstance(value, str) and value == "None") or (isinstance(value, float) and math.isnan(value)):
         return ""
     return value
 
@@ -208,11 +209,16 @@ def config_table(cfg: ReplicationConfig | None = None, sections=None):
 
 def labelled(df, caption: str, precision: int = 3):
     """A table with a caption line (e.g. the data's provenance) and no index column.  Cells,
-    column labels and caption are HTML-escaped: they may come from a lab's file or a config."""
+    column labels and caption are HTML-escaped: they may come from a lab's file or a config.
+    Booleans show as yes/no and missing values blank, as in :func:`table`."""
     import html
 
+    df = df.copy()
+    for c in df.columns:
+        if df[c].dtype == bool or df[c].dtype == object:
+            df[c] = df[c].map(lambda v: cell(v, text=False))
     return (df.style.set_caption(html.escape(str(caption), quote=False)).hide(axis="index")
-            .format(precision=precision, escape="html").format_index(escape="html", axis=1)
+            .format(precision=precision, escape="html", na_rep="").format_index(escape="html", axis=1)
             .set_table_attributes('class="table dataframe"'))
 
 

@@ -85,3 +85,13 @@ def test_design_panel_labels_every_claim_of_the_design():
     shown = [v["claim"] for v in explorer.design_data(summary, DESIGN_CLAIM_LABELS)["readings"]["0"]["verdicts"]]
     assert "exp1_infant_match" not in shown and DESIGN_CLAIM_LABELS["exp1_infant_match"] in shown
     assert set(CLAIM_LABELS) < set(DESIGN_CLAIM_LABELS)
+
+
+def test_labelled_table_shows_missing_blank_and_booleans_as_words():
+    df = pd.DataFrame({"model": ["GEE"], "converged": [True], "reason": [math.nan], "x": [0.5]})
+    html = book.labelled(df, "Fit status").to_html()
+    assert ">yes<" in html and "True" not in html and ">nan<" not in html
+    assert ">0.500<" in html
+    # a lab's own text is data: kept as written
+    assert ">None<" in book.labelled(pd.DataFrame({"reason": ["None"]}), "c").to_html()
+    assert book.cell("None", text=False) == "None" and book.cell(None, text=False) == ""
