@@ -135,8 +135,8 @@ def choice_keys(table: dict, choice: str) -> list[str]:
 
 
 def default_text(keys: list[str], cfg=None) -> str:
-    """The default value of a sweep's config keys in words: one value when every key has the same
-    default (both networks' layer size), else ``key = value`` for each; empty without keys."""
+    """The default value of a sweep's config keys in words: one value when the keys are one field
+    with one default (both networks' layer size), else ``key = value`` for each; empty without keys."""
     from .config import ReplicationConfig
     from .summary import value_label
 
@@ -149,7 +149,7 @@ def default_text(keys: list[str], cfg=None) -> str:
         return obj
 
     vals = [value_label(get(k)) for k in keys]
-    if len(set(vals)) == 1:
+    if len(set(vals)) == 1 and len({k.split(".", 1)[-1] for k in keys}) == 1:
         return vals[0]
     return ", ".join(f"{k} = {v}" for k, v in zip(keys, vals))
 

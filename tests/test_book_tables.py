@@ -7,6 +7,7 @@ import pandas as pd
 
 from replication import book, explorer
 from replication.sensitivity import CLAIM_LABELS, DESIGN_CLAIM_LABELS
+from replication.summary import value_label
 
 
 def test_cell_yes_no_blank_and_numbers_untouched():
@@ -95,3 +96,12 @@ def test_labelled_table_shows_missing_blank_and_booleans_as_words():
     # a lab's own text is data: kept as written
     assert ">None<" in book.labelled(pd.DataFrame({"reason": ["None"]}), "c").to_html()
     assert book.cell("None", text=False) == "None" and book.cell(None, text=False) == ""
+
+
+def test_default_text_of_two_fields_names_both_even_when_equal():
+    from replication.config import ReplicationConfig
+
+    cfg = ReplicationConfig()
+    text = explorer.default_text(["coding.high_cm", "training.distance_high_cm"], cfg)
+    assert text == (f"coding.high_cm = {value_label(cfg.coding.high_cm)}, "
+                    f"training.distance_high_cm = {value_label(cfg.training.distance_high_cm)}")
