@@ -45,6 +45,17 @@ def _title_lines(text: str, width: int = 58) -> str:
     return "\n".join(textwrap.fill(part, width) for part in str(text).split("\n"))
 
 
+def _far_bands(ax, x, roles, level, label):
+    """The paper's claim that the far distances are reached: a light box above ``level`` % at each
+    far distance, behind the curves (one legend entry)."""
+    first = True
+    for xi, r in zip(x, roles):
+        if r == "far":
+            ax.add_patch(matplotlib.patches.Rectangle((xi - 0.6, level), 1.2, 100 - level, color=OKABE_ITO[6],
+                                                      alpha=0.3, lw=0, zorder=0, label=label if first else None))
+            first = False
+
+
 def _rule_bands(ax, x, roles, high, low, width):
     """The paper's stated pattern as the rule's bands: near distances at or above ``high`` %, far
     ones at or below ``low`` % (light boxes behind the curves)."""
@@ -385,14 +396,7 @@ def fig4b(results: dict):
     fig, ax = plt.subplots(figsize=(6.4, 5.4))
     from .scorecard import DECISION_LEVEL, roles
 
-    first = True
-    for xi, r in zip(d, roles(results)):
-        if r == "far":
-            ax.add_patch(matplotlib.patches.Rectangle((xi - 0.6, DECISION_LEVEL), 1.2, 100 - DECISION_LEVEL,
-                                                      color=OKABE_ITO[6], alpha=0.3, lw=0, zorder=0,
-                                                      label=f"paper's claim: far distances reached (> {DECISION_LEVEL:g} %)"
-                                                      if first else None))
-            first = False
+    _far_bands(ax, d, roles(results), DECISION_LEVEL, f"paper's claim: far distances reached (> {DECISION_LEVEL:g} %)")
     _band(ax, d, results["exp1"]["reach_percent"], ROBOT_C, "Exp. 1: before walking")
     _band(ax, d, results["exp2_walking_blocked"]["reach_percent"], EXP2_C,
           "Exp. 2: after walking, walking blocked")
@@ -424,14 +428,7 @@ def fig_key(results: dict, infant_x=None, infant_y=None, infant_label: str = "")
         ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=_title_lines(infant_label.replace(" (", "\n("), 40))
     ax.set_title("Exp. 1, before walking\n(paper Fig. 4a)", fontsize=10)
     ax = axes[1]
-    first = True
-    for xi, r in zip(d, roles(results)):
-        if r == "far":
-            ax.add_patch(matplotlib.patches.Rectangle((xi - 0.6, DECISION_LEVEL), 1.2, 100 - DECISION_LEVEL,
-                                                      color=OKABE_ITO[6], alpha=0.3, lw=0, zorder=0,
-                                                      label=f"paper: far reached (> {DECISION_LEVEL:g} %)"
-                                                      if first else None))
-            first = False
+    _far_bands(ax, d, roles(results), DECISION_LEVEL, f"paper: far reached (> {DECISION_LEVEL:g} %)")
     _band(ax, d, results["exp1"]["reach_percent"], ROBOT_C, "Exp. 1")
     _band(ax, d, results["exp2_walking_blocked"]["reach_percent"], EXP2_C, "Exp. 2, walking blocked")
     ax.set_title("Exp. 2, after learning to walk\n(paper Fig. 4b)", fontsize=10)
