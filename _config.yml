@@ -67,6 +67,7 @@ sphinx:
     nb_merge_streams: true
     html_last_updated_fmt: ""
     html_static_path: ["_static"]
+    html_js_files: ["scrollcue.js"]  # a cue on tables wider than the screen (phones)
     html_css_files: ["print.css", "book.css"]  # print.css: make pdf (no permalink markers or page navigation in print)
     mathjax3_config:
       tex:

@@ -104,15 +104,21 @@ _SCRIPT = """
 """
 
 _STYLE = """
-#choice-explorer .explorer-controls { display: grid; grid-template-columns: minmax(12em, 22em) 1fr;
+#choice-explorer .explorer-controls { display: grid; grid-template-columns: minmax(12em, 22em) minmax(0, 1fr);
   gap: 0.3em 1em; align-items: center; margin-bottom: 1em; }
-#choice-explorer select { max-width: 100%; }
+#choice-explorer select { width: 100%; max-width: 100%; min-width: 0; }
 #choice-explorer label { overflow-wrap: anywhere; }
-#choice-explorer img.explorer-panels { width: 100%; height: auto; }
+/* the figure stays in view while the reader works down the 24 boxes below it (its output box
+   must not scroll, or the figure would stick inside that box, not to the screen) */
+div.output:has(> #choice-explorer) { overflow-x: visible; }
+#choice-explorer .explorer-view { position: sticky; top: var(--pst-header-height, 0); z-index: 2;
+  background: var(--pst-color-background, #fff); padding-bottom: 0.3em; }
+#choice-explorer img.explorer-panels { width: 100%; height: auto; max-height: 45vh; object-fit: contain; }
 #choice-explorer caption, #design-explorer caption { caption-side: top; text-align: left; }
 @media (max-width: 40em) {
-  #choice-explorer .explorer-controls, #design-explorer .design-controls { grid-template-columns: 1fr; }
+  #choice-explorer .explorer-controls, #design-explorer .design-controls { grid-template-columns: minmax(0, 1fr); }
   #choice-explorer select, #design-explorer select { width: 100%; }
+  #choice-explorer img.explorer-panels { max-height: 35vh; }
 }
 #choice-explorer tr.explorer-moved td { font-weight: bold; }
 """
@@ -184,9 +190,9 @@ def explorer_html(table: dict) -> str:
     rows = "".join(f"<tr><td>{html.escape(r['claim'])}</td><td>{html.escape(r['verdict'])}</td></tr>"
                    for r in base["verdicts"])
     return (f'<div id="choice-explorer"><style>{_STYLE}</style>'
+            f'<div class="explorer-view"><p>Showing: <span class="explorer-current">defaults</span></p>'
+            f'<img class="explorer-panels" src="{base["image"]}" alt="Paper Fig. 4a and 4b (reproduced) for the defaults"/></div>'
             f'<div class="explorer-controls">{"".join(controls)}</div>'
-            f'<p>Showing: <span class="explorer-current">defaults</span></p>'
-            f'<img class="explorer-panels" src="{base["image"]}" alt="Paper Fig. 4a and 4b (reproduced) for the defaults"/>'
             f'<table class="explorer-table"><caption>Verdicts under the choice shown (bold: moved '
             f'from the defaults)</caption><thead><tr><th>claim</th><th>verdict</th></tr></thead>'
             f'<tbody class="explorer-verdicts">{rows}</tbody></table>'
@@ -225,9 +231,9 @@ _DESIGN_SCRIPT = """
 """
 
 _DESIGN_STYLE = """
-#design-explorer .design-controls { display: grid; grid-template-columns: minmax(12em, 22em) 1fr;
+#design-explorer .design-controls { display: grid; grid-template-columns: minmax(12em, 22em) minmax(0, 1fr);
   gap: 0.3em 1em; align-items: center; margin-bottom: 1em; }
-#design-explorer select { max-width: 100%; }
+#design-explorer select { width: 100%; max-width: 100%; min-width: 0; }
 #design-explorer label { overflow-wrap: anywhere; }
 #design-explorer tr.design-moved td { font-weight: bold; }
 """

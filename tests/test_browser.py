@@ -63,7 +63,14 @@ f.onload = async () => {
     const before = img.src, s1 = sel[sel.length - 1];
     s1.value = s1.options[1].value; s1.dispatchEvent(new w.Event("change"));
     await new Promise(r => setTimeout(r, 800));
-    explorer = {selects: sel.length, changed: img.src !== before, loaded: img.complete && img.naturalWidth > 0,
+    const rootRight = root.getBoundingClientRect().right;
+    const layout = {figureFirst: img.getBoundingClientRect().top < sel[0].getBoundingClientRect().top,
+      selectsFit: [...sel].every(x => x.getBoundingClientRect().right <= rootRight + 1)};
+    s1.scrollIntoView({block: "end"}); await new Promise(r => setTimeout(r, 200));
+    const ir = img.getBoundingClientRect();  // the figure in view beside the last box
+    layout.figureInViewAtLastBox = ir.bottom > 0 && ir.top < w.innerHeight;
+    w.scrollTo(0, 0);
+    explorer = {layout, selects: sel.length, changed: img.src !== before, loaded: img.complete && img.naturalWidth > 0,
       label: root.querySelector(".explorer-current").textContent,
       rows: root.querySelectorAll("tbody.explorer-verdicts tr").length};
   }
@@ -94,7 +101,15 @@ f.onload = async () => {
         if (/Cite this figure/.test(e.textContent || "")) cite = true;
       }
       return !(png && cite); }).map(fg => (fg.querySelector("figcaption") || fg).textContent.slice(0, 60));
-  const out = {imgs, mathSrc, mathOut, mathjax: !!(w.MathJax && w.MathJax.version), wide, figimgs,
+  // a scroll box whose table is wider than the box must carry scrollcue.js's cue
+  const uncued = [...col.querySelectorAll("*")].filter(e => {
+      const o = w.getComputedStyle(e).overflowX;
+      return (o === "auto" || o === "scroll") && e.querySelector("table") &&
+        e.scrollWidth > e.clientWidth + 1 && !e.classList.contains("scroll-cue"); })
+    .slice(0, 10).map(e => e.tagName + "." + e.className + ": " + (e.textContent || "").trim().slice(0, 40));
+  const cued = [...col.querySelectorAll(".scroll-cue")].map(e => ({
+      hint: w.getComputedStyle(e, "::before").content, top: e.getBoundingClientRect().top}));
+  const out = {imgs, uncued, cued, mathSrc, mathOut, mathjax: !!(w.MathJax && w.MathJax.version), wide, figimgs,
     captions, firstTableTop, explorer, downloads, uncaptioned, badAlt, clipped, uncited,
     duplicateIds: (() => { const seen = {}, dup = new Set();
       d.querySelectorAll("[id]").forEach(e => { if (seen[e.id]) dup.add(e.id); seen[e.id] = 1; });
@@ -127,6 +142,7 @@ PLANTED = """<!doctype html><html><body><main>
 <figure><img src="/__planted.png" alt="../_build/jupyter_execute/abc.png">
 <figcaption>A planted figure. python -m replication figure planted</figcaption></figure>
 <table><tr><th>a</th></tr><tr><td>1</td></tr></table>
+<div style="overflow-x:auto"><table style="width:4000px"><caption>A planted wide table</caption><tr><td>w</td></tr></table></div>
 </main></body></html>"""
 
 
@@ -178,10 +194,11 @@ def server():
     httpd.shutdown()
 
 
-def _harness(exe, server, url: str) -> dict:
+def _harness(exe, server, url: str, width: int = 1280, height: int = 800) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         r = subprocess.run([exe, *_flags(tmp), "--virtual-time-budget=30000", "--dump-dom",
-                            f"{server}/__harness.html?page={url}"], capture_output=True, text=True, timeout=180)
+                            f"{server}/__harness.html?page={url}&w={width}&h={height}"],
+                           capture_output=True, text=True, timeout=180)
     m = re.search(r"RESULT(.*?)END", r.stdout, re.S)
     assert m, f"{url}: the harness produced no result (stderr: {r.stderr[-500:]})"
     import html as _html
@@ -201,6 +218,11 @@ def checks(server):
                             "--hide-scrollbars",
                             f"--screenshot={SHOTS / (Path(page).name + '.png')}", f"{server}/{page}.html"],
                            capture_output=True, text=True, timeout=180)
+    out["book/intro@phone"] = _harness(exe, server, "/book/intro.html", width=390, height=844)
+    with tempfile.TemporaryDirectory() as tmp:  # the landing page on a phone
+        subprocess.run([exe, *_flags(tmp), "--window-size=390,1600", "--virtual-time-budget=20000",
+                        "--hide-scrollbars", f"--screenshot={SHOTS / 'intro-phone.png'}",
+                        f"{server}/book/intro.html"], capture_output=True, text=True, timeout=180)
     with tempfile.TemporaryDirectory() as tmp:  # what a reader sees first on the landing page
         subprocess.run([exe, *_flags(tmp), "--window-size=1280,800", "--virtual-time-budget=20000",
                         "--hide-scrollbars", f"--screenshot={SHOTS / 'intro-first-screen.png'}",
@@ -319,6 +341,13 @@ def test_the_explorer_swaps_the_panels_and_the_verdict_row(checks):
     assert e["label"] != "defaults" and e["rows"] >= 5, e
 
 
+def test_the_explorer_shows_its_figure_first_and_keeps_it_in_view(checks):
+    """The figure comes before the 24 select boxes, stays on screen beside the last of them (it is
+    sticky), and no box runs past the explorer's right edge (they used to be clipped)."""
+    layout = checks["book/explorer"]["explorer"]["layout"]
+    assert layout == {"figureFirst": True, "selectsFit": True, "figureInViewAtLastBox": True}, layout
+
+
 def test_every_download_link_resolves_to_a_file():
     n = 0
     for page in PAGES:
@@ -359,6 +388,21 @@ def test_the_checks_catch_a_planted_clipped_figure_path_alt_and_uncaptioned_tabl
     assert r["clipped"], r  # the planted figure's title runs off its canvas
     assert r["uncaptioned"] == ["a1"], r
     assert r["badAlt"] and r["uncited"], r
+    assert r["uncued"] and r["uncued"][0].startswith("DIV"), r  # a wide table box without its scroll cue
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_every_table_wider_than_its_box_carries_a_scroll_cue(checks, page):
+    assert not checks[page]["uncued"], f"{page}: wide tables without a scroll cue: {checks[page]['uncued']}"
+
+
+def test_on_a_phone_the_verdict_table_shows_its_scroll_cue(checks):
+    """390 px (a phone): the landing page's verdict table is wider than the screen, and the reader
+    is told so above it (the hint of scrollcue.js and book.css)."""
+    phone = checks["book/intro@phone"]
+    assert not phone["uncued"], phone["uncued"]
+    assert phone["cued"], "no table on the landing page is marked as wider than a phone's screen"
+    assert all("scroll sideways" in c["hint"] for c in phone["cued"]), phone["cued"]
 
 
 def test_every_chapter_is_downloadable_as_a_notebook():
