@@ -31,16 +31,29 @@ def analytic_presentations(cfg: ReplicationConfig, source: AnalyticBody, rng) ->
             "success": err < cfg.protocol.success_tolerance_cm, "source": source.label}
 
 
+def presentation_offsets(jitter_cm: float, u) -> np.ndarray:
+    """The test balls' sideways offsets (cm) from uniforms ``u``: each ball stands at one of the
+    walk-then-reach table's lateral grid offsets (:func:`replication.robot.command_outcomes.lateral_grid`
+    of ``jitter_cm``), uniformly (:func:`~replication.model.bodies.offsets_on_grid`) -- the training
+    balls' distribution, so that the training body answers every presentation from a measured palm,
+    not an interpolated one ("one body"; 0 without jitter)."""
+    from .model.bodies import offsets_on_grid
+    from .robot.command_outcomes import lateral_grid
+
+    return offsets_on_grid(lateral_grid(jitter_cm), u)
+
+
 def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir: Path | None = None,
                         progress: bool = False) -> dict:
     """Simulate each test presentation once: ball placed, camera estimate, reach for the ball.
 
+    The ball stands sideways at :func:`presentation_offsets` (one uniform per presentation).
     Only the raw measurements are cached; ``success`` is derived after loading from the current
     ``protocol.success_tolerance_cm``.
     """
     d = np.asarray(cfg.protocol.distances_cm, float)
     T = cfg.protocol.trials_per_distance
-    lateral = jitter_cm * (2 * rng.random((len(d), T)) - 1)
+    lateral = presentation_offsets(jitter_cm, rng.random((len(d), T)))
 
     def compute():
         return measure_presentations(d.tolist(), lateral.tolist(), progress)
@@ -53,8 +66,10 @@ def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir
 
 
 #: Executed and predicted walking-enabled success must agree within this many percentage points
-#: at every distance (issue 21's acceptance): the training body's lateral grid and interpolation
-#: are then a faithful stand-in for executing each presentation.
+#: at every distance (issue 21's acceptance): the training body's palm table is then a faithful
+#: stand-in for executing each presentation.  (Every presentation stands at an offset of the
+#: table's lateral grid, :func:`presentation_offsets`, so the two differ only if executing a
+#: command does not reproduce its table entry.)
 AGREEMENT_PP = 5.0
 
 #: The estimate-bias search for a distance's margin: relative biases (%) tried in each direction.
@@ -226,8 +241,8 @@ def walking_enabled_test(cfg: ReplicationConfig, trained, source, pres: dict, wa
     With a ``walk_table`` (the simulated robot), every distinct command is executed fresh in
     PyBullet (:func:`execute_presentations`): ``hand_error_cm`` and ``success`` are those
     executed errors.  ``predicted_*`` is the training body's answer for the same commands
-    (:func:`predicted_error`: the measured table on its lateral grid, interpolated), a separate
-    code path; the two must agree (:data:`AGREEMENT_PP`).  Without a simulator both are the
+    (:func:`predicted_error`: the palm table measured on its lateral grid, at whose offsets the
+    presentations stand), a separate code path; the two must agree (:data:`AGREEMENT_PP`).  Without a simulator both are the
     training body's.  Success is derived from the errors at the run's
     ``protocol.success_tolerance_cm``.
     """

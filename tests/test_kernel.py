@@ -241,7 +241,7 @@ def test_train_defaults_to_the_fast_engine_where_it_can():
 
 # ---------------------------------------------------------------------------------------------
 # the lateral axis of the measured body
-def lateral_body(jitter=1.5, seed=5):
+def lateral_body(jitter=2.0, seed=5):
     """A measured body with palm points for balls at lateral offsets -2, 0, 2 cm: the palm follows
     the ball sideways imperfectly (0.8 of the offset), so lateral balls are reached worse."""
     base = measured_body(seed=seed)

@@ -99,8 +99,9 @@ class MeasuredBody:
     (n_steps, K, 3) table means L = 1).  A command for a ball at (d, y) targets the point
     ``targets_cm[k]`` ahead at the ball's own offset y; its palm point is interpolated linearly in
     y across the grid, and the hand error is ``|palm(n, k, y) - (d, y, -below_cm)|``.  Offsets outside
-    the grid are refused.  In training, each step's ball stands ``lateral_jitter_cm (2u - 1)`` to
-    the side (u: the step's lateral uniform), so the grid must cover +-``lateral_jitter_cm``.
+    the grid are refused.  In training, each step's ball stands at one of the grid's offsets within
+    +-``lateral_jitter_cm`` (:func:`offsets_on_grid` of the step's lateral uniform; the test
+    presentations are placed the same way), so the grid must span +-``lateral_jitter_cm``.
     """
 
     true_cm: np.ndarray
@@ -148,6 +149,10 @@ class MeasuredBody:
             raise ValueError(f"MeasuredBody lateral_jitter_cm = {self.lateral_jitter_cm} cm but the palm "
                              f"table covers lateral offsets {lat[0]:g} to {lat[-1]:g} cm: measure the "
                              "palm over the jitter's range (no extrapolation)")
+        if self.lateral_jitter_cm > 0 and len(self.jitter_offsets_cm) < 2:
+            raise ValueError(f"MeasuredBody lateral_jitter_cm = {self.lateral_jitter_cm} cm but the palm "
+                             f"table's lateral grid {lat.tolist()} has fewer than 2 offsets within it: "
+                             "measure the palm on a grid of offsets spanning the jitter")
         if len(lat) == 1 and lat[0] != 0.0:
             raise ValueError(f"MeasuredBody with a single lateral offset needs it at 0, got {lat[0]:g} cm")
         grid = np.arange(0.0, self.targets_cm[-1] + self.advance_cm[-1] + 10.0, self._GRID_CM)
@@ -171,6 +176,16 @@ class MeasuredBody:
         tolerance."""
         ok = np.nonzero(self._best_rows(0, 0.0) < self.success_tolerance_cm)[0]
         return float(ok[-1] * self._GRID_CM) if ok.size else float("nan")
+
+    @property
+    def jitter_offsets_cm(self) -> np.ndarray:
+        """The offsets a jittered ball can stand at: the lateral grid's offsets within
+        +-``lateral_jitter_cm`` (:func:`offsets_on_grid`); ``(0,)`` without jitter."""
+        lat = self.lateral_cm
+        j = float(self.lateral_jitter_cm)
+        if j == 0.0:
+            return np.zeros(1)
+        return lat[(lat >= -j - 1e-9) & (lat <= j + 1e-9)]
 
     def lateral_weights(self, lateral_cm):
         """Where offsets ``lateral_cm`` fall in the lateral grid: (lower index, fraction to the next),
@@ -279,6 +294,22 @@ class MeasuredBody:
                 "hand_error_sd_cm": 0.0,
                 **({"lateral_cm": self.lateral_cm.tolist(), "lateral_jitter_cm": float(self.lateral_jitter_cm)}
                    if len(self.lateral_cm) > 1 or self.lateral_jitter_cm else {})}
+
+
+def offsets_on_grid(grid_cm, u) -> np.ndarray:
+    """The sideways offset (cm) of a ball placed with the lateral jitter: one of the lateral grid's
+    offsets ``grid_cm`` (L increasing values spanning +-jitter), each with probability 1/L, chosen
+    by the uniform ``u`` in [0, 1) (offset ``floor(u L)``).  Training balls and test presentations
+    are both drawn so ("one body"): every ball the networks meet stands at an offset the palm table
+    measured, so the training body needs no interpolation in the offset and what it predicts for a
+    command is what executing the command does.  (A continuous jitter would need the palm
+    interpolated between grid offsets, and at the border distance -- the farthest ball hit within
+    the tolerance, where the best hand errors lie within ~0.01 cm of it -- the executed palm's
+    sub-0.01 cm variation between neighbouring offsets decides success; the run's
+    ``exp2_walking_enabled.agreement`` check failed on it.)"""
+    g = np.asarray(grid_cm, float)
+    uu = np.asarray(u, float)
+    return g[np.minimum((uu * len(g)).astype(np.int64), len(g) - 1)]
 
 
 def _hand_error(palm, d, lateral_cm, below_cm):

@@ -13,12 +13,15 @@ _N_DRAWS = 7
 
 
 def lateral_offsets(source, u_lateral) -> np.ndarray:
-    """The training ball's sideways offset (cm) per step: ``lateral_jitter_cm (2u - 1)`` for a body
-    with a lateral jitter (:class:`~.bodies.MeasuredBody`), else on the line (0)."""
+    """The training ball's sideways offset (cm) per step: for a body with a lateral jitter
+    (:class:`~.bodies.MeasuredBody`) one of its lateral grid's offsets within +-jitter, uniformly
+    (:func:`~.bodies.offsets_on_grid`, as the test presentations are placed), else on the line (0)."""
+    from .bodies import offsets_on_grid
+
     jitter = float(getattr(source, "lateral_jitter_cm", 0.0) or 0.0)
     if jitter == 0.0:
         return np.zeros(np.shape(u_lateral))
-    return jitter * (2 * u_lateral - 1)
+    return offsets_on_grid(source.jitter_offsets_cm, u_lateral)
 
 
 @dataclass

@@ -3,7 +3,7 @@
 One training step (paper §3-4):
 
 1. a ball is placed at a true distance d ~ U(low, high) (training distribution: OPEN), and, for
-   a body with a lateral jitter, ``lateral_jitter_cm (2u - 1)`` to the side;
+   a body with a lateral jitter, at one of its lateral grid's offsets within +-jitter (uniformly);
 2. the robot estimates its depth by familiar size; the estimate activates one input unit;
 3. each network picks an action by softmax (Eq. 2) over its Q-values (Eq. 1 and the output layer);
 4. the body executes it; Eq. (3) rewards the outcome; Eqs. (4)-(5) update the chosen output.
