@@ -253,6 +253,42 @@ def agreement_check_sentence(agreement: dict, distances_cm) -> str:
             f"{'that distance' if one else 'those distances'}")
 
 
+def hand_error_sources_sentence(results: dict) -> str:
+    """Why Exp. 1 and Exp. 2 (walking enabled) report different hand errors for the same balls,
+    worded from ``results``: Exp. 1's (``presentations.hand_error_cm_reaching_for_ball``) is the
+    reaching skill aimed at the ball's own centre -- the network only decides whether to reach --
+    while with walking enabled the reach network chooses the target from its grid of reach
+    commands (``reach.action_bin`` apart), one command per input unit, so a ball inside the arm is
+    reached at that command's distance.  Names the distances the robot does not walk at (mean
+    steps chosen 0) where the arm reaches the ball itself (Exp. 1 error below 0.005 cm) but the
+    chosen command misses it, and how far the executed palm ends from the command's target."""
+    d = [float(x) for x in results["distances_cm"]]
+    exp1 = [float(sum(row) / len(row)) for row in results["presentations"]["hand_error_cm_reaching_for_ball"]]
+    w = results["exp2_walking_enabled"]
+    target = [float(t) for t in w["reach_target_cm"]["mean"]]
+    err2 = [float(e) for e in w["reach_error_cm"]["mean"]]
+    steps = [float(n) for n in w["steps_chosen"]["mean"]]
+    cfg = results["meta"]["config"]
+    c = cfg["coding"]
+    unit = (float(c["high_cm"]) - float(c["low_cm"])) / int(c["n_units"])
+    base = ("Experiment 1's hand error is the reaching skill's, aimed at the ball's own centre (the "
+            "network decides only whether to reach); with walking enabled the reach network also "
+            f"chooses where to reach, from reach commands {float(cfg['reach']['action_bin']):g} cm "
+            f"apart, one command for all balls whose estimates share an input unit ({unit:.2f} cm wide)")
+    rows = [(x, e1, t, e2) for x, e1, t, e2, n in zip(d, exp1, target, err2, steps)
+            if n == 0.0 and e1 < 0.005 and e2 >= 0.005]
+    if not rows:
+        return base + "."
+    one = len(rows) == 1
+    settle = max(abs(abs(x - t) - e2) for x, _e1, t, e2 in rows)
+    return (base + f". At {_cm_list(r[0] for r in rows)} cm, where the robot does not walk, the arm "
+            f"reaches the ball itself ({_and(f'{r[1]:.2f}' for r in rows)} cm in Experiment 1), but "
+            f"the chosen target{' is' if one else 's are'} {_cm_list(r[2] for r in rows)} cm, "
+            f"{_and(f'{abs(r[0] - r[2]):.2f}' for r in rows)} cm from the ball: hence the "
+            f"{_and(f'{r[3]:.2f}' for r in rows)} cm hand error Experiment 2 reports there (the "
+            f"executed palm ends within {max(settle, 0.01):.2f} cm of its target).")
+
+
 def steps_sentence(distances, steps_correct_percent) -> str:
     """Where the walking network picks the number of steps a distance needs, worded by value:
     names the distances where it does not, and says "never" for 0 %."""
