@@ -11,6 +11,11 @@ the palm follows the target smoothly) and beyond (where the IK's stretched pose 
 one 1-cm target to the next even on the shoulder line), and the largest jump of the executed
 palm between successive targets on the line.  Also prints the wall time per table point, from
 which the package grid's table time follows.
+
+Since training balls and test presentations stand at the grid's own offsets
+(``replication.model.bodies.offsets_on_grid``) the package does not interpolate between them; this
+measures what a continuous jitter would cost (at the border distance even a 0.005 cm
+interpolation error flips trials: ``benchmarks/check_border_interpolation.py``).
 """
 import argparse
 import json
