@@ -150,9 +150,8 @@ class MeasuredBody:
                              f"table covers lateral offsets {lat[0]:g} to {lat[-1]:g} cm: measure the "
                              "palm over the jitter's range (no extrapolation)")
         if self.lateral_jitter_cm > 0 and len(self.jitter_offsets_cm) < 2:
-            raise ValueError(f"MeasuredBody lateral_jitter_cm = {self.lateral_jitter_cm} cm but the palm "
-                             f"table's lateral grid {lat.tolist()} has fewer than 2 offsets within it: "
-                             "measure the palm on a grid of offsets spanning the jitter")
+            raise ValueError(f"MeasuredBody lateral_jitter_cm = {self.lateral_jitter_cm} cm: the lateral grid "
+                             f"{lat.tolist()} has fewer than 2 offsets within it; measure one spanning it")
         if len(lat) == 1 and lat[0] != 0.0:
             raise ValueError(f"MeasuredBody with a single lateral offset needs it at 0, got {lat[0]:g} cm")
         grid = np.arange(0.0, self.targets_cm[-1] + self.advance_cm[-1] + 10.0, self._GRID_CM)
@@ -179,13 +178,9 @@ class MeasuredBody:
 
     @property
     def jitter_offsets_cm(self) -> np.ndarray:
-        """The offsets a jittered ball can stand at: the lateral grid's offsets within
-        +-``lateral_jitter_cm`` (:func:`offsets_on_grid`); ``(0,)`` without jitter."""
-        lat = self.lateral_cm
-        j = float(self.lateral_jitter_cm)
-        if j == 0.0:
-            return np.zeros(1)
-        return lat[(lat >= -j - 1e-9) & (lat <= j + 1e-9)]
+        """The offsets a jittered ball stands at: the grid's within +-jitter (``(0,)`` without)."""
+        lat, j = self.lateral_cm, float(self.lateral_jitter_cm)
+        return lat[(lat >= -j - 1e-9) & (lat <= j + 1e-9)] if j > 0 else np.zeros(1)
 
     def lateral_weights(self, lateral_cm):
         """Where offsets ``lateral_cm`` fall in the lateral grid: (lower index, fraction to the next),
@@ -297,19 +292,13 @@ class MeasuredBody:
 
 
 def offsets_on_grid(grid_cm, u) -> np.ndarray:
-    """The sideways offset (cm) of a ball placed with the lateral jitter: one of the lateral grid's
-    offsets ``grid_cm`` (L increasing values spanning +-jitter), each with probability 1/L, chosen
-    by the uniform ``u`` in [0, 1) (offset ``floor(u L)``).  Training balls and test presentations
-    are both drawn so ("one body"): every ball the networks meet stands at an offset the palm table
-    measured, so the training body needs no interpolation in the offset and what it predicts for a
-    command is what executing the command does.  (A continuous jitter would need the palm
-    interpolated between grid offsets, and at the border distance -- the farthest ball hit within
-    the tolerance, where the best hand errors lie within ~0.01 cm of it -- the executed palm's
-    sub-0.01 cm variation between neighbouring offsets decides success; the run's
-    ``exp2_walking_enabled.agreement`` check failed on it.)"""
+    """A jittered ball's sideways offset (cm): the lateral grid offset ``grid_cm[floor(u L)]`` for
+    uniforms ``u`` in [0, 1), each of the L offsets alike.  Training balls and test presentations
+    are both placed so ("one body"): the training body answers every ball from a measured palm,
+    never one interpolated between offsets (at the border distance the best errors lie within
+    ~0.01 cm of the tolerance, and an interpolated palm flipped trials there)."""
     g = np.asarray(grid_cm, float)
-    uu = np.asarray(u, float)
-    return g[np.minimum((uu * len(g)).astype(np.int64), len(g) - 1)]
+    return g[np.minimum((np.asarray(u, float) * len(g)).astype(np.int64), len(g) - 1)]
 
 
 def _hand_error(palm, d, lateral_cm, below_cm):
