@@ -11,7 +11,8 @@ The layers, lowest first (a module may import its own layer and the layers below
 3. protocol: ``protocol`` (test rules, borders) and ``presentations`` (the test trials);
 4. experiments: ``experiments`` (the pipeline), ``readings`` (many runs at once), ``results``
    (the record the pipeline writes: it sits beside the pipeline, not above it, because the
-   pipeline builds it) and ``infants/`` (the infant studies' analyses);
+   pipeline builds it), ``views`` (that record typed, as every reader above uses it) and
+   ``infants/`` (the infant studies' analyses);
 5. verdicts and sensitivity: ``scorecard``, ``sensitivity``, ``robustness``, ``paper``;
 6. outputs: ``figures``, ``context``, ``reproduce``, ``citation``, ``explorer``, ``pdf``;
 7. command line and book: ``__main__``, ``book``.
@@ -37,7 +38,7 @@ LAYERS = (
     ("robot", ("replication.robot",)),
     ("protocol", ("replication.protocol", "replication.presentations")),
     ("experiments", ("replication.experiments", "replication.readings", "replication.results",
-                     "replication.infants")),
+                     "replication.views", "replication.infants")),
     ("verdicts and sensitivity", ("replication.scorecard", "replication.sensitivity", "replication.robustness",
                                   "replication.paper")),
     ("outputs", ("replication.figures", "replication.context", "replication.reproduce", "replication.citation",

@@ -1,0 +1,104 @@
+"""The typed results view: it reads every key of a real results file and gives it back unchanged,
+its keys are the schema's (a key the schema grows and the view ignores fails here, as does one the
+view reads and the schema lacks), it is read-only, and summaries are taken at a distance by value."""
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from replication import results, views
+from replication.config import ReplicationConfig, override
+from replication.experiments import RunSpec, run
+
+FAST = override(ReplicationConfig(), **{"training.reach_steps": 1000, "training.exp2_steps": 1000,
+                                        "reach.temperature_decay_steps": 1000,
+                                        "walk.temperature_decay_steps": 500})
+
+
+@pytest.fixture(scope="module")
+def path(tmp_path_factory):
+    """A real results file: the pipeline's, written and read back as the command line does."""
+    res = run(FAST, RunSpec(seeds=(0, 1), body="analytic"), cache_dir=tmp_path_factory.mktemp("c"))
+    p = tmp_path_factory.mktemp("r") / "results.json"
+    p.write_text(json.dumps(res, indent=2, sort_keys=True, allow_nan=False))
+    return p
+
+
+def _schema_keys(node=None, defs=None, prefix="") -> dict:
+    """Every key of the schema, dotted, with whether it is required (summaries: their four keys)."""
+    if node is None:
+        s = results.schema()
+        return _schema_keys(s, s["$defs"])
+    out = {}
+    required = set(node.get("required", ()))
+    for k, sub in node.get("properties", {}).items():
+        path = prefix + k
+        out[path] = k in required
+        if "$ref" in sub:
+            ref = defs[sub["$ref"].rsplit("/", 1)[1]]
+            out.update({f"{path}.{kk}": kk in ref["required"] for kk in ref["properties"]})
+        else:
+            out.update(_schema_keys(sub, defs, path + "."))
+    return out
+
+
+def test_the_view_round_trips_every_key_of_a_real_results_file(path):
+    raw = results.load_results(path)
+    view = views.load(path)
+    assert json.dumps(view.to_dict(), sort_keys=True) == json.dumps(raw, sort_keys=True)
+    assert json.loads(view.config.to_json()) == raw["meta"]["config"]  # the config, typed, is the one recorded
+
+
+def test_the_views_keys_are_the_schemas_keys():
+    assert views.key_paths(views.Results) == _schema_keys()
+
+
+def test_a_key_the_view_does_not_read_or_a_missing_one_is_an_error_naming_it(path):
+    raw = results.load_results(path)
+    grown = json.loads(json.dumps(raw))
+    grown["exp1"]["border_new_cm"] = 1.0
+    with pytest.raises(views.ViewError, match="exp1.border_new_cm"):
+        views.Results.from_dict(grown)
+    short = json.loads(json.dumps(raw))
+    del short["exp2_walking_enabled"]["agreement"]["gap_pp"]
+    with pytest.raises(views.ViewError, match="exp2_walking_enabled.agreement.gap_pp: missing"):
+        views.Results.from_dict(short)
+    fragment = views.as_results({"distances_cm": [13.0, 26.0], "exp1": {"reach_percent": {"mean": [90.0, None]}}})
+    assert fragment.partial and fragment.meta is None and np.isnan(fragment.exp1.reach_percent.at(26).mean)
+
+
+def test_summaries_are_taken_at_a_distance_by_value(path):
+    raw = results.load_results(path)
+    res = views.Results.from_dict(raw)
+    d = res.distances_cm[3]
+    at = res.exp1.reach_percent.at(d)
+    assert float(at.mean) == raw["exp1"]["reach_percent"]["mean"][3]
+    assert [float(x) for x in at.ci] == [raw["exp1"]["reach_percent"][k][3] for k in ("ci95_low", "ci95_high")]
+    assert at.per_seed.tolist() == [s[3] for s in raw["exp1"]["reach_percent"]["per_seed"]]
+    assert res.at(d).role == res.roles[3] and res.at(d).exp2_blocked_reach_percent.mean == \
+        res.exp2_walking_blocked.reach_percent.mean[3]
+    assert res.at(d).steps_needed == int(raw["exp2_walking_enabled"]["steps_needed"][3])
+    assert res.distances_with_role("far") == tuple(x for x, r in zip(raw["distances_cm"], raw["distance_roles"])
+                                                   if r == "far")
+    with pytest.raises(views.ViewError, match="no test distance 99 cm"):
+        res.exp1.reach_percent.at(99.0)
+    with pytest.raises(views.ViewError, match="not per distance"):
+        res.exp1.border_true_cm.at(d)
+
+
+def test_the_view_is_read_only(path):
+    res = views.load(path)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        res.reach_threshold = 0.0
+    with pytest.raises(ValueError, match="read-only"):
+        res.exp1.reach_percent.mean[0] = 0.0
+
+
+def test_the_sensitivity_rows_view_reads_every_headline_number(path):
+    from replication.sensitivity import headline
+
+    row_fields = {f.name for f in dataclasses.fields(views.SensitivityRow)}
+    assert set(headline(results.load_results(path))) == row_fields - {"choice", "value", "overrides", "verdicts"}
+    with pytest.raises(views.ViewError, match="rows\\[\\].extra"):
+        views.as_table({"claims": [], "rows": [{"choice": "defaults", "extra": 1}]})
