@@ -8,7 +8,8 @@ version that set it, what it changed and the verdicts before and after; every la
 recorded there the same way.  The rules find their test distances by role (near / border / far,
 :func:`replication.roles.distance_roles`), not by typed numbers; a protocol without the role a
 rule needs makes that rule *untestable under this protocol*.  Tolerances are the run's own input
-unit.  Sensitivity sweeps live in :mod:`replication.sensitivity`.
+unit.  Sensitivity sweeps live in :mod:`replication.sensitivity`.  The rules read the results
+through their typed view (:mod:`replication.views`); each accepts the view or a results dictionary.
 
 The module is over 300 lines because each of the seven rules keeps its reason, its role lookup and
 the sentence that states it together, so that a rule is read in one place.
@@ -17,7 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .roles import ALL_CASES_PERCENT, DISTANCE_ROLES, PAPER_BORDER_CM, distance_roles
+from .roles import ALL_CASES_PERCENT, PAPER_BORDER_CM
+from .views import Results, as_results, plain
 
 REPLICATED, PARTIAL, NOT, UNTESTABLE = "replicated", "partially", "not replicated", "untestable"
 INCONCLUSIVE = "inconclusive"  # infant claims: the pre-declared test decides neither way
@@ -70,59 +72,56 @@ def _row(cid, value, ci95, verdict, rule, **extra):
             "verdict": verdict, "rule": rule, **extra}
 
 
-def roles(results: dict) -> list[str]:
+def roles(results: Results | dict) -> list[str]:
     """Each test distance's role: the results' ``distance_roles`` if it has one per distance, else
-    derived from ``distances_cm`` in the paper's frame (:func:`replication.roles.distance_roles`)."""
-    d = results["distances_cm"]
-    r = results.get("distance_roles")
-    if isinstance(r, list) and len(r) == len(d) and all(x in DISTANCE_ROLES for x in r):
-        return list(r)
-    return distance_roles(d)
+    derived from ``distances_cm`` in the paper's frame (:attr:`replication.views.Results.roles`)."""
+    return list(as_results(results).roles)
 
 
-def _role_idx(results: dict, role: str) -> list[int]:
-    return [j for j, r in enumerate(roles(results)) if r == role]
-
-
-def _untestable(cid: str, results: dict, needs: str) -> dict:
-    d = ", ".join(f"{x:g}" for x in results["distances_cm"])
+def _untestable(cid: str, res: Results, needs: str) -> dict:
+    d = ", ".join(f"{x:g}" for x in res.distances_cm)
     return _row(cid, None, None, UNTESTABLE,
                 f"untestable under this protocol: the rule needs {needs}; the protocol's distances "
-                f"({d} cm) have the roles {', '.join(roles(results))}")
+                f"({d} cm) have the roles {', '.join(res.roles)}")
 
 
-def _coding(results: dict):
-    c = ((results.get("meta") or {}).get("config") or {}).get("coding") or {}
-    return c if all(isinstance(c.get(k), (int, float)) for k in ("low_cm", "high_cm", "n_units")) else None
-
-
-def input_unit_cm(results: dict, true_distance: bool = True) -> float:
+def input_unit_cm(results: Results | dict, true_distance: bool = True) -> float:
     """One input unit of the run's coding, (high - low) / n_units, in cm of depth estimate, or as a
     true distance (divided by ``estimate_scale``).  Falls back to the border record's unit width,
     then to the paper's unit, for results files without the coding config."""
-    coding = _coding(results)
-    scale = results.get("estimate_scale") or 1.0
-    if coding:
-        w = (coding["high_cm"] - coding["low_cm"]) / coding["n_units"]
+    res = as_results(results)
+    scale = res.estimate_scale or 1.0
+    if res.coding:
+        w = res.coding.unit_width_cm
     else:
-        wt = (results.get("exp1", {}).get("border_at_resolution") or {}).get("unit_width_true_cm")
+        wt = res.exp1.border_at_resolution.unit_width_true_cm if res.exp1 and res.exp1.border_at_resolution else None
         w = wt * scale if wt else PAPER_UNIT_CM
     return float(w / scale if true_distance else w)
 
 
-def _accepted_span(results: dict, u: float):
+def _accepted_span(res: Results, u: float):
     """The true distances covered by the input units the border rule accepts (None: grid unknown)."""
-    coding = _coding(results)
+    coding = res.coding
     if not coding:
         return None
-    scale = results.get("estimate_scale") or 1.0
-    e = (coding["low_cm"] + (coding["high_cm"] - coding["low_cm"]) / coding["n_units"]
-         * np.arange(coding["n_units"] + 1)) / scale
+    scale = res.estimate_scale or 1.0
+    e = (coding.low_cm + coding.unit_width_cm * np.arange(coding.n_units + 1)) / scale
     ok = np.abs((e[:-1] + e[1:]) / 2 - PAPER_BORDER_CM) <= u
     return (float(e[:-1][ok].min()), float(e[1:][ok].max())) if ok.any() else None
 
 
-def border_claim(results: dict, unit_width_cm: float | None = None) -> dict:
+def _modal_border_unit(res: Results):
+    """The seeds' modal border unit as a true-distance span [low, high] (cm), None without one;
+    and each seed's lower and upper edge (NaN: no border)."""
+    b = res.exp1.border_at_resolution
+    lo, hi = _arr(b.low_true_cm), _arr(b.high_true_cm)
+    units = np.asarray(b.unit_index, int)
+    mode = int(np.bincount(units[units >= 0]).argmax()) if np.any(units >= 0) else -1
+    sel = (units == mode) & np.isfinite(lo) & np.isfinite(hi)
+    return ([float(np.mean(lo[sel])), float(np.mean(hi[sel]))] if sel.any() else None), lo, hi
+
+
+def border_claim(results: Results | dict, unit_width_cm: float | None = None) -> dict:
     """§3/§4.2: the border of reachable space emerges at ~21 cm, judged at the model's resolution.
 
     Per seed the border is the receptive field (as a true distance) of the farthest input unit
@@ -130,19 +129,15 @@ def border_claim(results: dict, unit_width_cm: float | None = None) -> dict:
     means: that unit's centre lies within one input unit (the run's own, as a true distance) of
     21 cm -- the unit holding 21 cm or its nearer neighbour.
     """
-    u = input_unit_cm(results) if unit_width_cm is None else float(unit_width_cm)
-    b = results["exp1"]["border_at_resolution"]
-    lo, hi = _arr(b["low_true_cm"]), _arr(b["high_true_cm"])
+    res = as_results(results)
+    u = input_unit_cm(res) if unit_width_cm is None else float(unit_width_cm)
+    modal, lo, hi = _modal_border_unit(res)
     with np.errstate(invalid="ignore"):
         near = np.abs((lo + hi) / 2 - PAPER_BORDER_CM) <= u
     share = float(np.mean(near)) if near.size else 0.0
     v = REPLICATED if share >= MOST else PARTIAL if share >= HALF else NOT
-    units = np.asarray(b["unit_index"], int)
-    mode = int(np.bincount(units[units >= 0]).argmax()) if np.any(units >= 0) else -1
-    sel = (units == mode) & np.isfinite(lo) & np.isfinite(hi)
-    value = {"modal border unit (true cm)": [float(np.mean(lo[sel])), float(np.mean(hi[sel]))]
-             if sel.any() else None, "share of seeds near 21 cm": share, "input unit (true cm)": u}
-    span = _accepted_span(results, u)
+    value = {"modal border unit (true cm)": modal, "share of seeds near 21 cm": share, "input unit (true cm)": u}
+    span = _accepted_span(res, u)
     accepts = f" (under this coding: units spanning {span[0]:.1f}-{span[1]:.1f} cm)" if span else ""
     return _row("border", value, None, v,
                 f"per seed, the border unit's centre lies within one input unit ({u:.2f} cm as a true "
@@ -150,25 +145,25 @@ def border_claim(results: dict, unit_width_cm: float | None = None) -> dict:
                 "partially; else not replicated")
 
 
-def exp1_pattern_claim(results: dict) -> dict:
+def exp1_pattern_claim(results: Results | dict) -> dict:
     """§4.3: before walking the robot reaches at the near distances (the paper's 13, 15 cm) and not
     at the far ones (23, 26 cm), like non-walkers.  Distances by role, not by number."""
-    jn, jf = _role_idx(results, "near"), _role_idx(results, "far")
-    if not jn or not jf:
-        return _untestable("exp1_pattern", results, "a near and a far distance")
-    r = _arr(results["exp1"]["reach_percent"]["mean"])
-    d = results["distances_cm"]
-    near, far = [float(r[j]) for j in jn], [float(r[j]) for j in jf]
+    res = as_results(results)
+    dn, df = res.distances_with_role("near"), res.distances_with_role("far")
+    if not dn or not df:
+        return _untestable("exp1_pattern", res, "a near and a far distance")
+    near = [float(res.exp1.reach_percent.at(d).mean) for d in dn]
+    far = [float(res.exp1.reach_percent.at(d).mean) for d in df]
     ok_near = all(x >= HIGH_RATE for x in near)
     ok_far = all(x <= LOW_RATE for x in far)
     v = REPLICATED if ok_near and ok_far else PARTIAL if ok_near or ok_far else NOT
-    dn, df = ", ".join(f"{d[j]:g}" for j in jn), ", ".join(f"{d[j]:g}" for j in jf)
+    dn, df = ", ".join(f"{d:g}" for d in dn), ", ".join(f"{d:g}" for d in df)
     return _row("exp1_pattern", {f"near ({dn} cm)": near, f"far ({df} cm)": far}, None, v,
                 f"mean >= {HIGH_RATE:g} % at every near distance ({dn} cm) and <= {LOW_RATE:g} % at "
                 f"every far one ({df} cm): replicated; one of the two: partially; else not replicated")
 
 
-def exp1_infant_match_claim(results: dict, infant_percent=None, label: str | None = None) -> dict:
+def exp1_infant_match_claim(results: Results | dict, infant_percent=None, label: str | None = None) -> dict:
     """§4.3: Exp. 1 "closely matches" 12-month non-walkers (Fig. 4a).
 
     ``infant_percent``: the real infants' reach rates at their five distances, matched to the
@@ -180,7 +175,7 @@ def exp1_infant_match_claim(results: dict, infant_percent=None, label: str | Non
         return _row("exp1_infant_match", None, None, UNTESTABLE,
                     "needs the infants' per-distance reach rates, which are unpublished; a "
                     "reconstructed curve is no evidence")
-    r = _arr(results["exp1"]["reach_percent"]["mean"])
+    r = _arr(as_results(results).exp1.reach_percent.mean)
     inf = _arr(infant_percent)
     if len(inf) != len(r):
         return _row("exp1_infant_match", None, None, UNTESTABLE,
@@ -194,42 +189,38 @@ def exp1_infant_match_claim(results: dict, infant_percent=None, label: str | Non
                 + (f" ({label})" if label else ""))
 
 
-def _ci(block, j):
-    return [block["ci95_low"][j], block["ci95_high"][j]]
-
-
-def became_reachable_claim(results: dict) -> dict:
+def became_reachable_claim(results: Results | dict) -> dict:
     """§4.4: after walking (blocked), the far distances (the paper's 23, 26 cm), unreachable before,
     became reachable: below the decision level (50 %) in Exp. 1 and above it in Exp. 2, both 95 %
     intervals (seeds x trials) clear of 50 %."""
-    jf = _role_idx(results, "far")
-    if not jf:
-        return _untestable("exp2_became_reachable", results, "a far distance")
-    e1, e2 = results["exp1"]["reach_percent"], results["exp2_walking_blocked"]["reach_percent"]
-    d = results["distances_cm"]
+    res = as_results(results)
+    far = res.distances_with_role("far")
+    if not far:
+        return _untestable("exp2_became_reachable", res, "a far distance")
     out, ok = {}, []
-    for j in jf:
-        lo1, hi1 = _ci(e1, j)
-        lo2, hi2 = _ci(e2, j)
+    for d in far:
+        e1, e2 = res.at(d).exp1_reach_percent, res.at(d).exp2_blocked_reach_percent
+        (lo1, hi1), (lo2, hi2) = map(plain, e1.ci), map(plain, e2.ci)
         before = hi1 is not None and hi1 < DECISION_LEVEL
         after = lo2 is not None and lo2 > DECISION_LEVEL
-        out[f"{d[j]:g} cm"] = {"Exp. 1": e1["mean"][j], "Exp. 1 CI": [lo1, hi1], "Exp. 2": e2["mean"][j],
-                               "Exp. 2 CI": [lo2, hi2]}
+        out[f"{d:g} cm"] = {"Exp. 1": plain(e1.mean), "Exp. 1 CI": [lo1, hi1], "Exp. 2": plain(e2.mean),
+                            "Exp. 2 CI": [lo2, hi2]}
         ok.append(before and after)
     v = REPLICATED if all(ok) else PARTIAL if any(ok) else NOT
-    df = ", ".join(f"{d[j]:g}" for j in jf)
+    df = ", ".join(f"{d:g}" for d in far)
     return _row("exp2_became_reachable", out, None, v,
                 f"at every far distance ({df} cm): Exp. 1 CI below {DECISION_LEVEL:g} % and Exp. 2 CI above "
                 "it: replicated; at some of them: partially; else not replicated")
 
 
-def near_space_kept_claim(results: dict) -> dict:
+def near_space_kept_claim(results: Results | dict) -> dict:
     """The paper's account (near space extends) implies no distance reached in Exp. 1 (> 50 %) is
     given up in Exp. 2.  Replicated if every such distance keeps an Exp. 2 CI above 50 %; not
     replicated if any such distance falls to a mean below 50 %; partially otherwise."""
-    e1, e2 = results["exp1"]["reach_percent"], results["exp2_walking_blocked"]["reach_percent"]
-    m1, m2, lo2 = _arr(e1["mean"]), _arr(e2["mean"]), _arr(e2["ci95_low"])
-    d = results["distances_cm"]
+    res = as_results(results)
+    e1, e2 = res.exp1.reach_percent, res.exp2_walking_blocked.reach_percent
+    m1, m2, lo2 = _arr(e1.mean), _arr(e2.mean), _arr(e2.ci95_low)
+    d = res.distances_cm
     kept = [j for j in range(len(d)) if m1[j] > DECISION_LEVEL]
     lost = [d[j] for j in kept if not m2[j] >= DECISION_LEVEL]
     shaky = [d[j] for j in kept if not lo2[j] > DECISION_LEVEL]
@@ -240,7 +231,7 @@ def near_space_kept_claim(results: dict) -> dict:
                 "replicated; one falls to a mean below it: not replicated; else partially")
 
 
-def walking_enabled_claim(results: dict) -> dict:
+def walking_enabled_claim(results: Results | dict) -> dict:
     """§4.4: with walking enabled the robot walked, reached and grasped "in all cases", error < 1 cm.
 
     The claim holds at a distance when >= 95 % of its trials (seeds x trials, executed in the
@@ -250,17 +241,18 @@ def walking_enabled_claim(results: dict) -> dict:
     it bounds the error over a whole unit, not the success at the test balls (success is 100 %
     at distances whose bound exceeds 1 cm).
     """
-    w = results["exp2_walking_enabled"]
-    succ = _arr(w["success_percent"]["mean"])
-    tol = results["success_tolerance_cm"]
+    res = as_results(results)
+    w = res.exp2_walking_enabled
+    succ = _arr(w.success_percent.mean)
+    tol = res.success_tolerance_cm
     ok = succ >= ALL_CASES_PERCENT
     share = float(np.mean(ok)) if ok.size else 0.0
     v = REPLICATED if ok.size and ok.all() else PARTIAL if share > HALF else NOT
-    d = results["distances_cm"]
+    d = list(res.distances_cm)
     return _row("exp2_walking_enabled",
                 {"success % per distance": succ.tolist(), "distances": d,
                  "distances where it holds": [d[j] for j in np.flatnonzero(ok)],
-                 "worst case over each input unit's balls (cm)": w.get("resolution_bound_cm")}, None, v,
+                 "worst case over each input unit's balls (cm)": plain(w.resolution_bound_cm)}, None, v,
                 f">= {ALL_CASES_PERCENT:g} % success (< {tol:g} cm) at every distance: replicated; at more "
                 f"than {100 * HALF:g} % of the distances: partially; else not replicated")
 
@@ -295,15 +287,15 @@ def median_ci(x, level: float = 0.95):
     return float(np.median(x)), float(x[k - 1]), float(x[n - k])
 
 
-def training_length_claim(results: dict, unit_width_cm: float | None = None) -> dict:
+def training_length_claim(results: Results | dict, unit_width_cm: float | None = None) -> dict:
     """§4: the reach network needs about 50,000 steps.  Per seed the border "settles" at the first
     recorded step after which it stays within one input unit (the run's) of its final value; a seed
     settling only in the last 10 % of training has not settled.  The median over seeds decides."""
-    tr = results["training"]
-    u = input_unit_cm(results, true_distance=False) if unit_width_cm is None else float(unit_width_cm)
-    steps = np.asarray(tr["exp1_border_steps"], float)
+    res = as_results(results)
+    u = input_unit_cm(res, true_distance=False) if unit_width_cm is None else float(unit_width_cm)
+    steps = np.asarray(res.training.exp1_border_steps, float)
     total = int(steps[-1])
-    s = settle_steps(steps, tr["exp1_border_cm"]["per_seed"], u)
+    s = settle_steps(steps, res.training.exp1_border_cm.per_seed, u)
     s[s > SETTLED_BEFORE * total] = np.inf
     low = min(LENGTH_LOW, total // 2)
     m, lo, hi = median_ci(s)
@@ -318,14 +310,15 @@ def training_length_claim(results: dict, unit_width_cm: float | None = None) -> 
                 "training: not replicated")
 
 
-def robot_rows(results: dict, infant_percent=None, infant_label=None) -> list[dict]:
-    return [border_claim(results), exp1_pattern_claim(results),
-            exp1_infant_match_claim(results, infant_percent, infant_label),
-            became_reachable_claim(results), near_space_kept_claim(results),
-            walking_enabled_claim(results), training_length_claim(results)]
+def robot_rows(results: Results | dict, infant_percent=None, infant_label=None) -> list[dict]:
+    res = as_results(results)
+    return [border_claim(res), exp1_pattern_claim(res),
+            exp1_infant_match_claim(res, infant_percent, infant_label),
+            became_reachable_claim(res), near_space_kept_claim(res),
+            walking_enabled_claim(res), training_length_claim(res)]
 
 
-def verdicts(results: dict) -> dict:
+def verdicts(results: Results | dict) -> dict:
     """{claim id: verdict} for the robot claims that a results file alone decides."""
     return {r["id"]: r["verdict"] for r in robot_rows(results) if r["id"] != "exp1_infant_match"}
 
@@ -350,7 +343,7 @@ def infant_rows(analysis: list[dict], claim_texts: dict, real: bool) -> list[dic
     return rows
 
 
-def scorecard(results: dict, infant_rows=(), infant_percent=None, infant_label=None) -> list[dict]:
+def scorecard(results: Results | dict, infant_rows=(), infant_percent=None, infant_label=None) -> list[dict]:
     """Every row: the robot claims from ``results``, then the infant claims' rows.  A number that
     cannot be computed is ``None`` (null in scorecard.json), never NaN."""
     return _no_nan([*robot_rows(results, infant_percent, infant_label), *infant_rows])
@@ -368,7 +361,7 @@ def _no_nan(x):
     return x
 
 
-def borders(results: dict, robot_data: dict, margins_row: dict, paper_border_cm: float,
+def borders(results: Results | dict, robot_data: dict, margins_row: dict, paper_border_cm: float,
             infant_boundary_cm: float) -> dict[str, dict]:
     """Every border figure the book shows, keyed by name, each with what it measures and where it
     comes from -- the one source every page reads a border from, so that 21.7, 21.9, 22.7, 22.8
@@ -381,11 +374,12 @@ def borders(results: dict, robot_data: dict, margins_row: dict, paper_border_cm:
     ``training_success`` (the training body's measured reach commands), ``exp1_true``,
     ``exp1_resolution``, ``exp2_blocked``, ``infants``.
     """
-    e1, e2 = results["exp1"], results["exp2_walking_blocked"]
-    modal = border_claim(results)["value"]["modal border unit (true cm)"]  # as the scorecard shows it
-    hi_range = results["meta"]["config"]["coding"]["high_cm"]
-    e2_mean = float(e2["border_true_cm"]["mean"])
-    body = results["meta"].get("body", {})
+    res = as_results(results)
+    e1, e2 = res.exp1, res.exp2_walking_blocked
+    modal = _modal_border_unit(res)[0]  # as the scorecard shows it
+    hi_range = res.meta.config["coding"]["high_cm"]  # a fragment may carry this key alone
+    e2_mean = float(plain(e2.border_true_cm.mean))  # no border (None): a TypeError, as before the view
+    body = res.meta.body
 
     def row(what, value, measures, source):
         return {"border": what, "value (cm)": value, "what it measures": measures, "source": source}
@@ -401,15 +395,15 @@ def borders(results: dict, robot_data: dict, margins_row: dict, paper_border_cm:
                            "(kinematic reach, bisection to 0.01 cm)",
                            "simulated NAO, robot.margins.reach_margins (robot chapter)"),
     }
-    if "success_border_cm" in body:
+    if body is not None and body.success_border_cm is not None:
         out["training_success"] = row(
-            "training body: success border (1 cm rule)", round(float(body["success_border_cm"]), 2),
+            "training body: success border (1 cm rule)", round(float(body.success_border_cm), 2),
             "farthest ball, standing, that one of the measured reach commands the networks can issue "
             "hits within 1 cm (0.01 cm grid); the border the training reward and the steps needed use",
             "simulated NAO's walk-then-reach table, results.json meta.body.success_border_cm")
     out.update({
         "exp1_true": row("Exp. 1: learned border, true distance (mean of seeds)",
-                         round(float(e1["border_true_cm"]["mean"]), 2),
+                         round(float(plain(e1.border_true_cm.mean)), 2),
                          "where max-Q crosses the threshold, interpolated", "model, results.json exp1.border_true_cm"),
         "exp1_resolution": row("Exp. 1: learned border at the model's resolution",
                                f"{modal[0]:.2f}–{modal[1]:.2f}" if modal else "—",
@@ -426,7 +420,7 @@ def borders(results: dict, robot_data: dict, margins_row: dict, paper_border_cm:
     return out
 
 
-def border_table(results: dict, robot_data: dict, margins_row: dict, paper_border_cm: float,
+def border_table(results: Results | dict, robot_data: dict, margins_row: dict, paper_border_cm: float,
                  infant_boundary_cm: float) -> list[dict]:
     """The rows of :func:`borders`, in order: the book's table of every border figure."""
     return list(borders(results, robot_data, margins_row, paper_border_cm, infant_boundary_cm).values())
