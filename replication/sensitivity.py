@@ -2,11 +2,14 @@
 
 Every row is measured exactly like the base row: the same seeds, the same simulated body (its
 walk-then-reach measurements for the row's step length), the walking-enabled test executed in
-the simulator, and the same verdict rules (:mod:`replication.scorecard`).
+the simulator, and the same verdict rules (:mod:`replication.scorecard`).  The functions read a
+run through the typed results view and a table through its view (:mod:`replication.views`); they
+accept the views or the dictionaries.
 """
 from __future__ import annotations
 
 from .scorecard import CLAIMS, verdicts
+from .views import Results, SensitivityTable, as_results, as_table, plain
 
 CLAIM_LABELS = {"border": "border ~21 cm", "exp1_pattern": "Exp. 1 near/far",
                 "exp2_became_reachable": "far became reachable",
@@ -61,18 +64,19 @@ def _describe(overrides: dict) -> str:
     return ", ".join(f"{k}={v}" for k, v in overrides.items())
 
 
-def headline(results: dict) -> dict:
-    """The numbers a readings table shows for one run."""
-    d = results["distances_cm"]
-    blocked = results["exp2_walking_blocked"]["reach_percent"]["mean"]
-    w = results["exp2_walking_enabled"]
-    return {"exp1_border_true_cm": results["exp1"]["border_true_cm"]["mean"],
-            "exp2_reach_percent": dict(zip(map(lambda x: f"{x:g}", d), blocked)),
-            "walking_enabled_success_percent": w["success_percent"]["mean"],
-            "walking_enabled_success_le_percent": w["success_le_tolerance_percent"]["mean"],
-            "walking_enabled_error_cm": w["reach_error_cm"]["mean"],
-            "steps_correct_percent": w["steps_correct_percent"]["mean"],
-            "exp1_reach_percent": results["exp1"]["reach_percent"]["mean"]}
+def headline(results: Results | dict) -> dict:
+    """The numbers a readings table shows for one run (the fields of
+    :class:`replication.views.SensitivityRow` after its choice, value, overrides and verdicts)."""
+    res = as_results(results)
+    blocked = plain(res.exp2_walking_blocked.reach_percent.mean)
+    w = res.exp2_walking_enabled
+    return {"exp1_border_true_cm": plain(res.exp1.border_true_cm.mean),
+            "exp2_reach_percent": dict(zip(map(lambda x: f"{x:g}", res.distances_cm), blocked)),
+            "walking_enabled_success_percent": plain(w.success_percent.mean),
+            "walking_enabled_success_le_percent": plain(w.success_le_tolerance_percent.mean),
+            "walking_enabled_error_cm": plain(w.reach_error_cm.mean),
+            "steps_correct_percent": plain(w.steps_correct_percent.mean),
+            "exp1_reach_percent": plain(res.exp1.reach_percent.mean)}
 
 
 def sensitivity(base_cfg, spec, sweeps=None, cache_dir=None, progress: bool = False,
@@ -98,29 +102,29 @@ def sensitivity(base_cfg, spec, sweeps=None, cache_dir=None, progress: bool = Fa
     return {"claims": list(CLAIM_LABELS), "claim_labels": CLAIM_LABELS, "rows": rows}
 
 
-def moved_verdicts(table: dict) -> dict:
+def moved_verdicts(table: SensitivityTable | dict) -> dict:
     """{claim id: [(choice, value, verdict), ...]} -- the rows whose verdict differs from the defaults'."""
-    base = table["rows"][0]["verdicts"]
-    return {c: [(r["choice"], r["value"], r["verdicts"][c]) for r in table["rows"][1:]
-                if r["verdicts"][c] != base[c]] for c in table["claims"]}
+    t = as_table(table)
+    return {c: [(r.choice, r.value, r.verdicts[c]) for r in t.changes if t.moved(r, [c])] for c in t.claims}
 
 
-def variant_row(results: dict) -> dict:
+def variant_row(results: Results | dict) -> dict:
     """Headline numbers of one run, for the model chapter's tables (borders as true distances)."""
-    tr = results["training"]
-    b1, b2 = results["exp1"]["border_true_cm"], results["exp2_walking_blocked"]["border_true_cm"]
-    return {"Exp. 1 border (cm)": b1["mean"], "Exp. 1 final reward": tr["exp1_reward"]["mean"][-1],
-            "Exp. 2 border (cm)": b2["mean"],
-            "walk hit rate, end of Exp. 2": tr["exp2_walk_hit"]["mean"][-1]}
+    res = as_results(results)
+    tr = res.training
+    return {"Exp. 1 border (cm)": plain(res.exp1.border_true_cm.mean),
+            "Exp. 1 final reward": plain(tr.exp1_reward.mean[-1]),
+            "Exp. 2 border (cm)": plain(res.exp2_walking_blocked.border_true_cm.mean),
+            "walk hit rate, end of Exp. 2": plain(tr.exp2_walk_hit.mean[-1])}
 
 
 WALK_LEARNS_HIT_RATE = 0.5  # chance is one in four (4 walk actions)
 
 
-def walk_net_learns(results: dict) -> bool:
+def walk_net_learns(results: Results | dict) -> bool:
     """The walking network learns if, at the end of Exp. 2's training, it picks the number of steps
     the distance needs on more than half of the training trials (chance: one in four)."""
-    return bool(results["training"]["exp2_walk_hit"]["mean"][-1] > WALK_LEARNS_HIT_RATE)
+    return bool(as_results(results).training.exp2_walk_hit.mean[-1] > WALK_LEARNS_HIT_RATE)
 
 
 EXP2_READINGS = ("defaults", "body.estimate_calibration", "training.exp2_reach_input", "walk.reward_reading",
@@ -130,27 +134,30 @@ EXP2_READINGS = ("defaults", "body.estimate_calibration", "training.exp2_reach_i
                  "input units 1 cm (13-75 cm)")
 
 
-def readings_table(table: dict, choices=EXP2_READINGS):
+#: The verdict columns of :func:`readings_table`: (column, claim id).
+READINGS_VERDICTS = (("became reachable", "exp2_became_reachable"), ("near space kept", "exp2_near_space_kept"),
+                     ("walking enabled", "exp2_walking_enabled"))
+
+
+def _mean(values, decimals: int) -> float:
+    return round(float(sum(values) / len(values)), decimals)
+
+
+def readings_table(table: SensitivityTable | dict, choices=EXP2_READINGS):
     """The Exp. 2 readings table: one row per reading, measured exactly like the defaults."""
     import pandas as pd
 
     rows = []
-    for r in table["rows"]:
-        if r["choice"] not in choices:
+    for r in as_table(table).rows:
+        if r.choice not in choices:
             continue
-        blocked = r["exp2_reach_percent"]
-        row = {"reading": r["choice"] if r["choice"] == "defaults" else f"{r['choice']}: {r['value']}"}
-        row.update({f"blocked {d} cm (%)": round(v, 1) for d, v in blocked.items()})
-        row["enabled success < 1 cm (% mean)"] = round(float(sum(r["walking_enabled_success_percent"]) /
-                                                          len(r["walking_enabled_success_percent"])), 1)
-        row["enabled success <= 1 cm (% mean)"] = round(float(sum(r["walking_enabled_success_le_percent"]) /
-                                                           len(r["walking_enabled_success_le_percent"])), 1)
-        row["mean error (cm)"] = round(float(sum(r["walking_enabled_error_cm"]) / len(r["walking_enabled_error_cm"])), 2)
-        row["steps correct (% mean)"] = round(float(sum(r["steps_correct_percent"]) / len(r["steps_correct_percent"])), 1)
-        row["became reachable"] = r["verdicts"]["exp2_became_reachable"]
-        row["near space kept"] = r["verdicts"]["exp2_near_space_kept"]
-        row["walking enabled"] = r["verdicts"]["exp2_walking_enabled"]
-        rows.append(row)
+        rows.append({"reading": r.choice if r.is_defaults else f"{r.choice}: {r.value}",
+                     **{f"blocked {d} cm (%)": round(v, 1) for d, v in r.exp2_reach_percent.items()},
+                     "enabled success < 1 cm (% mean)": _mean(r.walking_enabled_success_percent, 1),
+                     "enabled success <= 1 cm (% mean)": _mean(r.walking_enabled_success_le_percent, 1),
+                     "mean error (cm)": _mean(r.walking_enabled_error_cm, 2),
+                     "steps correct (% mean)": _mean(r.steps_correct_percent, 1),
+                     **{column: r.verdicts[claim] for column, claim in READINGS_VERDICTS}})
     return pd.DataFrame(rows)
 
 
@@ -158,21 +165,21 @@ def _count(n: int, one: str, many: str) -> str:
     return f"{n} {one if n == 1 else many}"
 
 
-def summary_sentence(table: dict, claims=None) -> str:
+def summary_sentence(table: SensitivityTable | dict, claims=None) -> str:
     """One computed sentence on the sensitivity runs ``table`` (the rows :func:`sensitivity`
     returns), for the pages that point to the full presentation instead of repeating it: how many
     one-at-a-time changes were rerun, how many move a verdict of ``claims`` (default: every claim),
     and which of those claims no change moves. Worded by value (no "0 of ...")."""
-    claims = list(table["claims"] if claims is None else claims)
-    labels = table.get("claim_labels", CLAIM_LABELS)
-    moved = moved_verdicts(table)
-    changes = table["rows"][1:]
-    base = table["rows"][0]["verdicts"]
-    movers = [r for r in changes if any(r["verdicts"][c] != base[c] for c in claims)]
+    t = as_table(table)
+    claims = list(t.claims if claims is None else claims)
+    labels = CLAIM_LABELS if t.claim_labels is None else t.claim_labels
+    moved = moved_verdicts(t)
+    changes = t.changes
+    movers = [r for r in changes if t.moved(r, claims)]
     steady = [labels.get(c, c) for c in claims if not moved[c]]
     head = f"Of {_count(len(changes), 'one-at-a-time change', 'one-at-a-time changes')} of an open choice, "
     if not movers:
-        head += "none moves a verdict" + ("" if claims == list(table["claims"]) else " of these claims")
+        head += "none moves a verdict" + ("" if claims == list(t.claims) else " of these claims")
     elif len(movers) == len(changes):
         head += "every one moves at least one verdict"
     else:
@@ -185,10 +192,10 @@ def summary_sentence(table: dict, claims=None) -> str:
     return head
 
 
-def border_range_sentence(table: dict) -> str:
+def border_range_sentence(table: SensitivityTable | dict) -> str:
     """The Exp. 1 border (true distance, rounded to 0.1 cm as in the full sensitivity table) over the
     sensitivity runs: its range and the defaults' value, as one sentence."""
-    b = [round(float(r["exp1_border_true_cm"]), 1) for r in table["rows"]]
+    b = [round(float(r.exp1_border_true_cm), 1) for r in as_table(table).rows]
     if min(b) == max(b):
         return f"the Exp. 1 border (true distance) is {b[0]:.1f} cm under every choice"
     return (f"the Exp. 1 border (true distance) ranges from {min(b):.1f} to {max(b):.1f} cm over the "

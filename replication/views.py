@@ -703,7 +703,7 @@ class SensitivityTable:
     def from_dict(cls, d: Mapping) -> "SensitivityTable":
         rows = tuple(r if isinstance(r, SensitivityRow) else _build(SensitivityRow, r, "rows[]", True, None)
                      for r in d["rows"])
-        return cls(claims=tuple(d["claims"]), claim_labels=d.get("claim_labels"), rows=rows)
+        return cls(claims=tuple(d.get("claims", ())), claim_labels=d.get("claim_labels"), rows=rows)
 
     @property
     def defaults(self) -> SensitivityRow:

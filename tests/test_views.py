@@ -99,6 +99,6 @@ def test_the_sensitivity_rows_view_reads_every_headline_number(path):
     from replication.sensitivity import headline
 
     row_fields = {f.name for f in dataclasses.fields(views.SensitivityRow)}
-    assert set(headline(results.load_results(path))) == row_fields - {"choice", "value", "overrides", "verdicts"}
+    assert set(headline(views.load(path))) == row_fields - {"choice", "value", "overrides", "verdicts"}
     with pytest.raises(views.ViewError, match="rows\\[\\].extra"):
         views.as_table({"claims": [], "rows": [{"choice": "defaults", "extra": 1}]})
