@@ -3,7 +3,9 @@
 The chapters and ``python -m replication figure <id>`` call the same functions, so the book and
 the reproduced files cannot disagree.  Figures that draw reconstructed infant data say so in their
 title.  The module is over 300 lines because it holds one short function per figure of the book
-(about 20); splitting it by chapter would scatter the shared style.
+(about 20); splitting it by chapter would scatter the shared style.  The figures of a run read
+it through the typed results view (:mod:`replication.views`; the view or a results dictionary
+is accepted), the sensitivity grid the table's view.
 """
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from .config import ReplicationConfig  # noqa: E402
 from .infants.data import is_reconstructed  # noqa: E402
+from .views import Condition, Results, SensitivityTable, Summary, as_condition, as_results, as_table  # noqa: E402
 
 # One style for every figure: images at 200 dpi (about twice their displayed width on the page),
 # text no smaller than 9 pt at the displayed size, and the colour-blind-safe Okabe-Ito palette.
@@ -27,12 +30,14 @@ plt.rcParams.update({"figure.dpi": 100, "savefig.dpi": 200, "font.size": 11, "ax
                      "axes.prop_cycle": matplotlib.cycler(color=OKABE_ITO)})
 
 ROBOT_C, INFANT_C, EXP2_C, SINGLE_C = OKABE_ITO[0], "#7f7f7f", OKABE_ITO[1], OKABE_ITO[2]
+#: The infant studies' walking groups, in the order the figures draw them.
+INFANT_GROUPS = ("non_walker", "walker_with_help", "independent_walker")
+#: Training-step ticks of the trajectory's symlog axes, and their labels.
+STEP_TICKS = ((0, 1_000, 10_000, 50_000), ("0", "1k", "10k", "50k"))
 
 
-def _band(ax, x, summ, color, label, marker="o", **line):
-    m = np.array([np.nan if v is None else v for v in summ["mean"]], float)
-    lo = np.array([np.nan if v is None else v for v in summ["ci95_low"]], float)
-    hi = np.array([np.nan if v is None else v for v in summ["ci95_high"]], float)
+def _band(ax, x, summ: Summary, color, label, marker="o", **line):
+    m, (lo, hi) = np.array(summ.mean, float), (np.array(c, float) for c in summ.ci)
     ax.plot(x, m, marker=marker, color=color, label=label, **line)
     ax.fill_between(x, lo, hi, color=color, alpha=0.2, lw=0)
 
@@ -76,14 +81,14 @@ def fig1_far_reach_by_walking_group(s2: dict):
     """Fig. 1 re-drawn: mean % reaches to far distances by walking group (per-infant dots, 95 % CI)."""
     from scipy import stats
 
-    groups = ["non_walker", "walker_with_help", "independent_walker"]
-    labels = ["non-walkers", "walkers with help", "independent walkers"]
+    groups = INFANT_GROUPS
+    labels = ("non-walkers", "walkers with help", "independent walkers")
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
     for i, g in enumerate(groups):
         r = np.asarray(s2["per_infant"][g], float)
         m = r.mean()
         half = stats.t.ppf(0.975, len(r) - 1) * r.std(ddof=1) / np.sqrt(len(r))
-        ax.bar(i, m, color=["#bbbbbb", OKABE_ITO[5], OKABE_ITO[0]][i], width=0.6)
+        ax.bar(i, m, color=("#bbbbbb", OKABE_ITO[5], OKABE_ITO[0])[i], width=0.6)
         ax.errorbar(i, m, yerr=half, color="k", capsize=4)
         jitter = np.linspace(-0.15, 0.15, len(r))
         ax.scatter(i + jitter, r, s=10, color="k", alpha=0.6, zorder=3)
@@ -149,18 +154,19 @@ def fig_reward_readings(cfg: ReplicationConfig | None = None):
     return fig
 
 
-def fig_learning_curves(results: dict):
+def fig_learning_curves(results: Results | dict):
     """Exp. 1 training: mean reward and the border of reachable space, across seeds (95 % CI)."""
-    tr = results["training"]
-    x = np.asarray(tr["exp1_steps"])
+    res = as_results(results)
+    tr = res.training
+    x = np.asarray(tr.exp1_steps)
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
-    _band(axes[0], x, tr["exp1_reward"], ROBOT_C, "reward per step", marker="")
+    _band(axes[0], x, tr.exp1_reward, ROBOT_C, "reward per step", marker="")
     axes[0].set_xlabel("training step")
     axes[0].set_ylabel("mean reward (Eq. 3)")
     axes[0].set_title("reward", fontsize=11)
-    bx = np.asarray(tr["exp1_border_steps"], float)
-    _band(axes[1], bx, tr["exp1_border_cm"], ROBOT_C, "border", marker=".")
-    mean = np.array([np.nan if v is None else v for v in tr["exp1_border_cm"]["mean"]], float)
+    bx = np.asarray(tr.exp1_border_steps, float)
+    _band(axes[1], bx, tr.exp1_border_cm, ROBOT_C, "border", marker=".")
+    mean = np.array(tr.exp1_border_cm.mean, float)
     if not np.isfinite(mean).any():
         axes[1].text(0.5, 0.5, "no seed has a border in this run\n(no input above the decision threshold)",
                      transform=axes[1].transAxes, ha="center", va="center", fontsize=10, color="0.3")
@@ -177,19 +183,21 @@ def fig_learning_curves(results: dict):
     for ax in axes:
         ax.set_xlim(0, max(float(x[-1]), float(bx[-1])) * 1.02)
         ax.xaxis.set_major_formatter(thousands)
-    fig.suptitle(f"Exp. 1 training: {len(results['meta']['seeds'])} seeds, mean and 95 % CI (t interval over seeds)",
+    fig.suptitle(f"Exp. 1 training: {res.n_seeds} seeds, mean and 95 % CI (t interval over seeds)",
                  fontsize=10)
     fig.tight_layout()
     return fig
 
 
-def fig_q_map(cfg: ReplicationConfig, condition: dict, threshold: float):
+def fig_q_map(cfg: ReplicationConfig, condition: Condition | dict, threshold: float):
     """Q-value map (input distance x reach action) for the first seed, and max-Q against distance
-    across seeds with the decision threshold and the border's spread."""
+    across seeds with the decision threshold and the border's spread (``condition``: ``res.exp1`` or
+    ``res.exp2_walking_blocked`` of the results view, or that block's dictionary)."""
     from .model.encoding import unit_centres
 
-    q = np.asarray(condition["q_map_first_seed"], float)
-    mq = np.asarray(condition["max_q_per_seed"], float)
+    cond = as_condition(condition)
+    q = np.asarray(cond.q_map_first_seed, float)
+    mq = np.asarray(cond.max_q_per_seed, float)
     c = unit_centres(cfg.coding)
     a = cfg.reach.action_values()
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.6))
@@ -203,7 +211,8 @@ def fig_q_map(cfg: ReplicationConfig, condition: dict, threshold: float):
     axes[1].plot(c, m, color=ROBOT_C, label="max-Q, mean over seeds")
     axes[1].fill_between(c, lo, hi, color=ROBOT_C, alpha=0.2, lw=0, label="2.5-97.5 % of seeds")
     axes[1].axhline(threshold, color="k", ls="--", lw=0.8, label="decision threshold")
-    b = np.asarray([v for v in condition["border_estimate_cm"]["per_seed"] if v is not None], float)
+    b = np.asarray(cond.border_estimate_cm.per_seed, float)
+    b = b[~np.isnan(b)]  # the seeds with a border
     if b.size:
         axes[1].axvspan(np.percentile(b, 2.5), np.percentile(b, 97.5), color="orange", alpha=0.3,
                         label="border (95 % of seeds)")
@@ -328,7 +337,7 @@ def fig_walking_strip(n_steps: int = 2, frames: int | None = None):
     per_step = walk_mod.n_phases(1)
     if frames is None:
         at = [0] + [per_step * s + d for s in range(n_steps) for d in (per_step // 2, per_step)]
-        names = ["start"] + [f"{when} step {s + 1}" for s in range(n_steps) for when in ("during", "after")]
+        names = ("start", *(f"{when} step {s + 1}" for s in range(n_steps) for when in ("during", "after")))
     else:
         at = sorted({int(round(k)) for k in np.linspace(0, total, frames)})
         names = [f"{k / per_step:.2g} of {n_steps} steps" for k in at]
@@ -367,18 +376,18 @@ def infant_curve_on_robot_scale(s2: dict, robot_border_cm: float, infant_boundar
     return x, np.asarray(curve.values, float)
 
 
-def fig4a(results: dict, infant_x=None, infant_y=None, infant_label: str = ""):
+def fig4a(results: Results | dict, infant_x=None, infant_y=None, infant_label: str = ""):
     """Fig. 4a: Exp. 1 reach attempts per distance: single run, seeds' mean + CI, infants."""
-    d = np.asarray(results["distances_cm"])
-    e1 = results["exp1"]
+    res = as_results(results)
+    d = np.asarray(res.distances_cm)
+    e1 = res.exp1
     fig, ax = plt.subplots(figsize=(6.4, 5.6))
-    from .scorecard import HIGH_RATE, LOW_RATE, roles
+    from .scorecard import HIGH_RATE, LOW_RATE
 
-    _rule_bands(ax, d, roles(results), HIGH_RATE, LOW_RATE, width=1.2)
-    _band(ax, d, e1["reach_percent"], ROBOT_C,
-          f"robot, {len(results['meta']['seeds'])} seeds (mean, 95 % CI)")
-    ax.plot(d, e1["single_run_percent"], "s--", color=SINGLE_C, ms=4,
-            label=f"robot, one 10-trial run (seed {e1['single_run_seed']})")
+    _rule_bands(ax, d, res.roles, HIGH_RATE, LOW_RATE, width=1.2)
+    _band(ax, d, e1.reach_percent, ROBOT_C, f"robot, {res.n_seeds} seeds (mean, 95 % CI)")
+    ax.plot(d, e1.single_run_percent, "s--", color=SINGLE_C, ms=4,
+            label=f"robot, one 10-trial run (seed {e1.single_run_seed})")
     if infant_x is not None:
         ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=infant_label.replace(" (", "\n("))
     ax.set_xlabel("distance ahead of the shoulder (cm); ticks at the test distances")
@@ -390,17 +399,17 @@ def fig4a(results: dict, infant_x=None, infant_y=None, infant_label: str = ""):
     return fig
 
 
-def fig4b(results: dict):
+def fig4b(results: Results | dict):
     """Fig. 4b: Exp. 2 with walking blocked beside Exp. 1."""
-    d = np.asarray(results["distances_cm"])
+    res = as_results(results)
+    d = np.asarray(res.distances_cm)
     fig, ax = plt.subplots(figsize=(6.4, 5.4))
-    from .scorecard import DECISION_LEVEL, roles
+    from .scorecard import DECISION_LEVEL
 
-    _far_bands(ax, d, roles(results), DECISION_LEVEL, f"paper's claim: far distances reached (> {DECISION_LEVEL:g} %)")
-    _band(ax, d, results["exp1"]["reach_percent"], ROBOT_C, "Exp. 1: before walking")
-    _band(ax, d, results["exp2_walking_blocked"]["reach_percent"], EXP2_C,
-          "Exp. 2: after walking, walking blocked")
-    ax.plot(d, results["exp2_walking_blocked"]["single_run_percent"], "s--", color=EXP2_C, ms=4,
+    _far_bands(ax, d, res.roles, DECISION_LEVEL, f"paper's claim: far distances reached (> {DECISION_LEVEL:g} %)")
+    _band(ax, d, res.exp1.reach_percent, ROBOT_C, "Exp. 1: before walking")
+    _band(ax, d, res.exp2_walking_blocked.reach_percent, EXP2_C, "Exp. 2: after walking, walking blocked")
+    ax.plot(d, res.exp2_walking_blocked.single_run_percent, "s--", color=EXP2_C, ms=4,
             alpha=0.6, label="Exp. 2, one 10-trial run")
     ax.set_xlabel("distance ahead of the shoulder (cm); ticks at the test distances")
     ax.set_xticks(d, [f"{x:g}" for x in d])
@@ -411,26 +420,26 @@ def fig4b(results: dict):
     return fig
 
 
-def fig_key(results: dict, infant_x=None, infant_y=None, infant_label: str = ""):
+def fig_key(results: Results | dict, infant_x=None, infant_y=None, infant_label: str = ""):
     """The landing page's key figure: paper Fig. 4a and 4b reproduced side by side, compact --
     Exp. 1 (before walking) with the reconstructed infant curve and the rule's bands for the
     paper's near/far pattern; Exp. 2 (walking blocked) beside Exp. 1 with the band for the paper's
     claim that the far distances are then reached. Means over seeds with their 95 % intervals."""
-    from .scorecard import DECISION_LEVEL, HIGH_RATE, LOW_RATE, roles
+    from .scorecard import DECISION_LEVEL, HIGH_RATE, LOW_RATE
 
-    d = np.asarray(results["distances_cm"])
-    n = len(results["meta"]["seeds"])
+    res = as_results(results)
+    d = np.asarray(res.distances_cm)
     fig, axes = plt.subplots(1, 2, figsize=(8, 4.4), sharey=True)
     ax = axes[0]
-    _rule_bands(ax, d, roles(results), HIGH_RATE, LOW_RATE, width=1.2)
-    _band(ax, d, results["exp1"]["reach_percent"], ROBOT_C, f"robot ({n} seeds)")
+    _rule_bands(ax, d, res.roles, HIGH_RATE, LOW_RATE, width=1.2)
+    _band(ax, d, res.exp1.reach_percent, ROBOT_C, f"robot ({res.n_seeds} seeds)")
     if infant_x is not None:
         ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=_title_lines(infant_label.replace(" (", "\n("), 40))
     ax.set_title("Exp. 1, before walking\n(paper Fig. 4a)", fontsize=10)
     ax = axes[1]
-    _far_bands(ax, d, roles(results), DECISION_LEVEL, f"paper: far reached (> {DECISION_LEVEL:g} %)")
-    _band(ax, d, results["exp1"]["reach_percent"], ROBOT_C, "Exp. 1")
-    _band(ax, d, results["exp2_walking_blocked"]["reach_percent"], EXP2_C, "Exp. 2, walking blocked")
+    _far_bands(ax, d, res.roles, DECISION_LEVEL, f"paper: far reached (> {DECISION_LEVEL:g} %)")
+    _band(ax, d, res.exp1.reach_percent, ROBOT_C, "Exp. 1")
+    _band(ax, d, res.exp2_walking_blocked.reach_percent, EXP2_C, "Exp. 2, walking blocked")
     ax.set_title("Exp. 2, after learning to walk\n(paper Fig. 4b)", fontsize=10)
     for ax in axes:
         # every other label a row lower: the test distances can lie 2 cm apart on a compact axis
@@ -445,33 +454,34 @@ def fig_key(results: dict, infant_x=None, infant_y=None, infant_label: str = "")
     return fig
 
 
-def fig_walking_enabled(results: dict):
+def fig_walking_enabled(results: Results | dict):
     """Walking enabled, per distance: success at both tolerances (each presentation executed in
     the simulator), what the training body predicts, the resolution bound and the reach error
     (mean with CI, median and 90th percentile over seeds and trials)."""
-    d = np.asarray(results["distances_cm"])
-    w = results["exp2_walking_enabled"]
-    tol = results["success_tolerance_cm"]
+    res = as_results(results)
+    d = np.asarray(res.distances_cm)
+    w = res.exp2_walking_enabled
+    tol = res.success_tolerance_cm
     fig, axes = plt.subplots(2, 1, figsize=(7.5, 8.0))
     # the two success lines often coincide: the first is drawn wide underneath so both stay visible
-    _band(axes[0], d, w["success_percent"], EXP2_C, f"success, error < {tol:g} cm\n(executed per presentation)",
+    _band(axes[0], d, w.success_percent, EXP2_C, f"success, error < {tol:g} cm\n(executed per presentation)",
           lw=5, ms=10, alpha=0.6)
-    _band(axes[0], d, w["success_le_tolerance_percent"], ROBOT_C, f"success, error <= {tol:g} cm", marker="s",
+    _band(axes[0], d, w.success_le_tolerance_percent, ROBOT_C, f"success, error <= {tol:g} cm", marker="s",
           ms=4)
     axes[0].set_title("success per distance", fontsize=11)
-    axes[0].plot(d, w["predicted_success_percent"]["mean"], "x", color="k", ms=6,
+    axes[0].plot(d, w.predicted_success_percent.mean, "x", color="k", ms=6,
                  label="predicted by\nthe training body")
     axes[0].set_ylim(-3, 103)
     axes[0].set_ylabel("% successful walk-and-reach")
     axes[0].set_xlabel("distance (cm)")
     axes[0].legend(frameon=False, fontsize=10, loc="center left", bbox_to_anchor=(1.0, 0.5))
     axes[0].set_xticks(d, [f"{x:g}" for x in d])
-    _band(axes[1], d, w["reach_error_cm"], EXP2_C, "mean reach error")
-    if "reach_error_median_cm" in w:
-        axes[1].plot(d, w["reach_error_median_cm"], "_", color="k", ms=12, mew=1.5, label="median")
-        axes[1].plot(d, w["reach_error_p90_cm"], "^", color="k", ms=5, mfc="none",
+    _band(axes[1], d, w.reach_error_cm, EXP2_C, "mean reach error")
+    if w.reach_error_median_cm is not None:
+        axes[1].plot(d, w.reach_error_median_cm, "_", color="k", ms=12, mew=1.5, label="median")
+        axes[1].plot(d, w.reach_error_p90_cm, "^", color="k", ms=5, mfc="none",
                      label="90th percentile")
-    axes[1].plot(d, w["resolution_bound_cm"], "v--", color="grey", label="resolution bound")
+    axes[1].plot(d, w.resolution_bound_cm, "v--", color="grey", label="resolution bound")
     axes[1].axhline(tol, color="k", ls=":", lw=0.8, label=f"tolerance {tol:g} cm")
     axes[1].set_ylim(0, None)
     axes[1].set_ylabel("reach error (cm)")
@@ -482,39 +492,38 @@ def fig_walking_enabled(results: dict):
     return fig
 
 
-def fig_trajectory(results: dict, study2: dict):
+def fig_trajectory(results: Results | dict, study2: dict):
     """Beyond the paper: walking-blocked reach rates at the border and far distances and the border along Exp. 2's
     training (the model's developmental trajectory), beside the infants' far-reach rates."""
-    tr = results["trajectory"]
-    x = np.asarray(tr["exp2_steps"], float)
-    d = results["distances_cm"]
+    res = as_results(results)
+    tr = res.trajectory
+    x = np.asarray(tr.exp2_steps, float)
+    d = res.distances_cm
     fig, axes = plt.subplots(1, 3, figsize=(8, 4.2), gridspec_kw={"width_ratios": [1.3, 1, 0.8]})
-    m = np.array(tr["reach_percent"]["mean"], float)
-    lo = np.array(tr["reach_percent"]["ci95_low"], float)
-    hi = np.array(tr["reach_percent"]["ci95_high"], float)
-    roles = results.get("distance_roles", [])
+    m, (lo, hi) = np.array(tr.reach_percent.mean, float), (np.array(c, float) for c in tr.reach_percent.ci)
+    roles = res.distance_roles or ()  # as recorded
     shown = [j for j, r in enumerate(roles) if r in ("border", "far")] or list(range(len(d)))[-3:]
     for j, c in zip(shown, (ROBOT_C, EXP2_C, OKABE_ITO[3], OKABE_ITO[4], OKABE_ITO[5])):
         axes[0].plot(x, m[:, j], "o-", ms=3, color=c, label=f"{d[j]:g} cm")
         axes[0].fill_between(x, lo[:, j], hi[:, j], color=c, alpha=0.2)
-    ticks = [0, 1_000, 10_000, 50_000]
+    ticks, tick_labels = STEP_TICKS
     axes[0].set_xscale("symlog", linthresh=1000)
-    axes[0].set_xticks(ticks, ["0", "1k", "10k", "50k"])
+    axes[0].set_xticks(ticks, tick_labels)
     axes[0].set_xlabel("Exp. 2 training steps (walking experience)")
     axes[0].set_ylabel("% reach attempts (walking blocked)")
     axes[0].set_ylim(-3, 103)
     axes[0].legend(frameon=False, fontsize=10)
-    b = tr["border_true_cm"]
-    axes[1].plot(x, b["mean"], "o-", ms=3, color=ROBOT_C)
-    axes[1].fill_between(x, np.array(b["ci95_low"], float), np.array(b["ci95_high"], float), color=ROBOT_C, alpha=0.2)
+    b = tr.border_true_cm
+    axes[1].plot(x, b.mean, "o-", ms=3, color=ROBOT_C)
+    axes[1].fill_between(x, *(np.array(c, float) for c in b.ci), color=ROBOT_C, alpha=0.2)
     axes[1].set_xscale("symlog", linthresh=1000)
-    axes[1].set_xticks(ticks, ["0", "1k", "10k", "50k"])
+    axes[1].set_xticks(ticks, tick_labels)
     axes[1].set_xlabel("Exp. 2 training steps")
     axes[1].set_ylabel("border of reachable space (true cm)")
-    groups = [g for g in ("non_walker", "walker_with_help", "independent_walker") if g in study2["far_percent_by_group"]]
+    groups = [g for g in INFANT_GROUPS if g in study2["far_percent_by_group"]]
     vals = [float(study2["far_percent_by_group"][g]) for g in groups]
     # greys: the infant groups share no colour with the robot's distances
-    axes[2].bar(range(len(groups)), vals, color=["#d9d9d9", "#a6a6a6", "#6e6e6e"][:len(groups)])
+    axes[2].bar(range(len(groups)), vals, color=("#d9d9d9", "#a6a6a6", "#6e6e6e")[:len(groups)])
     names = {"non_walker": "non-\nwalkers", "walker_with_help": "with\nhelp", "independent_walker": "indep.\nwalkers"}
     axes[2].set_xticks(range(len(groups)), [names[g] for g in groups], fontsize=10)
     axes[2].set_ylabel("% far reaches (infants)")
@@ -531,40 +540,41 @@ CLAIM_SHORT = {"border": "border\n~21 cm", "exp1_pattern": "Exp. 1\nnear/\nfar",
                "exp2_walking_enabled": "walking\nenabled", "training_length": "training\nlength"}
 
 
-def fig_sensitivity(table):
+def fig_sensitivity(table: SensitivityTable | dict):
     """Verdicts (rows: open choices and their values, in words; columns: claims, short labels,
     horizontal) as a coloured grid with the verdict written in each cell."""
     from .summary import choice_label, value_label
 
-    claims = list(table["claims"])
-    rows = table["rows"]
+    t = as_table(table)
+    claims = list(t.claims)
+    rows = t.rows
     colour = {"replicated": 2, "partially": 1, "not replicated": 0, "untestable": 3}
-    grid = np.array([[colour.get(r["verdicts"][c], 3) for c in claims] for r in rows], float)
+    grid = np.array([[colour.get(r.verdicts[c], 3) for c in claims] for r in rows], float)
     fig, ax = plt.subplots(figsize=(7.7, 0.36 * len(rows) + 1.6))  # 7.7 in: shown at full size
     cmap = matplotlib.colors.ListedColormap([OKABE_ITO[1], OKABE_ITO[6], OKABE_ITO[2], "#dddddd"])
     ax.imshow(grid, cmap=cmap, vmin=0, vmax=3, aspect="auto")
 
     def row_label(r):
-        if r["value"] in ("-", None) or r["choice"] in ("defaults", "default"):
+        if r.value in ("-", None) or r.choice in ("defaults", "default"):
             return "all defaults"
-        name, value = choice_label(r["choice"]), value_label(r["value"])
-        if "=" in str(r["value"]):  # a joint sweep: its name says what it sets
+        name, value = choice_label(r.choice), value_label(r.value)
+        if "=" in str(r.value):  # a joint sweep: its name says what it sets
             return name if len(name) <= 60 else name[:59] + "…"
         name = name if len(name) <= 34 else name[:33] + "…"  # the value is cut only past 24 characters
         return f"{name}: {value if len(value) <= 24 else value[:23] + '…'}"
 
     ax.set_yticks(range(len(rows)), [row_label(r) for r in rows], fontsize=9)
-    ax.set_xticks(range(len(claims)), [CLAIM_SHORT.get(c, table["claim_labels"][c][:14]) for c in claims],
+    ax.set_xticks(range(len(claims)), [CLAIM_SHORT.get(c, t.claim_labels[c][:14]) for c in claims],
                   fontsize=9)
     ax.xaxis.tick_top()
     ax.tick_params(length=0)
     for i in range(len(rows)):
         for j in range(len(claims)):
-            v = rows[i]["verdicts"][claims[j]]
+            v = rows[i].verdicts[claims[j]]
             ax.text(j, i, {"replicated": "yes", "partially": "part", "not replicated": "no"}.get(v, "n/a"),
                     ha="center", va="center", fontsize=9)
     for i in range(1, len(rows)):
-        if rows[i]["choice"] != rows[i - 1]["choice"]:
+        if rows[i].choice != rows[i - 1].choice:
             ax.axhline(i - 0.5, color="white", lw=2)
     for side in ("top", "right", "left", "bottom"):
         ax.spines[side].set_visible(False)
@@ -606,30 +616,28 @@ def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None):
     return fig
 
 
-def fig_far_input_drift(results: dict):
+def fig_far_input_drift(results: Results | dict):
     """The Exp. 2 reach net's max-Q over the whole input range, beside Exp. 1's (true distances).
 
     Exp. 2 trains only inside its own room (``training.exp2_*_cm``); inputs never presented there
     keep their hidden activity, but the output weights they share with the trained inputs move,
     so their max-Q drifts too -- here upward past the decision threshold.
     """
-    from .config import InputCoding
     from .model.encoding import unit_centres
 
-    cfg = results["meta"]["config"]
-    coding = InputCoding(**cfg["coding"])
-    x = unit_centres(coding) / results["estimate_scale"]
-    lo, hi = cfg["training"]["exp2_distance_low_cm"], cfg["training"]["exp2_distance_high_cm"]
+    res = as_results(results)
+    cfg = res.config
+    x = unit_centres(cfg.coding) / res.estimate_scale
+    lo, hi = cfg.training.exp2_distance_low_cm, cfg.training.exp2_distance_high_cm
     fig, ax = plt.subplots(figsize=(7.4, 3.6))
-    for key, color, label in (("exp1", ROBOT_C, "Exp. 1 (trained 13-"
-                               f"{cfg['training']['distance_high_cm']:g} cm)"),
-                              ("exp2_walking_blocked", EXP2_C, f"Exp. 2 (trained {lo:g}-{hi:g} cm)")):
-        mq = np.asarray(results[key]["max_q_per_seed"], float)
+    for cond, color, label in ((res.exp1, ROBOT_C, f"Exp. 1 (trained 13-{cfg.training.distance_high_cm:g} cm)"),
+                               (res.exp2_walking_blocked, EXP2_C, f"Exp. 2 (trained {lo:g}-{hi:g} cm)")):
+        mq = np.asarray(cond.max_q_per_seed, float)
         ax.plot(x, mq.mean(axis=0), color=color, label=label + ", mean of seeds")
         ax.fill_between(x, np.percentile(mq, 2.5, 0), np.percentile(mq, 97.5, 0), color=color,
                         alpha=0.2, lw=0)
     ax.axvspan(lo, hi, color=EXP2_C, alpha=0.08, lw=0, label="Exp. 2 training room")
-    ax.axhline(results["reach_threshold"], color="k", ls="--", lw=0.8, label="decision threshold")
+    ax.axhline(res.reach_threshold, color="k", ls="--", lw=0.8, label="decision threshold")
     ax.set_xlabel("true distance of the input unit's centre (cm)")
     ax.set_ylabel("max_k Q")
     ax.legend(frameon=False, fontsize=9, loc="upper right")

@@ -649,6 +649,12 @@ def as_results(results) -> Results:
     return Results.from_dict(results, partial="schema" not in results)
 
 
+def as_condition(condition) -> Condition:
+    """A :class:`Condition` from ``res.exp1`` / ``res.exp2_walking_blocked`` or that block's
+    dictionary (read strictly: every key)."""
+    return condition if isinstance(condition, Condition) else _build(Condition, condition, "condition", False, None)
+
+
 # --- the sensitivity table ------------------------------------------------------------------------
 @dataclass(frozen=True)
 class SensitivityRow:
