@@ -332,13 +332,11 @@ def infant_rows(analysis: list[dict], claim_texts: dict, real: bool) -> list[dic
     rows = []
     for a in analysis:
         text, source = claim_texts[a["id"]]
-        row = {"id": a["id"], "claim": text, "source": source, "value": a["estimate"], "ci95": a["ci95"],
-               "verdict": a["verdict"] if real else UNTESTABLE,
+        row = {"id": a["id"], "claim": text, "source": source, "value": a["estimate"] if real else None,
+               "ci95": a["ci95"] if real else None, "verdict": a["verdict"] if real else UNTESTABLE,
                "rule": a["rule"] if real else "untestable: the data are reconstructed, not the authors' "
                "(the pre-declared rule is in the Statistics chapter)", "declared_rule": a["rule"],
                "test": a["test"], "p": a["p"], "pipeline_verdict": a["verdict"]}
-        if not real:
-            row["value"] = row["ci95"] = None
         rows.append(row)
     return rows
 
