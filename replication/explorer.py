@@ -3,7 +3,9 @@ and the verdict row.  Plain HTML and JavaScript, images embedded as data URIs: i
 with no server, in the built book and as a saved page.
 
 Only one choice changes at a time (that is what the sensitivity analysis computed), so choosing a
-value in one box sets every other box back to its default.
+value in one box sets every other box back to its default.  The sensitivity table is read
+through its view (:class:`replication.views.SensitivityTable`; the view or the dictionary is
+accepted).
 """
 from __future__ import annotations
 
@@ -12,22 +14,23 @@ import html
 import json
 
 from . import figures
+from .views import SensitivityRow, SensitivityTable, as_table
 
 
 def _key(choice: str, value: str) -> str:
     return "defaults" if choice == "defaults" else f"{choice} = {value}"
 
 
-def panels(row: dict, base: dict):
-    """Paper Fig. 4a and 4b (reproduced) for one sensitivity row, the defaults in grey beside it."""
+def panels(row: SensitivityRow, base: SensitivityRow):
+    """Paper Fig. 4a and 4b (reproduced) for one sensitivity row, the defaults in grey beside it
+    (rows of :class:`replication.views.SensitivityTable`)."""
     import matplotlib.pyplot as plt
 
-    d = [float(k) for k in row["exp2_reach_percent"]]
+    d = row.distances_cm
     fig, axes = plt.subplots(1, 2, figsize=(7.6, 3.6), sharey=True)
     for ax, title, key in ((axes[0], "Paper Fig. 4a (reproduced)\nExp. 1, before walking", "exp1"),
                            (axes[1], "Paper Fig. 4b (reproduced)\nExp. 2, walking blocked", "exp2")):
-        get = (lambda r: r["exp1_reach_percent"]) if key == "exp1" else \
-            (lambda r: list(r["exp2_reach_percent"].values()))
+        get = (lambda r: r.exp1_reach_percent) if key == "exp1" else (lambda r: list(r.exp2_reach_percent.values()))
         if row is not base:
             ax.plot(d, get(base), "o--", color=figures.INFANT_C, label="defaults")
         ax.plot(d, get(row), "o-", color=figures.ROBOT_C if key == "exp1" else figures.EXP2_C,
@@ -48,25 +51,29 @@ def _png_data_uri(fig) -> str:
     return "data:image/png;base64," + base64.b64encode(render_png(fig)).decode()
 
 
-def explorer_data(table: dict) -> dict:
-    """Everything the page shows, keyed by ``"choice = value"`` (``"defaults"`` for the base)."""
+def _choices_and_views(t: SensitivityTable) -> tuple[dict, dict]:
     from .summary import choice_label, value_label
 
-    rows = table["rows"]
-    base = rows[0]
+    base = t.defaults
     choices: dict[str, list[str]] = {}
-    for r in rows[1:]:
-        choices.setdefault(r["choice"], []).append(r["value"])
+    for r in t.changes:
+        choices.setdefault(r.choice, []).append(r.value)
     views = {}
-    for r in rows:
-        v = r["verdicts"]
-        views[_key(r["choice"], r["value"])] = {
+    for r in t.rows:
+        v = r.verdicts
+        views[_key(r.choice, r.value)] = {
             "image": _png_data_uri(panels(r, base)),
-            "verdicts": [{"claim": table["claim_labels"][c], "verdict": v[c],
-                          "moved": v[c] != base["verdicts"][c]} for c in table["claims"]],
-            "border_cm": None if r["exp1_border_true_cm"] is None else round(float(r["exp1_border_true_cm"]), 2),
+            "verdicts": [{"claim": t.claim_labels[c], "verdict": v[c],
+                          "moved": v[c] != base.verdicts[c]} for c in t.claims],
+            "border_cm": None if r.exp1_border_true_cm is None else round(float(r.exp1_border_true_cm), 2),
             "label": "every choice at its default" if r is base else
-            f"{choice_label(r['choice'])}: {value_label(r['value'])}"}
+            f"{choice_label(r.choice)}: {value_label(r.value)}"}
+    return choices, views
+
+
+def explorer_data(table: SensitivityTable | dict) -> dict:
+    """Everything the page shows, keyed by ``"choice = value"`` (``"defaults"`` for the base)."""
+    choices, views = _choices_and_views(as_table(table))
     return {"choices": choices, "views": views}
 
 
@@ -125,12 +132,12 @@ def script_json(data) -> str:
     return (json.dumps(data).replace("&", "\\u0026").replace("<", "\\u003c").replace(">", "\\u003e"))
 
 
-def choice_keys(table: dict, choice: str) -> list[str]:
+def choice_keys(table: SensitivityTable | dict, choice: str) -> list[str]:
     """The config keys the sweep rows of ``choice`` change (read from the rows' overrides), in order."""
     keys: list[str] = []
-    for r in table["rows"][1:]:
-        if r["choice"] == choice:
-            keys += [k for k in r.get("overrides", {}) if k not in keys]
+    for r in as_table(table).changes:
+        if r.choice == choice:
+            keys += [k for k in (r.overrides or {}) if k not in keys]
     return keys or ([choice] if "." in choice else [])
 
 
@@ -154,7 +161,7 @@ def default_text(keys: list[str], cfg=None) -> str:
     return ", ".join(f"{k} = {v}" for k, v in zip(keys, vals))
 
 
-def choice_heading(table: dict, choice: str, defaults: dict) -> tuple[str, str]:
+def choice_heading(table: SensitivityTable | dict, choice: str, defaults: dict) -> tuple[str, str]:
     """A select box's label (HTML: the choice's name, its config key in parentheses, or nothing
     for a sweep of several keys, whose name says it) and its first option ("default: value")."""
     from .summary import choice_label, value_label
@@ -165,28 +172,29 @@ def choice_heading(table: dict, choice: str, defaults: dict) -> tuple[str, str]:
     return html.escape(choice_label(choice)) + where, ("default: " + value) if value else "default"
 
 
-def explorer_html(table: dict) -> str:
+def explorer_html(table: SensitivityTable | dict) -> str:
     """The explorer as one self-contained HTML fragment (data, style and script inline)."""
     from .config import open_choices
     from .summary import value_label
 
-    data = explorer_data(table)
+    table = as_table(table)
+    choices, views = _choices_and_views(table)
     defaults = {c["field"]: c["default"] for c in open_choices()}
     controls = []
-    for i, (choice, values) in enumerate(data["choices"].items()):
+    for i, (choice, values) in enumerate(choices.items()):
         label, default = choice_heading(table, choice, defaults)
         opts = [f'<option value="defaults">{html.escape(default)}</option>'] + [
             f'<option value="{html.escape(v)}">{html.escape(value_label(v))}</option>' for v in values]
         controls.append(f'<label for="explorer-choice-{i}">{label}</label>'
                         f'<select id="explorer-choice-{i}" data-choice="{html.escape(choice)}">{"".join(opts)}</select>')
-    payload = script_json(data)
-    base = data["views"]["defaults"]
+    payload = script_json({"choices": choices, "views": views})
+    image, verdict_rows = views["defaults"]["image"], views["defaults"]["verdicts"]
     rows = "".join(f"<tr><td>{html.escape(r['claim'])}</td><td>{html.escape(r['verdict'])}</td></tr>"
-                   for r in base["verdicts"])
+                   for r in verdict_rows)
     return (f'<div id="choice-explorer"><style>{_STYLE}</style>'
             f'<div class="explorer-controls">{"".join(controls)}</div>'
             f'<p>Showing: <span class="explorer-current">defaults</span></p>'
-            f'<img class="explorer-panels" src="{base["image"]}" alt="Paper Fig. 4a and 4b (reproduced) for the defaults"/>'
+            f'<img class="explorer-panels" src="{image}" alt="Paper Fig. 4a and 4b (reproduced) for the defaults"/>'
             f'<table class="explorer-table"><caption>Verdicts under the choice shown (bold: moved '
             f'from the defaults)</caption><thead><tr><th>claim</th><th>verdict</th></tr></thead>'
             f'<tbody class="explorer-verdicts">{rows}</tbody></table>'
