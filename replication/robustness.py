@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import itertools
 
+from .views import SensitivityTable, as_table
+
 #: (dotted config field, alternative level, why it is a factor).  The default level is the
 #: configuration's own value; every reading sets each field to its default or its alternative.
 FACTORS = (
@@ -103,15 +105,15 @@ def _default(cfg, dotted: str):
     return getattr(getattr(cfg, section), name)
 
 
-def outside_design(sensitivity_table: dict, factors=FACTORS) -> list[dict]:
+def outside_design(sensitivity_table: SensitivityTable | dict, factors=FACTORS) -> list[dict]:
     """One-at-a-time readings that moved a verdict but change no factor of the design."""
     fields = {f for f, _alt, _why in factors}
-    base = sensitivity_table["rows"][0]["verdicts"]
+    t = as_table(sensitivity_table)
     out = []
-    for r in sensitivity_table["rows"][1:]:
-        moved = [c for c in sensitivity_table["claims"] if r["verdicts"][c] != base[c]]
-        if moved and not set(r["overrides"]) & fields:
-            out.append({"choice": r["choice"], "value": r["value"], "claims moved": moved})
+    for r in t.changes:
+        moved = t.moved(r)
+        if moved and not set(r.overrides) & fields:
+            out.append({"choice": r.choice, "value": r.value, "claims moved": moved})
     return out
 
 

@@ -7,6 +7,7 @@ is read from the row's ``value``, and the wording is chosen from the numbers (no
 from __future__ import annotations
 
 from .scorecard import ALL_CASES_PERCENT, DECISION_LEVEL, HALF, HIGH_RATE, LOW_RATE, MOST, PARTIAL
+from .views import Agreement, as_block
 
 
 def _pct(x) -> str:
@@ -236,12 +237,14 @@ def agreement_sentence(gap_pp: float, limit_pp: float) -> str:
             f"requires at most {limit_pp:g})")
 
 
-def agreement_check_sentence(agreement: dict, distances_cm) -> str:
-    """The executed-vs-predicted walking-enabled check (``exp2_walking_enabled.agreement``), worded
-    by its outcome: when it fails, the distances where the gap exceeds the run's limit, by how much,
-    and what that means for the readings that use the prediction."""
-    gaps = [float(g) for g in agreement["gap_pp"]]
-    limit = float(agreement["tolerance_pp"])
+def agreement_check_sentence(agreement: Agreement | dict, distances_cm) -> str:
+    """The executed-vs-predicted walking-enabled check (``res.exp2_walking_enabled.agreement`` of
+    the results view, or its dictionary), worded by its outcome: when it fails, the distances where
+    the gap exceeds the run's limit, by how much, and what that means for the readings that use the
+    prediction."""
+    agreement = as_block(Agreement, agreement)
+    gaps = [float(g) for g in agreement.gap_pp]
+    limit = float(agreement.tolerance_pp)
     over = [(float(d), g) for d, g in zip(distances_cm, gaps) if g > limit]
     if not over:
         return agreement_sentence(max(gaps), limit)

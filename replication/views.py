@@ -649,10 +649,15 @@ def as_results(results) -> Results:
     return Results.from_dict(results, partial="schema" not in results)
 
 
+def as_block(cls, block):
+    """A block of the view (``cls``: :class:`Condition`, :class:`Agreement`, ...) from itself or
+    from that block's dictionary (read strictly: every key)."""
+    return block if isinstance(block, cls) else _build(cls, block, cls.__name__, False, None)
+
+
 def as_condition(condition) -> Condition:
-    """A :class:`Condition` from ``res.exp1`` / ``res.exp2_walking_blocked`` or that block's
-    dictionary (read strictly: every key)."""
-    return condition if isinstance(condition, Condition) else _build(Condition, condition, "condition", False, None)
+    """A :class:`Condition` from ``res.exp1`` / ``res.exp2_walking_blocked`` or that block's dictionary."""
+    return as_block(Condition, condition)
 
 
 # --- the sensitivity table ------------------------------------------------------------------------
