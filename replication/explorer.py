@@ -14,7 +14,7 @@ import html
 import json
 
 from . import figures
-from .views import SensitivityRow, SensitivityTable, as_table
+from .views import RobustnessDesign, SensitivityRow, SensitivityTable, as_design, as_table
 
 
 def _key(choice: str, value: str) -> str:
@@ -241,38 +241,45 @@ _DESIGN_STYLE = """
 """
 
 
-def design_data(summary: dict, claim_labels: dict) -> dict:
+def _design_readings(design: RobustnessDesign, claim_labels: dict) -> dict:
+    fields = [f.field for f in design.factors]
+    headline = {c: s.headline_verdict for c, s in design.claims.items()}
+    readings = {}
+    for r in design.readings:
+        key = "".join("1" if f in r.overrides else "0" for f in fields)
+        changed = [f"{f} = {r.overrides[f]}" for f in fields if f in r.overrides]
+        readings[key] = {"label": "; ".join(changed) if changed else "every factor at its default",
+                         "verdicts": [{"claim": claim_labels.get(c, c), "verdict": r.verdicts[c],
+                                       "moved": r.verdicts[c] != headline[c]}
+                                      for c in headline if c in r.verdicts]}
+    return readings
+
+
+def design_data(summary: RobustnessDesign | dict, claim_labels: dict) -> dict:
     """The design's readings keyed by their factor levels ("010011": factor i at its alternative
     where the i-th digit is 1), each with its verdicts and whether they differ from the headline."""
-    fields = [f["field"] for f in summary["factors"]]
-    headline = {c: s["headline_verdict"] for c, s in summary["claims"].items()}
-    readings = {}
-    for r in summary["readings"]:
-        key = "".join("1" if f in r["overrides"] else "0" for f in fields)
-        changed = [f"{f} = {r['overrides'][f]}" for f in fields if f in r["overrides"]]
-        readings[key] = {"label": "; ".join(changed) if changed else "every factor at its default",
-                         "verdicts": [{"claim": claim_labels.get(c, c), "verdict": r["verdicts"][c],
-                                       "moved": r["verdicts"][c] != headline[c]}
-                                      for c in headline if c in r["verdicts"]]}
-    return {"factors": summary["factors"], "readings": readings}
+    design = as_design(summary)
+    return {"factors": [f.to_dict() for f in design.factors], "readings": _design_readings(design, claim_labels)}
 
 
-def design_explorer_html(summary: dict, claim_labels: dict) -> str:
+def design_explorer_html(summary: RobustnessDesign | dict, claim_labels: dict) -> str:
     """A select box per factor of the robustness design; any combination shows its verdicts.
 
     The design is a full factorial, so every combination of the boxes is a computed reading."""
     from .summary import choice_label, value_label
 
-    data = design_data(summary, claim_labels)
+    design = as_design(summary)
+    readings = _design_readings(design, claim_labels)
     controls = []
-    for i, f in enumerate(data["factors"]):
-        opts = (f'<option value="0">{html.escape(value_label(f["default"]))} (default)</option>'
-                f'<option value="1">{html.escape(value_label(f["alternative"]))}</option>')
-        controls.append(f'<label for="design-factor-{i}">{html.escape(choice_label(f["field"]))} '
-                        f'(<code>{html.escape(f["field"])}</code>)</label>'
+    for i, f in enumerate(design.factors):
+        opts = (f'<option value="0">{html.escape(value_label(f.default))} (default)</option>'
+                f'<option value="1">{html.escape(value_label(f.alternative))}</option>')
+        controls.append(f'<label for="design-factor-{i}">{html.escape(choice_label(f.field))} '
+                        f'(<code>{html.escape(f.field)}</code>)</label>'
                         f'<select id="design-factor-{i}">{opts}</select>')
-    payload = script_json(data)
-    first = data["readings"]["0" * len(data["factors"])]
+    payload = script_json({"factors": [f.to_dict() for f in design.factors], "readings": readings})
+    all_defaults = "0" * len(design.factors)  # the reading with every factor at its default
+    first = readings[all_defaults]
     rows = "".join(f"<tr><td>{html.escape(r['claim'])}</td><td>{html.escape(r['verdict'])}</td></tr>"
                    for r in first["verdicts"])
     return (f'<div id="design-explorer"><style>{_DESIGN_STYLE}</style>'

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import itertools
 
-from .views import SensitivityTable, as_table
+from .views import RobustnessDesign, SensitivityTable, as_design, as_table
 
 #: (dotted config field, alternative level, why it is a factor).  The default level is the
 #: configuration's own value; every reading sets each field to its default or its alternative.
@@ -117,11 +117,12 @@ def outside_design(sensitivity_table: SensitivityTable | dict, factors=FACTORS) 
     return out
 
 
-def robustness_entry(summary: dict, claim: str) -> dict | None:
+def robustness_entry(summary: RobustnessDesign | dict, claim: str) -> dict | None:
     """The ``robustness`` object of a scorecard row (``None`` for claims the design does not judge)."""
-    s = summary["claims"].get(claim)
+    design = as_design(summary)
+    s = design.claims.get(claim)
     if s is None:
         return None
-    return {"share_same_verdict": s["share_same_verdict"], "readings": s["readings"],
-            "flipped_by": list(s["flipped_by"]), "flip_share": dict(s["flip_share"]),
-            "seeds_per_reading": len(summary["seeds"])}
+    return {"share_same_verdict": s.share_same_verdict, "readings": s.readings,
+            "flipped_by": list(s.flipped_by), "flip_share": dict(s.flip_share),
+            "seeds_per_reading": len(design.seeds)}

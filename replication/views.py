@@ -735,3 +735,76 @@ class SensitivityTable:
 def as_table(table) -> SensitivityTable:
     """A :class:`SensitivityTable` from the table's dictionary (or the view itself)."""
     return table if isinstance(table, SensitivityTable) else SensitivityTable.from_dict(table)
+
+
+# --- the robustness design ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Factor:
+    """One factor of the robustness design (:data:`replication.robustness.FACTORS`)."""
+
+    field: str = _value()
+    """the dotted config field"""
+    default: Any = _value()
+    """its level in the headline run (the configuration's value)"""
+    alternative: Any = _value()
+    """its other level"""
+    why: str | None = _value(optional=True)
+    """why it is a factor"""
+
+    def to_dict(self) -> dict:
+        return _dump(self)
+
+
+@dataclass(frozen=True)
+class DesignReading:
+    """One reading of the full factorial: the factors at their alternative, and its verdicts."""
+
+    overrides: Mapping = _raw()
+    """dotted config field -> alternative level, for the factors set to their alternative"""
+    verdicts: Mapping = _raw()
+    """claim id -> verdict"""
+
+
+@dataclass(frozen=True)
+class ClaimRobustness:
+    """How one claim's verdict fares over the design (:func:`replication.robustness.summarise`)."""
+
+    share_same_verdict: float = _value()
+    """the share of readings whose verdict is the headline verdict"""
+    readings: int = _value()
+    """how many readings"""
+    flipped_by: tuple = _value()
+    """the factors with a non-zero flip share, largest first"""
+    flip_share: Mapping = _raw()
+    """factor -> share of the pairs differing in it alone whose verdicts differ"""
+    headline_verdict: str = _value()
+    """the headline run's verdict"""
+    verdicts_seen: tuple = _value()
+    """every verdict some reading gives"""
+
+
+@dataclass(frozen=True)
+class RobustnessDesign:
+    """The robustness design's record (:func:`replication.robustness.robustness`)."""
+
+    factors: tuple = ()
+    """the factors (:class:`Factor`), the first varying slowest"""
+    seeds: tuple = ()
+    """the seeds of every reading"""
+    readings: tuple = ()
+    """every reading (:class:`DesignReading`)"""
+    claims: Mapping = field(default_factory=dict)
+    """claim id -> :class:`ClaimRobustness`"""
+
+    @classmethod
+    def from_dict(cls, d: Mapping) -> "RobustnessDesign":
+        return cls(factors=tuple(_build(Factor, f, "factors[]", True, None) for f in d.get("factors", ())),
+                   seeds=tuple(d.get("seeds", ())),
+                   readings=tuple(_build(DesignReading, r, "readings[]", True, None) for r in d.get("readings", ())),
+                   claims={c: _build(ClaimRobustness, s, f"claims.{c}", True, None)
+                           for c, s in d.get("claims", {}).items()})
+
+
+def as_design(design) -> RobustnessDesign:
+    """A :class:`RobustnessDesign` from the design's dictionary (or the view itself)."""
+    return design if isinstance(design, RobustnessDesign) else RobustnessDesign.from_dict(design)

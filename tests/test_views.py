@@ -102,3 +102,14 @@ def test_the_sensitivity_rows_view_reads_every_headline_number(path):
     assert set(headline(views.load(path))) == row_fields - {"choice", "value", "overrides", "verdicts"}
     with pytest.raises(views.ViewError, match="rows\\[\\].extra"):
         views.as_table({"claims": [], "rows": [{"choice": "defaults", "extra": 1}]})
+
+
+def test_the_design_view_reads_every_key_the_design_summary_writes():
+    from replication import robustness
+
+    readings = robustness.design()
+    claims = robustness.summarise(readings, [{"c": "replicated"}] * len(readings), {"c": "replicated"})
+    assert set(claims["c"]) == {f.name for f in dataclasses.fields(views.ClaimRobustness)}
+    design = views.as_design({"factors": [{"field": "a.b", "default": 1, "alternative": 2}], "claims": claims})
+    assert design.claims["c"].share_same_verdict == 1.0 and design.factors[0].to_dict() == \
+        {"field": "a.b", "default": 1, "alternative": 2}  # an absent reason is not invented
