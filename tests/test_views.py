@@ -113,3 +113,15 @@ def test_the_design_view_reads_every_key_the_design_summary_writes():
     design = views.as_design({"factors": [{"field": "a.b", "default": 1, "alternative": 2}], "claims": claims})
     assert design.claims["c"].share_same_verdict == 1.0 and design.factors[0].to_dict() == \
         {"field": "a.b", "default": 1, "alternative": 2}  # an absent reason is not invented
+
+
+def test_the_readers_give_the_same_from_the_view_as_from_the_dictionary(path):
+    from replication import figures, scorecard, sensitivity
+    from replication.reproduce import render_png
+
+    raw, view = results.load_results(path), views.load(path)
+    assert scorecard.scorecard(view) == scorecard.scorecard(raw)
+    assert sensitivity.headline(view) == sensitivity.headline(raw)
+    assert sensitivity.variant_row(view) == sensitivity.variant_row(raw)
+    for draw in (figures.fig4b, figures.fig_walking_enabled, figures.fig_learning_curves):
+        assert render_png(draw(view)) == render_png(draw(raw)), draw.__name__
