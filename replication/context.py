@@ -58,6 +58,13 @@ class Context:
         return load_or_run(self.cfg, self.spec, cache_dir=self.cache_dir, progress=self.progress)
 
     @cached_property
+    def results_view(self):
+        """The results typed (:class:`replication.views.Results`), built once from :attr:`results`."""
+        from .views import Results
+
+        return Results.from_dict(self.results)
+
+    @cached_property
     def robot_data(self) -> dict:
         from .experiments import robot_data
 
