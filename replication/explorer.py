@@ -14,18 +14,20 @@ import html
 import json
 
 from . import figures
-from .views import RobustnessDesign, SensitivityRow, SensitivityTable, as_design, as_table
+from .views import RobustnessDesign, SensitivityRow, SensitivityTable, as_design, as_row, as_table
 
 
 def _key(choice: str, value: str) -> str:
     return "defaults" if choice == "defaults" else f"{choice} = {value}"
 
 
-def panels(row: SensitivityRow, base: SensitivityRow):
+def panels(row: SensitivityRow | dict, base: SensitivityRow | dict):
     """Paper Fig. 4a and 4b (reproduced) for one sensitivity row, the defaults in grey beside it
-    (rows of :class:`replication.views.SensitivityTable`)."""
+    (rows of :class:`replication.views.SensitivityTable`, or their dictionaries; ``row is base``:
+    the defaults alone)."""
     import matplotlib.pyplot as plt
 
+    row, base = (as_row(row), as_row(base)) if row is not base else (as_row(row),) * 2
     d = row.distances_cm
     fig, axes = plt.subplots(1, 2, figsize=(7.6, 3.6), sharey=True)
     for ax, title, key in ((axes[0], "Paper Fig. 4a (reproduced)\nExp. 1, before walking", "exp1"),

@@ -19,8 +19,13 @@ only reads: :mod:`replication.results` builds and serialises the file.
 
 A dictionary without the ``schema`` key is read as a *fragment* (the tests' hand-made results,
 a chapter's partial record): its absent keys are ``None`` instead of an error
-(:func:`as_results`).  The sensitivity table (:func:`replication.sensitivity.sensitivity`) has
-its view here too (:class:`SensitivityTable`).
+(:func:`as_results`).  The sensitivity table (:func:`replication.sensitivity.sensitivity`) and
+the robustness design (:func:`replication.robustness.robustness`) have their views here too
+(:class:`SensitivityTable`, :class:`RobustnessDesign`).
+
+The module is over 300 lines because it holds one small frozen dataclass per block of the
+schema, each field with its docstring (the record is read in one place), and the reader that
+builds them all from the field declarations.
 """
 from __future__ import annotations
 
@@ -712,8 +717,7 @@ class SensitivityTable:
 
     @classmethod
     def from_dict(cls, d: Mapping) -> "SensitivityTable":
-        rows = tuple(r if isinstance(r, SensitivityRow) else _build(SensitivityRow, r, "rows[]", True, None)
-                     for r in d["rows"])
+        rows = tuple(as_row(r) for r in d["rows"])
         return cls(claims=tuple(d.get("claims", ())), claim_labels=d.get("claim_labels"), rows=rows)
 
     @property
@@ -730,6 +734,11 @@ class SensitivityTable:
         """The claims (of ``claims``, default every claim) whose verdict in ``row`` differs from the defaults'."""
         base = self.defaults.verdicts
         return [c for c in (self.claims if claims is None else claims) if row.verdicts[c] != base[c]]
+
+
+def as_row(row) -> SensitivityRow:
+    """A :class:`SensitivityRow` from a table row's dictionary (or the view itself)."""
+    return row if isinstance(row, SensitivityRow) else _build(SensitivityRow, row, "rows[]", True, None)
 
 
 def as_table(table) -> SensitivityTable:
