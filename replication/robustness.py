@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import itertools
 
+from .views import RobustnessDesign, SensitivityTable, as_design, as_table
+
 #: (dotted config field, alternative level, why it is a factor).  The default level is the
 #: configuration's own value; every reading sets each field to its default or its alternative.
 FACTORS = (
@@ -103,23 +105,24 @@ def _default(cfg, dotted: str):
     return getattr(getattr(cfg, section), name)
 
 
-def outside_design(sensitivity_table: dict, factors=FACTORS) -> list[dict]:
+def outside_design(sensitivity_table: SensitivityTable | dict, factors=FACTORS) -> list[dict]:
     """One-at-a-time readings that moved a verdict but change no factor of the design."""
     fields = {f for f, _alt, _why in factors}
-    base = sensitivity_table["rows"][0]["verdicts"]
+    t = as_table(sensitivity_table)
     out = []
-    for r in sensitivity_table["rows"][1:]:
-        moved = [c for c in sensitivity_table["claims"] if r["verdicts"][c] != base[c]]
-        if moved and not set(r["overrides"]) & fields:
-            out.append({"choice": r["choice"], "value": r["value"], "claims moved": moved})
+    for r in t.changes:
+        moved = t.moved(r)
+        if moved and not set(r.overrides) & fields:
+            out.append({"choice": r.choice, "value": r.value, "claims moved": moved})
     return out
 
 
-def robustness_entry(summary: dict, claim: str) -> dict | None:
+def robustness_entry(summary: RobustnessDesign | dict, claim: str) -> dict | None:
     """The ``robustness`` object of a scorecard row (``None`` for claims the design does not judge)."""
-    s = summary["claims"].get(claim)
+    design = as_design(summary)
+    s = design.claims.get(claim)
     if s is None:
         return None
-    return {"share_same_verdict": s["share_same_verdict"], "readings": s["readings"],
-            "flipped_by": list(s["flipped_by"]), "flip_share": dict(s["flip_share"]),
-            "seeds_per_reading": len(summary["seeds"])}
+    return {"share_same_verdict": s.share_same_verdict, "readings": s.readings,
+            "flipped_by": list(s.flipped_by), "flip_share": dict(s.flip_share),
+            "seeds_per_reading": len(design.seeds)}
