@@ -130,14 +130,33 @@ def _hidden(v, unit, y):
 
 @njit(cache=True, error_model="numpy")
 def _q_values(w, y, z):
-    """z_k = sum_j w_jk y_j, summed in j order (w is (H, K): the inner loop runs along k)."""
+    """z_k = sum_j w_jk y_j, summed in j order (w is (H, K): the inner loop runs along k).
+
+    Four terms per pass over z: z_k = (((z_k + w_jk y_j) + w_j+1,k y_j+1) + ...) is the same
+    sequence of roundings as one term per pass, with a quarter of z's loads and stores."""
     K = z.shape[0]
+    H = y.shape[0]
     for k in range(K):
         z[k] = 0.0
-    for j in range(y.shape[0]):
-        yj = y[j]
+    j = 0
+    while j + 4 <= H:
+        y0 = y[j]
+        y1 = y[j + 1]
+        y2 = y[j + 2]
+        y3 = y[j + 3]
+        w0 = w[j]
+        w1 = w[j + 1]
+        w2 = w[j + 2]
+        w3 = w[j + 3]
         for k in range(K):
-            z[k] = z[k] + w[j, k] * yj
+            z[k] = (((z[k] + w0[k] * y0) + w1[k] * y1) + w2[k] * y2) + w3[k] * y3
+        j += 4
+    while j < H:
+        y0 = y[j]
+        w0 = w[j]
+        for k in range(K):
+            z[k] = z[k] + w0[k] * y0
+        j += 1
 
 
 @njit(cache=True, error_model="numpy")
@@ -170,11 +189,8 @@ def _sample(z, tau, u, buf, ebuf, bits):
         buf[k] = c
     thr = u * c
     n = 0
-    for k in range(K):  # the cumulative sums never decrease: count those below the threshold
-        if buf[k] < thr:
-            n += 1
-        else:
-            break
+    for k in range(K):  # count those below the threshold, as numpy's (c < thr).sum() (no branch)
+        n += buf[k] < thr
     return n if n < K - 1 else K - 1
 
 

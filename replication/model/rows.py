@@ -6,6 +6,12 @@ uniforms from its own Generator, distances, first estimates and their units, lat
 steps needed, the analytic body's hand noise, post-walk units for every walk action), runs
 :func:`.kernel.run_segment` between the steps at which some job records, writes the weights back
 into each job's networks and calls its hooks, and collects each job's learning curves.
+
+The chunk's work is done in blocks of :func:`block_steps` steps (a few MB of buffers for all
+rows, reused), prepared one block ahead in a second thread: the first block's preparation is the
+only one not overlapped with training, and the memory touched stays in cache at any row count.
+A seed's uniforms for consecutive blocks are the numbers its Generator gives for the whole chunk,
+so blocks change no result (the learning curves are still per chunk).
 """
 from __future__ import annotations
 
@@ -108,6 +114,23 @@ def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.n
     return int(outside_range(est0, coding).sum()), est0.size
 
 
+# Bytes of block buffers to aim at (two sets are kept): small enough to stay in the cache's outer
+# levels, large enough that the per-block Python work (a few numpy calls per job, one Generator
+# call per seed) stays a small share.
+_BLOCK_BYTES = 4 << 20
+_MIN_BLOCK = 128
+
+
+def block_steps(R: int, chunk: int, n_walk: int) -> int:
+    """Steps per block of the chunk for ``R`` rows: the kernel is fed blocks of a chunk's steps
+    (the random draws and learning curves still follow the chunks: splitting a chunk's draws into
+    blocks draws the same numbers)."""
+    from .steps import _N_DRAWS
+
+    per_step = 8 * (_N_DRAWS + 7 + n_walk) * max(R, 1)  # bytes of one step's buffers, all rows
+    return int(max(1, min(chunk, max(_MIN_BLOCK, _BLOCK_BYTES // per_step))))
+
+
 def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
     """Train ``jobs`` (equal :meth:`~.training.TrainingJob.shape_key`, each supported by the
     kernel) as rows of one batch; return their :class:`~.training.TrainingLog` s."""
@@ -162,55 +185,70 @@ def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
                 job.walk.w[...] = ww[sl]
 
     Kw = walk_steps.shape[1]
+    block = block_steps(R, chunk, Kw)
+    # Two buffer sets, reused for every block: one is filled (in a second thread) while the kernel
+    # trains from the other.  Reusing them keeps the memory touched per block small and warm (a
+    # fresh chunk-sized allocation per chunk costs page faults and cache misses, most at many rows).
+    buffers = [({"unit0": np.zeros((R, block), np.int64), "dist": np.zeros((R, block)),
+                 "noise": np.zeros((R, block)), "needed": np.zeros((R, block)),
+                 "unit_post": np.zeros((R, block, Kw), np.int64), "lat_y": np.zeros((R, block)),
+                 "lat_pos": np.zeros((R, block), np.int64), "lat_f": np.zeros((R, block))},
+                np.zeros((R, block, _N_DRAWS))) for _ in range(2)]
+    # (chunk start, block start, block end) for every block; blocks never cross a chunk's end.
+    blocks = [(c0, b0, min(b0 + block, min(chunk, steps - c0)))
+              for c0 in range(0, steps, chunk) for b0 in range(0, min(chunk, steps - c0), block)]
 
-    def _chunk_data(c0):
-        """Everything the kernel needs for the chunk from step c0 (run one chunk ahead, in a
-        second thread, while the kernel trains the previous chunk)."""
-        C = min(chunk, steps - c0)
-        arrays = {"unit0": np.zeros((R, C), np.int64), "dist": np.zeros((R, C)), "noise": np.zeros((R, C)),
-                  "needed": np.zeros((R, C)), "unit_post": np.zeros((R, C, Kw), np.int64),
-                  "lat_y": np.zeros((R, C)), "lat_pos": np.zeros((R, C), np.int64),
-                  "lat_f": np.zeros((R, C))}
-        u = np.empty((R, C, _N_DRAWS))
-        counts = [_prepare_chunk(job, C, slices[a], u, arrays, walk_cm[a]) for a, job in enumerate(jobs)]
-        return C, u, arrays, counts
+    def _block_data(i):
+        """Everything the kernel needs for block ``i`` (run one block ahead, in a second thread,
+        while the kernel trains the previous block), in buffer set ``i % 2``.  Each seed's
+        Generator fills the block's (n, draws) uniforms in order: consecutive blocks draw exactly
+        the numbers one ``g.random((C, draws))`` per chunk draws."""
+        _, b0, b1 = blocks[i]
+        arrays, u = buffers[i % 2]
+        n = b1 - b0
+        counts = [_prepare_chunk(job, n, slices[a], u[:, :n], arrays, walk_cm[a]) for a, job in enumerate(jobs)]
+        return arrays, u, counts
 
     records = [frozenset(int(t) for t in j.record_at) if j.on_record is not None else frozenset()
                for j in jobs]
     logs = [TrainingLog() for _ in jobs]
-    starts = list(range(0, steps, chunk))
-    chunks = starts
+    todo = range(len(blocks))
     if progress:
         from tqdm.auto import tqdm
 
-        chunks = tqdm(starts, desc=desc, unit="chunk", leave=False)
+        todo = tqdm(todo, desc=desc, unit="block", leave=False)
     from concurrent.futures import ThreadPoolExecutor
 
+    sums = np.zeros((R, 4))
     with ThreadPoolExecutor(max_workers=1) as ahead:
-        nxt = ahead.submit(_chunk_data, starts[0]) if starts else None
-        for i, c0 in enumerate(chunks):
-            C, u, arrays, counts = nxt.result()
-            if i + 1 < len(starts):
-                nxt = ahead.submit(_chunk_data, starts[i + 1])
+        nxt = ahead.submit(_block_data, 0) if blocks else None
+        for i in todo:
+            arrays, u, counts = nxt.result()
+            if i + 1 < len(blocks):
+                nxt = ahead.submit(_block_data, i + 1)
+            c0, b0, b1 = blocks[i]
+            C = min(chunk, steps - c0)
             for log, (n_sat, n_est) in zip(logs, counts):
                 log.n_saturated_estimates += n_sat
                 log.n_estimates += n_est
-            sums = np.zeros((R, 4))
-            stops = sorted({t - c0 for rec in records for t in rec if c0 < t <= c0 + C} | {C})
+            tb = c0 + b0  # steps done before the block
+            stops = sorted({t - tb for rec in records for t in rec if tb < t <= c0 + b1} | {b1 - b0})
             c_lo = 0
             for c_hi in stops:
                 with _KERNEL_LOCK:
-                    run_segment(c_lo, c_hi, c0, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"],
+                    run_segment(c_lo, c_hi, tb, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"],
                                 arrays["dist"], u, arrays["noise"], arrays["needed"], arrays["unit_post"],
                                 arrays["lat_y"], arrays["lat_pos"], arrays["lat_f"], fpar, ipar,
                                 reach_val, walk_steps, walk_cm, walk_idx, palm, sums)
                 c_lo = c_hi
-                t = c0 + c_hi
+                t = tb + c_hi
                 due = [a for a in range(len(jobs)) if t in records[a]]
                 if due:
                     _write_back(due)
                     for a in due:
                         jobs[a].on_record(jobs[a].reach, jobs[a].walk, t)
+            if b1 < C:
+                continue
             _write_back(range(len(jobs)))
             for a, job in enumerate(jobs):
                 log, s = logs[a], sums[slices[a]].T
@@ -222,4 +260,5 @@ def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
                 if has_walk:
                     log.walk_reward.append(s[2] / C)
                     log.walk_hit.append(s[3] / C)
+            sums = np.zeros((R, 4))
     return logs
