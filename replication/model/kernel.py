@@ -1,9 +1,9 @@
 """The compiled training kernel: Eqs. (1)-(5) per row, compiled with numba (engine ``"fast"``).
 
 One *row* is one seed of one reading (a :class:`~replication.model.training.TrainingJob`).  The
-kernel runs a segment of a chunk's steps for every row at once, in parallel over rows; each row
-runs its steps in order, exactly as :func:`replication.model.training.train`'s numpy loop does
-for that seed:
+kernel (:func:`run_rows`) runs a segment of a block of steps for a range of rows (the driver runs
+groups of rows in parallel threads); each row runs its steps in order, exactly as
+:func:`replication.model.training.train`'s numpy loop does for that seed:
 
 1. (Exp. 2) the walking network's hidden layer (Eq. 1), Q-values, softmax choice (Eq. 2) of the
    steps ``n``; the reach input is the pre-walk estimate's unit or the post-walk one;
@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 # Columns of the per-job float table ``fpar``.
 F_TAU0, F_NU_TAU, F_FLOOR, F_LR0, F_NU_LR, F_RADIUS, F_BIN = range(7)  # reach network
@@ -204,11 +204,13 @@ def _update(v, w, unit, y, z, k, r, lr):
         v[unit, j] = v[unit, j] + delta * wk * y[j] * (1.0 - y[j])
 
 
-@njit(parallel=True, cache=True, nogil=True, error_model="numpy")
-def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
-                unit0, dist, u, noise, needed, unit_post, lat_y, lat_pos, lat_f,
-                fpar, ipar, reach_val, walk_steps, walk_cm, walk_idx, palm, sums):
-    """Train every row for the chunk's steps ``c_lo <= c < c_hi`` (step time t = t_chunk + c + 1).
+@njit(cache=True, nogil=True, error_model="numpy")
+def run_rows(r_lo, r_hi, c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
+             unit0, dist, u, noise, needed, unit_post, lat_y, lat_pos, lat_f,
+             fpar, ipar, reach_val, walk_steps, walk_cm, walk_idx, palm, sums):
+    """Train rows ``r_lo <= r < r_hi`` for the block's steps ``c_lo <= c < c_hi`` (step time
+    t = t_chunk + c + 1).  Rows are independent: the driver runs groups of rows in several
+    threads at once (the GIL is released), in any order, with the same result.
 
     Shapes (R rows, C chunk steps, K / Kw actions, H / Hw hidden units, J jobs):
     ``rv`` (R, n_in, H), ``rw`` (R, H, K), ``wv``/``ww`` likewise for the walking net (ignored
@@ -221,12 +223,11 @@ def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
     (R, C) the ball's lateral offset and where it falls in the row's lateral grid; ``sums`` (R, 4) the chunk's running sums of reach reward,
     reach error, walk reward and walk hits (updated in place, as are the weights).
     """
-    R = rv.shape[0]
     H = rv.shape[2]
     K = rw.shape[2]
     Hw = wv.shape[2]
     Kw = ww.shape[2]
-    for r in prange(R):
+    for r in range(r_lo, r_hi):
         j = row_job[r]
         y = np.empty(H)
         z = np.empty(K)

@@ -4,14 +4,17 @@ Packs the seeds of several :class:`~.training.TrainingJob` s (readings of one sh
 does each chunk's vectorisable work in numpy exactly as the numpy engine does it (every seed's
 uniforms from its own Generator, distances, first estimates and their units, lateral offsets,
 steps needed, the analytic body's hand noise, post-walk units for every walk action), runs
-:func:`.kernel.run_segment` between the steps at which some job records, writes the weights back
+:func:`.kernel.run_rows` between the steps at which some job records, writes the weights back
 into each job's networks and calls its hooks, and collects each job's learning curves.
 
 The chunk's work is done in blocks of :func:`block_steps` steps (a few MB of buffers for all
-rows, reused), prepared one block ahead in a second thread: the first block's preparation is the
-only one not overlapped with training, and the memory touched stays in cache at any row count.
-A seed's uniforms for consecutive blocks are the numbers its Generator gives for the whole chunk,
-so blocks change no result (the learning curves are still per chunk).
+rows, two sets reused), the first ones short.  While the kernel trains a block, the calling
+thread prepares the next one and then joins the training: the rows are trained in groups handed
+out to the threads (``numba.get_num_threads()`` of them: this one and a pool's) as they come
+free, so a thread slowed by the preparation or by other processes takes fewer groups, and no
+thread spins or waits while there is work.  A seed's uniforms for consecutive blocks are the
+numbers its Generator gives for the whole chunk, and rows are independent, so neither the blocks
+nor the groups change a result (the learning curves are still per chunk).
 """
 from __future__ import annotations
 
@@ -21,15 +24,11 @@ import numpy as np
 
 from .kernel import (BODY_ANALYTIC, BODY_MEASURED, F_ARM, F_BELOW, F_BIN, F_TAU0, I_BINNED, I_BODY,
                      I_BODY_KIND, I_NLAT, I_POST_WALK, I_READING, I_T0, I_WALK_REWARD, I_WREADING,
-                     N_FPAR, N_IPAR, READINGS, W_OFFSET, W_TAU0, run_segment)
-
-# numba's default threading layer (workqueue) must not be entered from two threads at once:
-# trainings running in several threads of one process take turns per kernel call.
-_KERNEL_LOCK = threading.Lock()
+                     N_FPAR, N_IPAR, READINGS, W_OFFSET, W_TAU0, run_rows)
 
 
 def _job_tables(job, bodies: list) -> tuple:
-    """The per-job rows of ``fpar``/``ipar``/``reach_val``/``walk_*`` (see :func:`run_segment`)."""
+    """The per-job rows of ``fpar``/``ipar``/``reach_val``/``walk_*`` (see :func:`run_rows`)."""
     from .bodies import AnalyticBody
 
     cfg, src = job.cfg, job.source
@@ -119,6 +118,8 @@ def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.n
 # call per seed) stays a small share.
 _BLOCK_BYTES = 4 << 20
 _MIN_BLOCK = 128
+_FIRST_BLOCK = 32  # steps of the first block (then doubling up to block_steps)
+_GROUPS_PER_THREAD = 8  # row groups per thread and segment: the last group bounds the idle tail
 
 
 def block_steps(R: int, chunk: int, n_walk: int) -> int:
@@ -186,28 +187,72 @@ def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
 
     Kw = walk_steps.shape[1]
     block = block_steps(R, chunk, Kw)
-    # Two buffer sets, reused for every block: one is filled (in a second thread) while the kernel
-    # trains from the other.  Reusing them keeps the memory touched per block small and warm (a
+    # Two buffer sets, reused for every block: one is filled while the kernel trains from the other.  Reusing them keeps the memory touched per block small and warm (a
     # fresh chunk-sized allocation per chunk costs page faults and cache misses, most at many rows).
     buffers = [({"unit0": np.zeros((R, block), np.int64), "dist": np.zeros((R, block)),
                  "noise": np.zeros((R, block)), "needed": np.zeros((R, block)),
                  "unit_post": np.zeros((R, block, Kw), np.int64), "lat_y": np.zeros((R, block)),
                  "lat_pos": np.zeros((R, block), np.int64), "lat_f": np.zeros((R, block))},
                 np.zeros((R, block, _N_DRAWS))) for _ in range(2)]
-    # (chunk start, block start, block end) for every block; blocks never cross a chunk's end.
-    blocks = [(c0, b0, min(b0 + block, min(chunk, steps - c0)))
-              for c0 in range(0, steps, chunk) for b0 in range(0, min(chunk, steps - c0), block)]
+    # (chunk start, block start, block end) for every block; blocks never cross a chunk's end.  The
+    # first blocks are short (their preparation is the only one nothing runs beside), then double.
+    blocks, size = [], min(block, _FIRST_BLOCK)
+    for c0 in range(0, steps, chunk):
+        C = min(chunk, steps - c0)
+        b0 = 0
+        while b0 < C:
+            blocks.append((c0, b0, min(b0 + size, C)))
+            b0 = blocks[-1][2]
+            size = min(block, 2 * size)
 
     def _block_data(i):
-        """Everything the kernel needs for block ``i`` (run one block ahead, in a second thread,
-        while the kernel trains the previous block), in buffer set ``i % 2``.  Each seed's
-        Generator fills the block's (n, draws) uniforms in order: consecutive blocks draw exactly
-        the numbers one ``g.random((C, draws))`` per chunk draws."""
+        """Everything the kernel needs for block ``i``, in buffer set ``i % 2`` (prepared while
+        the kernel trains block ``i - 1`` from the other set).  Each seed's Generator fills the
+        block's (n, draws) uniforms in order: consecutive blocks draw exactly the numbers one
+        ``g.random((C, draws))`` per chunk draws."""
         _, b0, b1 = blocks[i]
         arrays, u = buffers[i % 2]
         n = b1 - b0
         counts = [_prepare_chunk(job, n, slices[a], u[:, :n], arrays, walk_cm[a]) for a, job in enumerate(jobs)]
         return arrays, u, counts
+
+    # Groups of rows, handed out to the threads as they come free (a thread slowed by the block
+    # preparation or by other processes takes fewer): this thread prepares the next block first,
+    # then trains groups beside the pool's threads.
+    import numba
+
+    n_threads = max(1, min(int(numba.get_num_threads()), R))
+    n_groups = min(R, n_threads * _GROUPS_PER_THREAD)
+    edges = np.linspace(0, R, n_groups + 1).round().astype(int)
+    groups = [(int(edges[g]), int(edges[g + 1])) for g in range(n_groups) if edges[g + 1] > edges[g]]
+
+    def _train_segment(pool, c_lo, c_hi, tb, data, sums, meanwhile=None):
+        """Train every row for the block's steps ``c_lo <= c < c_hi``; run ``meanwhile()`` (the
+        next block's preparation) in this thread first; return what it returns."""
+        arrays = data[0]
+        args = (c_lo, c_hi, tb, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"], arrays["dist"],
+                data[1], arrays["noise"], arrays["needed"], arrays["unit_post"], arrays["lat_y"],
+                arrays["lat_pos"], arrays["lat_f"], fpar, ipar, reach_val, walk_steps, walk_cm,
+                walk_idx, palm, sums)
+        todo = iter(groups)
+        lock = threading.Lock()
+
+        def _drain():
+            while True:
+                with lock:
+                    g = next(todo, None)
+                if g is None:
+                    return
+                run_rows(g[0], g[1], *args)
+
+        helpers = [pool.submit(_drain) for _ in range(n_threads - 1)] if pool is not None else []
+        try:
+            out = meanwhile() if meanwhile is not None else None
+            _drain()
+        finally:
+            for h in helpers:
+                h.result()
+        return out
 
     records = [frozenset(int(t) for t in j.record_at) if j.on_record is not None else frozenset()
                for j in jobs]
@@ -220,26 +265,24 @@ def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
     from concurrent.futures import ThreadPoolExecutor
 
     sums = np.zeros((R, 4))
-    with ThreadPoolExecutor(max_workers=1) as ahead:
-        nxt = ahead.submit(_block_data, 0) if blocks else None
+    nxt = _block_data(0) if blocks else None
+    with ThreadPoolExecutor(max_workers=max(1, n_threads - 1)) as pool:
+        pool = pool if n_threads > 1 else None
         for i in todo:
-            arrays, u, counts = nxt.result()
-            if i + 1 < len(blocks):
-                nxt = ahead.submit(_block_data, i + 1)
+            data, nxt = nxt, None
             c0, b0, b1 = blocks[i]
             C = min(chunk, steps - c0)
-            for log, (n_sat, n_est) in zip(logs, counts):
+            for log, (n_sat, n_est) in zip(logs, data[2]):
                 log.n_saturated_estimates += n_sat
                 log.n_estimates += n_est
             tb = c0 + b0  # steps done before the block
             stops = sorted({t - tb for rec in records for t in rec if tb < t <= c0 + b1} | {b1 - b0})
             c_lo = 0
             for c_hi in stops:
-                with _KERNEL_LOCK:
-                    run_segment(c_lo, c_hi, tb, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"],
-                                arrays["dist"], u, arrays["noise"], arrays["needed"], arrays["unit_post"],
-                                arrays["lat_y"], arrays["lat_pos"], arrays["lat_f"], fpar, ipar,
-                                reach_val, walk_steps, walk_cm, walk_idx, palm, sums)
+                ahead = (lambda: _block_data(i + 1)) if nxt is None and i + 1 < len(blocks) else None
+                out = _train_segment(pool, c_lo, c_hi, tb, data, sums, ahead)
+                if ahead is not None:
+                    nxt = out
                 c_lo = c_hi
                 t = tb + c_hi
                 due = [a for a in range(len(jobs)) if t in records[a]]
