@@ -187,8 +187,9 @@ def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
 
     Kw = walk_steps.shape[1]
     block = block_steps(R, chunk, Kw)
-    # Two buffer sets, reused for every block: one is filled while the kernel trains from the other.  Reusing them keeps the memory touched per block small and warm (a
-    # fresh chunk-sized allocation per chunk costs page faults and cache misses, most at many rows).
+    # Two buffer sets, reused for every block: one is filled while the kernel trains from the
+    # other.  Reusing them keeps the memory touched per block small and warm (a fresh chunk-sized
+    # allocation per chunk costs page faults and cache misses, most at many rows).
     buffers = [({"unit0": np.zeros((R, block), np.int64), "dist": np.zeros((R, block)),
                  "noise": np.zeros((R, block)), "needed": np.zeros((R, block)),
                  "unit_post": np.zeros((R, block, Kw), np.int64), "lat_y": np.zeros((R, block)),
