@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import threading
 
+import numba
 import numpy as np
 
 from .kernel import (BODY_ANALYTIC, BODY_MEASURED, F_ARM, F_BELOW, F_BIN, F_TAU0, I_BINNED, I_BODY,
@@ -220,8 +221,6 @@ def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
     # Groups of rows, handed out to the threads as they come free (a thread slowed by the block
     # preparation or by other processes takes fewer): this thread prepares the next block first,
     # then trains groups beside the pool's threads.
-    import numba
-
     n_threads = max(1, min(int(numba.get_num_threads()), R))
     n_groups = min(R, n_threads * _GROUPS_PER_THREAD)
     edges = np.linspace(0, R, n_groups + 1).round().astype(int)
