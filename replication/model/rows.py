@@ -120,7 +120,7 @@ def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.n
 _BLOCK_BYTES = 4 << 20
 _MIN_BLOCK = 128
 _FIRST_BLOCK = 32  # steps of the first block (then doubling up to block_steps)
-_GROUPS_PER_THREAD = 8  # row groups per thread and segment: the last group bounds the idle tail
+_GROUPS_PER_THREAD = 16  # row groups per thread and segment: the last group bounds the idle tail
 
 
 def block_steps(R: int, chunk: int, n_walk: int) -> int:
