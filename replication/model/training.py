@@ -81,7 +81,7 @@ class TrainingJob:
             raise ValueError(f"steps = {self.steps}: give a number of steps >= 0")
 
     def shape_key(self) -> tuple:
-        """Jobs with equal keys train in one kernel call (rows of one array)."""
+        """Jobs with equal keys train together in the kernel (rows of one array)."""
         r = self.reach
         w = self.walk
         return (int(self.steps), int(self.cfg.training.chunk_steps), r.v.shape[1:], r.w.shape[1:],
@@ -132,7 +132,7 @@ def train_batch(jobs: Sequence[TrainingJob], *, engine: str = "auto", progress: 
     """Train every job in place; return their logs in the order given.
 
     Jobs that share array shapes, step count and chunk size (:func:`batch_groups`) train as rows
-    of one batch: one compiled kernel call per segment of steps for all their seeds, each job
+    of one batch: the compiled kernel trains all their seeds together, block by block, each job
     with its own config (schedules, rewards, error and input modes, walk reward), body, distance
     range and ``reach_t0``.  Each job's result is bit for bit what it gets trained alone
     (every seed draws from its own Generator), and its hooks are called as :func:`train` calls
