@@ -359,3 +359,40 @@ def test_trainings_in_two_threads_equal_trainings_one_after_another():
         together = list(pool.map(run, [1, 5, 9, 13]))
     for seed, job in zip([1, 5, 9, 13], together):
         assert_nets_equal(nets(job), nets(run(seed)))
+
+
+@pytest.mark.parametrize("body", ["analytic", "lateral"])
+def test_blocks_row_groups_and_threads_change_no_bit(monkeypatch, body):
+    """The driver feeds the kernel blocks of a chunk and trains groups of rows in several threads:
+    neither the block lengths (here 3, 6, 7, 7, ... crossing chunk ends and recording steps)
+    nor the number of threads changes a bit of the weights, snapshots or learning curves."""
+    import numba
+
+    from replication.model import rows
+
+    cfg = override(BASE, **VARIANTS["post-walk, shared reward"])
+    src = lateral_body() if body == "lateral" else BODIES[body]
+
+    def run(block=None, threads=None):
+        with monkeypatch.context() as m:
+            if block is not None:
+                m.setattr(rows, "_MIN_BLOCK", block)
+                m.setattr(rows, "_BLOCK_BYTES", 0)
+                m.setattr(rows, "_FIRST_BLOCK", 3)
+            before = numba.get_num_threads()
+            numba.set_num_threads(threads or before)
+            try:
+                job, snaps = make_job(cfg, src, [2, 7, 11, 13, 17], 450, True, record_every=61)
+                log = train_batch([job], engine="fast")[0]
+            finally:
+                numba.set_num_threads(before)
+        return job, snaps, log
+
+    ref_job, ref_snaps, ref_log = run()
+    for kw in ({"block": 7}, {"threads": 1}, {"block": 7, "threads": 1}):
+        job, snaps, log = run(**kw)
+        assert_logs_equal(ref_log, log)
+        assert_nets_equal(nets(ref_job), nets(job))
+        assert sorted(snaps) == sorted(ref_snaps)
+        for t in snaps:
+            assert_nets_equal([x for x in ref_snaps[t] if x is not None], [x for x in snaps[t] if x is not None])
