@@ -1,9 +1,9 @@
 """The compiled training kernel: Eqs. (1)-(5) per row, compiled with numba (engine ``"fast"``).
 
 One *row* is one seed of one reading (a :class:`~replication.model.training.TrainingJob`).  The
-kernel runs a segment of a chunk's steps for every row at once, in parallel over rows; each row
-runs its steps in order, exactly as :func:`replication.model.training.train`'s numpy loop does
-for that seed:
+kernel (:func:`run_rows`) runs a segment of a block of steps for a range of rows (the driver runs
+groups of rows in parallel threads); each row runs its steps in order, exactly as
+:func:`replication.model.training.train`'s numpy loop does for that seed:
 
 1. (Exp. 2) the walking network's hidden layer (Eq. 1), Q-values, softmax choice (Eq. 2) of the
    steps ``n``; the reach input is the pre-walk estimate's unit or the post-walk one;
@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 # Columns of the per-job float table ``fpar``.
 F_TAU0, F_NU_TAU, F_FLOOR, F_LR0, F_NU_LR, F_RADIUS, F_BIN = range(7)  # reach network
@@ -130,14 +130,33 @@ def _hidden(v, unit, y):
 
 @njit(cache=True, error_model="numpy")
 def _q_values(w, y, z):
-    """z_k = sum_j w_jk y_j, summed in j order (w is (H, K): the inner loop runs along k)."""
+    """z_k = sum_j w_jk y_j, summed in j order (w is (H, K): the inner loop runs along k).
+
+    Four terms per pass over z: z_k = (((z_k + w_jk y_j) + w_j+1,k y_j+1) + ...) is the same
+    sequence of roundings as one term per pass, with a quarter of z's loads and stores."""
     K = z.shape[0]
+    H = y.shape[0]
     for k in range(K):
         z[k] = 0.0
-    for j in range(y.shape[0]):
-        yj = y[j]
+    j = 0
+    while j + 4 <= H:
+        y0 = y[j]
+        y1 = y[j + 1]
+        y2 = y[j + 2]
+        y3 = y[j + 3]
+        w0 = w[j]
+        w1 = w[j + 1]
+        w2 = w[j + 2]
+        w3 = w[j + 3]
         for k in range(K):
-            z[k] = z[k] + w[j, k] * yj
+            z[k] = (((z[k] + w0[k] * y0) + w1[k] * y1) + w2[k] * y2) + w3[k] * y3
+        j += 4
+    while j < H:
+        y0 = y[j]
+        w0 = w[j]
+        for k in range(K):
+            z[k] = z[k] + w0[k] * y0
+        j += 1
 
 
 @njit(cache=True, error_model="numpy")
@@ -170,11 +189,8 @@ def _sample(z, tau, u, buf, ebuf, bits):
         buf[k] = c
     thr = u * c
     n = 0
-    for k in range(K):  # the cumulative sums never decrease: count those below the threshold
-        if buf[k] < thr:
-            n += 1
-        else:
-            break
+    for k in range(K):  # count those below the threshold, as numpy's (c < thr).sum() (no branch)
+        n += buf[k] < thr
     return n if n < K - 1 else K - 1
 
 
@@ -188,11 +204,13 @@ def _update(v, w, unit, y, z, k, r, lr):
         v[unit, j] = v[unit, j] + delta * wk * y[j] * (1.0 - y[j])
 
 
-@njit(parallel=True, cache=True, nogil=True, error_model="numpy")
-def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
-                unit0, dist, u, noise, needed, unit_post, lat_y, lat_pos, lat_f,
-                fpar, ipar, reach_val, walk_steps, walk_cm, walk_idx, palm, sums):
-    """Train every row for the chunk's steps ``c_lo <= c < c_hi`` (step time t = t_chunk + c + 1).
+@njit(cache=True, nogil=True, error_model="numpy")
+def run_rows(r_lo, r_hi, c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
+             unit0, dist, u, noise, needed, unit_post, lat_y, lat_pos, lat_f,
+             fpar, ipar, reach_val, walk_steps, walk_cm, walk_idx, palm, sums):
+    """Train rows ``r_lo <= r < r_hi`` for the block's steps ``c_lo <= c < c_hi`` (step time
+    t = t_chunk + c + 1).  Rows are independent: the driver runs groups of rows in several
+    threads at once (the GIL is released), in any order, with the same result.
 
     Shapes (R rows, C chunk steps, K / Kw actions, H / Hw hidden units, J jobs):
     ``rv`` (R, n_in, H), ``rw`` (R, H, K), ``wv``/``ww`` likewise for the walking net (ignored
@@ -205,23 +223,22 @@ def run_segment(c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
     (R, C) the ball's lateral offset and where it falls in the row's lateral grid; ``sums`` (R, 4) the chunk's running sums of reach reward,
     reach error, walk reward and walk hits (updated in place, as are the weights).
     """
-    R = rv.shape[0]
     H = rv.shape[2]
     K = rw.shape[2]
     Hw = wv.shape[2]
     Kw = ww.shape[2]
-    for r in prange(R):
+    y = np.empty(H)  # work arrays, shared by the rows in turn
+    z = np.empty(K)
+    buf = np.empty(K)
+    yw = np.empty(Hw)
+    zw = np.empty(Kw)
+    bufw = np.empty(Kw)
+    eb = np.empty(K)
+    bits = np.empty(K, np.int64)
+    ebw = np.empty(Kw)
+    bitsw = np.empty(Kw, np.int64)
+    for r in range(r_lo, r_hi):
         j = row_job[r]
-        y = np.empty(H)
-        z = np.empty(K)
-        buf = np.empty(K)
-        yw = np.empty(Hw)
-        zw = np.empty(Kw)
-        bufw = np.empty(Kw)
-        eb = np.empty(K)
-        bits = np.empty(K, np.int64)
-        ebw = np.empty(Kw)
-        bitsw = np.empty(Kw, np.int64)
         tau0, nu_tau, floor = fpar[j, F_TAU0], fpar[j, F_NU_TAU], fpar[j, F_FLOOR]
         lr0, nu_lr, radius, bin_r = fpar[j, F_LR0], fpar[j, F_NU_LR], fpar[j, F_RADIUS], fpar[j, F_BIN]
         wtau0, wnu_tau, wfloor = fpar[j, W_TAU0], fpar[j, W_NU_TAU], fpar[j, W_FLOOR]
