@@ -6,6 +6,7 @@ and describes every key (the book's reproducing page is generated from it).
 """
 from __future__ import annotations
 
+import functools
 import json
 import platform
 from pathlib import Path
@@ -30,9 +31,14 @@ def schema() -> dict:
 
 
 def validate(results: dict, where: str = "results") -> dict:
-    """Raise :class:`ResultsError` naming the offending key if ``results`` breaks the schema."""
+    """Raise :class:`ResultsError` naming the offending key if ``results`` breaks the schema.
+
+    A fast exact check (:mod:`replication.schemacheck`) passes a valid file; ``jsonschema``
+    looks at any other and names its first problem."""
     import jsonschema
 
+    if _fast_check()(results):
+        return results
     v = jsonschema.Draft202012Validator(schema())
     errors = sorted(v.iter_errors(results), key=lambda e: list(e.absolute_path))
     if errors:
@@ -40,6 +46,18 @@ def validate(results: dict, where: str = "results") -> dict:
         key = "/".join(map(str, e.absolute_path)) or "(top level)"
         raise ResultsError(f"{where}: key {key}: {e.message} ({len(errors)} problem(s); schema {SCHEMA_ID})")
     return results
+
+
+@functools.lru_cache(maxsize=1)
+def _fast_check():
+    """The schema compiled by :func:`replication.schemacheck.compile_check` (or, if it uses a
+    keyword that is not compiled, a check that always hands over to ``jsonschema``)."""
+    from .schemacheck import Unsupported, compile_check
+
+    try:
+        return compile_check(schema())
+    except Unsupported:
+        return lambda results: False
 
 
 MAX_RESULTS_BYTES = 500_000_000

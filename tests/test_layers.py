@@ -32,7 +32,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "replication"
 LAYERS = (
     ("foundation", ("replication", "replication.roles", "replication.config", "replication.overrides",
                     "replication.io", "replication.settings", "replication.rng", "replication.cache",
-                    "replication.errors", "replication.lazy", "replication.strictjson")),
+                    "replication.errors", "replication.lazy", "replication.strictjson",
+                    "replication.schemacheck")),
     ("model", ("replication.model",)),
     ("robot", ("replication.robot",)),
     ("protocol", ("replication.protocol", "replication.presentations")),
