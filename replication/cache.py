@@ -213,16 +213,19 @@ def cached_json_many(kind: str, key_parts_list, compute_many: Callable[[list], l
     return out
 
 
-def share_robot_entries(source_dir, target_dir) -> int:
+def share_robot_entries(source_dir, target_dir, kinds=ROBOT_KINDS) -> int:
     """Copy the robot measurements cached in ``source_dir`` into ``target_dir`` (e.g. a test
     session's measurements into the book's cache of the same clone), and return how many.
+    ``kinds``: which of :data:`ROBOT_KINDS` (default: all).
 
     Only entries that are sound (schema, kind, checksum) and keyed by *this* checkout's robot code
     version (:func:`code_version`) are copied, never over an existing entry: a copied entry is
     found only under the key it was computed for, so sharing it is the same as computing it."""
     source_dir, target_dir = Path(source_dir), Path(target_dir)
+    if not set(kinds) <= ROBOT_KINDS:
+        raise ValueError(f"kinds {sorted(set(kinds) - ROBOT_KINDS)} are not robot measurements ({sorted(ROBOT_KINDS)})")
     n = 0
-    for kind in sorted(ROBOT_KINDS):
+    for kind in sorted(kinds):
         version = code_version(kind)
         for path in sorted((source_dir / kind).glob("*.json")):
             target = target_dir / kind / path.name

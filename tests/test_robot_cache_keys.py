@@ -200,3 +200,15 @@ def test_sharing_copies_only_sound_robot_entries_of_this_code_version(tmp_path, 
     assert not (dst / "results").exists() and not (dst / "presentations").exists()
     assert len(list((dst / "walk-then-reach-row").glob("*.json"))) == 1
     assert cache.share_robot_entries(src, dst) == 0
+
+
+def test_sharing_can_be_limited_to_some_robot_kinds(tmp_path, monkeypatch):
+    """tools/test.sh starts pytest's robot cache from the book's walk-then-reach rows only."""
+    src, dst = tmp_path / "src", tmp_path / "dst"
+    monkeypatch.setattr(cache, "_robot_code_version_here", lambda: "this robot source")
+    cache.cached_json("walk-then-reach-row", ["row"], lambda: {"v": 1.0}, src)
+    cache.cached_json("presentations", ["p"], lambda: {"v": 1.0}, src)
+    assert cache.share_robot_entries(src, dst, kinds={"walk-then-reach-row"}) == 1
+    assert not (dst / "presentations").exists()
+    with pytest.raises(ValueError, match="results"):
+        cache.share_robot_entries(src, dst, kinds={"results"})

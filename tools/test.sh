@@ -1,16 +1,54 @@
 #!/usr/bin/env bash
 # The project's test command: unit and integration tests, the strict executed book build, then
 # checks of the built book in headless Chromium. Fails if any part fails.
+#
+# pytest and the book build are independent (pytest never reads the book's cache or _build), so
+# they run side by side on the machine's cores; each part's exit status is checked and pytest's
+# output is printed whole after the build. First, once, the one measurement both need: the free
+# robot's walk-then-reach table (minutes of PyBullet), into the book's cache; pytest's session robot
+# cache starts from its rows (sound entries keyed by this checkout's robot code version, copied as
+# if computed: replication.cache.share_robot_entries). TEST_SERIAL=1 runs the parts one after another.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup-env.sh
 export PYTHONHASHSEED=0 MPLBACKEND=Agg
 start=$(date +%s)
-echo "== 1/3 pytest (package, CLI, notebooks' contracts)"
-# The tests' robot measurements (keyed by the robot's code version) go on to the book's cache.
-REPLICATION_SHARE_ROBOT_CACHE="${REPLICATION_CACHE:-$PWD/.cache}" .venv/bin/python -m pytest -m "not browser and not book" -q --durations=12
-echo "== 2/3 strict executed book build"
-bash tools/book.sh
+cache="${REPLICATION_CACHE:-$PWD/.cache}"
+pytest_cmd=(.venv/bin/python -m pytest -m "not browser and not book" -q --durations=12)
+
+echo "== 0/3 the free robot's walk-then-reach table (read by pytest and the book)"
+REPLICATION_CACHE="$cache" .venv/bin/python -c '
+from replication.config import ReplicationConfig
+from replication.experiments import RunSpec, walk_table
+walk_table(ReplicationConfig(), lateral_jitter_cm=RunSpec().presentation_jitter_cm)'
+export REPLICATION_ROBOT_CACHE_FROM="$cache"
+
+if [ "${TEST_SERIAL:-0}" = "1" ]; then
+  echo "== 1/3 pytest (package, CLI, notebooks' contracts)"
+  # The session's robot measurements go on to the book's cache, built next.
+  REPLICATION_SHARE_ROBOT_CACHE="$cache" "${pytest_cmd[@]}"
+  echo "== 2/3 strict executed book build"
+  bash tools/book.sh
+else
+  log=$(mktemp "${TMPDIR:-/tmp}/replication-pytest.XXXXXX.log")
+  pytest_pid=
+  trap '[ -n "$pytest_pid" ] && kill "$pytest_pid" 2>/dev/null; rm -f "$log"' EXIT
+  echo "== 1/3 pytest (package, CLI, notebooks' contracts), in the background: output below after the build"
+  "${pytest_cmd[@]}" >"$log" 2>&1 &
+  pytest_pid=$!
+  echo "== 2/3 strict executed book build"
+  book_rc=0
+  bash tools/book.sh || book_rc=$?
+  pytest_rc=0
+  wait "$pytest_pid" || pytest_rc=$?
+  pytest_pid=
+  echo "== 1/3 pytest's output (exit status $pytest_rc)"
+  cat "$log"
+  if [ "$book_rc" != 0 ] || [ "$pytest_rc" != 0 ]; then
+    echo "test.sh: FAILED (book build exit status $book_rc, pytest exit status $pytest_rc)" >&2
+    exit 1
+  fi
+fi
 echo "== 3/3 the built book in a real browser"
 bash tools/ensure-chromium.sh
 .venv/bin/python -m pytest -m "book or browser" -q
