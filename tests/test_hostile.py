@@ -404,8 +404,10 @@ def test_reproduce_keeps_a_users_files(tmp_path, robot_cache):
     (out / ".draft.tmp").write_text("draft")
     (out / "notes.txt").write_text("notes")
     env = {**os.environ, "REPLICATION_CACHE": str(robot_cache), "MPLBACKEND": "Agg"}
-    r = subprocess.run([sys.executable, "-m", "replication", "reproduce", "--quick", "--no-progress", "--out", str(out)],
-                       capture_output=True, text=True, env=env, timeout=1800)
+    # two seeds, as tests/test_cli.py's reproduce runs in the same session cache: whether a user's
+    # files are kept does not depend on how many seeds are trained (the outputs are all written anew)
+    r = subprocess.run([sys.executable, "-m", "replication", "reproduce", "--quick", "--seeds", "2", "--no-progress",
+                        "--out", str(out)], capture_output=True, text=True, env=env, timeout=1800)
     assert r.returncode == 0, r.stderr[-2000:]
     assert (out / ".draft.tmp").read_text() == "draft" and (out / "notes.txt").read_text() == "notes"
 
