@@ -3,8 +3,8 @@
 # checks of the built book in headless Chromium. Fails if any part fails.
 #
 # pytest and the book build are independent (pytest never reads the book's cache or _build), so
-# they run side by side on the machine's cores; each part's exit status is checked and pytest's
-# output is printed whole after the build. First, once, the one measurement both need: the free
+# they run side by side on the machine's cores, the browser checks as soon as the book is built;
+# each part's exit status is checked and pytest's output is printed whole at the end. First, once, the one measurement both need: the free
 # robot's walk-then-reach table (minutes of PyBullet), into the book's cache; pytest's session robot
 # cache starts from its rows (sound entries keyed by this checkout's robot code version, copied as
 # if computed: replication.cache.share_robot_entries). TEST_SERIAL=1 runs the parts one after another.
@@ -23,33 +23,39 @@ from replication.experiments import RunSpec, walk_table
 walk_table(ReplicationConfig(), lateral_jitter_cm=RunSpec().presentation_jitter_cm)'
 export REPLICATION_ROBOT_CACHE_FROM="$cache"
 
+browser_cmd=(.venv/bin/python -m pytest -m "book or browser" -q)
 if [ "${TEST_SERIAL:-0}" = "1" ]; then
   echo "== 1/3 pytest (package, CLI, notebooks' contracts)"
   # The session's robot measurements go on to the book's cache, built next.
   REPLICATION_SHARE_ROBOT_CACHE="$cache" "${pytest_cmd[@]}"
   echo "== 2/3 strict executed book build"
   bash tools/book.sh
+  echo "== 3/3 the built book in a real browser"
+  bash tools/ensure-chromium.sh
+  "${browser_cmd[@]}"
 else
   log=$(mktemp "${TMPDIR:-/tmp}/replication-pytest.XXXXXX.log")
   pytest_pid=
   trap '[ -n "$pytest_pid" ] && kill "$pytest_pid" 2>/dev/null; rm -f "$log"' EXIT
-  echo "== 1/3 pytest (package, CLI, notebooks' contracts), in the background: output below after the build"
+  echo "== 1/3 pytest (package, CLI, notebooks' contracts), in the background: its output follows the browser checks"
   "${pytest_cmd[@]}" >"$log" 2>&1 &
   pytest_pid=$!
   echo "== 2/3 strict executed book build"
-  book_rc=0
+  book_rc=0 browser_rc=0 pytest_rc=0
   bash tools/book.sh || book_rc=$?
-  pytest_rc=0
+  if [ "$book_rc" = 0 ]; then
+    echo "== 3/3 the built book in a real browser"
+    { bash tools/ensure-chromium.sh && "${browser_cmd[@]}"; } || browser_rc=$?
+  else
+    echo "== 3/3 the browser checks are skipped: the book build failed (exit status $book_rc)"
+  fi
   wait "$pytest_pid" || pytest_rc=$?
   pytest_pid=
   echo "== 1/3 pytest's output (exit status $pytest_rc)"
   cat "$log"
-  if [ "$book_rc" != 0 ] || [ "$pytest_rc" != 0 ]; then
-    echo "test.sh: FAILED (book build exit status $book_rc, pytest exit status $pytest_rc)" >&2
+  if [ "$book_rc" != 0 ] || [ "$browser_rc" != 0 ] || [ "$pytest_rc" != 0 ]; then
+    echo "test.sh: FAILED (exit status: pytest $pytest_rc, book build $book_rc, browser checks $browser_rc)" >&2
     exit 1
   fi
 fi
-echo "== 3/3 the built book in a real browser"
-bash tools/ensure-chromium.sh
-.venv/bin/python -m pytest -m "book or browser" -q
 echo "test.sh: all green in $(( $(date +%s) - start )) s"
