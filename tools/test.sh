@@ -4,10 +4,11 @@
 #
 # pytest and the book build are independent (pytest never reads the book's cache or _build), so
 # they run side by side on the machine's cores, the browser checks as soon as the book is built;
-# each part's exit status is checked and pytest's output is printed whole at the end. First, once, the one measurement both need: the free
-# robot's walk-then-reach table (minutes of PyBullet), into the book's cache; pytest's session robot
-# cache starts from its rows (sound entries keyed by this checkout's robot code version, copied as
-# if computed: replication.cache.share_robot_entries). TEST_SERIAL=1 runs the parts one after another.
+# each part's exit status is checked and pytest's output is printed whole at the end.  First,
+# once, the one measurement both need: the free robot's walk-then-reach table (minutes of
+# PyBullet), into the book's cache; pytest's session robot cache starts from its rows (sound
+# entries keyed by this checkout's robot code version, copied as if computed:
+# replication.cache.share_robot_entries).  TEST_SERIAL=1 runs the parts one after another.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup-env.sh
