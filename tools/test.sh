@@ -2,7 +2,7 @@
 # The project's test command: unit and integration tests, the strict executed book build, then
 # checks of the built book in headless Chromium. Fails if any part fails.
 #
-# pytest and the book build are independent (pytest never reads the book's cache or _build), so
+# pytest and the book build are independent (pytest gets a cache of its own, never the book's), so
 # they run side by side on the machine's cores, the browser checks as soon as the book is built;
 # each part's exit status is checked and pytest's output is printed whole at the end.  First,
 # once, the one measurement both need: the free robot's walk-then-reach table (minutes of
@@ -36,10 +36,11 @@ if [ "${TEST_SERIAL:-0}" = "1" ]; then
   "${browser_cmd[@]}"
 else
   log=$(mktemp "${TMPDIR:-/tmp}/replication-pytest.XXXXXX.log")
+  own_cache=$(mktemp -d "${TMPDIR:-/tmp}/replication-pytest-cache.XXXXXX")  # never the book's, being built
   pytest_pid=
-  trap '[ -n "$pytest_pid" ] && kill "$pytest_pid" 2>/dev/null; rm -f "$log"' EXIT
+  trap '[ -n "$pytest_pid" ] && kill "$pytest_pid" 2>/dev/null; rm -rf "$log" "$own_cache"' EXIT
   echo "== 1/3 pytest (package, CLI, notebooks' contracts), in the background: its output follows the browser checks"
-  "${pytest_cmd[@]}" >"$log" 2>&1 &
+  REPLICATION_CACHE="$own_cache" "${pytest_cmd[@]}" >"$log" 2>&1 &
   pytest_pid=$!
   echo "== 2/3 strict executed book build"
   book_rc=0 browser_rc=0 pytest_rc=0
