@@ -37,9 +37,10 @@ def validate(results: dict, where: str = "results") -> dict:
     looks at any other and names its first problem."""
     import jsonschema
 
-    if _fast_check()(results):
+    text = SCHEMA_PATH.read_text()
+    if _fast_check(text)(results):
         return results
-    v = jsonschema.Draft202012Validator(schema())
+    v = jsonschema.Draft202012Validator(json.loads(text))
     errors = sorted(v.iter_errors(results), key=lambda e: list(e.absolute_path))
     if errors:
         e = errors[0]
@@ -48,14 +49,14 @@ def validate(results: dict, where: str = "results") -> dict:
     return results
 
 
-@functools.lru_cache(maxsize=1)
-def _fast_check():
-    """The schema compiled by :func:`replication.schemacheck.compile_check` (or, if it uses a
-    keyword that is not compiled, a check that always hands over to ``jsonschema``)."""
+@functools.lru_cache(maxsize=2)
+def _fast_check(schema_text: str):
+    """The schema (as the file's text) compiled by :func:`replication.schemacheck.compile_check`
+    (or, if it uses a keyword that is not compiled, a check that always hands over to ``jsonschema``)."""
     from .schemacheck import Unsupported, compile_check
 
     try:
-        return compile_check(schema())
+        return compile_check(json.loads(schema_text))
     except Unsupported:
         return lambda results: False
 

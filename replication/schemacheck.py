@@ -103,7 +103,7 @@ def compile_check(schema: dict) -> Callable[[Any], bool]:
             raise Unsupported(f"{key} {values!r}: only strings are compiled")
         return tuple(values)
 
-    def node(s) -> Callable[[Any], bool]:
+    def node(s, root: bool = False) -> Callable[[Any], bool]:
         if s is True:
             return lambda x: True
         if s is False:
@@ -113,6 +113,8 @@ def compile_check(schema: dict) -> Callable[[Any], bool]:
         unknown = set(s) - SUPPORTED - ANNOTATIONS
         if unknown:
             raise Unsupported(f"keyword(s) {sorted(unknown)}")
+        if not root and {"$id", "$schema", "$defs"} & set(s):  # a new base for $ref, or a nested dialect
+            raise Unsupported(f"$id, $schema or $defs below the top level ({sorted({'$id', '$schema', '$defs'} & set(s))})")
         checks: list[Callable[[Any], bool]] = []
         if "type" in s:
             preds = [is_type(t) for t in (s["type"] if isinstance(s["type"], list) else [s["type"]])]
@@ -156,4 +158,4 @@ def compile_check(schema: dict) -> Callable[[Any], bool]:
             return checks[0]
         return lambda x: all(c(x) for c in checks)
 
-    return node(schema)
+    return node(schema, root=True)

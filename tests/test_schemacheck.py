@@ -118,7 +118,8 @@ def test_the_plain_type_predicates_are_jsonschemas():
 @pytest.mark.parametrize("schema", [{"pattern": "a"}, {"oneOf": [{}]}, {"items": [{}]}, {"enum": [1]},
                                     {"$ref": "http://example.org/s"}, {"$ref": "#/$defs/missing"},
                                     {"$schema": "http://json-schema.org/draft-07/schema#"},
-                                    {"type": "decimal"}])
+                                    {"type": "decimal"}, {"properties": {"a": {"$id": "x", "type": "null"}}},
+                                    {"items": {"$defs": {"n": {}}}}])
 def test_a_keyword_it_does_not_reproduce_is_refused(schema):
     with pytest.raises(Unsupported):
         compile_check(schema)
