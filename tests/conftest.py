@@ -21,16 +21,16 @@ def robot_cache(tmp_path_factory):
     """One cache for the command-line tests of a session: the simulated robot's measurements (the
     walk-then-reach table takes minutes) are made once and shared; never the book's cache.
 
-    With ``REPLICATION_SHARE_ROBOT_CACHE=DIR`` (``TEST_SERIAL=1 tools/test.sh``: the book's cache, built next),
-    the session's robot measurements are copied there at the end: each entry keyed by this
+    With ``REPLICATION_SHARE_ROBOT_CACHE=DIR`` (``TEST_SERIAL=1 tools/test.sh``: the book's cache,
+    built next), the session's robot measurements are copied there at the end: each entry keyed by this
     checkout's robot code version, never over an existing one (:func:`replication.cache.share_robot_entries`).
     So only real measurements may go in here: a test that fakes or corrupts one uses ``cache_dir``.
 
     With ``REPLICATION_ROBOT_CACHE_FROM=DIR`` (``tools/test.sh``: the book's cache, holding the
     walk-then-reach table it measured once for both), the session's cache starts with DIR's
-    walk-then-reach rows (only those, whatever else DIR holds), copied by the same rule: a copied entry is found only under the key it was
-    computed for, so starting from it is the same as measuring it.  Tests that need a measurement
-    made from clean use ``cache_dir``."""
+    walk-then-reach rows (only those, whatever else DIR holds), copied by the same rule: a copied
+    entry is found only under the key it was computed for, so starting from it is the same as
+    measuring it.  Tests that need a measurement made from clean use ``cache_dir``."""
     d = tmp_path_factory.mktemp("robot-cache")
     source = os.environ.get("REPLICATION_ROBOT_CACHE_FROM")
     if source:
