@@ -6,6 +6,7 @@ and describes every key (the book's reproducing page is generated from it).
 """
 from __future__ import annotations
 
+import functools
 import json
 import platform
 from pathlib import Path
@@ -30,16 +31,34 @@ def schema() -> dict:
 
 
 def validate(results: dict, where: str = "results") -> dict:
-    """Raise :class:`ResultsError` naming the offending key if ``results`` breaks the schema."""
+    """Raise :class:`ResultsError` naming the offending key if ``results`` breaks the schema.
+
+    A fast exact check (:mod:`replication.schemacheck`) passes a valid file; ``jsonschema``
+    looks at any other and names its first problem."""
     import jsonschema
 
-    v = jsonschema.Draft202012Validator(schema())
+    text = SCHEMA_PATH.read_text()
+    if _fast_check(text)(results):
+        return results
+    v = jsonschema.Draft202012Validator(json.loads(text))
     errors = sorted(v.iter_errors(results), key=lambda e: list(e.absolute_path))
     if errors:
         e = errors[0]
         key = "/".join(map(str, e.absolute_path)) or "(top level)"
         raise ResultsError(f"{where}: key {key}: {e.message} ({len(errors)} problem(s); schema {SCHEMA_ID})")
     return results
+
+
+@functools.lru_cache(maxsize=2)
+def _fast_check(schema_text: str):
+    """The schema (as the file's text) compiled by :func:`replication.schemacheck.compile_check`
+    (or, if it uses a keyword that is not compiled, a check that always hands over to ``jsonschema``)."""
+    from .schemacheck import Unsupported, compile_check
+
+    try:
+        return compile_check(json.loads(schema_text))
+    except Unsupported:
+        return lambda results: False
 
 
 MAX_RESULTS_BYTES = 500_000_000
