@@ -195,14 +195,32 @@ def calibrated_p(t_obs, tables: dict, side: str, loglik_fn) -> np.ndarray:
 # --- one sample: a mean rate against a fixed reference ------------------------------------------------
 
 def mean_tables(trials, ref_pct: float, rng: np.random.Generator, n_sims: int = 20_000, sigmas=SIGMAS):
-    """Null tables of the studentized mean rate when the population mean is ``ref_pct``."""
-    U = Uniforms(rng, n_sims, [trials])
+    """Null tables of the studentized mean rate when the population mean is ``ref_pct`` (above
+    :data:`.patterns.PATTERN_ABOVE` infants simulated by pattern, :class:`.patterns.PatternSims`)."""
+    U = _sims(rng, n_sims, [trials])
     tabs, grid = [], []
     for s in sigmas:
         mu = location(ref_pct / 100, s)
-        tabs.append(np.sort(studentized(U.rates(0, mu, s), ref_pct)))
+        tabs.append(np.sort(_null_t(U, mu, s, ref_pct)))
         grid.append({"sigma": s, "mus": (mu,)})
     return {"tables": tabs, "grid": grid, "n_sims": U.n_sims, "nuisance_dof": 1}
+
+
+def _sims(rng, n_sims, trials):
+    """The null simulations of a design: infant by infant (:class:`Uniforms`), or by pattern above
+    :data:`.patterns.PATTERN_ABOVE` infants (:class:`.patterns.PatternSims`, the same distribution)."""
+    from . import patterns
+
+    if patterns.use_patterns(len(np.atleast_1d(trials[0]))):
+        return patterns.PatternSims(rng, n_sims, trials)
+    return Uniforms(rng, n_sims, trials)
+
+
+def _null_t(U, mu, sigma, ref):
+    """Simulated studentized mean rates (kind 0) at log-odds ``mu + sigma z`` against ``ref``."""
+    if isinstance(U, Uniforms):
+        return studentized(U.rates(0, mu, sigma), ref)
+    return U.studentized((mu,), sigma, ref)
 
 
 def _one_sample_ll(counts):
@@ -247,14 +265,14 @@ def mean_interval(k, trials, rng: np.random.Generator, *, level: float = 0.95, s
     k = np.atleast_2d(np.asarray(k, float))
     trials = np.asarray(trials, int)
     rates = 100 * k / trials
-    U = Uniforms(rng, n_sims, [trials])
+    U = _sims(rng, n_sims, [trials])
     a2 = (1 - level) / 2
     if len(k) == 1:  # one data set: bisect each end (the accepted set is an interval)
         return _bisect_interval(rates[0], U, a2, step_pct, sigmas)
     grid = np.arange(step_pct, 100, step_pct)
     ok = np.zeros((len(k), len(grid)), bool)
     for j, r0 in enumerate(grid):
-        tabs = [np.sort(studentized(U.rates(0, location(r0 / 100, s), s), r0)) for s in sigmas]
+        tabs = [np.sort(_null_t(U, location(r0 / 100, s), s, r0)) for s in sigmas]
         t = studentized(rates, r0)
         ok[:, j] = (sup_p(t, tabs, "less")[0] > a2) & (sup_p(t, tabs, "greater")[0] > a2)
     lo = np.where(ok.any(1), grid[np.argmax(ok, axis=1)] - step_pct / 2, rates.mean(1))
@@ -264,7 +282,7 @@ def mean_interval(k, trials, rng: np.random.Generator, *, level: float = 0.95, s
 
 
 def _accepts(rates, U, r0, a2, sigmas) -> bool:
-    tabs = [np.sort(studentized(U.rates(0, location(r0 / 100, s), s), r0)) for s in sigmas]
+    tabs = [np.sort(_null_t(U, location(r0 / 100, s), s, r0)) for s in sigmas]
     t = studentized(rates, r0)
     return bool((sup_p(t, tabs, "less")[0][0] > a2) & (sup_p(t, tabs, "greater")[0][0] > a2))
 

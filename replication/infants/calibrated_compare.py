@@ -10,14 +10,14 @@ from __future__ import annotations
 import numpy as np
 
 from .calibrated import (BASE_RATES, CHANGE_SD_RULE, SIGMA_MAX, SIGMAS_COARSE, Patterns, Uniforms,
-                         _one_sample_ll, _smallest, calibrated_p, location, studentized, welch)
+                         _one_sample_ll, _sims, _smallest, calibrated_p, location, studentized, welch)
 
 
 def change_tables(m_first, m_later, delta_pp: float, rng: np.random.Generator, *, n_sims: int = 6000,
                   sigmas=SIGMAS_COARSE, base_rates=BASE_RATES):
     """Null tables of the studentized mean change (later - first, pp) when the population mean
     change is exactly ``delta_pp``, for every (first-presentation rate, sigma) on the grid."""
-    U = Uniforms(rng, n_sims, [m_first, m_later])
+    U = _sims(rng, n_sims, [m_first, m_later])
     tabs, grid = [], []
     for r1 in base_rates:
         r2 = r1 + delta_pp / 100
@@ -25,8 +25,11 @@ def change_tables(m_first, m_later, delta_pp: float, rng: np.random.Generator, *
             continue
         for s in sigmas:
             mus = (location(r1, s), location(r2, s))
-            ch = U.rates(1, mus[1], s) - U.rates(0, mus[0], s)
-            tabs.append(np.sort(studentized(ch, delta_pp)))
+            if isinstance(U, Uniforms):
+                ch = U.rates(1, mus[1], s) - U.rates(0, mus[0], s)
+                tabs.append(np.sort(studentized(ch, delta_pp)))
+            else:  # by pattern (a large study): the same distribution
+                tabs.append(np.sort(U.studentized(mus, s, delta_pp, weights=(-1.0, 1.0))))
             grid.append({"first_rate": r1, "sigma": s, "change_pp": delta_pp, "mus": mus})
     return {"tables": tabs, "grid": grid, "n_sims": U.n_sims, "nuisance_dof": 2, "sd_rule": CHANGE_SD_RULE}
 
@@ -75,6 +78,10 @@ def group_tables(trials_a, trials_b, delta_pp: float, rng: np.random.Generator, 
     """Null tables of Welch's statistic of (mean(b) - mean(a) - delta) when the population means
     differ by exactly ``delta_pp``, for every (rate of a, sigma_a, sigma_b) on the grid
     (``two_sided``: of its absolute value)."""
+    from . import patterns
+
+    if patterns.use_patterns(len(np.atleast_1d(trials_a)) + len(np.atleast_1d(trials_b))):
+        return _group_tables_by_pattern(trials_a, trials_b, delta_pp, rng, n_sims, sigmas, base_rates, two_sided)
     U = Uniforms(rng, n_sims, [trials_a, trials_b])
     za, zb = U.z, rng.standard_normal((U.n_sims, len(np.atleast_1d(trials_b))))
     tabs, grid = [], []
@@ -95,6 +102,34 @@ def group_tables(trials_a, trials_b, delta_pp: float, rng: np.random.Generator, 
                 grid.append({"rate_a": ra, "sigma_a": sa, "sigma_b": sb, "difference_pp": delta_pp,
                              "mus": (mua, mub)})
     return {"tables": tabs, "grid": grid, "n_sims": U.n_sims, "nuisance_dof": 3}
+
+
+def _group_tables_by_pattern(trials_a, trials_b, delta_pp, rng, n_sims, sigmas, base_rates, two_sided):
+    """:func:`group_tables` of a large study (more than :data:`.patterns.PATTERN_ABOVE` infants in
+    the two groups): each group simulated by pattern (:class:`.patterns.PatternSims`), the same
+    grid and statistic."""
+    from .patterns import PatternSims, welch_from_moments
+
+    A, B = PatternSims(rng, n_sims, [trials_a]), PatternSims(rng, n_sims, [trials_b])
+    tabs, grid, a_cache, b_cache = [], [], {}, {}
+    for ra in base_rates:
+        rb = ra + delta_pp / 100
+        if not 0.005 <= rb <= 0.995:
+            continue
+        for sa in sigmas:
+            mua = location(ra, sa)
+            if (ra, sa) not in a_cache:
+                a_cache[(ra, sa)] = A.moments((mua,), sa)
+            for sb in sigmas:
+                mub = location(rb, sb)
+                if (rb, sb) not in b_cache:
+                    b_cache[(rb, sb)] = B.moments((mub,), sb)
+                (ma, va), (mb, vb) = a_cache[(ra, sa)], b_cache[(rb, sb)]
+                t = welch_from_moments(ma, va, A.n, mb - delta_pp, vb, B.n)
+                tabs.append(np.sort(np.abs(t) if two_sided else t))
+                grid.append({"rate_a": ra, "sigma_a": sa, "sigma_b": sb, "difference_pp": delta_pp,
+                             "mus": (mua, mub)})
+    return {"tables": tabs, "grid": grid, "n_sims": A.n_sims, "nuisance_dof": 3}
 
 
 def _two_group_ll(ka, ma, kb, mb):

@@ -258,14 +258,47 @@ GROUP_NAMES = {"s1_12m_more": {"a": "9m", "b": "12m"}, "s1_9m_aligned": {"g": "9
                "s2_nonwalkers_adjust": {"gnw": "non-walkers", "gwk": "walkers"}}
 
 
-#: The most infants a study may have for the pre-declared tests: their Monte-Carlo relabellings and
-#: null simulations hold 20,000 x infants numbers per test (memory and time grow with the file; the
-#: loader and the per-infant step are linear, these tests are not bounded below that product).
-MAX_ANALYSED_INFANTS = 2_000
+#: The most infants a study may have.  At or below :data:`.patterns.PATTERN_ABOVE` infants the
+#: Monte-Carlo tests run infant by infant (20,000 x infants numbers per test, as before); above it
+#: they draw by pattern (:mod:`.patterns`: chunks of at most 200 MB, time per simulation set by the
+#: number of outcome patterns, not of infants), so what grows with infants is the file itself: the
+#: loader and the per-infant step hold about 2 GB per million rows (measured:
+#: ``benchmarks/bench_infant_large.py``), and 200,000 infants of 15 trials are 3 million rows.
+MAX_ANALYSED_INFANTS = 200_000
+
+
+def _trial_designs(d: InfantData) -> dict:
+    """Per infant: its numbers of trials at the reachable and unreachable distances and at the first
+    and later presentations of the unreachable ones (arrays (infants,); the per-infant step's
+    counts, without its table)."""
+    far = d["distance_cm"] > unreachable_beyond_cm()
+    t = d["trial_index"]
+    _, inv = np.unique(d["infant_id"], return_inverse=True)
+    inv = np.ravel(inv)
+    n = int(inv.max(initial=-1)) + 1
+    return {kind: np.bincount(inv[m], minlength=n) for kind, m in
+            {"near": ~far, "far": far, "first": far & (t == 0), "later": far & (t > 0)}.items()}
+
+
+def study_patterns(d: InfantData) -> int:
+    """The most outcome patterns one of the study's pattern-path tests simulates
+    (:func:`.patterns.n_patterns` of the far, near and later trials alone and of the (first, later)
+    pairs of the change tests), over the infants the tests keep."""
+    from .patterns import n_patterns
+
+    m = _trial_designs(d)
+    keep = m["far"] > 0
+    change = keep & (m["first"] > 0) & (m["later"] > 0)
+    sets = [[m["far"][keep]], [m["near"][keep & (m["near"] > 0)]], [m["later"][change]],
+            [m["first"][change], m["later"][change]]]
+    return max(n_patterns(x) for x in sets if len(x[0]))
 
 
 def check_design_size(studies: dict) -> None:
-    """Refuse, before any test runs, a study with more infants than :data:`MAX_ANALYSED_INFANTS`."""
+    """Refuse, before any test runs, a study with more infants than :data:`MAX_ANALYSED_INFANTS`,
+    or, above :data:`.patterns.PATTERN_ABOVE` infants, with more outcome patterns than
+    :data:`.patterns.MAX_PATTERNS` (the pattern path's time per simulation)."""
+    from . import patterns
     from .data import InfantDataError
 
     for s, d in studies.items():
@@ -274,10 +307,21 @@ def check_design_size(studies: dict) -> None:
         n = len(np.unique(d["infant_id"]))
         if n > MAX_ANALYSED_INFANTS:
             raise InfantDataError(
-                f"{d.path}: Study {s} has {n:,} infants; the pre-declared Monte-Carlo tests run on at most "
-                f"{MAX_ANALYSED_INFANTS:,} infants a study (their relabellings and null simulations grow as "
-                f"20,000 x infants: gigabytes and hours beyond); analyse sites or cohorts in files of at most "
-                f"{MAX_ANALYSED_INFANTS:,} infants")
+                f"{d.path}: Study {s} has {n:,} infants; the pre-declared tests run on at most "
+                f"{MAX_ANALYSED_INFANTS:,} infants a study (loading and the per-infant step hold about 2 GB "
+                f"per million rows: {MAX_ANALYSED_INFANTS:,} infants of 15 trials are about 6 GB); analyse "
+                f"sites or cohorts in files of at most {MAX_ANALYSED_INFANTS:,} infants")
+        if patterns.use_patterns(n) and len(d):
+            k = study_patterns(d)
+            if k > patterns.MAX_PATTERNS:
+                raise InfantDataError(
+                    f"{d.path}: Study {s} has {n:,} infants whose numbers of trials per presentation make {k:,} "
+                    f"outcome patterns; above {patterns.PATTERN_ABOVE:,} infants the Monte-Carlo tests simulate "
+                    f"by pattern and take at most {patterns.MAX_PATTERNS:,} (their time grows as simulations x "
+                    f"patterns: at {patterns.MAX_PATTERNS:,}, about 15 s of CPU per change test's null tables); "
+                    "give the infants "
+                    "the same numbers of trials (the protocol's), or analyse the infants with unusual "
+                    "numbers in a separate file")
 
 
 def analyse(studies: dict) -> list[dict]:
@@ -285,7 +329,9 @@ def analyse(studies: dict) -> list[dict]:
 
     Each claim draws from its own Generator seeded from (:data:`SEED`, claim index), so a claim's
     answer does not depend on which other claims run.  A study larger than
-    :data:`MAX_ANALYSED_INFANTS` infants is refused first (:func:`check_design_size`).
+    :data:`MAX_ANALYSED_INFANTS` infants (or, above :data:`.patterns.PATTERN_ABOVE` infants, with
+    more outcome patterns than :data:`.patterns.MAX_PATTERNS`) is refused first
+    (:func:`check_design_size`).
     """
     check_design_size(studies)
     ids = effect_claim_ids()

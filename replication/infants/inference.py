@@ -31,6 +31,8 @@ import warnings
 import numpy as np
 from scipy import stats as sps
 
+from . import patterns
+
 MAX_EXACT = 20_000
 
 
@@ -63,6 +65,17 @@ def _relabellings(n: int, k: int, rng: np.random.Generator, n_resamples: int, ma
     return mask, 1, total
 
 
+def _comb_exceeds(n: int, k: int, limit: int) -> bool:
+    """Whether C(n, k) > ``limit``, stopping as soon as it is (C(66,667, 22,222) itself takes seconds)."""
+    k = min(k, n - k)
+    c = 1
+    for i in range(k):
+        c = c * (n - i) // (i + 1)
+        if c > limit:
+            return True
+    return c > limit
+
+
 def permutation_test(a, b, rng: np.random.Generator, *, alternative: str = "two-sided",
                      n_resamples: int = 10_000, max_exact: int = MAX_EXACT) -> dict:
     """Permutation test of mean(b) - mean(a) (per-infant values); returns estimate, p, method."""
@@ -87,7 +100,10 @@ def studentized_permutation_test(a, b, rng: np.random.Generator, *, alternative:
     studentized, asymptotically valid when the groups' spreads differ (Janssen 1997, Statist.
     Probab. Lett. 36:9) -- a raw difference of means is not (measured: 10 % at nominal 5 % for
     8 vs 16 infants with infant SDs 2 and 0.5).  ``a``, ``b``: shape (n,) or (D, n) for D data sets
-    sharing one set of relabellings.  Zero spread in both groups gives an infinite statistic."""
+    sharing one set of relabellings.  Zero spread in both groups gives an infinite statistic.
+    Above :data:`.patterns.PATTERN_ABOVE` infants the relabellings are drawn by pattern
+    (:func:`.patterns.permutation_p`: the same distribution, memory bounded; each data set its own
+    draws)."""
     from .calibrated import welch
 
     a, b = np.asarray(a, float), np.asarray(b, float)
@@ -95,6 +111,14 @@ def studentized_permutation_test(a, b, rng: np.random.Generator, *, alternative:
     a, b = np.atleast_2d(a), np.atleast_2d(b)
     x = np.concatenate([a, b], axis=1)
     n, k = x.shape[1], b.shape[1]
+    if patterns.use_patterns(n) and _comb_exceeds(n, k, max_exact):  # a large study: relabel by pattern
+        obs, est = welch(a, b), b.mean(axis=1) - a.mean(axis=1)
+        p = np.array([patterns.permutation_p(ai, bi, oi, rng, n_resamples, alternative)
+                      for ai, bi, oi in zip(a, b, obs)])
+        return {"estimate": float(est[0]) if single else est, "p": float(p[0]) if single else p,
+                "method": f"Monte-Carlo studentized permutation (Welch t, {n_resamples} relabellings drawn by "
+                          "pattern, seeded)",
+                "smallest_p": float(_smallest_two_sided(None, 1, n_resamples, alternative))}
     mask, extra, total = _relabellings(n, k, rng, n_resamples, max_exact)
     method = (f"exact studentized permutation (Welch t, {total} relabellings)" if not extra else
               f"Monte-Carlo studentized permutation (Welch t, {n_resamples} relabellings, seeded)")
