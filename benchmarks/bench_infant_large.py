@@ -4,13 +4,15 @@ Writes a seeded Study 2 file of ``N`` infants x 5 design distances x 3 trials (d
 infants: 1,000,005 rows) and runs, each in a fresh process:
 
 1. the linear steps: loading and validating the file, and the per-infant table;
-2. ``python -m replication infants analyse FILE``: above ``MAX_ANALYSED_INFANTS`` a study is
-   refused at once (exit 2, one line) -- the Monte-Carlo tests are not linear in infants.
+2. ``python -m replication infants analyse FILE`` end to end (the command a lab runs): above
+   ``replication.infants.patterns.PATTERN_ABOVE`` infants its Monte-Carlo tests draw by pattern
+   (linear in the data, chunks of at most 200 MB), so the whole analysis is bounded.
 
-Prints ``STEP: wall W s (CPU C s), peak RSS M MB (ratio to the limits of issue 26: time T, memory R)``;
-the limits are 2 min and 4 GB.  The machine's load average is printed too: on a loaded machine
-the wall times are upper bounds (the CPU time is the process's own).  Exit status 1 if step 1
-exceeds a limit, or step 2 neither finishes nor refuses with exit 2 and one line.
+Prints ``STEP: wall W s (CPU C s), peak RSS M MB (ratio to the limits of issue 26: time T, memory R)``
+and the analysis's verdict lines; the limits are 2 min and 4 GB.  The machine's load average is
+printed too: on a loaded machine the wall times are upper bounds (the CPU time is the process's
+own).  Exit status 1 if a step fails or exceeds a limit in CPU time or memory (the wall time is
+reported against the limit, not enforced: it depends on the machine's load).
 Run: ``PYTHONPATH=. .venv/bin/python benchmarks/bench_infant_large.py [N infants]``
 """
 import os
@@ -85,13 +87,13 @@ def main() -> int:
             print(f"{name}: exit {rc}, wall {wall:.1f} s (CPU {cpu:.1f} s), peak RSS {peak:.0f} MB (ratio to the limits: time "
                   f"{wall / LIMIT_S:.2f}, memory {peak / LIMIT_MB:.2f}); load average {os.getloadavg()[0]:.1f} "
                   f"on {os.cpu_count()} cores")
-            print("  " + (out.strip().splitlines() or [""])[-1][:300])
+            lines = out.strip().splitlines() or [""]
+            shown = [x for x in lines if x[:3] in ("s1_", "s2_") or "infants," in x] if name != "linear steps" else lines[-1:]
+            for x in shown:
+                print("  " + x[:300])
             if err.strip():
                 print("  stderr: " + err.strip().splitlines()[-1][:400])
-            if name == "linear steps":
-                bad |= rc != 0 or wall > LIMIT_S or peak > LIMIT_MB
-            else:
-                bad |= not (rc == 0 or (rc == 2 and len(err.strip().splitlines()) == 1)) or "Traceback" in err
+            bad |= rc != 0 or cpu > LIMIT_S or peak > LIMIT_MB or "Traceback" in err
     return int(bad)
 
 

@@ -8,7 +8,10 @@ covariance.  The claims' own code runs (vectorised over data sets; permutation t
 seeded Monte-Carlo relabellings).  Exit status 1 if a size exceeds alpha + 2 MC SE.
 Run: ``PYTHONPATH=. .venv/bin/python benchmarks/bench_infant_test_size.py [n_sims (default 2000)]``
 (about two minutes on 2 cores); ``... --oc N`` prints the verdict operating characteristics
-(``oc CLAIM DESIGN TRUTH : ...``) from N data sets per row instead.
+(``oc CLAIM DESIGN TRUTH : ...``) from N data sets per row instead; ``... --pattern-path N_SIMS
+[INFANTS]`` prints the size table of the large-study path instead (every Monte-Carlo test drawn by
+pattern, :mod:`replication.infants.patterns`), at the design's numbers of infants or at ``INFANTS``
+in every group.
 """
 import sys
 import time
@@ -60,16 +63,26 @@ if __name__ == "__main__":
             print(f"oc {r['claim']} {r['design']} ({r['infants']}) {r['truth']} : replicated {r['replicated']:.3f}, "
                   f"not replicated {r['not replicated']:.3f}, inconclusive {r['inconclusive']:.3f} (n {n_oc})")
         sys.exit(0)
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 2000
+    pattern = "--pattern-path" in sys.argv
+    if pattern:  # the large-study path at any size: relabellings and null tables by pattern
+        from replication.infants import patterns
+
+        patterns.PATTERN_ABOVE = 0
+        args = sys.argv[sys.argv.index("--pattern-path") + 1:]
+        n, n_infants = int(args[0]) if args else 2000, int(args[1]) if len(args) > 1 else None
+    else:
+        n, n_infants = (int(sys.argv[1]) if len(sys.argv) > 1 else 2000), None
     t0 = time.perf_counter()
-    rows = size_table(np.random.default_rng(2024), n)
+    rows = size_table(np.random.default_rng(2024), n, n_override=n_infants)
     bad = 0
     for r in rows:
         flag = "" if r["holds"] else "  EXCEEDS alpha + 2 MC SE"
         bad += not r["holds"]
         print(f"size {r['claim']} {r['null']} : {r['size']:.4f} (MC SE {r['mc_se']:.4f}){flag}")
     print(f"# {len(rows)} nulls x {n} data sets in {time.perf_counter() - t0:.0f} s; "
-          f"{bad} exceed alpha + 2 MC SE")
+          f"{bad} exceed alpha + 2 MC SE" + (f" (pattern path, {n_infants or 'design'} infants a group)" if pattern else ""))
+    if pattern:
+        sys.exit(1 if bad else 0)
     for r in interval_coverage(np.random.default_rng(2025), min(n, 1000)):
         print(f"coverage {r['claim']} {r['point']} {r['estimand']} : {r['coverage']:.3f} "
               f"(MC SE {r['mc_se']:.3f}, mean width {r['mean width']:.1f})")

@@ -161,3 +161,12 @@ def test_the_size_guard_names_its_bounds(monkeypatch, tmp_path):
     monkeypatch.setattr(ca, "MAX_ANALYSED_INFANTS", 10)
     with pytest.raises(InfantDataError, match=r"24 infants; .* at most 10 infants .* GB"):
         ca.check_design_size(studies)
+
+
+@pytest.mark.parametrize("n_infants", [None, 300])
+def test_the_pattern_path_holds_its_level_under_unequal_spread_floor_and_ceiling(pattern_path, n_infants):
+    """The group claim's declared nulls (equal means with unequal infant SDs, at the floor and the
+    ceiling; equivalence margins at the floor, ceiling and mid-range) on the pattern path, at the
+    design's 8 vs 16 infants and at 300 a group: every size within alpha + 2 MC SE (seeded)."""
+    rows = operating.size_table(np.random.default_rng(2024), 200, claims=["s2_walkers_more"], n_override=n_infants)
+    assert rows and all(r["size"] <= 0.05 + 2 * r["mc_se"] for r in rows), rows

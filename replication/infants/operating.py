@@ -83,14 +83,16 @@ def _run(cid, rng, D, groups_spec, n_override=None, sigma=None, n_resamples=2000
 
 
 def size_table(rng: np.random.Generator, n_sims: int = 2000, claims=None, scale: float = 1.0,
-               n_resamples: int = 2000) -> list[dict]:
+               n_resamples: int = 2000, n_override: int | None = None) -> list[dict]:
     """Every declared null of every claim: the rejection rate at alpha of the test it is for
-    (``scale``: of the null tables' simulations, see :func:`.claims_analysis.claim_tables`)."""
+    (``scale``: of the null tables' simulations, see :func:`.claims_analysis.claim_tables`;
+    ``n_override``: infants in every group instead of the design's, unless a null names its own)."""
     alpha = claims_document()["alpha"]
     rows, cache = [], {}
     for cid in claims or effect_claim_ids():
         for null in _claim(cid)["null_family"]["nulls"]:
-            r = _run(cid, rng, n_sims, null["groups"], cache=cache, scale=scale, n_resamples=n_resamples)
+            r = _run(cid, rng, n_sims, null["groups"], n_override=n_override, cache=cache, scale=scale,
+                     n_resamples=n_resamples)
             p = np.asarray(r["p"][null["test"]])
             size = float(np.mean(p < alpha))
             se = float(np.sqrt(max(size * (1 - size), alpha * (1 - alpha)) / n_sims))
