@@ -170,3 +170,28 @@ def test_the_pattern_path_holds_its_level_under_unequal_spread_floor_and_ceiling
     design's 8 vs 16 infants and at 300 a group: every size within alpha + 2 MC SE (seeded)."""
     rows = operating.size_table(np.random.default_rng(2024), 200, claims=["s2_walkers_more"], n_override=n_infants)
     assert rows and all(r["size"] <= 0.05 + 2 * r["mc_se"] for r in rows), rows
+
+
+def test_infants_analyse_runs_a_study_above_the_old_refusal_by_pattern(tmp_path):
+    """`infants analyse --json` on a seeded 2,100-infant file (above the former 2,000-infant
+    refusal; every group above PATTERN_ABOVE): exit 0, finite answers, the tests drawn by pattern."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+    from bench_infant_large import write_file
+
+    f = tmp_path / "large.csv"
+    assert write_file(f, 2_100) == 2_100 * 15
+    r = subprocess.run([sys.executable, "-m", "replication", "infants", "analyse", "--json", str(f)],
+                       capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr[-2000:]
+    out = json.loads(r.stdout)
+    rows = {c["id"]: c for c in out["claims"]}
+    assert out["data"]["study2"]["infants"] == 2_100
+    assert "drawn by pattern" in rows["s2_walkers_more"]["test"]
+    for cid in ("s2_walkers_more", "s2_first_trial", "s2_nonwalkers_adjust"):
+        assert rows[cid]["verdict"] in ("replicated", "not replicated", "inconclusive"), rows[cid]
+        assert all(0 < p <= 1 for p in rows[cid]["p_values"].values()), rows[cid]
