@@ -163,6 +163,7 @@ def test_the_size_guard_names_its_bounds(monkeypatch, tmp_path):
         ca.check_design_size(studies)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n_infants", [None, 300])
 def test_the_pattern_path_holds_its_level_under_unequal_spread_floor_and_ceiling(pattern_path, n_infants):
     """The group claim's declared nulls (equal means with unequal infant SDs, at the floor and the
@@ -172,6 +173,7 @@ def test_the_pattern_path_holds_its_level_under_unequal_spread_floor_and_ceiling
     assert rows and all(r["size"] <= 0.05 + 2 * r["mc_se"] for r in rows), rows
 
 
+@pytest.mark.slow
 def test_infants_analyse_runs_a_study_above_the_old_refusal_by_pattern(tmp_path):
     """`infants analyse --json` on a seeded 2,100-infant file (above the former 2,000-infant
     refusal; every group above PATTERN_ABOVE): exit 0, finite answers, the tests drawn by pattern."""
