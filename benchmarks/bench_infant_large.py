@@ -14,6 +14,11 @@ printed too: on a loaded machine the wall times are upper bounds (the CPU time i
 own).  Exit status 1 if a step fails or exceeds a limit in CPU time or memory (the wall time is
 reported against the limit, not enforced: it depends on the machine's load).
 Run: ``PYTHONPATH=. .venv/bin/python benchmarks/bench_infant_large.py [N infants]``
+
+Measured 2026-12-15 (issue 26 item 4; a loaded machine, load average 15 on 2 cores, so the wall
+times are upper bounds): linear steps 20.9 s CPU (210 s wall), 1,845 MB; ``infants analyse`` end
+to end 24.6 s CPU (222 s wall), 1,856 MB peak RSS -- the memory is the loaded file's, the
+Monte-Carlo tests by pattern add a few seconds of CPU.
 """
 import os
 import subprocess
