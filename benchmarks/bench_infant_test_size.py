@@ -11,7 +11,9 @@ Run: ``PYTHONPATH=. .venv/bin/python benchmarks/bench_infant_test_size.py [n_sim
 (``oc CLAIM DESIGN TRUTH : ...``) from N data sets per row instead; ``... --pattern-path N_SIMS
 [INFANTS]`` prints the size table of the large-study path instead (every Monte-Carlo test drawn by
 pattern, :mod:`replication.infants.patterns`), at the design's numbers of infants or at ``INFANTS``
-in every group.
+in every group.  Measured 2026-12-15: ``--pattern-path 1000`` (design sizes) 0 of 42 nulls above
+alpha + 2 MC SE, largest 0.054 (SE 0.007); ``--pattern-path 2000 300`` 0 of 42, largest 0.058
+(SE 0.005, the group TOST at 40 -> 60 %; the infant-by-infant path at 300 a group: 0.0525).
 """
 import sys
 import time
