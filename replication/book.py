@@ -1,11 +1,12 @@
-"""Helpers the book's chapters call: the shared context, tables, and glue for numbers/figures.
+"""Helpers the book's chapters call: the shared context, how a page shows its report (glued facts
+and figures, captioned tables), and glue for numbers/figures.
 
-Chapters hold narration only; anything worth testing lives in the package.  Tables are pandas
-DataFrames (rendered as HTML by MyST-NB); figures are glued under an id and placed with a
-numbered, captioned ``{glue:figure}`` directive whose caption names its CLI command.
-
-The module is over 300 lines because it is the one place the chapters' tables are made (each a
-short function with its caption, units and wording), so that every page formats alike.
+Chapters hold narration only: each gets its facts and tables from its report function
+(:mod:`replication.report`) and shows them with :func:`glue_page` and :func:`show`.  Tables are
+pandas DataFrames (rendered as HTML by MyST-NB); figures are glued under an id and placed with a
+numbered, captioned ``{glue:figure}`` directive whose caption names its CLI command.  The table
+builders and the value formatter live in :mod:`replication.report` (kept here under their old
+names for the pages and tests that use them).
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from .config import ReplicationConfig
+from .report import format as _format, tables as _tables
 from .context import Context
 from .reproduce import FIGURES, figure_command, render_png
 
@@ -69,26 +71,10 @@ def cell(value, text: bool = True):
     return value
 
 
-def at_most(value: float, unit: str, decimals: int = 3) -> str:
-    """A largest difference in words chosen by its value: "at most 0.012 mm", or "less than
-    0.001 mm" when it rounds to zero at ``decimals`` (never "at most 0.000 mm")."""
-    v = abs(float(value))
-    if round(v, decimals) == 0:
-        return f"less than {10.0 ** -decimals:.{decimals}f} {unit}"
-    return f"at most {v:.{decimals}f} {unit}"
-
-
-def _number(x) -> str:
-    """A table's float: at most three decimals, trailing zeros dropped (no "90.500"); below 0.01,
-    two significant digits (a small value never shows as 0)."""
-    import math
-
-    if not math.isfinite(x):
-        return "—" if math.isnan(x) else str(x)
-    if x != 0 and abs(x) < 0.01:
-        return f"{x:.2g}"
-    text = f"{x:.3f}".rstrip("0").rstrip(".")
-    return "0" if text in ("-0", "") else text
+#: The book's one value formatter (:mod:`replication.report.format`), under the names the chapters use.
+at_most = _format.at_most
+_number = _format.number
+p_text = _format.p_text
 
 
 def table(df, caption: str):
@@ -161,6 +147,27 @@ def glue_value(name: str, value):
     glue(name, value, display=False)
 
 
+def glue_page(page):
+    """Glue a chapter's report (:class:`replication.report.Page`): every fact for the prose's
+    ``{glue:text}`` roles and every figure for its ``{glue:figure}`` directives."""
+    for name, value in page.facts.items():
+        glue_value(name, value)
+    for fig_id in page.figures:
+        glue_figure(fig_id)
+
+
+def show(tab):
+    """Show a report's table (:class:`replication.report.Table`) with its caption, or its
+    Markdown block (:class:`replication.report.Text`)."""
+    if not hasattr(tab, "frame"):
+        from IPython.display import Markdown
+
+        return Markdown(tab.markdown)
+    if tab.precision is not None:
+        return labelled(tab.frame, tab.caption, tab.precision)
+    return scroll_table(tab.frame, tab.caption) if tab.scroll else table(tab.frame, tab.caption)
+
+
 def figure_download(fig_id: str):
     """Write figure ``fig_id`` into ``book/_generated`` as ``reproduce`` writes it (PNG and its
     manifest entry) and return how to cite it, as Markdown (the page links the PNG with the
@@ -178,6 +185,15 @@ def figure_download(fig_id: str):
         reproduce(GENERATED, context(), only=[fig_id], with_results=False)
     manifest = json.loads((GENERATED / "manifest.json").read_text())
     return Markdown("> **Cite this figure:** " + cite_figure(manifest, fig_id))
+
+
+def source(*functions):
+    """The source code of ``functions`` (one after another, a blank line between), shown as Python."""
+    import inspect
+
+    from IPython.display import Code
+
+    return Code("\n".join(inspect.getsource(fn) for fn in functions), language="python")
 
 
 def command(fig_id: str) -> str:
@@ -222,58 +238,15 @@ def labelled(df, caption: str, precision: int = 3):
             .set_table_attributes('class="table dataframe"'))
 
 
-def per_distance_table(results: dict, condition: str, key: str = "reach_percent"):
-    import pandas as pd
-
-    c = results[condition][key]
-    return pd.DataFrame({"distance (cm)": results["distances_cm"], "mean": c["mean"],
-                         "95 % CI low": c["ci95_low"], "95 % CI high": c["ci95_high"]}).round(2)
+per_distance_table = _tables.per_distance_table
 
 
-def p_text(p) -> str:
-    """A p-value as a reader wants it: "< 0.001" below a thousandth, else two significant digits."""
-    import math
-
-    if p is None or (isinstance(p, float) and math.isnan(p)):
-        return "—"
-    return "< 0.001" if p < 0.001 else f"{p:.2g}"
-
-
-def fit_table(fit):
-    """A model's coefficient table, or a line saying why there is none."""
-    import pandas as pd
-
-    if fit.table is None:
-        return pd.DataFrame({"model": [fit.name], "result": ["no coefficients: " + "; ".join(fit.notes)]})
-    t = fit.table.copy()
-    t["p"] = t["p"].map(p_text)
-    return t.round(3)
+fit_table = _tables.fit_table
 
 
 def scorecard_table(rows, caption: str | None = None):
-    """Every scorecard row: the claim, the paper's source, what was found (in words, with units),
-    its 95 % interval where the rule has one, the verdict and the rule."""
-    import pandas as pd
-
-    from .summary import finding
-
-    def fmt(v):
-        if isinstance(v, float):
-            return f"{v:,.4g}" if abs(v) < 1000 else f"{v:,.0f}"
-        if isinstance(v, (list, tuple)):
-            return "—" if all(x is None for x in v) else "–".join(fmt(x) for x in v)
-        return "" if v is None else str(v)
-
-    df = pd.DataFrame([{"claim": r["claim"], "paper": r["source"],
-                        "reproduced": "—" if r["verdict"] == "untestable" else finding(r),
-                        # the training-length sentence states its own interval
-                        "95 % interval": fmt(r["ci95"]) if r.get("ci95") is not None
-                        and r["id"] != "training_length" else "",
-                        "verdict": r["verdict"],
-                        "rule": r["rule"]} for r in rows])
-    if not df["95 % interval"].str.strip().any():
-        df = df.drop(columns="95 % interval")
-    return scroll_table(df, caption)
+    """Every scorecard row (:func:`replication.report.tables.scorecard_frame`), scrolling in its box."""
+    return scroll_table(_tables.scorecard_frame(rows), caption)
 
 
 def scroll_table(df, caption: str | None = None):
@@ -286,121 +259,17 @@ def scroll_table(df, caption: str | None = None):
 
 
 def open_choices_table():
-    """Every OPEN field with the values it could plausibly take and why (declared in the config
-    before any sweep; the sensitivity analysis reruns the pipeline at each non-default value)."""
-    import pandas as pd
+    """Every OPEN field with its plausible values and why (:mod:`replication.report.choices`)."""
+    from .report.choices import _open_choices_table
 
-    from .config import open_choices
-
-    from .summary import choice_label, value_label
-
-    return pd.DataFrame([{"choice": choice_label(c["field"]), "config key": c["field"],
-                          "default": value_label(c["default"]),
-                          "plausible values": ", ".join(map(value_label, c["plausible"])),
-                          "swept": "yes" if len(c["plausible"]) > 1 else "no (one value)", "why": c["why"]}
-                         for c in open_choices()])
+    return _open_choices_table()
 
 
-def design_table(summary: dict):
-    """The robustness design's factors: default, alternative and why each is a factor."""
-    import pandas as pd
-
-    from .summary import choice_label, value_label
-
-    return pd.DataFrame([{"factor": choice_label(f["field"]), "config key": f["field"],
-                          "default": value_label(f["default"]), "alternative": value_label(f["alternative"]),
-                          "why": f["why"]} for f in summary["factors"]])
-
-
-def robustness_text(entry: dict | None) -> str:
-    """One cell: the share of design readings with this verdict and what flips it."""
-    if entry is None:
-        return "—"
-    from .summary import choice_label
-
-    share = f"{100 * entry['share_same_verdict']:.0f} % of {entry['readings']} readings"
-    flips = ", ".join(f"{choice_label(f)} (changing it alone flips it in {100 * entry['flip_share'][f]:.0f} % of cases)"
-                      for f in entry["flipped_by"])
-    return share + ("; flipped by " + flips if flips else "; no factor flips it")
-
-
-def robustness_table(summary: dict, claim_labels: dict):
-    """Per claim: the headline verdict, the share of design readings that give it, every verdict
-    seen, and the share of one-factor changes that flip it, per factor."""
-    import pandas as pd
-
-    from .summary import choice_label
-
-    rows = []
-    for c, s in summary["claims"].items():
-        rows.append({"claim": claim_labels.get(c, c), "headline verdict": s["headline_verdict"],
-                     "same verdict (% of readings)": round(100 * s["share_same_verdict"], 1),
-                     "verdicts seen": ", ".join(s["verdicts_seen"]),
-                     **{f"flipped by: {choice_label(f)}": f"{100 * x:.0f} %" for f, x in s["flip_share"].items()}})
-    return pd.DataFrame(rows)
-
-
-def landing_verdicts(ctx):
-    """The landing page's table: each claim, what this replication finds (in words, with units;
-    a "partially" says which part held), its verdict with the distances anchored at this body's
-    border and at the printed numbers, and its robustness over the design."""
-    import pandas as pd
-
-    from .scorecard import CLAIMS, robot_rows
-    from .summary import finding
-
-    anchor = ctx.cfg.protocol.distance_anchor
-    other = "printed" if anchor == "border" else "border"
-    name = {"border": "distances by this robot's border", "printed": "the paper's printed distances"}
-    alt = {r["id"]: r["verdict"] for r in robot_rows(ctx.variant(**{"protocol.distance_anchor": other}))}
-    rows = []
-    for r in ctx.scorecard_rows:
-        if r["id"] not in CLAIMS:
-            continue
-        rows.append({"claim (paper section)": f"{r['claim']} ({r['source']})",
-                     "what this replication finds": finding(r),
-                     f"verdict ({name[anchor]})": r["verdict"],
-                     f"verdict ({name[other]})": alt.get(r["id"], "—"),
-                     "robustness (share of readings with this verdict)": robustness_text(r.get("robustness"))})
-    return pd.DataFrame(rows)
-
-
-def opening(ctx) -> str:
-    """The landing page's first paragraph (Markdown), computed from this build's verdicts."""
-    from .scorecard import CLAIMS
-    from .summary import opening as _opening
-
-    rows = ctx.scorecard_rows
-    return _opening([r for r in rows if r["id"] in CLAIMS], [r for r in rows if r["id"] not in CLAIMS],
-                    top_flippers(ctx.robustness))
-
-
-def top_flippers(summary: dict, n: int = 3) -> str:
-    """The design's factors ranked by how many claims' verdicts they flip (mean flip share)."""
-    fields = [f["field"] for f in summary["factors"]]
-    claims = summary["claims"].values()
-    flips = {f: sum(s["flip_share"][f] > 0 for s in claims) for f in fields}
-    share = {f: sum(s["flip_share"][f] for s in claims) for f in fields}
-    ranked = [f for f in sorted(fields, key=lambda f: (-flips[f], -share[f])) if flips[f]][:n]
-    if not ranked:
-        return "none (no factor of the design flips any verdict)"
-    from .summary import choice_label
-
-    return "; ".join(f"{choice_label(f)} (`{f}`, flips {flips[f]} claim{'s' if flips[f] != 1 else ''})"
-                     for f in ranked)
-
-
-#: The infant claims' ``source`` and ``study`` codes (``data/infants/claims.json``) in words.
-SOURCE_NAMES = {"P": "this paper (RobotDoC 2012)", "J": "journal version (2013; abstract only)"}
-STUDY_NAMES = {0: "both studies / general", 1: "Study 1 (9 vs 12 months)", 2: "Study 2 (12 months, by walking)"}
-
-
-def claims_table(claims, studies=None):
-    """The infant claims with their codes in words: source P = this paper, J = its journal
-    version; study 0 = a claim about both studies or none in particular."""
-    import pandas as pd
-
-    rows = [{"claim": c["text"], "study": STUDY_NAMES.get(c["study"], str(c["study"])), "kind": c["kind"],
-             "source": SOURCE_NAMES.get(c["source"], c["source"]), "where": c["page"], "id": c["id"]}
-            for c in claims if studies is None or c["study"] in studies]
-    return pd.DataFrame(rows)
+design_table = _tables.design_table
+robustness_text = _tables.robustness_text
+robustness_table = _tables.robustness_table
+landing_verdicts = _tables.landing_verdicts
+opening = _tables.opening
+top_flippers = _tables.top_flippers
+SOURCE_NAMES, STUDY_NAMES = _tables.SOURCE_NAMES, _tables.STUDY_NAMES
+claims_table = _tables.claims_table

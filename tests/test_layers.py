@@ -14,7 +14,8 @@ The layers, lowest first (a module may import its own layer and the layers below
    pipeline builds it) and ``infants/`` (the infant studies' analyses);
 5. verdicts and sensitivity: ``scorecard``, ``sensitivity``, ``robustness``, ``paper``;
 6. outputs: ``figures``, ``context``, ``reproduce``, ``citation``, ``explorer``, ``pdf``;
-7. command line and book: ``__main__``, ``book``.
+7. chapter reports: ``report/`` (one function per chapter: the facts, tables and figures it shows);
+8. command line and book: ``__main__``, ``book``.
 
 Imports inside functions are allowed for the standard library and, of third-party modules, only
 for the heavy ones in :data:`LAZY_THIRD_PARTY` (their import costs seconds or needs a display).
@@ -42,6 +43,7 @@ LAYERS = (
                                   "replication.paper")),
     ("outputs", ("replication.figures", "replication.context", "replication.reproduce", "replication.citation",
                  "replication.explorer", "replication.pdf", "replication.figcheck", "replication.summary")),
+    ("chapter reports", ("replication.report",)),
     ("command line and book", ("replication.__main__", "replication.book", "replication.sphinx_ext")),
 )
 

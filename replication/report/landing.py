@@ -1,0 +1,77 @@
+"""The landing page (``book/intro.md``) and the infant studies chapter (``book/infants.md``)."""
+from __future__ import annotations
+
+from .common import design_facts
+from .format import g_list
+from .page import Page
+
+
+def intro(ctx) -> Page:
+    """The landing page: its opening paragraph, the verdict table, the claims and the design."""
+    import pandas as pd
+
+    from .. import paper
+    from ..infants import data
+    from . import tables
+
+    page = Page()
+    f = page.facts
+    f.update(design_facts(ctx.cfg))
+    rob = ctx.robustness
+    f["anchor"] = ctx.cfg.protocol.distance_anchor
+    f["n_seeds"] = len(ctx.results["meta"]["seeds"])
+    f["n_readings"] = len(rob["readings"])
+    f["n_factors"] = len(rob["factors"])
+    f["design_seeds"] = len(rob["seeds"])
+    f["distances"] = g_list(ctx.results["distances_cm"])
+    page.text("opening", tables.opening(ctx))
+    page.table("verdicts", tables.landing_verdicts(ctx), "The paper's robot and model claims: what this replication "
+               "finds, and its verdict under each placement of the test distances and over the robustness design")
+    page.table("robot_claims", pd.DataFrame(paper.ROBOT_CLAIMS).rename(columns={"id": "key in results"})
+               [["claim", "section", "key in results"]], "The paper's robot and model claims (section of the paper)")
+    page.table("infant_claims", tables.claims_table(data.claims()),
+               "The infant claims, where each is stated, and what kind of claim it is")
+    return page
+
+
+def infants(ctx) -> Page:
+    """The infant studies: the design, the claims, the data schema and the reconstruction."""
+    import pandas as pd
+
+    from ..infants import data, operating, reconstruct
+    from . import tables
+
+    page = Page(figures=("fig1", "fig-age"))
+    f = page.facts
+    s1, s2 = data.load_study(1), data.load_study(2)
+    p = reconstruct.ReconstructionParams()
+    f["s1_provenance"] = data.provenance_label(s1.provenance)
+    f["s1_rows"] = len(s1)
+    f["s2_rows"] = len(s2)
+    f["infant_border"] = p.boundary_cm
+    f["infant_d"] = g_list(p.distances_cm[:-1]) + f" and {p.distances_cm[-1]:g}"
+    f["infant_far"] = g_list([d for d in p.distances_cm if d > p.boundary_cm])
+    f["border_between"] = " and ".join(f"{d:g}" for d in (max(d for d in p.distances_cm if d <= p.boundary_cm),
+                                                          min(d for d in p.distances_cm if d > p.boundary_cm)))
+    f["s2_n"] = operating.DESIGN_N["infants"]
+    page.table("claims", tables.claims_table(data.claims(), studies=(1, 2)),
+               "The infant claims of Studies 1 and 2, where each is stated, and what kind of claim it is")
+    page.table("schema", pd.DataFrame([{
+        "column": c["name"], "type": c["type"],
+        "required": "yes" if c.get("constraints", {}).get("required") else "no",
+        "allowed": ", ".join(map(str, c.get("constraints", {}).get("enum", []))),
+        "minimum": c.get("constraints", {}).get("minimum", ""),
+        "meaning": c["description"]} for c in data.table_schema()["fields"]]),
+        "The infant data's columns (from the Table Schema): type, whether required, allowed values and meaning",
+        scroll=True)
+    page.text("cross_row_rules", "\n".join(f"- {rule}" for rule in data.package_descriptor()["x-cross-row-rules"]))
+    rows = [{"group": f"Study 1, {g}", **vars(v)} for g, v in p.study1.items()]
+    rows += [{"group": f"Study 2, {g}", **vars(v)} for g, v in p.study2.items()]
+    page.table("parameters", pd.DataFrame(rows), "Parameters of the reconstruction's generating model (round values "
+               "chosen to follow the published directions; reconstructed, not the authors' data)", scroll=True)
+    page.table("probabilities", pd.DataFrame(reconstruct.generating_probabilities(p)),
+               "Reach probability (%) of a typical infant per distance, first and later presentations, under the "
+               "reconstruction (reconstructed, not the authors' data)", scroll=True)
+    page.table("first_rows", s1.to_frame().head(8), f"First rows of Study 1. {data.provenance_label(s1.provenance)}.",
+               precision=3)
+    return page

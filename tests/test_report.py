@@ -1,0 +1,120 @@
+"""The chapters' report functions (:mod:`replication.report`): the deviations table covers every
+open choice, the small rules the chapters used to hold have a test per branch, and every report
+function runs on a small run (``slow``)."""
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from replication import report
+from replication.config import ReplicationConfig, override
+from replication.report import choices as deviations, common, format as fmt, networks as model, tables
+from replication.report.page import Page
+
+
+def test_every_config_field_the_paper_leaves_open_has_a_deviations_row():
+    covered = {f for c in deviations.CHOICES for f in c.fields}
+    missing = [f for f in deviations.open_fields() if f not in covered]
+    assert not missing, f"OPEN config fields without a row in report.deviations.CHOICES: {missing}"
+
+
+def test_every_field_a_deviations_row_names_is_a_config_field():
+    cfg = ReplicationConfig()
+    known = {f"{s.name}.{f.name}" for s in dataclasses.fields(cfg) for f in dataclasses.fields(getattr(cfg, s.name))}
+    assert {f for c in deviations.CHOICES for f in c.fields} <= known
+
+
+def test_the_registry_of_non_config_choices_is_the_rest_of_the_table():
+    rest = deviations.non_config_choices()
+    names = {c.choice for c in rest}
+    assert {"Reaching controller", "Walking", "Infant data", "Infant tests", "Distance reference point"} <= names
+    assert all(not c.fields for c in rest)
+    assert len(rest) + sum(1 for c in deviations.CHOICES if c.fields) == len(deviations.CHOICES)
+    assert len({c.choice for c in deviations.CHOICES}) == len(deviations.CHOICES), "a choice listed twice"
+
+
+class _Ctx:
+    """The part of a context the deviations table reads (config, test distances, camera trials)."""
+
+    def __init__(self, cfg, distances=(13.0, 15.0, 21.0, 23.0, 26.0)):
+        self.cfg = cfg
+        self.results = {"distances_cm": list(distances)}
+        self.robot_data = {"trials": {"true_cm": [20.0, 40.0], "estimate_cm": [20.2, 40.4]}}
+
+
+def test_the_deviations_table_reads_its_defaults_from_the_config():
+    t = deviations.deviations_table(_Ctx(ReplicationConfig()))
+    assert list(t.columns) == list(deviations.COLUMNS) and len(t) == len(deviations.CHOICES)
+    row = t.set_index("choice").loc
+    assert row["Hidden units H", "default here"] == "H = 20"
+    assert row["Camera calibration", "default here"] == "the simulated camera as it is (bias +1.00 %, measured)"
+    cfg = override(ReplicationConfig(), **{"reach.hidden_units": 50, "training.exp2_steps": 25_000})
+    row = deviations.deviations_table(_Ctx(cfg)).set_index("choice").loc
+    assert row["Hidden units H", "default here"] == "H = 50"
+    assert "25,000 steps" in row["Exp. 2 start and length", "default here"]
+
+
+def test_barely_changes_below_the_cut_else_the_direction():
+    assert model.change_word(0.0) == "barely changes"
+    assert model.change_word(-0.049) == "barely changes"
+    assert model.change_word(0.05) == "raises"
+    assert model.change_word(-0.2) == "lowers"
+
+
+def test_the_design_facts_are_the_papers_printed_design():
+    f = common.design_facts(ReplicationConfig())
+    assert f["paper_d"] == "13, 15, 21, 23 and 26" and f["paper_far"] == "23 and 26" and f["paper_near"] == "13 and 15"
+    assert f["paper_offsets"] == "−8/−6/0/+2/+5" and f["paper_border"] == "21"
+    assert (f["tol_cm"], f["noise_pct"], f["trials_per_distance"], f["step_counts"]) == ("1", "20", 10, "0–3")
+
+
+def test_the_value_formatter():
+    assert fmt.number(90.5) == "90.5" and fmt.number(0.004) == "0.004" and fmt.number(-0.0001) == "-0.0001"
+    assert fmt.p_text(0.0004) == "< 0.001" and fmt.p_text(0.0123) == "0.012" and fmt.p_text(None) == "—"
+    assert fmt.value_text({"a": 1.25, "b": [0.5, None]}) == "a: 1.2; b: [0.5, —]"
+    assert fmt.value_text(0.0004, pct=True) == "< 0.001"
+    assert fmt.g_list([13.0, 15.5]) == "13, 15.5" and fmt.g_list([], empty="none") == "none"
+    assert fmt.at_most(0.0004, "mm") == "less than 0.001 mm"
+
+
+def test_moves_per_choice_names_each_moved_verdict_and_a_dash_for_none():
+    sens = {"claims": ["a", "b"], "claim_labels": {"a": "A", "b": "B"},
+            "rows": [{"choice": "defaults", "value": None, "verdicts": {"a": "replicated", "b": "partially"}},
+                     {"choice": "x", "value": 5, "verdicts": {"a": "not replicated", "b": "partially"}},
+                     {"choice": "y", "value": True, "verdicts": {"a": "replicated", "b": "partially"}}]}
+    assert deviations.moves_per_choice(sens) == [
+        {"choice": "x", "value": "5", "verdicts it moves": "A: replicated → not replicated"},
+        {"choice": "y", "value": "True", "verdicts it moves": "—"}]
+
+
+def test_a_report_table_needs_a_caption():
+    with pytest.raises(ValueError, match="caption"):
+        Page().table("t", None, " ")
+
+
+def test_per_distance_table_rounds_the_summary():
+    res = {"distances_cm": [13.0, 26.0],
+           "exp1": {"reach_percent": {"mean": [90.123, 10.0], "ci95_low": [80.0, 5.0], "ci95_high": [95.0, 20.0]}}}
+    t = tables.per_distance_table(res, "exp1")
+    assert list(t.columns) == ["distance (cm)", "mean", "95 % CI low", "95 % CI high"] and t["mean"][0] == 90.12
+
+
+CHAPTER_REPORTS = ("robot", "experiment1", "experiment2", "model", "statistics", "deviations", "scorecard", "limitations")
+
+
+@pytest.mark.slow
+def test_every_report_function_runs_on_a_small_run(robot_cache, monkeypatch):
+    """Each chapter's report on a small full-length run (two seeds, a private cache): every fact is
+    a number or text, every table has a caption, every figure is in the registry."""
+    from replication.context import Context
+    from replication.reproduce import FIGURES
+
+    monkeypatch.setenv("REPLICATION_CACHE", str(robot_cache))
+    ctx = Context(n_seeds=2, cache_dir=robot_cache)
+    for name in CHAPTER_REPORTS:
+        page = getattr(report, name)(ctx)
+        assert page.facts, name
+        assert all(isinstance(v, (str, int, float)) for v in page.facts.values()), name
+        assert all(getattr(t, "caption", "x").strip() for t in page.tables.values()), name
+        assert set(page.figures) <= set(FIGURES), name
