@@ -104,7 +104,7 @@ PENDING_PROSE: frozenset[str] = frozenset({"intro.md", "reproducing.md"})
 
 
 #: Chapters whose code cells are still over the limit (in progress; strict xfail likewise).
-PENDING_CELLS: frozenset[str] = frozenset({"deviations.md"})
+PENDING_CELLS: frozenset[str] = frozenset()
 
 
 def _params(pending):
