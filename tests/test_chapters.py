@@ -100,7 +100,7 @@ def typed_numbers(text: str) -> list[str]:
 
 #: Chapters whose prose still holds typed numbers (issue 24 item 5, in progress): each must still
 #: fail the check (strict xfail), so that a converted chapter leaves this list.
-PENDING_PROSE: frozenset[str] = frozenset({"intro.md", "reproducing.md"})
+PENDING_PROSE: frozenset[str] = frozenset()
 
 
 #: Chapters whose code cells are still over the limit (in progress; strict xfail likewise).

@@ -100,7 +100,8 @@ def test_per_distance_table_rounds_the_summary():
     assert list(t.columns) == ["distance (cm)", "mean", "95 % CI low", "95 % CI high"] and t["mean"][0] == 90.12
 
 
-CHAPTER_REPORTS = ("robot", "experiment1", "experiment2", "model", "statistics", "deviations", "scorecard", "limitations")
+CHAPTER_REPORTS = ("robot", "experiment1", "experiment2", "model", "statistics", "deviations", "scorecard", "limitations",
+                   "intro", "infants")
 
 
 @pytest.mark.slow
