@@ -119,3 +119,15 @@ def test_every_report_function_runs_on_a_small_run(robot_cache, monkeypatch):
         assert all(isinstance(v, (str, int, float)) for v in page.facts.values()), name
         assert all(getattr(t, "caption", "x").strip() for t in page.tables.values()), name
         assert set(page.figures) <= set(FIGURES), name
+
+
+def test_the_robot_chapters_shared_choices_come_from_the_deviations_registry():
+    from replication.report import nao
+
+    ctx = _Ctx(ReplicationConfig())
+    rows = nao.modelling_choices(ctx)
+    shared = [c for c in deviations.CHOICES if c.status]
+    assert {"Ball height", "Step length", "Reaching controller", "Walking"} <= {c.choice for c in shared}
+    for c in shared:
+        assert (f"{c.choice}: {c.default_text(ctx)}", c.paper, c.status) in rows
+    assert len({r[0] for r in rows}) == len(rows), "a modelling choice listed twice"

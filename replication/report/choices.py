@@ -25,8 +25,9 @@ Default = Union[str, Callable[..., str]]
 class Choice:
     """One place the replication had to choose: ``choice`` (what), ``paper`` (what the paper says),
     ``default`` (the reading used: text, or a function of the context for a config value), ``why``
-    (why, and where the alternative is shown), ``shown_in`` (the chapters) and ``fields`` (the
-    config keys it covers; empty for a non-config choice)."""
+    (why, and where the alternative is shown), ``shown_in`` (the chapters), ``fields`` (the
+    config keys it covers; empty for a non-config choice) and, for a choice the robot chapter's
+    table of modelling choices also lists, its ``status`` there."""
 
     choice: str
     paper: str
@@ -34,6 +35,8 @@ class Choice:
     why: str
     shown_in: str
     fields: tuple[str, ...] = ()
+    #: how the robot chapter's table of modelling choices classes it (rows shown there only)
+    status: str = ""
 
     def default_text(self, ctx) -> str:
         return self.default(ctx) if callable(self.default) else self.default
@@ -131,10 +134,11 @@ CHOICES: tuple[Choice, ...] = (
     Choice("Success tolerance", "'the error of the reaching distance was less than 1 cm'",
            lambda ctx: f"< {ctx.cfg.protocol.success_tolerance_cm:g} cm (also sets the steps a ball needs)",
            "0.75 and 1.25 cm swept, 0.75 cm in the robustness design", "Exp. 2, scorecard",
-           ("protocol.success_tolerance_cm",)),
+           ("protocol.success_tolerance_cm",), "task definition"),
     Choice("Step length", "not said; NAO default MaxStepX 4 cm",
            lambda ctx: f"{ctx.cfg.body.step_length_cm:g} cm commanded, each step count's advance measured",
-           "3 and 5 cm swept (6 cm is beyond this gait's leg reach)", "robot, scorecard", ("body.step_length_cm",)),
+           "3 and 5 cm swept (6 cm is beyond this gait's leg reach)", "robot, scorecard", ("body.step_length_cm",),
+           "published default, OPEN for the paper"),
     Choice("Camera calibration", "not said (a real NAO's familiar-size estimate has some bias)", _calibration,
            "+3 % (the previous renderer's bias) swept and in the robustness design", "robot, Exp. 1, Exp. 2, scorecard",
            ("body.estimate_calibration",)),
@@ -143,12 +147,15 @@ CHOICES: tuple[Choice, ...] = (
                         f"{100 * ctx.cfg.body.estimate_rel_sd:g} %, hand error SD {ctx.cfg.body.hand_error_sd_cm:g} cm"), "used only when the simulator is off; the simulated "
            "NAO measures its own", "model",
            ("body.estimate_rel_bias", "body.estimate_rel_sd", "body.hand_error_sd_cm")),
-    Choice("Ball height", "a ball on a stand (photo); height not said", _ball_height, _ball_heights_swept, "robot"),
-    Choice("Reaching controller", "RBF module", "DLS IK + position control", "same role; failures are physical", "robot"),
+    Choice("Ball height", "a ball on a stand (photo); height not said", _ball_height, _ball_heights_swept, "robot",
+           status="OPEN (height swept above)"),
+    Choice("Reaching controller", "RBF module", "best pose (global search) + position control",
+           "same role; failures are physical", "robot",
+           status="substitute"),
     Choice("Walking", "NAO built-in LIPM walk", "quasi-static step-to gait", "stable in simulation; achieved step measured",
-           "robot"),
+           "robot", status="substitute"),
     Choice("Distance reference point", "not said", "shoulder joint, horizontally",
-           "reproduces the ~21 cm border from the published arm", "robot"),
+           "reproduces the ~21 cm border from the published arm", "robot", status="OPEN"),
     Choice("Infant data", "unpublished", "reconstructed (labelled everywhere)",
            "drop-in real data via REPLICATION_INFANT_DATA", "infants, statistics"),
     Choice("Far distances (infants)", "not defined", "47, 60, 70 cm", "beyond the assumed 42 cm border (claims.json)",
@@ -180,6 +187,12 @@ def non_config_choices() -> tuple[Choice, ...]:
     """The registry of choices that are not config fields (the simulator's substitutes, the
     infant data, the statistics): the rows of :data:`CHOICES` without fields."""
     return tuple(c for c in CHOICES if not c.fields)
+
+
+def robot_rows(ctx) -> list[tuple[str, str, str]]:
+    """The choices the robot chapter's table of modelling choices shares with this table (those
+    with a ``status``), as that table shows them: (choice: default here, what the paper says, status)."""
+    return [(f"{c.choice}: {c.default_text(ctx)}", _text(c.paper, ctx), c.status) for c in CHOICES if c.status]
 
 
 def _text(value, ctx) -> str:

@@ -10,15 +10,17 @@ from .common import design_facts
 from .format import at_most
 
 
-def modelling_choices() -> list[tuple[str, str, str]]:
-    """Every modelling choice of the simulated robot: (choice, basis, status)."""
+def modelling_choices(ctx) -> list[tuple[str, str, str]]:
+    """Every modelling choice of the simulated robot: (choice, basis, status) -- the body model's
+    own, then those it shares with the deviations table, drawn from that table's registry
+    (:func:`replication.report.choices.robot_rows`) so that each is written once."""
     from ..robot.body import MASS_SOURCE, ROBOT_VERSION
+    from .choices import robot_rows
 
     return [
         ("Link lengths, masses, arm/head limits, cameras", "Aldebaran documentation", "published"),
         ("Leg joint limits", "Aldebaran V4 values as recalled", "approximate"),
         ("Collision shapes", "boxes, capsules, spheres", "this replication"),
-        ("Ball radius, 3 cm below the shoulder", "the paper's photo set-up", "OPEN (height swept above)"),
         ("Centres of mass", "Aldebaran's published table", "published"),
         (f"Robot version {ROBOT_VERSION} (link masses; body.ROBOT_VERSION)", MASS_SOURCE,
          "OPEN (the paper does not say; V5's table in body.MASS_TABLES)"),
@@ -26,15 +28,10 @@ def modelling_choices() -> list[tuple[str, str, str]]:
          "this replication"),
         ("Motor torque and velocity limits", "SoftBank's NAO model (qibullet 1.4.6)", "published"),
         ("Fixed-base reach evaluated kinematically", "validated against the dynamic reach", "this replication"),
-        ("Distance reference: the shoulder joint, horizontally", "reproduces the ~21 cm border", "OPEN"),
         ("Experiment 1 posture: standing, torso held", "same geometry as Exp. 2's stance", "OPEN"),
         ("Depth: solid angle of colour-segmented pixels", "familiar size, paper §3", "this replication"),
         ("Gaze: head servo on the ball, camera search", "NAO tracks with the head", "this replication"),
-        ("Reaching: best pose (global search) + position control", "paper: RBF reaching module", "substitute"),
-        ("Walking: quasi-static step-to gait", "paper: NAO built-in walk", "substitute"),
-        ("Step length 4 cm", "NAO MaxStepX default", "published default, OPEN for the paper"),
-        ("Success: palm within 1 cm of ball centre", "paper: error < 1 cm", "task definition"),
-    ]
+    ] + robot_rows(ctx)
 
 
 def _verdict(row, d):
@@ -125,7 +122,7 @@ def robot(ctx) -> Page:
         "Reach margins per ball height: the success border and the best pose's hand error (cm)", scroll=True)
     page.table("trials", pd.DataFrame({k: t[k] for k in ("true_cm", "estimate_cm", "camera", "reached", "hand_error_cm", "success")}).head(12).round(3),
                "The first recorded training trials: true distance and estimate (cm), camera, whether it reached, hand error (cm) and success")
-    page.table("choices", pd.DataFrame(modelling_choices(), columns=["choice", "basis", "status"]),
+    page.table("choices", pd.DataFrame(modelling_choices(ctx), columns=["choice", "basis", "status"]),
                "Every modelling choice of the simulated robot, its basis and status")
     return page
 
