@@ -9,6 +9,8 @@ from .settings import DEFAULT_SEEDS, QUICK_SEEDS
 
 
 SWEEP_CONFIRM_RUNS = 500  # a larger sweep needs --yes (it is told its size first)
+#: The names of the files ``sweep`` writes into its ``--out`` (the only ones it replaces there).
+SWEEP_NAMES = ("sweep.csv", "sweep.json", "sweep.png")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -166,7 +168,7 @@ def _check_infant_data(path, both: bool) -> None:
 
 def _sweep(ctx, args) -> int:
     from .overrides import sweep_grid, sweep_size
-    from .reproduce import SWEEP_NAMES, check_targets, out_lock, remove_leftover_tmp
+    from .outputs import output_folder
     from .settings import SettingsError
 
     grid = sweep_grid(args.set, base=ctx.cfg)  # every combination validated before any run
@@ -177,9 +179,7 @@ def _sweep(ctx, args) -> int:
     if size["runs"] > SWEEP_CONFIRM_RUNS and not args.yes:
         raise SettingsError(f"sweep of {size['runs']:,} trained runs is past {SWEEP_CONFIRM_RUNS}: pass --yes to "
                             "run it, or sweep fewer values or seeds")
-    with out_lock(args.out):
-        check_targets(args.out, SWEEP_NAMES)
-        remove_leftover_tmp(args.out, SWEEP_NAMES)
+    with output_folder(args.out, SWEEP_NAMES, SWEEP_NAMES):
         return _sweep_locked(ctx, args, grid, scheduler)
 
 
@@ -189,7 +189,7 @@ def _sweep_locked(ctx, args, grid, scheduler) -> int:
     import json
 
     from .io import atomic_write_bytes, atomic_write_json, atomic_write_text
-    from .reproduce import render_png
+    from .outputs import render_png
     from .sensitivity import sensitivity
 
     try:

@@ -15,7 +15,8 @@ from pathlib import Path
 
 from .config import ReplicationConfig
 from .context import Context
-from .reproduce import FIGURES, figure_command, render_png
+from .outputs import render_png
+from .reproduce import FIGURES, figure_command
 
 
 @lru_cache(maxsize=1)

@@ -43,7 +43,7 @@ def panels(row: dict, base: dict):
 
 
 def _png_data_uri(fig) -> str:
-    from .reproduce import render_png
+    from .outputs import render_png
 
     return "data:image/png;base64," + base64.b64encode(render_png(fig)).decode()
 

@@ -136,7 +136,7 @@ def _planted_png() -> bytes:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from replication.reproduce import render_png
+    from replication.outputs import render_png
 
     fig, ax = plt.subplots(figsize=(3, 2))
     ax.plot([0, 1], [0, 1])

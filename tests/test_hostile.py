@@ -204,7 +204,7 @@ def test_user_files_in_out_survive_figure_and_only_own_leftovers_go(world, monke
 @pytest.mark.parametrize("manifest", [b"[1, 2]", b'{"outputs": []}', b"\xff\xfe", b'{"outputs": {}, "outputs": {}}',
                                       b"[" * 100_000])
 def test_a_hostile_manifest_is_ignored_with_a_warning(tmp_path, capsys, manifest):
-    from replication.reproduce import read_manifest
+    from replication.outputs import read_manifest
 
     (tmp_path / "manifest.json").write_bytes(manifest)
     assert read_manifest(tmp_path / "manifest.json") == {}

@@ -13,7 +13,8 @@ The layers, lowest first (a module may import its own layer and the layers below
    (the record the pipeline writes: it sits beside the pipeline, not above it, because the
    pipeline builds it) and ``infants/`` (the infant studies' analyses);
 5. verdicts and sensitivity: ``scorecard``, ``sensitivity``, ``robustness``, ``paper``;
-6. outputs: ``figures``, ``context``, ``reproduce``, ``citation``, ``explorer``, ``pdf``;
+6. outputs: ``figures``, ``context``, ``reproduce``, ``outputs`` (the output folder: lock, leftovers,
+   checksums, manifest), ``citation``, ``explorer``, ``pdf``;
 7. command line and book: ``__main__``, ``book``.
 
 Imports inside functions are allowed for the standard library and, of third-party modules, only
@@ -40,7 +41,8 @@ LAYERS = (
                      "replication.infants")),
     ("verdicts and sensitivity", ("replication.scorecard", "replication.sensitivity", "replication.robustness",
                                   "replication.paper")),
-    ("outputs", ("replication.figures", "replication.context", "replication.reproduce", "replication.citation",
+    ("outputs", ("replication.figures", "replication.context", "replication.reproduce", "replication.outputs",
+                 "replication.citation",
                  "replication.explorer", "replication.pdf", "replication.figcheck", "replication.summary")),
     ("command line and book", ("replication.__main__", "replication.book", "replication.sphinx_ext")),
 )
