@@ -5,7 +5,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .settings import DEFAULT_SEEDS, QUICK_SEEDS
+from .settings import DEFAULT_SEEDS, QUICK_ROBOT_TRIALS, QUICK_SEEDS
 
 
 SWEEP_CONFIRM_RUNS = 500  # a larger sweep needs --yes (it is told its size first)
@@ -30,7 +30,7 @@ def _parser() -> argparse.ArgumentParser:
         sp.add_argument("--seeds", type=_positive, default=None,
                         help=f"independently trained seeds (default {DEFAULT_SEEDS}; {QUICK_SEEDS} with --quick)")
         sp.add_argument("--quick", action="store_true",
-                        help=f"10x shorter training and 60 robot trials (smoke run; default {QUICK_SEEDS} seeds)")
+                        help=f"10x shorter training and {QUICK_ROBOT_TRIALS} robot trials (smoke run; default {QUICK_SEEDS} seeds)")
         sp.add_argument("--no-progress", action="store_true", help="no progress bars")
         variant(sp)
 

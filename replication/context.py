@@ -1,18 +1,23 @@
-"""The shared context of a run: everything the figures, the results file, the scorecard and the
-book's chapters draw, computed lazily, once, and cached on disk by content hash."""
+"""The shared context of a run: what the figures, the results file, the scorecard and the book's
+chapters draw, each computed lazily, once, by the domain that owns it (and cached on disk by
+content hash there).
+
+The context decides nothing itself: the robot run and the pipeline are :mod:`replication.experiments`'
+(:func:`~replication.experiments.run_spec`, :func:`~replication.experiments.load_or_run`,
+:func:`~replication.experiments.robot_data`), the infant analyses :mod:`replication.infants.analyses`',
+the scorecard's assembly :mod:`replication.scorecard_rows`', the sensitivity and robustness
+analyses their modules'.
+"""
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 from functools import cached_property
 from pathlib import Path
 
-import numpy as np
-
 from .config import ReplicationConfig
-from .infants.data import is_reconstructed
+from .infants import analyses
 from .io import content_hash
 from .lazy import LazyModule
-from .settings import DEFAULT_SEEDS, QUICK_SEEDS
 
 figures = LazyModule("replication.figures")  # imported at the first figure (not for a usage error)
 
@@ -42,11 +47,9 @@ class Context:
 
     @property
     def spec(self):
-        from .experiments import RunSpec
+        from .experiments import run_spec
 
-        if self.quick:
-            return RunSpec(seeds=tuple(range(self.n_seeds or QUICK_SEEDS)), robot_trials=60, fast_training=True)
-        return RunSpec(seeds=tuple(range(self.n_seeds or DEFAULT_SEEDS)))
+        return run_spec(self.n_seeds, self.quick)
 
     def key(self) -> str:
         return content_hash(asdict(self.spec), self.cfg.to_dict(), self.quick)
@@ -66,34 +69,21 @@ class Context:
 
     @cached_property
     def study1(self) -> dict:
-        from .infants import data, stats
-
-        return stats.study1(data.load_study(1))
+        return analyses.study_summary(1)
 
     @cached_property
     def study2(self) -> dict:
-        from .infants import data, stats
-
-        return stats.study2(data.load_study(2))
+        return analyses.study_summary(2)
 
     @cached_property
     def power(self) -> dict:
-        """Power of the primary tests (design sizes, swept assumptions) and a sample-size table."""
-        from .infants import power
-
-        n = 150 if self.quick else 400
-        return {"curve": power.power_curve(np.random.default_rng(8), n_sims=n),
-                "table": power.primary_power_table(np.random.default_rng(9), n_sims=n),
-                "sample_size": power.sample_size_table(np.random.default_rng(10), n_sims=n),
-                "assumptions": power.POWER_ASSUMPTIONS}
+        """Power of the primary tests (:func:`replication.infants.analyses.power`)."""
+        return analyses.power(self.quick)
 
     @cached_property
     def null_sizes(self) -> dict:
-        """Each primary test's rejection rate on data with no effect (its size), by simulation."""
-        from .infants.operating import null_rejection_rates
-
-        n = 200 if self.quick else 1000
-        return {"n_sims": n, "rates": null_rejection_rates(np.random.default_rng(11), n)}
+        """Each primary test's size (:func:`replication.infants.analyses.null_sizes`)."""
+        return analyses.null_sizes(self.quick)
 
     @cached_property
     def sensitivity(self) -> dict:
@@ -106,41 +96,26 @@ class Context:
     def robustness(self) -> dict:
         """Every robot verdict over the declared factorial design (:mod:`replication.robustness`)."""
         from .robustness import robustness
-        from .scorecard import robot_rows
+        from .scorecard_rows import headline_verdicts
 
-        headline = {r["id"]: r["verdict"] for r in robot_rows(self.results)}
-        return robustness(self.cfg, self.spec, headline, cache_dir=self.cache_dir, progress=self.progress)
+        return robustness(self.cfg, self.spec, headline_verdicts(self.results), cache_dir=self.cache_dir,
+                          progress=self.progress)
 
     @property
     def infants_real(self) -> bool:
-        return not is_reconstructed(self.study2["provenance"])
+        return analyses.is_real(self.study2)
 
     @cached_property
     def infant_analysis(self) -> list[dict]:
-        """Every infant effect claim's pre-declared test (:mod:`replication.infants.claims_analysis`)."""
-        from .infants import claims_analysis, data
-
-        return claims_analysis.analyse({1: data.load_study(1), 2: data.load_study(2)})
+        """Every infant effect claim's pre-declared test (:func:`replication.infants.analyses.claim_analysis`)."""
+        return analyses.claim_analysis()
 
     @cached_property
     def scorecard_rows(self) -> list[dict]:
-        """Every claim's row: robot claims from the results file, then the infant claims."""
-        from .infants.data import claims
-        from .scorecard import infant_rows, scorecard
+        """Every claim's row (:func:`replication.scorecard_rows.scorecard_rows`)."""
+        from .scorecard_rows import scorecard_rows
 
-        texts = {c["id"]: (c["text"], f"{c['source']} {c['page']}") for c in claims()}
-        infant_curve = None
-        if self.infants_real:
-            infant_curve = [float(v) for v in self.study2["curve_non_walkers"].to_numpy()]
-        from .robustness import robustness_entry
-
-        rows = scorecard(self.results, infant_rows(self.infant_analysis, texts, self.infants_real),
-                         infant_curve, None if infant_curve is None else "user-supplied non-walkers")
-        for row in rows:  # robot rows: how the verdict fares over the robustness design
-            entry = robustness_entry(self.robustness, row["id"])
-            if entry is not None:
-                row["robustness"] = entry
-        return rows
+        return scorecard_rows(self.results, self.infant_analysis, self.study2, self.robustness)
 
     def test_distance(self, i: int) -> float:
         """The ``i``-th test distance of the headline run (cm; the protocol's order)."""
@@ -172,15 +147,11 @@ class Context:
         return load_or_run(cfg, spec, cache_dir=self.cache_dir, progress=self.progress)
 
     def infant_curve_on_robot_scale(self):
+        """The 12-month non-walkers' curve, distances scaled by the robot's reach border over the
+        infants' (Fig. 4a), and its legend."""
         from .infants.reconstruct import ReconstructionParams
 
-        r = self.results
-        border = r["meta"]["body"]["reach_border_cm"] if "reach_border_cm" in r["meta"]["body"] \
-            else r["meta"]["body"]["arm_reach_cm"]
+        body = self.results["meta"]["body"]
+        border = body["reach_border_cm"] if "reach_border_cm" in body else body["arm_reach_cm"]
         x, y = figures.infant_curve_on_robot_scale(self.study2, border, ReconstructionParams().boundary_cm)
-        from .infants.data import RECONSTRUCTED_LABEL
-
-        label = "12-month non-walkers, scaled by reach border"
-        if is_reconstructed(self.study2["provenance"]):
-            label += f" ({RECONSTRUCTED_LABEL})"
-        return x, y, label
+        return x, y, analyses.non_walker_label(self.study2)

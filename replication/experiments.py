@@ -28,7 +28,7 @@ from .protocol import (border_of_reachable_space, decide_to_reach, estimate_scal
                        expected_reach_percent, reach_threshold)
 from .results import build_results, summary
 from .rng import STREAMS, seed_rngs
-from .settings import DEFAULT_SEEDS
+from .settings import DEFAULT_SEEDS, QUICK_ROBOT_TRIALS, QUICK_SEEDS
 from .presentations import analytic_presentations, robot_presentations, walking_enabled_test
 
 
@@ -54,6 +54,16 @@ class RunSpec:
             raise ValueError(f"RunSpec.seeds has duplicates: {self.seeds}")
         if self.body not in ("robot", "analytic"):
             raise ValueError(f"RunSpec.body = {self.body!r}: use 'robot' or 'analytic'")
+
+
+def run_spec(n_seeds: int | None = None, quick: bool = False) -> RunSpec:
+    """The headline run's spec: ``n_seeds`` seeds (default :data:`~replication.settings.DEFAULT_SEEDS`,
+    or :data:`~replication.settings.QUICK_SEEDS` in quick mode); the quick run (the smoke run) has
+    fewer robot trials and 10x shorter training."""
+    if quick:
+        return RunSpec(seeds=tuple(range(n_seeds or QUICK_SEEDS)), robot_trials=QUICK_ROBOT_TRIALS,
+                       fast_training=True)
+    return RunSpec(seeds=tuple(range(n_seeds or DEFAULT_SEEDS)))
 
 
 # ---------------------------------------------------------------------------------------

@@ -12,7 +12,8 @@ The layers, lowest first (a module may import its own layer and the layers below
 4. experiments: ``experiments`` (the pipeline), ``readings`` (many runs at once), ``results``
    (the record the pipeline writes: it sits beside the pipeline, not above it, because the
    pipeline builds it) and ``infants/`` (the infant studies' analyses);
-5. verdicts and sensitivity: ``scorecard``, ``sensitivity``, ``robustness``, ``paper``;
+5. verdicts and sensitivity: ``scorecard``, ``scorecard_rows`` (the scorecard assembled), ``sensitivity``,
+   ``robustness``, ``paper``;
 6. outputs: ``figures``, ``context``, ``reproduce``, ``outputs`` (the output folder: lock, leftovers,
    checksums, manifest), ``citation``, ``explorer``, ``pdf``;
 7. command line and book: ``__main__``, ``book``.
@@ -39,8 +40,8 @@ LAYERS = (
     ("protocol", ("replication.protocol", "replication.presentations")),
     ("experiments", ("replication.experiments", "replication.readings", "replication.results",
                      "replication.infants")),
-    ("verdicts and sensitivity", ("replication.scorecard", "replication.sensitivity", "replication.robustness",
-                                  "replication.paper")),
+    ("verdicts and sensitivity", ("replication.scorecard", "replication.scorecard_rows", "replication.sensitivity",
+                                  "replication.robustness", "replication.paper")),
     ("outputs", ("replication.figures", "replication.context", "replication.reproduce", "replication.outputs",
                  "replication.citation",
                  "replication.explorer", "replication.pdf", "replication.figcheck", "replication.summary")),
