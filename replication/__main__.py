@@ -269,12 +269,10 @@ def _infants(args) -> int:
                          indent=2, allow_nan=False))
         return 0
 
+    from .formatting import value_text
+
     def num(v, fmt):
-        if v is None:
-            return "-"
-        if isinstance(v, dict):
-            return ", ".join(f"{k} {num(x, fmt)}" for k, x in v.items())
-        return format(v, fmt)
+        return value_text(v, fmt, none="-", pair=" ", sep=", ")
 
     for s, d in info.items():
         print(f"{s}: {d['provenance']}")

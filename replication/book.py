@@ -9,12 +9,12 @@ short function with its caption, units and wording), so that every page formats 
 """
 from __future__ import annotations
 
-import dataclasses
 from functools import lru_cache
 from pathlib import Path
 
 from .config import ReplicationConfig
 from .context import Context
+from .formatting import value_text  # the one value formatter (the chapters call book.value_text)
 from .outputs import render_png
 from .reproduce import FIGURES, figure_command
 
@@ -188,24 +188,17 @@ def command(fig_id: str) -> str:
 
 
 def config_table(cfg: ReplicationConfig | None = None, sections=None):
-    """Every configuration field with its value and where the value comes from."""
+    """Every configuration field with its value and where the value comes from
+    (:func:`replication.overrides.config_rows`, the table ``python -m replication config show`` prints)."""
     import pandas as pd
 
-    cfg = cfg or ReplicationConfig()
-    rows = []
-    for sec in dataclasses.fields(cfg):
-        if sections and sec.name not in sections:
-            continue
-        sub = getattr(cfg, sec.name)
-        for f in dataclasses.fields(sub):
-            if f.name == "name":
-                continue
-            key = f"{sec.name}.{f.name}"
-            v = getattr(sub, f.name)
-            # booleans and None stay themselves: book.table shows them as yes/no and blank
-            rows.append({"field": key, "value": v if v is None or isinstance(v, bool) else str(v),
-                         "source": f.metadata.get("source", "")})
-    return pd.DataFrame(rows)
+    from .overrides import config_rows
+
+    # booleans and None stay themselves: book.table shows them as yes/no and blank
+    return pd.DataFrame([{"field": r["field"], "value": r["value"] if r["value"] is None
+                          or isinstance(r["value"], bool) else str(r["value"]), "source": r["source"]}
+                         for r in config_rows(cfg or ReplicationConfig())
+                         if not sections or r["field"].split(".")[0] in sections])
 
 
 def labelled(df, caption: str, precision: int = 3):
@@ -258,17 +251,10 @@ def scorecard_table(rows, caption: str | None = None):
 
     from .summary import finding
 
-    def fmt(v):
-        if isinstance(v, float):
-            return f"{v:,.4g}" if abs(v) < 1000 else f"{v:,.0f}"
-        if isinstance(v, (list, tuple)):
-            return "—" if all(x is None for x in v) else "–".join(fmt(x) for x in v)
-        return "" if v is None else str(v)
-
     df = pd.DataFrame([{"claim": r["claim"], "paper": r["source"],
                         "reproduced": "—" if r["verdict"] == "untestable" else finding(r),
                         # the training-length sentence states its own interval
-                        "95 % interval": fmt(r["ci95"]) if r.get("ci95") is not None
+                        "95 % interval": value_text(r["ci95"]) if r.get("ci95") is not None
                         and r["id"] != "training_length" else "",
                         "verdict": r["verdict"],
                         "rule": r["rule"]} for r in rows])

@@ -5,7 +5,7 @@ cannot see it).
 The layers, lowest first (a module may import its own layer and the layers below it, never above):
 
 0. foundation: the paper's facts and the config (``roles``, ``config``, ``overrides``) and the
-   utilities everything uses (``io``, ``settings``, ``rng``, ``cache``);
+   utilities everything uses (``io``, ``settings``, ``rng``, ``cache``, ``formatting``);
 1. model: ``model/`` (Eqs. 1-5, the analytic and measured bodies, training);
 2. robot: ``robot/`` (the simulated NAO, its command outcomes and training data);
 3. protocol: ``protocol`` (test rules, borders) and ``presentations`` (the test trials);
@@ -34,7 +34,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "replication"
 LAYERS = (
     ("foundation", ("replication", "replication.roles", "replication.config", "replication.overrides",
                     "replication.io", "replication.settings", "replication.rng", "replication.cache",
-                    "replication.errors", "replication.lazy", "replication.strictjson")),
+                    "replication.errors", "replication.lazy", "replication.strictjson",
+                    "replication.formatting")),
     ("model", ("replication.model",)),
     ("robot", ("replication.robot",)),
     ("protocol", ("replication.protocol", "replication.presentations")),

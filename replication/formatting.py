@@ -1,0 +1,54 @@
+"""One value formatter for every table cell and output line that shows a computed value.
+
+:func:`value_text` writes a number, ``None``, an interval ``[low, high]`` or a dict of such values
+the same way wherever it is called: the book's tables (:func:`replication.book.scorecard_table`),
+the chapters (``book.value_text``) and the command line (``python -m replication infants analyse``).
+"""
+from __future__ import annotations
+
+from numbers import Integral, Real
+from typing import Callable
+
+
+def significant(x: float) -> str:
+    """A float with four significant digits, thousands separated (no exponent from 1000 up)."""
+    return f"{x:,.4g}" if abs(x) < 1000 else f"{x:,.0f}"
+
+
+def value_text(value, number: str | Callable[[float], str] | None = None, *, none: str = "—",
+               pair: str = ": ", sep: str = "; ", interval: str = "–") -> str:
+    """``value`` as text.
+
+    * ``None`` (and a list or tuple of only ``None``): ``none``;
+    * a number: ``number``, a format spec (``".1f"``) or a function (e.g. :func:`replication.book.p_text`);
+      by default a float by :func:`significant` and an integer as written;
+    * a list or tuple (an interval): its items joined by ``interval``, a missing end left empty;
+    * a dict (e.g. one value per group): ``key{pair}value`` items joined by ``sep``;
+    * a boolean: yes/no; anything else: ``str(value)``.
+    """
+    def inner(v, missing):
+        return _one(v, number, missing, pair, sep, interval)
+
+    if value is None:
+        return none
+    if isinstance(value, dict):
+        return sep.join(f"{k}{pair}{inner(x, none)}" for k, x in value.items())
+    if isinstance(value, (list, tuple)):
+        if all(x is None for x in value):
+            return none
+        return interval.join(inner(x, "") for x in value)
+    return _one(value, number, none, pair, sep, interval)
+
+
+def _one(v, number, none, pair, sep, interval) -> str:
+    if v is None or isinstance(v, (dict, list, tuple)):
+        return value_text(v, number, none=none, pair=pair, sep=sep, interval=interval)
+    if type(v).__name__ in ("bool", "bool_"):
+        return "yes" if v else "no"
+    if isinstance(v, Real):
+        if callable(number):
+            return number(v)
+        if number is not None:
+            return format(v, number)
+        return str(v) if isinstance(v, Integral) else significant(float(v))
+    return str(v)
