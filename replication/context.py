@@ -149,9 +149,9 @@ class Context:
     def infant_curve_on_robot_scale(self):
         """The 12-month non-walkers' curve, distances scaled by the robot's reach border over the
         infants' (Fig. 4a), and its legend."""
-        from .infants.reconstruct import ReconstructionParams
+        from .infants.data import unreachable_beyond_cm
 
         body = self.results["meta"]["body"]
         border = body["reach_border_cm"] if "reach_border_cm" in body else body["arm_reach_cm"]
-        x, y = figures.infant_curve_on_robot_scale(self.study2, border, ReconstructionParams().boundary_cm)
+        x, y = figures.infant_curve_on_robot_scale(self.study2, border, unreachable_beyond_cm())
         return x, y, analyses.non_walker_label(self.study2)

@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from .config import ReplicationConfig  # noqa: E402
-from .infants.data import is_reconstructed  # noqa: E402
+from .infants.data import is_reconstructed, unreachable_beyond_cm  # noqa: E402
 
 # One style for every figure: images at 200 dpi (about twice their displayed width on the page),
 # text no smaller than 9 pt at the displayed size, and the colour-blind-safe Okabe-Ito palette.
@@ -101,7 +101,8 @@ def fig_infant_age_curves(s1: dict):
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
     for g, c in (("9m", OKABE_ITO[4]), ("12m", OKABE_ITO[0])):
         ax.plot(curve.index, curve[g], marker="o", color=c, label={"9m": "9 months", "12m": "12 months"}[g])
-    ax.axvspan(42, 72, color="0.9", zorder=0, label="beyond reach (assumed 42 cm)")
+    ax.axvspan(unreachable_beyond_cm(), 72, color="0.9", zorder=0,
+               label=f"beyond reach (assumed {unreachable_beyond_cm():g} cm)")
     ax.set_xlabel("ball distance (cm)")
     ax.set_ylabel("% trials with a reach")
     ax.set_ylim(-3, 103)
@@ -343,7 +344,7 @@ def fig_walking_strip(n_steps: int = 2, frames: int | None = None):
     fig, axes = plt.subplots(1, len(at), figsize=(min(8.0, 1.6 * len(at)), 3.0))
     with World(fixed_base=False) as w:
         walk_mod.settle_standing(w)
-        walk_mod.walk(w, n_steps, 0.04, on_phase=snap)
+        walk_mod.walk(w, n_steps, ReplicationConfig().body.step_length_cm / 100, on_phase=snap)
         snap(w, total)
     x0, px0 = shots[at[0]][1][0], shots[at[0]][2]
     for ax, k, name in zip(np.atleast_1d(axes), at, names):
@@ -592,7 +593,7 @@ def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None):
             w.place_ball(d / 100)
             title = f"{d} cm"
             if walk_steps is not None and walk_steps[i]:
-                wr = walk_mod.walk(w, walk_steps[i], 0.04)
+                wr = walk_mod.walk(w, walk_steps[i], ReplicationConfig().body.step_length_cm / 100)
                 title += f", {walk_steps[i]} step{'s' if walk_steps[i] != 1 else ''} ({wr.advance_cm:.1f} cm)"
             ball = w.ball_point(d, shoulder=sh0)
             r = reach_mod.reach(w, ball)

@@ -20,7 +20,7 @@ from . import calibrated as cal, inference
 from .claim_tests import (INCONCLUSIVE, KINDS, NOT, REPLICATED, UNTESTABLE, VERDICTS,  # noqa: F401 (verdict names)
                           _design, _pick, core_adjust, core_aligned, core_difference, core_persistent,
                           core_share, rate, share_most, tables_change, tables_difference, tables_mean)
-from .data import InfantData, claims_document
+from .data import InfantData, claims_document, unreachable_beyond_cm
 
 WALKERS = ("walker_with_help", "independent_walker")
 SEED = 20120901  # the Monte-Carlo tests' and bootstraps' fixed seed (results are reproducible)
@@ -34,10 +34,6 @@ def _prereg(cid: str) -> dict:
 
 def effect_claim_ids() -> list[str]:
     return [c["id"] for c in claims_document()["claims"] if c["kind"] == "effect"]
-
-
-def unreachable_beyond_cm() -> float:
-    return float(claims_document()["unreachable_beyond_cm"])
 
 
 def per_infant(data: InfantData) -> dict:

@@ -42,6 +42,13 @@ def claims_document() -> dict:
     return json.loads((DATA_DIR / "claims.json").read_text())
 
 
+def unreachable_beyond_cm() -> float:
+    """The infants' reach border (cm): beyond it a seated infant cannot touch the ball even leaning
+    (OPEN, ours: ``claims.json``'s ``unreachable_beyond_cm``) -- the one source of the claims' far
+    distances, the reconstruction's boundary and the border the figures draw and scale by."""
+    return float(claims_document()["unreachable_beyond_cm"])
+
+
 def claims() -> list[dict]:
     return claims_document()["claims"]
 

@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from ..io import atomic_write_text, sha256_file
-from .data import DATA_DIR, RECONSTRUCTED_LABEL, reconstructed_path
+from .data import DATA_DIR, RECONSTRUCTED_LABEL, reconstructed_path, unreachable_beyond_cm
 
 
 @dataclass(frozen=True)
@@ -36,7 +36,8 @@ class GroupParams:
 @dataclass(frozen=True)
 class ReconstructionParams:
     seed: int = 20120901
-    boundary_cm: float = 42.0  # OPEN: the seated infant's reachable border (leaning allowed)
+    # OPEN: the seated infant's reachable border (leaning allowed), claims.json's
+    boundary_cm: float = field(default_factory=unreachable_beyond_cm)
     distances_cm: tuple = (30.0, 37.0, 47.0, 60.0, 70.0)  # Study 1 design (Study 2 assumed equal)
     trials_per_distance: int = 3  # OPEN: unpublished
     infants_per_group: int = 8  # paper §2
