@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from . import paper
 from .roles import PAPER_BORDER_CM, PAPER_DISTANCES_CM
 OUT_OF_RANGE_RULES = ("error", "edge")
 DECISION_RULES = ("max_q_threshold", "softmax_reach_vs_rest")
@@ -136,9 +137,9 @@ def _choice(where: str, value: str, allowed: tuple[str, ...]) -> None:
 class InputCoding:
     """Familiar-size depth estimate -> one active input unit (the x_i of Eq. 1)."""
 
-    low_cm: float = _src(13.0, "paper §3")  # paper §3: "cover the range of distances from 13cm"
-    high_cm: float = _src(142.0, "paper §3")  # paper §3: "up to 142cm"
-    n_units: int = _src(62, "paper §3")  # paper §3: n = 62
+    low_cm: float = _src(paper.INPUT_RANGE_CM[0], "paper §3")  # paper §3: "cover the range of distances from 13cm"
+    high_cm: float = _src(paper.INPUT_RANGE_CM[1], "paper §3")  # paper §3: "up to 142cm"
+    n_units: int = _src(paper.INPUT_UNITS, "paper §3")  # paper §3: n = 62
     # OPEN: what an estimate outside [low, high] does. "edge" maps it to the first/last unit
     # (saturating receptive fields; every such estimate is counted and reported); "error"
     # refuses it. "edge" is the default because the paper's nearest test distance, 13 cm, is the
@@ -175,8 +176,8 @@ class NetworkConfig:
     reward_radius: float = field(metadata={"source": "paper §3"})  # paper §3: rho = 4 (reach) / 0 (walk)
     hidden_units: int = _src(20, "OPEN", {"reach": (5, 20, 50), "walk": (5, 20, 50)},
                              "unpublished; 5-50 spans a small to a generous layer for 62 one-hot inputs")  # OPEN: not published; chosen in the model chapter's sweep
-    softmax_temperature0: float = _src(10.0, "paper §3")  # paper §3: tau_0 = 10
-    temperature_decay_steps: int = _src(50_000, "paper §3")  # paper §3: nu_tau
+    softmax_temperature0: float = _src(paper.SOFTMAX_TEMPERATURE0, "paper §3")  # paper §3: tau_0 = 10
+    temperature_decay_steps: int = _src(paper.DECAY_STEPS, "paper §3")  # paper §3: nu_tau
     # OPEN: Eq. 2's tau(t) reaches 0 at t = nu_tau; it is floored so that Eq. 2 stays defined.
     # The floor is a fraction of the network's reward scale, so that both networks end equally
     # greedy: at 0.005, an action 5 % of the reward scale worse than the best is chosen e^-10 as
@@ -184,16 +185,16 @@ class NetworkConfig:
     temperature_floor_fraction: float = _src(
         0.005, "OPEN", {"reach": (0.005, 0.02, 0.1), "walk": (0.005, 0.02, 0.1)},
         "tau(t) reaches 0 at nu_tau: floors from nearly greedy (0.5 %) to 10 % of the reward scale")
-    learning_rate0: float = _src(0.05, "paper §3")  # paper §3: epsilon_0 = 0.05
-    learning_rate_decay_steps: int = _src(50_000, "paper §3")  # paper §3: nu_epsilon
+    learning_rate0: float = _src(paper.LEARNING_RATE0, "paper §3")  # paper §3: epsilon_0 = 0.05
+    learning_rate_decay_steps: int = _src(paper.DECAY_STEPS, "paper §3")  # paper §3: nu_epsilon
     # OPEN: Eq. 3 as printed, max(0,(rho-d)^2), rises again outside the radius; the prose
     # ("zero otherwise") is max(0, rho-d)^2; for rho = 0 neither teaches, "exact_hit" = 1 if d < 0.5.
     reward_reading: str = _src("as_described", "OPEN (Eq. 3)",
                                {"reach": ("as_described", "as_printed"),
                                 "walk": ("exact_hit", "as_printed", "as_described")},
                                "Eq. 3 as printed vs its prose; for rho = 0 only an exact-hit reward teaches")
-    init_hidden_range: float = _src(0.1, "paper §3")  # paper §3: v ~ U(-0.1, 0.1)
-    init_output_range: float = _src(1.0, "paper §3")  # paper §3: w ~ U(-1, 1)
+    init_hidden_range: float = _src(paper.INIT_HIDDEN_RANGE, "paper §3")  # paper §3: v ~ U(-0.1, 0.1)
+    init_output_range: float = _src(paper.INIT_OUTPUT_RANGE, "paper §3")  # paper §3: w ~ U(-1, 1)
 
     def __post_init__(self) -> None:
         _check_types(self, self.name)
@@ -249,16 +250,16 @@ class NetworkConfig:
 
 
 def default_reach_net() -> NetworkConfig:
-    return NetworkConfig(name="reach", n_actions=62, action_offset=13.0, action_bin=1.0,
-                         reward_radius=4.0, temperature_decay_steps=50_000,
-                         learning_rate_decay_steps=50_000)
+    return NetworkConfig(name="reach", n_actions=paper.REACH_ACTIONS, action_offset=paper.INPUT_RANGE_CM[0],
+                         action_bin=paper.REACH_ACTION_CM, reward_radius=paper.REACH_REWARD_RADIUS)
 
 
 def default_walk_net() -> NetworkConfig:
     # Walking: the printed rho = 0 with either printed reading cannot teach (see the model
     # chapter); the default is the minimal change that does: an exact-hit reward.
-    return NetworkConfig(name="walk", n_actions=4, action_offset=0.0, action_bin=1.0,
-                         reward_radius=0.0, temperature_decay_steps=5_000,
+    return NetworkConfig(name="walk", n_actions=paper.WALK_ACTIONS, action_offset=0.0,
+                         action_bin=paper.WALK_ACTION_STEPS, reward_radius=paper.WALK_REWARD_RADIUS,
+                         temperature_decay_steps=5_000,
                          learning_rate_decay_steps=200, reward_reading="exact_hit")
 
 
@@ -306,7 +307,7 @@ class BodyStandIn:
 
 @dataclass(frozen=True)
 class TrainingConfig:
-    reach_steps: int = _src(50_000, "paper §4.3")  # paper §4.3: "trained during 50000 time steps"
+    reach_steps: int = _src(paper.TRAINING_STEPS, "paper §4.3")  # paper §4.3: "trained during 50000 time steps"
     # OPEN: Exp. 2's length is unpublished; one reach schedule (nu_tau = 50,000) long.
     exp2_steps: int = _src(50_000, "OPEN", (25_000, 50_000),
                            "one reach schedule long, or half (the walk net's schedule is 5,000)")
@@ -373,7 +374,7 @@ class ProtocolConfig:
     distance_anchor: str = _src("border", "OPEN", DISTANCE_ANCHORS,
                                 "the paper's design (offsets from its robot's border) on this body, "
                                 "or its printed numbers")
-    trials_per_distance: int = _src(10, "paper §4.3")  # paper §4.3: "Each test trial is repeated 10 times"
+    trials_per_distance: int = _src(paper.TRIALS_PER_DISTANCE, "paper §4.3")  # paper §4.3: "Each test trial is repeated 10 times"
     # OPEN: decision rule. "max_q_threshold": reach iff max_k Q(x, k) > threshold.
     decision_rule: str = _src("max_q_threshold", "OPEN", DECISION_RULES,
                               "unpublished: a threshold on the best Q, or a soft choice around it")
@@ -386,7 +387,7 @@ class ProtocolConfig:
                                        "the paper's < 1 cm; what the body counts as within reach "
                                        "(the steps a ball needs) is a modelling choice either side")  # task spec: palm-to-ball centre < 1 cm is a success
     decision_temperature: float = _src(1.0, "OPEN", (1.0,), "only for the softmax decision rule")  # only for "softmax_reach_vs_rest"
-    noise_fraction: float = _src(0.2, "paper §4.2")  # paper §4.2: "random variation on 20% of the robot's decisions"
+    noise_fraction: float = _src(paper.NOISE_FRACTION, "paper §4.2")  # paper §4.2: "random variation on 20% of the robot's decisions"
     noise_mechanism: str = _src("coin", "OPEN", NOISE_MECHANISMS,
                                 "the 20 % 'random variation' as a fair coin, an inverted decision, or none")  # OPEN: on a noisy trial the decision is a fair coin
 

@@ -17,6 +17,7 @@ from .context import Context
 from .io import atomic_write_bytes, atomic_write_json, code_version_hash, content_hash
 from .lazy import LazyModule
 from .outputs import Manifest, data_checksums, output_folder, render_png, run_fields
+from .paper import BORDER_CM
 
 figures = LazyModule("replication.figures")  # imported at the first figure drawn
 
@@ -72,7 +73,7 @@ FIGURES: dict[str, Figure] = {
                               "shoulder drawn", lambda c: figures.fig_robot_views(tuple(c.results["distances_cm"]))),
     "fig-depth": Figure("Familiar-size depth estimate against true distance",
                         lambda c: figures.fig_depth_error(c.robot_data)),
-    "fig-envelope": Figure("Reach envelope around the 21 cm border", lambda c: figures.fig_reach_envelope(c.robot_data)),
+    "fig-envelope": Figure(f"Reach envelope around the {BORDER_CM:g} cm border", lambda c: figures.fig_reach_envelope(c.robot_data)),
     "fig-walk": Figure("Walking sequence (physics): the torso advancing during and after each step",
                        lambda c: figures.fig_walking_strip()),
     "fig-reach-setup": Figure("Exp. 1 set-up: reaching for balls at the second, third and fifth test distances",

@@ -1,17 +1,19 @@
 """The test distances' roles in the paper's design (§4.2): near, at the border, far.
 
-Pure facts and one rule, with no other import of the package: the config's defaults, the results
-file and the verdict rules all read them here.
+Pure facts (the design's numbers are the paper's, :mod:`replication.paper`) and one rule: the
+config's defaults, the results file and the verdict rules all read them here.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from .paper import BORDER_CM, TEST_DISTANCES_CM
+
 #: The paper's test design (§4.2): five distances around its robot's border, 21 cm "precisely at
 #: the border"; the nearer two reachable, the farther two "clearly outside".  A distance's role is
 #: the sign of its offset from the border distance (-8, -6, 0, +2, +5 cm in the paper).
-PAPER_DISTANCES_CM = (13.0, 15.0, 21.0, 23.0, 26.0)
-PAPER_BORDER_CM = 21.0
+PAPER_DISTANCES_CM = TEST_DISTANCES_CM
+PAPER_BORDER_CM = BORDER_CM
 DISTANCE_ROLES = ("near", "border", "far")
 #: The paper's "in all cases" at one distance (Exp. 2, walking enabled), read over seeds x trials:
 #: >= 95 % success.  The walking-enabled rule of the scorecard and the test trials' margins read it.

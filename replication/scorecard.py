@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .paper import CLAIMS, INPUT_RANGE_CM, INPUT_UNITS, TRAINING_STEPS  # noqa: F401 (CLAIMS: the claims' texts)
 from .roles import ALL_CASES_PERCENT, DISTANCE_ROLES, PAPER_BORDER_CM, distance_roles
 
 REPLICATED, PARTIAL, NOT, UNTESTABLE = "replicated", "partially", "not replicated", "untestable"
@@ -30,29 +31,15 @@ HIGH_RATE, LOW_RATE = 70.0, 30.0
 DECISION_LEVEL = 50.0
 # The paper's own input unit (62 units over 13-142 cm), for text that quotes the paper; the rules
 # use the run's unit (input_unit_cm), i.e. what the model can resolve.
-PAPER_UNIT_CM = (142.0 - 13.0) / 62
+PAPER_UNIT_CM = (INPUT_RANGE_CM[1] - INPUT_RANGE_CM[0]) / INPUT_UNITS
 # Shares of seeds for the border rule.
 MOST, HALF = 0.8, 0.5
 # Exp. 1 vs infants: largest absolute difference in reach rate at matched distances.
 MATCH_CLOSE, MATCH_LOOSE = 20.0, 35.0
 # Training length: the paper needs "approximately 50,000" steps; a seed that settles before half
 # of that did not need them.
-LENGTH_LOW = 25_000
+LENGTH_LOW = TRAINING_STEPS // 2
 SETTLED_BEFORE = 0.9  # a border that only "settles" in the last 10 % of training has not settled
-
-CLAIMS = {
-    "border": ("The border of reachable space emerges at about 21 cm", "§3, §4.2"),
-    "exp1_pattern": ("Exp. 1: the robot reaches for near balls (the paper's 13, 15 cm) but not far ones (23, 26 cm)",
-                     "§4.2-4.3, Fig. 4a"),
-    "exp1_infant_match": ("Exp. 1 closely matches 12-month-old non-walking infants", "§4.3, Fig. 4a"),
-    "exp2_became_reachable": ("Exp. 2 (walking blocked): the previously unreachable far distances "
-                              "(the paper's 23 and 26 cm) became reachable", "§4.4, Fig. 4b"),
-    "exp2_near_space_kept": ("Exp. 2 (walking blocked): near space stays reachable (no distance "
-                             "reached in Exp. 1 is given up)", "§4.4-5 (implied)"),
-    "exp2_walking_enabled": ("Walking enabled: the robot walked, reached and grasped in all cases, "
-                             "reaching error < 1 cm", "§4.4"),
-    "training_length": ("The reach network needs about 50,000 training steps", "§4"),
-}
 
 
 def _arr(x):

@@ -4,7 +4,7 @@ cannot see it).
 
 The layers, lowest first (a module may import its own layer and the layers below it, never above):
 
-0. foundation: the paper's facts and the config (``roles``, ``config``, ``overrides``) and the
+0. foundation: the paper's facts and the config (``paper``, ``roles``, ``config``, ``overrides``) and the
    utilities everything uses (``io``, ``settings``, ``rng``, ``cache``, ``formatting``);
 1. model: ``model/`` (Eqs. 1-5, the analytic and measured bodies, training);
 2. robot: ``robot/`` (the simulated NAO, its command outcomes and training data);
@@ -13,7 +13,7 @@ The layers, lowest first (a module may import its own layer and the layers below
    (the record the pipeline writes: it sits beside the pipeline, not above it, because the
    pipeline builds it) and ``infants/`` (the infant studies' analyses);
 5. verdicts and sensitivity: ``scorecard``, ``scorecard_rows`` (the scorecard assembled), ``sensitivity``,
-   ``robustness``, ``paper``;
+   ``robustness``;
 6. outputs: ``figures``, ``context``, ``reproduce``, ``outputs`` (the output folder: lock, leftovers,
    checksums, manifest), ``citation``, ``explorer``, ``pdf``;
 7. command line and book: ``__main__``, ``book``.
@@ -35,14 +35,14 @@ LAYERS = (
     ("foundation", ("replication", "replication.roles", "replication.config", "replication.overrides",
                     "replication.io", "replication.settings", "replication.rng", "replication.cache",
                     "replication.errors", "replication.lazy", "replication.strictjson",
-                    "replication.formatting")),
+                    "replication.formatting", "replication.paper")),
     ("model", ("replication.model",)),
     ("robot", ("replication.robot",)),
     ("protocol", ("replication.protocol", "replication.presentations")),
     ("experiments", ("replication.experiments", "replication.readings", "replication.results",
                      "replication.infants")),
     ("verdicts and sensitivity", ("replication.scorecard", "replication.scorecard_rows", "replication.sensitivity",
-                                  "replication.robustness", "replication.paper")),
+                                  "replication.robustness")),
     ("outputs", ("replication.figures", "replication.context", "replication.reproduce", "replication.outputs",
                  "replication.citation",
                  "replication.explorer", "replication.pdf", "replication.figcheck", "replication.summary")),

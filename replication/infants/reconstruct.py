@@ -23,6 +23,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from ..io import atomic_write_text, sha256_file
+from ..paper import INFANTS_PER_GROUP
 from .data import DATA_DIR, RECONSTRUCTED_LABEL, reconstructed_path, unreachable_beyond_cm
 
 
@@ -40,7 +41,7 @@ class ReconstructionParams:
     boundary_cm: float = field(default_factory=unreachable_beyond_cm)
     distances_cm: tuple = (30.0, 37.0, 47.0, 60.0, 70.0)  # Study 1 design (Study 2 assumed equal)
     trials_per_distance: int = 3  # OPEN: unpublished
-    infants_per_group: int = 8  # paper §2
+    infants_per_group: int = INFANTS_PER_GROUP  # paper §2
     infant_sd: float = 0.8  # OPEN: between-infant SD of the log-odds
     p_lean: float = 0.5
     study1: dict = field(default_factory=lambda: {
