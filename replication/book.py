@@ -333,7 +333,8 @@ def landing_verdicts(ctx):
     border and at the printed numbers, and its robustness over the design."""
     import pandas as pd
 
-    from .scorecard import CLAIMS, robot_rows
+    from .paper import CLAIMS
+    from .scorecard import robot_rows
     from .summary import finding
 
     anchor = ctx.cfg.protocol.distance_anchor
@@ -354,7 +355,7 @@ def landing_verdicts(ctx):
 
 def opening(ctx) -> str:
     """The landing page's first paragraph (Markdown), computed from this build's verdicts."""
-    from .scorecard import CLAIMS
+    from .paper import CLAIMS
     from .summary import opening as _opening
 
     rows = ctx.scorecard_rows
