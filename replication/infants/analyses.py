@@ -11,9 +11,9 @@ import numpy as np
 
 from .data import RECONSTRUCTED_LABEL, claims, is_reconstructed, load_study
 
-#: Simulated datasets per power estimate and per size estimate: (full run, quick run).
-POWER_SIMS = (400, 150)
-NULL_SIZE_SIMS = (1000, 200)
+#: Simulated datasets per power estimate and per size estimate, in the full run and the quick run.
+POWER_SIMS, QUICK_POWER_SIMS = 400, 150
+NULL_SIZE_SIMS, QUICK_NULL_SIZE_SIMS = 1000, 200
 #: The seed of each simulation's Generator.
 POWER_SEEDS = {"curve": 8, "table": 9, "sample_size": 10}
 NULL_SIZE_SEED = 11
@@ -30,7 +30,7 @@ def power(quick: bool = False) -> dict:
     """Power of the primary tests (design sizes, swept assumptions) and a sample-size table."""
     from . import power as pw
 
-    n = POWER_SIMS[quick]
+    n = QUICK_POWER_SIMS if quick else POWER_SIMS
     return {"curve": pw.power_curve(np.random.default_rng(POWER_SEEDS["curve"]), n_sims=n),
             "table": pw.primary_power_table(np.random.default_rng(POWER_SEEDS["table"]), n_sims=n),
             "sample_size": pw.sample_size_table(np.random.default_rng(POWER_SEEDS["sample_size"]), n_sims=n),
@@ -41,7 +41,7 @@ def null_sizes(quick: bool = False) -> dict:
     """Each primary test's rejection rate on data with no effect (its size), by simulation."""
     from .operating import null_rejection_rates
 
-    n = NULL_SIZE_SIMS[quick]
+    n = QUICK_NULL_SIZE_SIMS if quick else NULL_SIZE_SIMS
     return {"n_sims": n, "rates": null_rejection_rates(np.random.default_rng(NULL_SIZE_SEED), n)}
 
 
