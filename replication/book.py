@@ -10,14 +10,15 @@ names for the pages and tests that use them).
 """
 from __future__ import annotations
 
-import dataclasses
 from functools import lru_cache
 from pathlib import Path
 
 from .config import ReplicationConfig
 from .report import format as _format, tables as _tables
 from .context import Context
-from .reproduce import FIGURES, figure_command, render_png
+from .formatting import value_text  # noqa: F401 (the one value formatter: the chapters call book.value_text)
+from .outputs import render_png
+from .reproduce import FIGURES, figure_command
 
 
 @lru_cache(maxsize=1)
@@ -203,24 +204,17 @@ def command(fig_id: str) -> str:
 
 
 def config_table(cfg: ReplicationConfig | None = None, sections=None):
-    """Every configuration field with its value and where the value comes from."""
+    """Every configuration field with its value and where the value comes from
+    (:func:`replication.overrides.config_rows`, the table ``python -m replication config show`` prints)."""
     import pandas as pd
 
-    cfg = cfg or ReplicationConfig()
-    rows = []
-    for sec in dataclasses.fields(cfg):
-        if sections and sec.name not in sections:
-            continue
-        sub = getattr(cfg, sec.name)
-        for f in dataclasses.fields(sub):
-            if f.name == "name":
-                continue
-            key = f"{sec.name}.{f.name}"
-            v = getattr(sub, f.name)
-            # booleans and None stay themselves: book.table shows them as yes/no and blank
-            rows.append({"field": key, "value": v if v is None or isinstance(v, bool) else str(v),
-                         "source": f.metadata.get("source", "")})
-    return pd.DataFrame(rows)
+    from .overrides import config_rows
+
+    # booleans and None stay themselves: book.table shows them as yes/no and blank
+    return pd.DataFrame([{"field": r["field"], "value": r["value"] if r["value"] is None
+                          or isinstance(r["value"], bool) else str(r["value"]), "source": r["source"]}
+                         for r in config_rows(cfg or ReplicationConfig())
+                         if not sections or r["field"].split(".")[0] in sections])
 
 
 def labelled(df, caption: str, precision: int = 3):

@@ -8,8 +8,6 @@ caption, unless the user points it at real data in the same schema: set the envi
 """
 from __future__ import annotations
 
-import csv
-import io
 import json
 import os
 from dataclasses import dataclass, field
@@ -18,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .checks import InfantDataError, choose_coder, cohen_kappa, file_signature, schema_rows  # noqa: F401 (re-exported)
+from . import csv_rules as rules
 
 DATA_DIR = Path(__file__).resolve().parent.parent.parent / "data" / "infants"
 RECONSTRUCTED_LABEL = "Reconstructed — not the authors' data"
@@ -39,6 +38,13 @@ def provenance_label(provenance: str) -> str:
 def claims_document() -> dict:
     """``data/infants/claims.json``: claims, the pre-registration of each effect claim, alpha."""
     return json.loads((DATA_DIR / "claims.json").read_text())
+
+
+def unreachable_beyond_cm() -> float:
+    """The infants' reach border (cm): beyond it a seated infant cannot touch the ball even leaning
+    (OPEN, ours: ``claims.json``'s ``unreachable_beyond_cm``) -- the one source of the claims' far
+    distances, the reconstruction's boundary and the border the figures draw and scale by."""
+    return float(claims_document()["unreachable_beyond_cm"])
 
 
 def claims() -> list[dict]:
@@ -107,7 +113,8 @@ def parse_csv(text: str, path: str, provenance: str | None = None, coder: str | 
     this function adds only what a Table Schema cannot say: the file's layout (comment block,
     separator), the rules across rows (design distances per study, Study 2's age group, groups
     constant per infant, contact implies a reach, a reason for each exclusion) and the
-    analysed/second coder split.  Rows are numbered as a spreadsheet shows them (line 1 = row 1).
+    analysed/second coder split.  Each rule is one function of :mod:`replication.infants.csv_rules`.  Rows are numbered as a
+    spreadsheet shows them (line 1 = row 1).
 
     ``coder``: the ``coder_id`` whose rows are analysed; the other coders' rows give inter-rater
     reliability only.  Default (:func:`choose_coder`): the schema's value when the column is
@@ -121,119 +128,23 @@ def parse_csv(text: str, path: str, provenance: str | None = None, coder: str | 
     if text.startswith("\ufeff"):
         text = text[1:]  # Excel's "CSV UTF-8" byte-order mark
     lines = text.splitlines()
-    header_comments = []
-    n_lead = 0
-    for ln in lines:  # comments only in a leading block; a later '#' is data
-        if ln.startswith("#"):
-            header_comments.append(ln[1:].strip())
-            n_lead += 1
-        else:
-            break
-    try:
-        header = next(csv.reader(io.StringIO("\n".join(lines[n_lead:n_lead + 1]))))
-    except StopIteration:
-        raise InfantDataError(f"{path}: the file has no header row; expected columns {required}") from None
-    header = [h.strip() for h in header]
-    hrow = n_lead + 1
-    if len(header) == 1 and (";" in header[0] or "\t" in header[0]):
-        sep = "semicolons" if ";" in header[0] else "tabs"
-        raise InfantDataError(f"{path}, row {hrow}: the header is separated by {sep}; the schema needs "
-                              "commas (save as 'CSV (comma delimited)')")
-    dup = sorted({h for h in header if header.count(h) > 1})
-    if dup:
-        raise InfantDataError(f"{path}, row {hrow}: duplicate column name(s) {dup}")
-    missing = [n for n in required if n not in header]
-    if missing:
-        raise InfantDataError(f"{path}, row {hrow} (the header): missing column(s) {missing}; the schema needs {required} "
-                              f"(data/infants/trials.schema.json)")
+    header_comments, header, hrow = rules.header_of(lines, path, required)
     extra = [h for h in header if h not in spec]
     design = design_distances_cm()
-    cols = {n: [] for n in names + extra}
-    second = []  # (key, reached, contact, leaned) of rows by another coder
-    attrs = {}
-    n_excluded = 0
-    parsed = []
     absent = {n: spec[n].get("x-default-when-absent") for n in names}
-    for r, v in schema_rows("\n".join(lines), header, hrow, ts, path):
-        where = f"{path}, row {r}"
-        study, dist = v["study"], float(v["distance_cm"])
-        if study == 2 and v["age_group"] != "12m":
-            raise InfantDataError(f"{where}, column 'age_group': Study 2 infants are 12-month-olds, got "
-                                  f"{v['age_group']!r}")
-        if dist not in design[study]:
-            raise InfantDataError(f"{where}, column 'distance_cm': distance {dist:g} cm is not in Study "
-                                  f"{study}'s design {sorted(design[study])} cm")
-        b = {col: int(v[col]) for col in ("reached", "contact", "leaned")}
-        if b["contact"] and not b["reached"]:
-            raise InfantDataError(f"{where}, column 'contact': contact = 1 with reached = 0 (contact "
-                                  "implies a reach)")
-        opt = {"communicated": -1 if v.get("communicated") is None else int(v["communicated"]),
-               "age_days": np.nan if v.get("age_days") is None else int(v["age_days"]),
-               "walking_experience_weeks": np.nan if v.get("walking_experience_weeks") is None
-               else float(v["walking_experience_weeks"])}
-        excluded = int(v["excluded"]) if v.get("excluded") is not None else int(absent["excluded"])
-        if excluded and not v.get("exclusion_reason"):
-            raise InfantDataError(f"{where}, column 'exclusion_reason': an excluded row needs a reason")
-        iid = v["infant_id"]
-        if iid != iid.strip() or not iid.isprintable() or iid.startswith("#"):
-            raise InfantDataError(f"{where}, column 'infant_id': {iid!r} holds invisible characters, edge "
-                                  "spaces or a leading '#' (a stray comment line?); fix or remove the row")
-        row_coder = v.get("coder_id") or absent["coder_id"]
-        key = (study, v["infant_id"], dist, int(v["trial_index"]), row_coder)
-        ident = (study, v["infant_id"])
-        a = (v["age_group"], v["walking_group"])
-        if ident in attrs and attrs[ident][0] != a:
-            raise InfantDataError(f"{where}, columns 'age_group'/'walking_group': infant {ident[1]} of "
-                                  f"Study {study} is {a} here but {attrs[ident][0]} at row {attrs[ident][1]}; "
-                                  "an infant's groups must be constant")
-        attrs.setdefault(ident, (a, r))
-        parsed.append((v, b, opt, excluded, row_coder, key, dist, study))
-    coders = list(dict.fromkeys(pc[4] for pc in parsed))
+    seen = {}  # (study, infant_id) -> (groups, first row): the groups-constant rule
+    trials = [rules.trial(r, v, path, design, absent, seen)
+              for r, v in schema_rows("\n".join(lines), header, hrow, ts, path)]
+    coders = list(dict.fromkeys(t.coder for t in trials))
     analysed = choose_coder(coders, coder, path, absent["coder_id"])
-    for v, b, opt, excluded, row_coder, key, dist, study in parsed:
-        if row_coder != analysed:
-            second.append((key[:4], b))
-            continue
-        if excluded:
-            n_excluded += 1
-            continue
-        for col in ("reached", "contact", "leaned"):
-            cols[col].append(b[col])
-        for col, val in opt.items():
-            cols[col].append(val)
-        cols["excluded"].append(0)
-        cols["exclusion_reason"].append("")
-        cols["coder_id"].append(row_coder)
-        cols["infant_id"].append(v["infant_id"])
-        cols["study"].append(study)
-        cols["age_group"].append(v["age_group"])
-        cols["walking_group"].append(v["walking_group"])
-        cols["distance_cm"].append(dist)
-        cols["trial_index"].append(int(v["trial_index"]))
-        for col in extra:
-            cols[col].append("" if v[col] is None else v[col])
+    cols, second, n_excluded = rules.analysed_columns(trials, analysed, names, extra)
     if not cols["infant_id"]:
         raise InfantDataError(f"{path}: no data rows (after {n_excluded} excluded)")
     if provenance is None:
         provenance = next((h for h in header_comments if is_reconstructed(h)),
                           f"User-supplied data: {path}")
-    notes = []
-    if len(coders) > 1 or coder is not None:
-        notes.append(f"analysed coder: {analysed!r} (of {coders}; choose with --coder)")
-    if n_excluded:
-        notes.append(f"{n_excluded} excluded row(s) left out (column 'excluded')")
-    if extra:
-        notes.append(f"extra column(s) kept, not analysed: {extra}")
-    reliability = None
-    if second:
-        primary = {(st, i, d, t): (rr, cc, ll) for st, i, d, t, rr, cc, ll in zip(
-            cols["study"], cols["infant_id"], cols["distance_cm"], cols["trial_index"],
-            cols["reached"], cols["contact"], cols["leaned"])}
-        pairs = [(primary[k], (b2["reached"], b2["contact"], b2["leaned"])) for k, b2 in second if k in primary]
-        reliability = {"n_double_coded": len(pairs)}
-        for j, col in enumerate(("reached", "contact", "leaned")):
-            reliability[f"kappa_{col}"] = cohen_kappa([p[0][j] for p in pairs], [p[1][j] for p in pairs])
-        notes.append(f"{len(second)} second-coder row(s) used for inter-rater reliability only")
+    notes = rules.loader_notes(coders, coder, analysed, n_excluded, extra, second)
+    reliability = rules.reliability(cols, second) if second else None
     arrays = {k: np.asarray(vv) for k, vv in cols.items()}
     return InfantData(arrays, provenance, Path(path), notes, reliability, analysed, coders, n_excluded)
 

@@ -1,6 +1,8 @@
 """Table builders several chapters' report functions share."""
 from __future__ import annotations
 
+from ..formatting import value_text
+
 
 def per_distance_table(results: dict, condition: str, key: str = "reach_percent"):
     """Per test distance: the condition's mean and 95 % interval (``results[condition][key]``)."""
@@ -31,17 +33,10 @@ def scorecard_frame(rows):
 
     from ..summary import finding
 
-    def fmt(v):
-        if isinstance(v, float):
-            return f"{v:,.4g}" if abs(v) < 1000 else f"{v:,.0f}"
-        if isinstance(v, (list, tuple)):
-            return "—" if all(x is None for x in v) else "–".join(fmt(x) for x in v)
-        return "" if v is None else str(v)
-
     df = pd.DataFrame([{"claim": r["claim"], "paper": r["source"],
                         "reproduced": "—" if r["verdict"] == "untestable" else finding(r),
                         # the training-length sentence states its own interval
-                        "95 % interval": fmt(r["ci95"]) if r.get("ci95") is not None
+                        "95 % interval": value_text(r["ci95"]) if r.get("ci95") is not None
                         and r["id"] != "training_length" else "",
                         "verdict": r["verdict"],
                         "rule": r["rule"]} for r in rows])
@@ -95,7 +90,8 @@ def landing_verdicts(ctx):
     border and at the printed numbers, and its robustness over the design."""
     import pandas as pd
 
-    from ..scorecard import CLAIMS, robot_rows
+    from ..paper import CLAIMS
+    from ..scorecard import robot_rows
     from ..summary import finding
 
     anchor = ctx.cfg.protocol.distance_anchor
@@ -116,7 +112,7 @@ def landing_verdicts(ctx):
 
 def opening(ctx) -> str:
     """The landing page's first paragraph (Markdown), computed from this build's verdicts."""
-    from ..scorecard import CLAIMS
+    from ..paper import CLAIMS
     from ..summary import opening as _opening
 
     rows = ctx.scorecard_rows
