@@ -11,6 +11,9 @@ size benchmark and the verdict operating characteristics (:mod:`.operating`) run
 a lab's file runs.  Verdicts are ``replicated``, ``not replicated``, ``inconclusive``, or
 ``untestable`` (with a reason).  On reconstructed data the verdicts illustrate the pipeline and
 are labelled so.
+
+The module runs over 300 lines because it holds one function per pre-declared claim, beside the
+study's size guard (infants and outcome patterns) those functions share.
 """
 from __future__ import annotations
 
