@@ -1,6 +1,6 @@
 """Small-sample inference on per-infant summaries (the infant is the unit of analysis).
 
-(Over 300 lines: each test keeps its exact, Monte-Carlo and by-pattern paths side by side, so that
+(This module runs over 300 lines: each test keeps its exact, Monte-Carlo and by-pattern paths side by side, so that
 the three can be read against each other.)
 
 With 8-24 infants, large-sample tests mislead (robust-SE GEE rejected 8.7 % at nominal 5 % in
