@@ -47,7 +47,15 @@ def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir
                         progress: bool = False) -> dict:
     """Simulate each test presentation once: ball placed, camera estimate, reach for the ball.
 
-    The ball stands sideways at :func:`presentation_offsets` (one uniform per presentation).
+    The ball stands sideways at :func:`presentation_offsets` (one uniform per presentation).  The
+    camera estimate is :func:`~replication.robot.training_data.measure_presentations`' (the camera
+    of the robot trials the training estimates come from: one body for the estimates).  The reach
+    for the ball -- Experiment 1's "reach succeeds" -- is the reaching skill aimed at the ball's own
+    centre by the robot the networks are trained on, the free NAO standing on its feet: the
+    command (0 steps, ``d`` cm ahead, at the ball's offset) executed fresh in PyBullet as the
+    walking-enabled test executes its commands (:func:`execute_presentations`), not the bolted
+    robot's kinematic reach (whose palm differs by up to ~0.02 cm, near the border the width of the
+    success margin; ``fixed_base_hand_error_cm`` keeps it for comparison).
     Only the raw measurements are cached; ``success`` is derived after loading from the current
     ``protocol.success_tolerance_cm``.
     """
@@ -59,10 +67,18 @@ def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir
         return measure_presentations(d.tolist(), lateral.tolist(), progress)
 
     raw = cached_json("presentations", [d.tolist(), lateral.tolist()], compute, cache_dir)
-    out = {k: np.array(v) for k, v in raw.items()}
-    out.update(true_cm=np.broadcast_to(d[:, None], (len(d), T)).copy(), lateral_cm=lateral,
-               success=out["hand_error_cm"] < cfg.protocol.success_tolerance_cm, source="simulated NAO")
-    return out
+    dd = np.broadcast_to(d[:, None], (len(d), T)).copy()
+    ex = execute_presentations(cfg, np.zeros((len(d), T), np.int64), dd, lateral, cache_dir, progress)
+    err = hand_error_cm(ex["palm_cm"], dd, ex["below_cm"], lateral)
+    return {"estimate_cm": np.array(raw["estimate_cm"], float), "hand_error_cm": err,
+            "palm_ahead_cm": ex["palm_cm"][..., 0], "fixed_base_hand_error_cm": np.array(raw["hand_error_cm"], float),
+            "true_cm": dd, "lateral_cm": lateral, "success": err < cfg.protocol.success_tolerance_cm,
+            "source": PRESENTATIONS_SOURCE}
+
+
+#: What produced the simulated test presentations (``results.json`` ``presentations.source``).
+PRESENTATIONS_SOURCE = ("simulated NAO: camera estimate from the robot trials' stance; the reach for the "
+                        "ball by the free robot standing (the training body), executed in PyBullet")
 
 
 #: Executed and predicted walking-enabled success must agree within this many percentage points

@@ -263,10 +263,13 @@ def hand_error_sources_sentence(results: dict) -> str:
     while with walking enabled the reach network chooses the target from its grid of reach
     commands (``reach.action_bin`` apart), one command per input unit, so a ball inside the arm is
     reached at that command's distance.  Names the distances the robot does not walk at (mean
-    steps chosen 0) where the arm reaches the ball itself (Exp. 1 error below 0.005 cm) but the
-    chosen command misses it, and how far the executed palm ends from the command's target."""
+    steps chosen 0) where the arm reaches the ball itself (every Exp. 1 reach for it succeeds:
+    ``presentations.success_reaching_for_ball_percent`` 100) but the chosen command misses it by
+    more (Exp. 2's error at least 0.005 cm above Exp. 1's), and how far the executed palm ends from
+    the command's target."""
     d = [float(x) for x in results["distances_cm"]]
     exp1 = [float(sum(row) / len(row)) for row in results["presentations"]["hand_error_cm_reaching_for_ball"]]
+    exp1_ok = [float(p) == 100.0 for p in results["presentations"]["success_reaching_for_ball_percent"]]
     w = results["exp2_walking_enabled"]
     target = [float(t) for t in w["reach_target_cm"]["mean"]]
     err2 = [float(e) for e in w["reach_error_cm"]["mean"]]
@@ -278,8 +281,8 @@ def hand_error_sources_sentence(results: dict) -> str:
             "network decides only whether to reach); with walking enabled the reach network also "
             f"chooses where to reach, from reach commands {float(cfg['reach']['action_bin']):g} cm "
             f"apart, one command for all balls whose estimates share an input unit ({unit:.2f} cm wide)")
-    rows = [(x, e1, t, e2) for x, e1, t, e2, n in zip(d, exp1, target, err2, steps)
-            if n == 0.0 and e1 < 0.005 and e2 >= 0.005]
+    rows = [(x, e1, t, e2) for x, e1, t, e2, n, ok in zip(d, exp1, target, err2, steps, exp1_ok)
+            if n == 0.0 and ok and e2 >= e1 + 0.005]
     if not rows:
         return base + "."
     one = len(rows) == 1

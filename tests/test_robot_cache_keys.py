@@ -118,6 +118,10 @@ def test_the_settings_a_measurement_reads_are_its_key_parts(cache_dir, monkeypat
     from replication import presentations
 
     monkeypatch.setattr(presentations, "measure_presentations", fake_presentations)
+    # the reach for the ball (the standing robot's command, cached per command on its own)
+    monkeypatch.setattr(presentations, "command_palms", lambda step, cmds, progress=False: [
+        {"palm_rel_initial_shoulder_cm": [t, y, -3.0], "advance_cm": 0.0, "fell": False,
+         "ball_below_shoulder_cm": 3.0} for _n, t, y in cmds])
     cfg = override(ReplicationConfig(), **{"protocol.distances_cm": (22.5, 30.0), "protocol.trials_per_distance": 2})
     trained_only = override(cfg, **{"protocol.success_tolerance_cm": 0.5})  # not read by the measurement
     for c, jitter in ((cfg, 1.0), (trained_only, 1.0), (cfg, 0.5),
