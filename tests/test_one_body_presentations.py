@@ -76,3 +76,18 @@ def test_the_training_body_predicts_the_reach_for_the_ball(cache_dir):
     assert np.all(pres["success"][0]) and np.any(np.abs(pres["hand_error_cm"][1] - TOL) < 0.05)  # the knife edge
     # and the fixed-base reach it replaced is a different body, by more than the agreement allows
     assert np.max(np.abs(pres["fixed_base_hand_error_cm"] - predicted)) > 0.005
+
+
+@pytest.mark.parametrize("reach_for_ball_percent", [0.0, 100.0])
+def test_no_verdict_reads_the_reach_for_the_ball(reach_for_ball_percent):
+    """The Exp. 1 and walking-blocked verdicts read the networks' reach decisions, the walking-
+    enabled one the executed commands (on the training body's robot, checked against its table in
+    test_agreement); none reads the presentations' reach for the ball (the one outcome the bolted
+    robot gave before): the verdicts are the same whatever it says, and without it."""
+    from replication import scorecard as sc
+    from test_scorecard import _res
+
+    base = _res()
+    with_pres = {**base, "presentations": {"success_reaching_for_ball_percent": [reach_for_ball_percent] * 5,
+                                           "hand_error_cm_reaching_for_ball": [[5.0 - reach_for_ball_percent / 25]] * 5}}
+    assert sc.verdicts(with_pres) == sc.verdicts(base)
