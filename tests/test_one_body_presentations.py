@@ -91,3 +91,17 @@ def test_no_verdict_reads_the_reach_for_the_ball(reach_for_ball_percent):
     with_pres = {**base, "presentations": {"success_reaching_for_ball_percent": [reach_for_ball_percent] * 5,
                                            "hand_error_cm_reaching_for_ball": [[5.0 - reach_for_ball_percent / 25]] * 5}}
     assert sc.verdicts(with_pres) == sc.verdicts(base)
+
+
+@pytest.mark.slow
+def test_training_and_test_estimates_come_from_one_camera():
+    """The networks train on the robot trials' camera estimates and are tested on the
+    presentations': for the same ball (distance and offset) the two are the same measurement (the
+    bolted robot's camera in both; the free robot, settled on its feet, estimates the same balls
+    0.001-0.008 cm nearer, so a change that moved only one of them would show here)."""
+    cfg = trials.RobotDataConfig(n_trials=8, distance_low_cm=14.0, distance_high_cm=40.0, border_probe_cm=(22.0,),
+                                 walk_probe_steps=0)
+    data = trials.collect(cfg, np.random.default_rng(3))
+    t = data["trials"]
+    pres = trials.measure_presentations(t["true_cm"], [[y] for y in t["lateral_cm"]])
+    np.testing.assert_allclose(np.array(pres["estimate_cm"])[:, 0], t["estimate_cm"], rtol=0, atol=1e-9)
