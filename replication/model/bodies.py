@@ -155,7 +155,7 @@ class MeasuredBody:
         if len(lat) == 1 and lat[0] != 0.0:
             raise ValueError(f"MeasuredBody with a single lateral offset needs it at 0, got {lat[0]:g} cm")
         grid = np.arange(0.0, self.targets_cm[-1] + self.advance_cm[-1] + 10.0, self._GRID_CM)
-        best = np.stack([np.stack([_hand_error(palm[n, :, l][:, None, :], grid[None, :], y, self.below_cm).min(axis=0)
+        best = np.stack([np.stack([palm_to_ball_cm(palm[n, :, l][:, None, :], grid[None, :], y, self.below_cm).min(axis=0)
                                    for l, y in enumerate(lat)]) for n in range(len(self.advance_cm))])
         object.__setattr__(self, "_best", best)
 
@@ -255,7 +255,7 @@ class MeasuredBody:
     def reach_error(self, target, d, u=None, n_steps=0, lateral_cm=0.0):
         """Hand error (cm) of reach command ``target`` for a ball ``d`` cm ahead, ``lateral_cm`` to
         the side, after ``n_steps`` steps (deterministic: ``u`` is not used)."""
-        return _hand_error(self.palm(target, n_steps, lateral_cm), d, lateral_cm, self.below_cm)
+        return palm_to_ball_cm(self.palm(target, n_steps, lateral_cm), d, lateral_cm, self.below_cm)
 
     def commands_match(self, reach_actions_cm) -> bool:
         """True if the measured targets are exactly these reach actions (fast path in training)."""
@@ -265,7 +265,7 @@ class MeasuredBody:
     def reach_error_at(self, action_index, d, steps_index, lateral_cm=0.0):
         """:meth:`reach_error` for measured commands given by index (no interpolation between
         commands, no checks: the training loop's hot path, used only when :meth:`commands_match`)."""
-        return _hand_error(self._palm_rows(steps_index, action_index, lateral_cm), d, lateral_cm,
+        return palm_to_ball_cm(self._palm_rows(steps_index, action_index, lateral_cm), d, lateral_cm,
                            self.below_cm)
 
     def best_error(self, d, n_steps=0, lateral_cm=0.0):
@@ -301,8 +301,9 @@ def offsets_on_grid(grid_cm, u) -> np.ndarray:
     return g[np.minimum((np.asarray(u, float) * len(g)).astype(np.int64), len(g) - 1)]
 
 
-def _hand_error(palm, d, lateral_cm, below_cm):
-    """``|palm - (d, y, -below)|``: palm points (..., 3) to balls ``d`` cm ahead, ``lateral_cm`` aside."""
+def palm_to_ball_cm(palm, d, lateral_cm, below_cm):
+    """``|palm - (d, y, -below)|``: palm points (..., 3) to balls ``d`` cm ahead, ``lateral_cm`` aside
+    (the one palm-to-ball distance: the robot's measurements use it too)."""
     palm = np.asarray(palm, float)
     d = np.asarray(d, float)
     y = np.asarray(lateral_cm, float)

@@ -279,7 +279,7 @@ def run_rows(r_lo, r_hi, c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
                 p = arm if arm < tgt else tgt  # np.minimum(target, arm)
                 p = p + noise[r, c]
                 err_cm = abs(p - (dd - wcm))
-            else:  # |palm(n, k, y) - (d, y, -below)|, the palm interpolated in y (bodies._hand_error)
+            else:  # |palm(n, k, y) - (d, y, -below)|, the palm interpolated in y (bodies.palm_to_ball_cm)
                 if nlat == 1:
                     p0 = palm[b, widx, k, 0, 0]
                     p1 = palm[b, widx, k, 0, 1]

@@ -12,8 +12,9 @@ an idealised outcome:
 standing), walks, measures the advance, and then, from the walked pose, executes every reach
 command at every sideways offset of a lateral grid and records the palm point in the frame of the
 shoulder *before* walking (where the ball was placed).  The hand error for a ball at any (distance,
-offset) is then geometry (palm to ball centre, the palm interpolated linearly between grid
-offsets).  That table is the training body (:class:`replication.model.bodies.MeasuredBody`).
+offset) is then geometry (palm to ball centre).  Training and test balls stand at the grid's
+offsets (:func:`replication.model.bodies.offsets_on_grid`), so no palm is ever interpolated
+between them.  That table is the training body (:class:`replication.model.bodies.MeasuredBody`).
 
 :func:`execute_commands` is the walking-enabled test as executed: the (steps, target, offset)
 commands the networks chose for the test presentations, each walked and reached in PyBullet at the
@@ -24,15 +25,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..model.bodies import palm_to_ball_cm
 from .sim import BALL_BELOW_SHOULDER, World
 
 
-#: Points of the walk-then-reach table's lateral grid (a numerical choice, not the paper's).
-#: ``benchmarks/check_lateral_grid.py`` measured it against a grid twice as fine (palms executed
-#: at the midpoints, +-0.5 cm): 3 points interpolate the palm to within 0.017 cm for every reach
-#: target up to 5 cm past the arm after 0-3 steps (2 points: 0.045 cm, too coarse beside margins
-#: of ~0.02 cm); beyond that the stretched arm's pose is erratic from one 1-cm target to the next
-#: even on the shoulder line (palm jumps of up to ~8 cm), where no grid interpolates (up to 4 cm).
+#: Points of the walk-then-reach table's lateral grid (a numerical choice, not the paper's): the
+#: sideways offsets a jittered ball can stand at (-1, 0 and 1 cm for the default 1 cm jitter).
+#: Balls stand at these offsets rather than between them because no interpolation is accurate
+#: enough at the border, where success turns on thousandths of a centimetre
+#: (``benchmarks/check_border_interpolation.py``: 3 interpolated points missed the executed hand
+#: error by +0.004 cm on average); 2 points would put no ball on the shoulder line.
 LATERAL_GRID_POINTS = 3
 
 
@@ -244,8 +246,6 @@ def command_palms(step_length_cm: float, commands, progress: bool = False) -> li
 
 def hand_error_cm(palm_cm: np.ndarray, ball_cm, below_cm: float, lateral_cm=0.0) -> np.ndarray:
     """Distance (cm) from palm points (..., 3) to balls ``ball_cm`` ahead of and ``lateral_cm``
-    sideways of the shoulder, ``below_cm`` below it (...)."""
-    palm = np.asarray(palm_cm, float)
-    d = np.asarray(ball_cm, float)
-    y = np.asarray(lateral_cm, float)
-    return np.sqrt((palm[..., 0] - d) ** 2 + (palm[..., 1] - y) ** 2 + (palm[..., 2] + below_cm) ** 2)
+    sideways of the shoulder, ``below_cm`` below it (...): the training body's own geometry
+    (:func:`replication.model.bodies.palm_to_ball_cm`), so table and execution are judged alike."""
+    return palm_to_ball_cm(palm_cm, ball_cm, lateral_cm, below_cm)
