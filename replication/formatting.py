@@ -16,18 +16,22 @@ def significant(x: float) -> str:
 
 
 def value_text(value, number: str | Callable[[float], str] | None = None, *, none: str = "—",
-               pair: str = ": ", sep: str = "; ", interval: str = "–") -> str:
+               pair: str = ": ", sep: str = "; ", interval: str = "–", brackets: tuple[str, str] = ("", ""),
+               missing_end: str = "") -> str:
     """``value`` as text.
 
     * ``None`` (and a list or tuple of only ``None``): ``none``;
     * a number: ``number``, a format spec (``".1f"``) or a function (e.g. :func:`replication.book.p_text`);
       by default a float by :func:`significant` and an integer as written;
-    * a list or tuple (an interval): its items joined by ``interval``, a missing end left empty;
+    * a list or tuple (an interval): its items joined by ``interval`` inside ``brackets``, a missing
+      end written ``missing_end`` (empty by default);
     * a dict (e.g. one value per group): ``key{pair}value`` items joined by ``sep``;
     * a boolean: yes/no; anything else: ``str(value)``.
     """
+    opts = dict(pair=pair, sep=sep, interval=interval, brackets=brackets, missing_end=missing_end)
+
     def inner(v, missing):
-        return _one(v, number, missing, pair, sep, interval)
+        return _one(v, number, missing, opts)
 
     if value is None:
         return none
@@ -36,13 +40,13 @@ def value_text(value, number: str | Callable[[float], str] | None = None, *, non
     if isinstance(value, (list, tuple)):
         if all(x is None for x in value):
             return none
-        return interval.join(inner(x, "") for x in value)
-    return _one(value, number, none, pair, sep, interval)
+        return brackets[0] + interval.join(inner(x, missing_end) for x in value) + brackets[1]
+    return _one(value, number, none, opts)
 
 
-def _one(v, number, none, pair, sep, interval) -> str:
+def _one(v, number, none, opts) -> str:
     if v is None or isinstance(v, (dict, list, tuple)):
-        return value_text(v, number, none=none, pair=pair, sep=sep, interval=interval)
+        return value_text(v, number, none=none, **opts)
     if type(v).__name__ in ("bool", "bool_"):
         return "yes" if v else "no"
     if isinstance(v, Real):

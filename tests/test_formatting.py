@@ -26,3 +26,16 @@ def test_missing_values_intervals_and_dicts():
 def test_booleans_and_text():
     assert value_text(True) == "yes" and value_text(np.bool_(False)) == "no"
     assert value_text("untestable") == "untestable"
+
+
+def test_the_infant_tables_bracketed_form_is_the_one_formatter_with_brackets():
+    """report.format.value_text (the infant claims' table) is formatting.value_text with brackets
+    and a dash for a missing end: the forms the statistics page has always shown."""
+    from replication.report.format import value_text as infant_cell
+
+    assert infant_cell([60.71, 83.73]) == "[60.7, 83.7]"
+    assert infant_cell([None, 1.5]) == "[—, 1.5]"
+    assert infant_cell({"far": [1.9, 18.8], "near": None}) == "far: [1.9, 18.8]; near: —"
+    assert infant_cell({"difference": 0.0002, "equivalence": 1.0}, pct=True) == "difference: < 0.001; equivalence: 1"
+    assert infant_cell({"9m": 8}) == "9m: 8.0"
+    assert value_text([1.0, None]) == "1–"  # the default form leaves a missing end empty

@@ -1,11 +1,10 @@
-"""The one value formatter of the book's pages and tables.
-
-(The package-wide formatter is planned for the outputs layer; until it lands, the chapters'
-report functions and :mod:`replication.book` share these.)
-"""
+"""Number formats of the book's pages and tables (the one value formatter of every table cell is
+:func:`replication.formatting.value_text`; :func:`value_text` here is its infant-analysis form)."""
 from __future__ import annotations
 
 import math
+
+from .. import formatting
 
 
 def number(x) -> str:
@@ -41,13 +40,9 @@ def g_list(values, sep: str = ", ", empty: str = "none") -> str:
 
 
 def value_text(v, pct: bool = False) -> str:
-    """An estimate, interval or p-value of the infant analyses as a table cell: numbers to one
-    decimal (p-values, ``pct``, by :func:`p_text`), dicts as "key: value; ...", lists bracketed,
-    a missing value "—"."""
-    if v is None:
-        return "—"
-    if isinstance(v, dict):
-        return "; ".join(f"{k}: {value_text(x, pct)}" for k, x in v.items())
-    if isinstance(v, list):
-        return "[" + ", ".join(value_text(x, pct) for x in v) + "]"
-    return p_text(v) if pct else f"{v:.1f}"
+    """An estimate, interval or p-value of the infant analyses as a table cell
+    (:func:`replication.formatting.value_text`): numbers to one decimal (p-values, ``pct``, by
+    :func:`p_text`), dicts as "key: value; ...", intervals bracketed "[low, high]", a missing
+    value "—"."""
+    return formatting.value_text(v, p_text if pct else ".1f", interval=", ", brackets=("[", "]"),
+                                 missing_end="—")
