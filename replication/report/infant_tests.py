@@ -27,7 +27,7 @@ def statistics(ctx) -> Page:
 
     import pandas as pd
 
-    from ..infants import claims_analysis, data, operating, stats
+    from ..infants import analyses, claims_analysis, data, operating, stats
 
     page = Page()
     f = page.facts
@@ -62,8 +62,10 @@ def statistics(ctx) -> Page:
     f["dist_p"] = "not computed" if not df_ or df_["p"] is None else p_text(df_["p"])
 
     rows = ctx.infant_analysis
+    texts = analyses.claim_texts()
     page.table("claims", pd.DataFrame([{
-        "claim": r["id"], "verdict": r["verdict"], "n": value_text(r.get("n") or None, pct=False).replace(".0", ""),
+        # the paper's words first; the id is the key in results and in the declarations below
+        "claim": f"{texts[r['id']][0]} ({r['id']})" if r["id"] in texts else r["id"], "verdict": r["verdict"], "n": value_text(r.get("n") or None, pct=False).replace(".0", ""),
         "estimate": value_text(r["estimate"]), "95 % CI": value_text(r["ci95"]),
         "p-values the verdict uses": value_text(r.get("p_values") or r["p"], pct=True),
         "notes": "; ".join([r["reason"]] if r.get("reason") else []) + "; ".join(r.get("exclusions") or []) or "—"}
