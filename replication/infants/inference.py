@@ -134,13 +134,7 @@ def studentized_permutation_test(a, b, rng: np.random.Generator, *, alternative:
         xs = x[s:s + chunk]
         s1b, s2b = xs @ M.T, (xs**2) @ M.T
         s1a, s2a = xs.sum(1, keepdims=True) - s1b, (xs**2).sum(1, keepdims=True) - s2b
-        mb, ma = s1b / k, s1a / (n - k)
-        vb = np.maximum(s2b - k * mb**2, 0) / (k - 1)
-        va = np.maximum(s2a - (n - k) * ma**2, 0) / (n - k - 1)
-        d = mb - ma
-        se = np.sqrt(va / (n - k) + vb / k)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(se <= 1e-9, np.where(d > 1e-9, np.inf, np.where(d < -1e-9, -np.inf, 0.0)), d / se)
+        t = patterns.welch_from_sums(s1b, s2b, s1a, s2a, n, k)
         o = obs[s:s + chunk, None]
         eps = np.where(np.isfinite(o), 1e-9 * np.maximum(1.0, np.abs(o)), 0.0)
         if alternative == "greater":

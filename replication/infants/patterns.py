@@ -76,6 +76,19 @@ def welch_from_moments(ma, va, na, mb, vb, nb):
 
 # --- relabellings ---------------------------------------------------------------------------------
 
+def welch_from_sums(s1b, s2b, s1a, s2a, n: int, k: int) -> np.ndarray:
+    """Welch's t of group b (``k`` infants) minus group a (the other ``n - k``) from each group's sum
+    and sum of squares, as every relabelling gives them (:func:`permutation_p` and
+    :func:`.inference.studentized_permutation_test`); a zero standard error gives +-inf or 0."""
+    mb, ma = s1b / k, s1a / (n - k)
+    vb = np.maximum(s2b - k * mb**2, 0) / (k - 1)
+    va = np.maximum(s2a - (n - k) * ma**2, 0) / (n - k - 1)
+    d = mb - ma
+    se = np.sqrt(va / (n - k) + vb / k)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(se <= 1e-9, np.where(d > 1e-9, np.inf, np.where(d < -1e-9, -np.inf, 0.0)), d / se)
+
+
 def permutation_p(a, b, obs, rng: np.random.Generator, n_resamples: int, alternative: str) -> float:
     """The Monte-Carlo p of :func:`.inference.studentized_permutation_test` for one data set, its
     relabellings drawn by pattern: ``n_resamples`` multivariate hypergeometric draws of how many
@@ -93,13 +106,7 @@ def permutation_p(a, b, obs, rng: np.random.Generator, n_resamples: int, alterna
         c = rng.multivariate_hypergeometric(mult, k, size=min(step, n_resamples - s)).astype(float)
         s1b, s2b = c @ vals, c @ vals**2
         s1a, s2a = s1 - s1b, s2 - s2b
-        mb, ma = s1b / k, s1a / (n - k)
-        vb = np.maximum(s2b - k * mb**2, 0) / (k - 1)
-        va = np.maximum(s2a - (n - k) * ma**2, 0) / (n - k - 1)
-        d = mb - ma
-        se = np.sqrt(va / (n - k) + vb / k)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(se <= 1e-9, np.where(d > 1e-9, np.inf, np.where(d < -1e-9, -np.inf, 0.0)), d / se)
+        t = welch_from_sums(s1b, s2b, s1a, s2a, n, k)
         if alternative == "greater":
             hits += int(np.sum(t >= obs - eps))
         elif alternative == "less":
