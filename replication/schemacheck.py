@@ -91,7 +91,8 @@ def compile_check(schema: dict) -> Callable[[Any], bool]:
     def ref(target: str) -> Callable[[Any], bool]:
         prefix = "#/$defs/"
         name = target[len(prefix):] if isinstance(target, str) and target.startswith(prefix) else None
-        if name is None or "/" in name or "~" in name or name not in defs:
+        # jsonschema percent-decodes a reference ("a%25" names "a%"): such names are not compiled
+        if name is None or "/" in name or "~" in name or "%" in name or name not in defs:
             raise Unsupported(f"$ref {target!r}: only #/$defs/NAME is compiled")
         if name not in compiled:
             compiled[name] = None  # recursion: resolved through the table at check time

@@ -119,7 +119,11 @@ def test_the_plain_type_predicates_are_jsonschemas():
                                     {"$ref": "http://example.org/s"}, {"$ref": "#/$defs/missing"},
                                     {"$schema": "http://json-schema.org/draft-07/schema#"},
                                     {"type": "decimal"}, {"properties": {"a": {"$id": "x", "type": "null"}}},
-                                    {"items": {"$defs": {"n": {}}}}])
+                                    {"items": {"$defs": {"n": {}}}},
+                                    # a percent-encoded name: jsonschema reads "a%25" as "a%", a literal
+                                    # reading would check {"x": "s"} against the wrong definition
+                                    {"$defs": {"a%25": {"type": "string"}, "a%": {"type": "integer"}},
+                                     "properties": {"x": {"$ref": "#/$defs/a%25"}}}])
 def test_a_keyword_it_does_not_reproduce_is_refused(schema):
     with pytest.raises(Unsupported):
         compile_check(schema)

@@ -24,7 +24,7 @@ from replication.experiments import RunSpec, walk_table
 walk_table(ReplicationConfig(), lateral_jitter_cm=RunSpec().presentation_jitter_cm)'
 export REPLICATION_ROBOT_CACHE_FROM="$cache"
 
-browser_cmd=(.venv/bin/python -m pytest -m "book or browser" -q)
+browser_cmd=(.venv/bin/python -m pytest -m "book or browser" -q -p no:cacheprovider)  # no .pytest_cache: the pytest run beside it writes there
 if [ "${TEST_SERIAL:-0}" = "1" ]; then
   echo "== 1/3 pytest (package, CLI, notebooks' contracts)"
   # The session's robot measurements go on to the book's cache, built next.
