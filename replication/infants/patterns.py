@@ -5,8 +5,10 @@ Above :data:`PATTERN_ABOVE` infants a test's relabellings and null simulations a
 :mod:`.inference` and :mod:`.calibrated` runs unchanged, so the project's own designs (the
 reconstruction's 24 infants, the operating characteristics' at most 32 a group) give the same
 numbers to the byte.  (Studies of 201-2,000 infants, analysed infant by infant before, now get
-other Monte-Carlo draws from the same distribution; above 2,000 they were refused.)  Both paths
-draw from the same distribution (checked in ``tests/test_infant_patterns.py``):
+other Monte-Carlo draws; above 2,000 they were refused.)  The relabellings have exactly the
+distribution of the infant-by-infant path; the null simulations have it up to the accuracy of the
+80-point quadrature below (the infant-by-infant path draws an exact normal Z per infant), which
+``tests/test_infant_patterns.py`` checks by comparing the two paths' tables and p-values:
 
 * **Relabellings** (:func:`permutation_p`): Welch's statistic depends on a relabelling only
   through how many infants of each distinct per-infant value land in group b.  For a uniformly
