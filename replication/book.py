@@ -5,8 +5,8 @@ Chapters hold narration only: each gets its facts and tables from its report fun
 (:mod:`replication.report`) and shows them with :func:`glue_page` and :func:`show`.  Tables are
 pandas DataFrames (rendered as HTML by MyST-NB); figures are glued under an id and placed with a
 numbered, captioned ``{glue:figure}`` directive whose caption names its CLI command.  The table
-builders and the value formatter live in :mod:`replication.report` (kept here under their old
-names for the pages and tests that use them).
+builders live in :mod:`replication.report`; every table cell's value is written by
+:func:`replication.formatting.value_text`.
 """
 from __future__ import annotations
 
@@ -16,7 +16,6 @@ from pathlib import Path
 from .config import ReplicationConfig
 from .report import format as _format, tables as _tables
 from .context import Context
-from .formatting import value_text  # noqa: F401 (the one value formatter: the chapters call book.value_text)
 from .outputs import render_png
 from .reproduce import FIGURES, figure_command
 
@@ -72,7 +71,7 @@ def cell(value, text: bool = True):
     return value
 
 
-#: The book's one value formatter (:mod:`replication.report.format`), under the names the chapters use.
+#: The number formats of :mod:`replication.report.format`, under the names the chapters use.
 at_most = _format.at_most
 _number = _format.number
 p_text = _format.p_text
@@ -232,12 +231,6 @@ def labelled(df, caption: str, precision: int = 3):
             .set_table_attributes('class="table dataframe"'))
 
 
-per_distance_table = _tables.per_distance_table
-
-
-fit_table = _tables.fit_table
-
-
 def scorecard_table(rows, caption: str | None = None):
     """Every scorecard row (:func:`replication.report.tables.scorecard_frame`), scrolling in its box."""
     return scroll_table(_tables.scorecard_frame(rows), caption)
@@ -252,18 +245,3 @@ def scroll_table(df, caption: str | None = None):
     return HTML(_table_html(df.reset_index(drop=True)))
 
 
-def open_choices_table():
-    """Every OPEN field with its plausible values and why (:mod:`replication.report.choices`)."""
-    from .report.choices import _open_choices_table
-
-    return _open_choices_table()
-
-
-design_table = _tables.design_table
-robustness_text = _tables.robustness_text
-robustness_table = _tables.robustness_table
-landing_verdicts = _tables.landing_verdicts
-opening = _tables.opening
-top_flippers = _tables.top_flippers
-SOURCE_NAMES, STUDY_NAMES = _tables.SOURCE_NAMES, _tables.STUDY_NAMES
-claims_table = _tables.claims_table

@@ -1,8 +1,9 @@
 """One value formatter for every table cell and output line that shows a computed value.
 
 :func:`value_text` writes a number, ``None``, an interval ``[low, high]`` or a dict of such values
-the same way wherever it is called: the book's tables (:func:`replication.book.scorecard_table`),
-the chapters (``book.value_text``) and the command line (``python -m replication infants analyse``).
+the same way wherever it is called: the book's tables (the scorecard's, and the infant claims' in
+its bracketed form, :func:`replication.report.format.value_text`) and the command line
+(``python -m replication infants analyse``).
 """
 from __future__ import annotations
 

@@ -2,6 +2,7 @@
 size, operating characteristics and interval coverage, and the secondary trial-level models."""
 from __future__ import annotations
 
+from .. import formatting
 from .page import Page
 from .format import p_text, value_text
 from .tables import fit_table
@@ -65,7 +66,7 @@ def statistics(ctx) -> Page:
     texts = analyses.claim_texts()
     page.table("claims", pd.DataFrame([{
         # the paper's words first; the id is the key in results and in the declarations below
-        "claim": f"{texts[r['id']][0]} ({r['id']})" if r["id"] in texts else r["id"], "verdict": r["verdict"], "n": value_text(r.get("n") or None, pct=False).replace(".0", ""),
+        "claim": f"{texts[r['id']][0]} ({r['id']})" if r["id"] in texts else r["id"], "verdict": r["verdict"], "n": formatting.value_text(r.get("n") or None),
         "estimate": value_text(r["estimate"]), "95 % CI": value_text(r["ci95"]),
         "p-values the verdict uses": value_text(r.get("p_values") or r["p"], pct=True),
         "notes": "; ".join([r["reason"]] if r.get("reason") else []) + "; ".join(r.get("exclusions") or []) or "—"}
