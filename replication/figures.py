@@ -326,11 +326,17 @@ def fig_reach_envelope(robot_data: dict):
     return fig
 
 
-def fig_walking_strip(n_steps: int = 2, frames: int | None = None):
+def _step_m(step_length_cm: float | None) -> float:
+    """A step length in metres (the walk controller's unit): the given one, else the config's default."""
+    return (ReplicationConfig().body.step_length_cm if step_length_cm is None else step_length_cm) / 100
+
+
+def fig_walking_strip(n_steps: int = 2, frames: int | None = None, step_length_cm: float | None = None):
     """Snapshots of the simulated gait (physics, free base) from one fixed side camera: the start,
     then during and after each step (``frames`` evenly spaced phases instead, if given). Each
     panel marks where the torso is (solid) and, once it has moved, where it started (dashed), and
-    says how far it has advanced."""
+    says how far it has advanced.  ``step_length_cm``: the run's ``body.step_length_cm`` (default:
+    the config's default)."""
     from .robot import walk as walk_mod
     from .robot.sim import World
 
@@ -353,7 +359,7 @@ def fig_walking_strip(n_steps: int = 2, frames: int | None = None):
     fig, axes = plt.subplots(1, len(at), figsize=(min(8.0, 1.6 * len(at)), 3.0))
     with World(fixed_base=False) as w:
         walk_mod.settle_standing(w)
-        walk_mod.walk(w, n_steps, ReplicationConfig().body.step_length_cm / 100, on_phase=snap)
+        walk_mod.walk(w, n_steps, _step_m(step_length_cm), on_phase=snap)
         snap(w, total)
     x0, px0 = shots[at[0]][1][0], shots[at[0]][2]
     for ax, k, name in zip(np.atleast_1d(axes), at, names):
@@ -583,11 +589,12 @@ def fig_sensitivity(table: SensitivityTable | dict):
     return fig
 
 
-def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None):
+def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None, step_length_cm: float | None = None):
     """The robot at the end of a reach for the ball, from the side.
 
     ``walk_steps``: if given (one per distance), the free-standing robot first walks that many
-    steps (Exp. 2, walking enabled), then reaches for the ball where it was presented.
+    steps of ``step_length_cm`` (the run's ``body.step_length_cm``; default: the config's default)
+    (Exp. 2, walking enabled), then reaches for the ball where it was presented.
     """
     from .robot import reach as reach_mod, walk as walk_mod
     from .robot.sim import World
@@ -603,7 +610,7 @@ def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None):
             w.place_ball(d / 100)
             title = f"{d} cm"
             if walk_steps is not None and walk_steps[i]:
-                wr = walk_mod.walk(w, walk_steps[i], ReplicationConfig().body.step_length_cm / 100)
+                wr = walk_mod.walk(w, walk_steps[i], _step_m(step_length_cm))
                 title += f", {walk_steps[i]} step{'s' if walk_steps[i] != 1 else ''} ({wr.advance_cm:.1f} cm)"
             ball = w.ball_point(d, shoulder=sh0)
             r = reach_mod.reach(w, ball)

@@ -52,7 +52,8 @@ def _fig_key(ctx):
 
 def _fig_walk_reach_setup(ctx):
     distances = ctx.setup_distances((2, 3, 4))
-    return figures.fig_reach_snapshots(distances, walk_steps=ctx.steps_needed_at(distances))
+    return figures.fig_reach_snapshots(distances, walk_steps=ctx.steps_needed_at(distances),
+                                       step_length_cm=ctx.cfg.body.step_length_cm)
 
 
 #: Every figure, by id, in the order ``reproduce`` writes them and ``list`` shows them.
@@ -75,7 +76,7 @@ FIGURES: dict[str, Figure] = {
                         lambda c: figures.fig_depth_error(c.robot_data)),
     "fig-envelope": Figure(f"Reach envelope around the {BORDER_CM:g} cm border", lambda c: figures.fig_reach_envelope(c.robot_data)),
     "fig-walk": Figure("Walking sequence (physics): the torso advancing during and after each step",
-                       lambda c: figures.fig_walking_strip()),
+                       lambda c: figures.fig_walking_strip(step_length_cm=c.cfg.body.step_length_cm)),
     "fig-reach-setup": Figure("Exp. 1 set-up: reaching for balls at the second, third and fifth test distances",
                               lambda c: figures.fig_reach_snapshots(c.setup_distances((1, 2, 4)))),
     "fig-walk-reach-setup": Figure("Exp. 2 set-up (scripted: the steps each distance needs), walking, then "
