@@ -35,10 +35,14 @@ def test_the_registry_of_non_config_choices_is_the_rest_of_the_table():
 
 
 class _Ctx:
-    """The part of a context the deviations table reads (config, test distances, camera trials)."""
+    """The part of a context the deviations table reads (config, run spec, test distances, camera
+    trials)."""
 
     def __init__(self, cfg, distances=(13.0, 15.0, 21.0, 23.0, 26.0)):
+        from replication.experiments import RunSpec
+
         self.cfg = cfg
+        self.spec = RunSpec()
         self.results = {"distances_cm": list(distances)}
         self.robot_data = {"trials": {"true_cm": [20.0, 40.0], "estimate_cm": [20.2, 40.4]}}
 
@@ -53,6 +57,14 @@ def test_the_deviations_table_reads_its_defaults_from_the_config():
     row = deviations.deviations_table(_Ctx(cfg)).set_index("choice").loc
     assert row["Hidden units H", "default here"] == "H = 50"
     assert "25,000 steps" in row["Exp. 2 start and length", "default here"]
+    ctx = _Ctx(ReplicationConfig())
+    assert deviations.deviations_table(ctx).set_index("choice").loc["Ball's sideways position", "default here"] \
+        .startswith("one of -1, 0, 1 cm, each equally likely")
+    import dataclasses
+
+    ctx.spec = dataclasses.replace(ctx.spec, presentation_jitter_cm=2.0)  # the row follows the run's jitter
+    assert deviations.deviations_table(ctx).set_index("choice").loc["Ball's sideways position", "default here"] \
+        .startswith("one of -2, 0, 2 cm")
 
 
 def test_barely_changes_below_the_cut_else_the_direction():

@@ -82,6 +82,16 @@ def _ball_heights_swept(ctx) -> str:
     return f"{min(margins.BALL_HEIGHTS_CM):g}-{max(margins.BALL_HEIGHTS_CM):g} cm swept for the reach border's margins"
 
 
+def _lateral(ctx) -> str:
+    """Where a jittered ball stands sideways: the lateral grid of the run's jitter
+    (:func:`replication.model.bodies.offsets_on_grid`), in training and at test."""
+    from ..robot.command_outcomes import lateral_grid
+
+    grid = lateral_grid(ctx.spec.presentation_jitter_cm)
+    return ("one of " + ", ".join(f"{y:g}" for y in grid) + " cm, each equally likely, in training "
+            "and at test (the run's seeded jitter)")
+
+
 CHOICES: tuple[Choice, ...] = (
     Choice("Eq. 3 (reward)", "printed max(0, (ρ − d)²) never clips; text: zero outside the radius",
            _key("reach.reward_reading"), "follows the text; as printed shown in Exp. 1 and swept",
@@ -98,6 +108,9 @@ CHOICES: tuple[Choice, ...] = (
     Choice("τ(t) at and after ν_τ", "τ reaches 0 (Eq. 2 undefined)", _floor,
            "keeps Eq. 2 defined; both nets end equally greedy; swept", "model, Exp. 2",
            ("reach.temperature_floor_fraction", "walk.temperature_floor_fraction")),
+    Choice("Ball's sideways position", "not said (the ball is placed ahead of the robot)", _lateral,
+           "one body: the palm table is measured at these offsets, so no palm is interpolated between "
+           "them (interpolation missed the executed error at the border)", "robot, Exp. 2"),
     Choice("Training body", "'real data collected with the use of our robot'",
            "every reach command (13-74 cm) executed after 0-3 steps in the simulator; palm measured",
            "train on what the test body does (one body)", "robot, Exp. 2"),
