@@ -232,7 +232,9 @@ def agreement_sentence(gap_pp: float, limit_pp: float) -> str:
     """How far the training body's predicted success is from the executed one, worded by value."""
     if gap_pp < 0.05:
         return (f"agrees with the executed success at every distance (the run requires them within "
-                f"{limit_pp:g} percentage points)")
+                f"{limit_pp:g} percentage points; balls stand at the table's measured offsets and "
+                f"commands are its own targets, so this checks that the table is what executing a "
+                f"command does, afresh, not how well an interpolation approximates it)")
     return (f"differs from the executed success by at most {gap_pp:.1f} percentage points (the run "
             f"requires at most {limit_pp:g})")
 
