@@ -17,6 +17,13 @@ FAST = override(ReplicationConfig(), **{"training.reach_steps": 1000, "training.
 
 
 @pytest.fixture(scope="module")
+def golden_dir():
+    from pathlib import Path
+
+    return Path(__file__).resolve().parent / "data" / "views_golden"
+
+
+@pytest.fixture(scope="module")
 def path(tmp_path_factory):
     """A real results file: the pipeline's, written and read back as the command line does."""
     res = run(FAST, RunSpec(seeds=(0, 1), body="analytic"), cache_dir=tmp_path_factory.mktemp("c"))
@@ -115,7 +122,29 @@ def test_the_design_view_reads_every_key_the_design_summary_writes():
         {"field": "a.b", "default": 1, "alternative": 2}  # an absent reason is not invented
 
 
-def test_the_readers_give_the_same_from_the_view_as_from_the_dictionary(path):
+def test_the_readers_give_what_the_dictionary_code_gave_before_the_view(golden_dir):
+    """The scorecard rows, the headline and the variant row of a results file, read through the
+    view, equal what the dictionary-reading code of commit d8f85ec (before ``views``) computed from
+    the same file (``tests/data/views_golden``: both files written then).  This can fail: a view
+    field read from the wrong key (a swapped interval, a wrong condition) changes a row."""
+    import json
+
+    from replication import scorecard, sensitivity
+
+    golden = json.loads((golden_dir / "golden.json").read_text())
+
+    def plain(o):
+        return json.loads(json.dumps(o, default=lambda x: x.tolist() if hasattr(x, "tolist") else str(x)))
+
+    view = views.load(golden_dir / "results.json")
+    assert plain(scorecard.scorecard(view)) == golden["scorecard"]
+    assert plain(sensitivity.headline(view)) == golden["headline"]
+    assert plain(sensitivity.variant_row(view)) == golden["variant_row"]
+
+
+def test_the_readers_accept_the_view_or_the_dictionary(path):
+    """Every reader takes a view or the results dictionary (it builds the view from the latter)
+    and gives the same: the two entry points stay interchangeable."""
     from replication import figures, scorecard, sensitivity
     from replication.reproduce import render_png
 
