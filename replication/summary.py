@@ -258,6 +258,14 @@ def agreement_check_sentence(agreement: Agreement | dict, distances_cm) -> str:
             f"{'that distance' if one else 'those distances'}")
 
 
+#: Exp. 2's hand error must exceed Exp. 1's by this much (cm) for a distance to be named: below
+#: it the two differ only by the executed palm's settling, not by the chosen command.
+HIGHER_ERROR_CM = 0.005
+#: The sentence gives how far the executed palm ends from its target to two decimals (cm), never
+#: less than this: "within 0.00 cm" would claim an exactness the settling does not have.
+SETTLE_FLOOR_CM = 0.01
+
+
 def hand_error_sources_sentence(results: dict) -> str:
     """Why Exp. 1 and Exp. 2 (walking enabled) report different hand errors for the same balls,
     worded from ``results``: Exp. 1's (``presentations.hand_error_cm_reaching_for_ball``) is the
@@ -267,13 +275,19 @@ def hand_error_sources_sentence(results: dict) -> str:
     reached at that command's distance.  Names the distances the robot does not walk at (mean
     steps chosen 0) where the arm reaches the ball itself (every Exp. 1 reach for it succeeds:
     ``presentations.success_reaching_for_ball_percent`` 100) but the chosen command misses it by
-    more (Exp. 2's error at least 0.005 cm above Exp. 1's), and how far the executed palm ends from
-    the command's target."""
+    more (Exp. 2's error at least :data:`HIGHER_ERROR_CM` above Exp. 1's) and every seed chose the
+    same target on average over its trials (the per-seed means are equal, so the sentence does not
+    word a mix of targets as one), and
+    how far the executed palm ends from the command's target (at least :data:`SETTLE_FLOOR_CM`, the
+    precision the sentence gives)."""
     d = [float(x) for x in results["distances_cm"]]
     exp1 = [float(sum(row) / len(row)) for row in results["presentations"]["hand_error_cm_reaching_for_ball"]]
     exp1_ok = [float(p) == 100.0 for p in results["presentations"]["success_reaching_for_ball_percent"]]
     w = results["exp2_walking_enabled"]
     target = [float(t) for t in w["reach_target_cm"]["mean"]]
+    per_seed = w["reach_target_cm"].get("per_seed")
+    one_target = ([True] * len(d) if per_seed is None else
+                  [max(col) - min(col) < 1e-9 for col in zip(*[[float(t) for t in row] for row in per_seed])])
     err2 = [float(e) for e in w["reach_error_cm"]["mean"]]
     steps = [float(n) for n in w["steps_chosen"]["mean"]]
     cfg = results["meta"]["config"]
@@ -283,8 +297,8 @@ def hand_error_sources_sentence(results: dict) -> str:
             "network decides only whether to reach); with walking enabled the reach network also "
             f"chooses where to reach, from reach commands {float(cfg['reach']['action_bin']):g} cm "
             f"apart, one command for all balls whose estimates share an input unit ({unit:.2f} cm wide)")
-    rows = [(x, e1, t, e2) for x, e1, t, e2, n, ok in zip(d, exp1, target, err2, steps, exp1_ok)
-            if n == 0.0 and ok and e2 >= e1 + 0.005]
+    rows = [(x, e1, t, e2) for x, e1, t, e2, n, ok, same in zip(d, exp1, target, err2, steps, exp1_ok, one_target)
+            if n == 0.0 and ok and same and e2 >= e1 + HIGHER_ERROR_CM]
     if not rows:
         return base + "."
     one = len(rows) == 1
@@ -294,7 +308,7 @@ def hand_error_sources_sentence(results: dict) -> str:
             f"the chosen target{' is' if one else 's are'} {_cm_list(r[2] for r in rows)} cm, "
             f"{_and(f'{abs(r[0] - r[2]):.2f}' for r in rows)} cm from the ball: hence the "
             f"{_and(f'{r[3]:.2f}' for r in rows)} cm hand error Experiment 2 reports there (the "
-            f"executed palm ends within {max(settle, 0.01):.2f} cm of its target).")
+            f"executed palm ends within {max(settle, SETTLE_FLOOR_CM):.2f} cm of its target).")
 
 
 def steps_sentence(distances, steps_correct_percent) -> str:

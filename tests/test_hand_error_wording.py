@@ -28,3 +28,19 @@ def test_without_such_a_ball_only_the_two_definitions_are_given():
     for err2, steps in (([0.0, 1.0], [0.0, 0.0]), ([0.024, 1.0], [0.0, 0.0]), ([0.83, 1.0], [1.0, 0.0])):
         s = summary.hand_error_sources_sentence(_results([0.02, 1.0], [14.84, 23.0], err2, steps))
         assert s.endswith("(2.08 cm wide).") and "At " not in s
+
+
+def test_two_such_balls_are_named_together():
+    r = _results([0.02, 0.01], [14.0, 22.0], [0.83, 0.85], [0.0, 0.0])
+    s = summary.hand_error_sources_sentence(r)
+    assert "At 14.84 and 22.84 cm" in s and "the chosen targets are 14 and 22 cm" in s
+    assert "0.84 and 0.84 cm from the ball" in s and "hence the 0.83 and 0.85 cm hand error" in s
+
+
+def test_a_ball_whose_seeds_chose_different_targets_is_not_worded_from_the_mean():
+    r = _results([0.02, 1.0], [14.5, 23.0], [0.83, 1.01], [0.0, 0.0])
+    r["exp2_walking_enabled"]["reach_target_cm"]["per_seed"] = [[14.0, 23.0], [15.0, 23.0]]
+    s = summary.hand_error_sources_sentence(r)
+    assert "At " not in s and s.endswith("(2.08 cm wide).")
+    r["exp2_walking_enabled"]["reach_target_cm"]["per_seed"] = [[14.5, 23.0], [14.5, 23.0]]
+    assert "the chosen target is 14.5 cm" in summary.hand_error_sources_sentence(r)
