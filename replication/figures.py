@@ -594,7 +594,8 @@ def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None, step_length_
 
     ``walk_steps``: if given (one per distance), the free-standing robot first walks that many
     steps of ``step_length_cm`` (the run's ``body.step_length_cm``; default: the config's default)
-    (Exp. 2, walking enabled), then reaches for the ball where it was presented.
+    (Exp. 2, walking enabled; 0 for Exp. 1, which stands), then reaches for the ball where it was
+    presented; if not given, the robot is bolted in place (fixed base).
     """
     from .robot import reach as reach_mod, walk as walk_mod
     from .robot.sim import World

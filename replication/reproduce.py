@@ -78,7 +78,8 @@ FIGURES: dict[str, Figure] = {
     "fig-walk": Figure("Walking sequence (physics): the torso advancing during and after each step",
                        lambda c: figures.fig_walking_strip(step_length_cm=c.cfg.body.step_length_cm)),
     "fig-reach-setup": Figure("Exp. 1 set-up: reaching for balls at the second, third and fifth test distances",
-                              lambda c: figures.fig_reach_snapshots(c.setup_distances((1, 2, 4)))),
+                              # the free robot standing (0 steps): the body Exp. 1 trains and tests on
+                              lambda c: figures.fig_reach_snapshots(c.setup_distances((1, 2, 4)), walk_steps=(0, 0, 0))),
     "fig-walk-reach-setup": Figure("Exp. 2 set-up (scripted: the steps each distance needs), walking, then "
                                    "reaching, at the border and the two far test distances", _fig_walk_reach_setup),
     "fig4a": Figure("Paper Fig. 4a (reproduced): Exp. 1 reach attempts per distance", _fig4a),
