@@ -346,6 +346,16 @@ def _no_nan(x):
     return x
 
 
+#: A border no seed learned (max-Q never crosses the threshold: short or quick training).
+NO_BORDER = "none learned"
+
+
+def _learned(mean) -> float | None:
+    """A mean learned border (cm), or None when the seeds learned none (null in the results file)."""
+    v = plain(mean)
+    return None if v is None or not np.isfinite(float(v)) else float(v)
+
+
 def borders(results: Results | dict, robot_data: dict, margins_row: dict, paper_border_cm: float,
             infant_boundary_cm: float) -> dict[str, dict]:
     """Every border figure the book shows, keyed by name, each with what it measures and where it
@@ -363,7 +373,7 @@ def borders(results: Results | dict, robot_data: dict, margins_row: dict, paper_
     e1, e2 = res.exp1, res.exp2_walking_blocked
     modal = _modal_border_unit(res)[0]  # as the scorecard shows it
     hi_range = res.meta.config["coding"]["high_cm"]  # a fragment may carry this key alone
-    e2_mean = float(plain(e2.border_true_cm.mean))  # no border (None): a TypeError, as before the view
+    e1_mean, e2_mean = _learned(e1.border_true_cm.mean), _learned(e2.border_true_cm.mean)
     body = res.meta.body
 
     def row(what, value, measures, source):
@@ -388,15 +398,15 @@ def borders(results: Results | dict, robot_data: dict, margins_row: dict, paper_
             "simulated NAO's walk-then-reach table, results.json meta.body.success_border_cm")
     out.update({
         "exp1_true": row("Exp. 1: learned border, true distance (mean of seeds)",
-                         round(float(plain(e1.border_true_cm.mean)), 2),
+                         NO_BORDER if e1_mean is None else round(e1_mean, 2),
                          "where max-Q crosses the threshold, interpolated", "model, results.json exp1.border_true_cm"),
         "exp1_resolution": row("Exp. 1: learned border at the model's resolution",
                                f"{modal[0]:.2f}–{modal[1]:.2f}" if modal else "—",
                                "the farthest input unit predicted reachable (its receptive field), the seeds' modal unit",
                                "model, exp1.border_at_resolution (the scorecard's rule)"),
-        "exp2_blocked": row("Exp. 2 (walking blocked): learned border", round(e2_mean, 2),
+        "exp2_blocked": row("Exp. 2 (walking blocked): learned border", NO_BORDER if e2_mean is None else round(e2_mean, 2),
                             "as for Exp. 1" + (f"; at the range's end ({hi_range:g} cm): everything is reachable"
-                                               if e2_mean >= 0.95 * hi_range else ""),
+                                               if e2_mean is not None and e2_mean >= 0.95 * hi_range else ""),
                             "model, exp2_walking_blocked.border_true_cm"),
         "infants": row("infants: assumed reachable border", f"{infant_boundary_cm:g}",
                        "the reconstruction's border for a seated infant (leaning allowed)",

@@ -306,6 +306,20 @@ def test_each_page_reads_its_border_by_name_and_the_two_success_borders_are_told
     assert b["arm_success"]["border"] != b["training_success"]["border"]
 
 
+def test_a_border_no_seed_learned_is_shown_as_none_learned_not_a_crash():
+    """Short or quick training may learn no border (null in the results file): the border figures
+    say so instead of raising (the chapters failed in quick mode)."""
+    from replication.scorecard import NO_BORDER, borders
+
+    res = {"exp1": {"border_true_cm": {"mean": None},
+                    "border_at_resolution": {"low_true_cm": [None], "high_true_cm": [None], "unit_index": [-1]}},
+           "exp2_walking_blocked": {"border_true_cm": {"mean": None}},
+           "meta": {"config": {"coding": {"high_cm": 142.0}}, "body": {"success_border_cm": 22.84}}}
+    b = borders(res, {"reach_border_cm": 21.9}, {"success_border_cm": 22.69}, 21.0, 42.0)
+    assert b["exp1_true"]["value (cm)"] == NO_BORDER and b["exp2_blocked"]["value (cm)"] == NO_BORDER
+    assert "everything is reachable" not in b["exp2_blocked"]["what it measures"]
+
+
 def test_the_sensitivity_summary_sentence_is_worded_by_value():
     from replication.sensitivity import border_range_sentence, summary_sentence
 
