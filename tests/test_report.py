@@ -119,7 +119,16 @@ CHAPTER_REPORTS = ("robot", "experiment1", "experiment2", "model", "statistics",
 @pytest.mark.slow
 def test_every_report_function_runs_on_a_small_run(robot_cache, monkeypatch):
     """Each chapter's report on a small full-length run (two seeds, a private cache): every fact is
-    a number or text, every table has a caption, every figure is in the registry."""
+    a number or text, every table has a caption, every figure is in the registry.
+
+    ``tools/test.sh`` skips it (``REPLICATION_REPORTS_RUN_BY_BOOK=1``): the strict book build it runs
+    calls every report function on the full run, and fails on an exception, an uncaptioned table
+    (``book.table``), a figure outside the registry (``book.glue_figure``) or a numpy scalar on a
+    page (the browser checks) -- the same assertions, at five minutes less of CI."""
+    import os
+
+    if os.environ.get("REPLICATION_REPORTS_RUN_BY_BOOK") == "1":
+        pytest.skip("the strict book build beside this run calls every report function on the full run")
     from replication.context import Context
     from replication.reproduce import FIGURES
 

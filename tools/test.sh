@@ -16,6 +16,9 @@ export PYTHONHASHSEED=0 MPLBACKEND=Agg
 start=$(date +%s)
 cache="${REPLICATION_CACHE:-$PWD/.cache}"
 pytest_cmd=(.venv/bin/python -m pytest -m "not browser and not book" -q --durations=12)
+# The book build below calls every chapter's report function on the full run; pytest's 2-seed rerun
+# of them (tests/test_report.py) would repeat that work (about 5 min): it is skipped here.
+export REPLICATION_REPORTS_RUN_BY_BOOK=1
 
 echo "== 0/3 the free robot's walk-then-reach table (read by pytest and the book)"
 REPLICATION_CACHE="$cache" .venv/bin/python -c '
