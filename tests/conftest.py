@@ -8,6 +8,20 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # the oracle module
 
 
+@pytest.fixture(scope="session")
+def tiny_run(tmp_path_factory):
+    """One short real pipeline run (2 seeds, the analytic body, 1,000-step training) for the tests
+    of the results file's schema, its compiled check and its typed view: trained once a session.
+    Tests get their own deep copy (fixture ``res`` in each module) and may change it."""
+    from replication.config import ReplicationConfig, override
+    from replication.experiments import RunSpec, run
+
+    tiny = override(ReplicationConfig(), **{"training.reach_steps": 1000, "training.exp2_steps": 1000,
+                                            "reach.temperature_decay_steps": 1000,
+                                            "walk.temperature_decay_steps": 500})
+    return run(tiny, RunSpec(seeds=(0, 1), body="analytic"), cache_dir=tmp_path_factory.mktemp("tiny-run"))
+
+
 @pytest.fixture
 def cache_dir(tmp_path, monkeypatch):
     """A private, empty cache so tests never reuse (or pollute) the book's cache."""

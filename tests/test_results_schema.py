@@ -11,17 +11,10 @@ import pytest
 
 import replication
 from replication import results
-from replication.config import ReplicationConfig, override
-from replication.experiments import RunSpec, run
-
-FAST = override(ReplicationConfig(), **{"training.reach_steps": 1000, "training.exp2_steps": 1000,
-                                        "reach.temperature_decay_steps": 1000,
-                                        "walk.temperature_decay_steps": 500})
-
 
 @pytest.fixture(scope="module")
-def res(tmp_path_factory):
-    return run(FAST, RunSpec(seeds=(0, 1), body="analytic"), cache_dir=tmp_path_factory.mktemp("c"))
+def res(tiny_run):
+    return copy.deepcopy(tiny_run)  # the session's short run (conftest), this module's own copy
 
 
 def test_results_validate_and_a_wrong_key_fails(res, tmp_path):

@@ -8,18 +8,11 @@ import numpy as np
 import pytest
 
 from replication import results
-from replication.config import ReplicationConfig, override
-from replication.experiments import RunSpec, run
 from replication.schemacheck import TYPES, Unsupported, _samples, compile_check
 
-FAST = override(ReplicationConfig(), **{"training.reach_steps": 1000, "training.exp2_steps": 1000,
-                                        "reach.temperature_decay_steps": 1000,
-                                        "walk.temperature_decay_steps": 500})
-
-
 @pytest.fixture(scope="module")
-def res(tmp_path_factory):
-    return run(FAST, RunSpec(seeds=(0, 1), body="analytic"), cache_dir=tmp_path_factory.mktemp("c"))
+def res(tiny_run):
+    return copy.deepcopy(tiny_run)  # the session's short run (conftest), this module's own copy
 
 
 def _jsonschema_ok(schema, doc) -> bool:

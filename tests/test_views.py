@@ -8,12 +8,7 @@ import numpy as np
 import pytest
 
 from replication import results, views
-from replication.config import ReplicationConfig, override
-from replication.experiments import RunSpec, run
 
-FAST = override(ReplicationConfig(), **{"training.reach_steps": 1000, "training.exp2_steps": 1000,
-                                        "reach.temperature_decay_steps": 1000,
-                                        "walk.temperature_decay_steps": 500})
 
 
 @pytest.fixture(scope="module")
@@ -24,11 +19,11 @@ def golden_dir():
 
 
 @pytest.fixture(scope="module")
-def path(tmp_path_factory):
-    """A real results file: the pipeline's, written and read back as the command line does."""
-    res = run(FAST, RunSpec(seeds=(0, 1), body="analytic"), cache_dir=tmp_path_factory.mktemp("c"))
+def path(tmp_path_factory, tiny_run):
+    """A real results file: the pipeline's (the session's short run), written and read back as the
+    command line does."""
     p = tmp_path_factory.mktemp("r") / "results.json"
-    p.write_text(json.dumps(res, indent=2, sort_keys=True, allow_nan=False))
+    p.write_text(json.dumps(tiny_run, indent=2, sort_keys=True, allow_nan=False))
     return p
 
 
