@@ -112,3 +112,33 @@ def test_both_bodies_provide_the_body_protocol_and_only_the_measured_one_the_ind
     for cls in (AnalyticBody, MeasuredBody):
         assert [m for m in members if not hasattr(cls, m)] == [], cls
     assert issubclass(MeasuredBody, IndexedBody) and not issubclass(AnalyticBody, IndexedBody)
+
+
+def test_steps_needed_on_the_lateral_grid_is_the_general_rule():
+    """The table lookup for balls at grid offsets (training balls and presentations) gives the
+    numbers of the general rule (interpolated best errors) it replaces; off the grid the general
+    rule answers."""
+    from replication.model.bodies import MeasuredBody, offsets_on_grid
+
+    rng = np.random.default_rng(5)
+    targets = np.arange(13.0, 75.0)
+    lat = np.array([-1.0, 0.0, 1.0])
+    palm = np.stack([np.stack([np.stack([np.minimum(targets, 22.0) + 4.0 * n + 0.01 * rng.standard_normal(62),
+                                         y + 0.05 * rng.standard_normal(62), -3 + 0.05 * rng.standard_normal(62)],
+                                        axis=1) for y in lat], axis=1) for n in range(4)])
+    true = np.linspace(13, 142, 40)
+    body = MeasuredBody(true, true * 1.02, targets, palm, 3.0, 4.0 * np.arange(4.0), lateral_cm=lat,
+                        lateral_jitter_cm=1.0)
+    d = rng.uniform(13, 142, (50, 200))
+    y = offsets_on_grid(lat, rng.random((50, 200)))
+    general = np.where(np.stack([body.best_error(d, n, y) < body.success_tolerance_cm for n in range(4)], -1).any(-1),
+                       np.stack([body.best_error(d, n, y) < body.success_tolerance_cm for n in range(4)], -1).argmax(-1),
+                       3)
+    got = steps_needed(d, body, y)
+    assert got.dtype == np.int64 and got.shape == d.shape
+    np.testing.assert_array_equal(got, general)
+    assert set(np.unique(got)) > {0}  # the test covers more than one step count
+    assert body.steps_needed_on_grid(d, y + 0.5 * (y < 1)) is None  # off the grid: the general rule
+    off = steps_needed(d, body, 0.3)
+    assert off.shape == d.shape
+    assert steps_needed(20.0, body).shape == ()  # a scalar distance gives a 0-d array, as before

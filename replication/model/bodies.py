@@ -19,6 +19,9 @@ noise).  :class:`MeasuredBody` answers from measurements of the simulated NAO
 (:mod:`replication.robot.command_outcomes`): the palm for every reach command the network can
 issue and the advance for every step count, so that training rewards what the simulated robot
 would get ("one body").
+
+The module is over 300 lines because both bodies answer the same questions here, with the
+validation of a measured table and the per-step lookups (best error, steps needed) kept beside it.
 """
 from __future__ import annotations
 
@@ -116,6 +119,7 @@ class MeasuredBody:
     lateral_cm: np.ndarray = None  # (L,) lateral offsets of the palm table's balls; None: (0.0,)
     lateral_jitter_cm: float = 0.0  # training balls stand up to this far left/right of the line
     _best: np.ndarray = field(default=None, repr=False)  # (n_steps, L, grid) best error on a grid
+    _needed: np.ndarray = field(default=None, repr=False)  # (L, grid) fewest steps to within tolerance
 
     _GRID_CM = 0.01
 
@@ -158,6 +162,23 @@ class MeasuredBody:
         best = np.stack([np.stack([palm_to_ball_cm(palm[n, :, l][:, None, :], grid[None, :], y, self.below_cm).min(axis=0)
                                    for l, y in enumerate(lat)]) for n in range(len(self.advance_cm))])
         object.__setattr__(self, "_best", best)
+        ok = best < self.success_tolerance_cm  # (n_steps, L, grid)
+        object.__setattr__(self, "_needed", np.where(ok.any(axis=0), ok.argmax(axis=0), self.n_steps_max).astype(np.int64))
+
+    def steps_needed_on_grid(self, d, lateral_cm):
+        """:func:`steps_needed` for balls standing at offsets of the lateral grid (every training
+        ball and test presentation does: :func:`offsets_on_grid`), as one lookup in a table of the
+        fewest steps per (offset, 0.01 cm distance); ``None`` if some offset is off the grid.
+
+        The same numbers as the general rule: at a grid offset its interpolation weights are
+        exactly 0 and 1, so the interpolated best error is the offset's own (tested)."""
+        y = np.asarray(lateral_cm, float)
+        lat = self.lateral_cm
+        col = np.minimum(np.searchsorted(lat, y), len(lat) - 1)
+        if not np.array_equal(lat[col], y):
+            return None
+        i = np.clip(np.rint(np.asarray(d, float) / self._GRID_CM).astype(np.int64), 0, self._best.shape[2] - 1)
+        return np.asarray(self._needed[col, i])
 
     @property
     def n_steps_max(self) -> int:
@@ -315,6 +336,10 @@ def steps_needed(d, body, lateral_cm=0.0) -> np.ndarray:
     ``lateral_cm`` to the side) within the success tolerance.  Balls that even the longest walk
     does not bring within reach need ``n_steps_max`` (the most the walking network can command);
     :func:`unreachable_by_walking` flags them."""
+    if isinstance(body, MeasuredBody):
+        table = body.steps_needed_on_grid(d, lateral_cm)
+        if table is not None:
+            return table
     d = np.asarray(d, float)
     ok = np.stack([body.best_error(d, n, lateral_cm) < body.success_tolerance_cm
                    for n in range(body.n_steps_max + 1)], axis=-1)
