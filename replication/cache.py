@@ -168,7 +168,7 @@ def _lookup(path: Path, kind: str, parts):
     return _MISSING
 
 
-def _store(path: Path, kind: str, parts, value):
+def _store(path: Path, kind: str, parts, value, keep_order: bool = False):
     from .io import atomic_write_json
 
     value = json.loads(json.dumps(value, allow_nan=False))
@@ -176,22 +176,25 @@ def _store(path: Path, kind: str, parts, value):
     try:
         if (path.exists() or path.is_symlink()) and (not path.is_file() or path.is_symlink()):
             raise OSError("a folder or other non-regular file is in the way")
-        atomic_write_json(path, entry)
+        atomic_write_json(path, entry, sort_keys=not keep_order)
     except OSError as exc:  # e.g. an immutable entry, a folder in the way, a full disk: use it uncached
         warnings.warn(f"cache entry {path} could not be stored ({exc}); the value is used uncached",
                       CacheWarning, stacklevel=3)
     return value
 
 
-def cached_json(kind: str, key_parts, compute: Callable[[], Any], cache_dir=None) -> Any:
+def cached_json(kind: str, key_parts, compute: Callable[[], Any], cache_dir=None, keep_order: bool = False) -> Any:
     """``compute()``'s JSON-serialisable value, cached under a hash of ``key_parts``.
 
     The returned value is always the JSON round-trip of what was computed, so a cache hit and a
-    fresh computation give identical objects.
+    fresh computation give equal objects.  Entries are written with sorted keys, so a hit's
+    dictionaries iterate in sorted order; ``keep_order=True`` writes them in the computed order
+    instead (for values whose key order is shown: a table's columns), so a hit iterates exactly as
+    the fresh value does.
     """
     path, parts = _entry_path(kind, key_parts, cache_dir)
     value = _lookup(path, kind, parts)
-    return _store(path, kind, parts, compute()) if value is _MISSING else value
+    return _store(path, kind, parts, compute(), keep_order) if value is _MISSING else value
 
 
 def cached_json_many(kind: str, key_parts_list, compute_many: Callable[[list], list], cache_dir=None) -> list:

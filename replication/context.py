@@ -54,6 +54,18 @@ class Context:
     def key(self) -> str:
         return content_hash(asdict(self.spec), self.cfg.to_dict(), self.quick)
 
+    def _derived(self, kind: str, compute):
+        """``compute()``, a JSON value derived from this context's runs or infant data, cached on disk
+        (:func:`replication.cache.cached_json`: keyed by the context, the infant data files' bytes
+        and the package's source) so that each chapter, executed in its own process, reads it
+        instead of recomputing it (the sensitivity and robustness tables re-read every reading's
+        results; the infant analyses and test sizes re-run their simulations)."""
+        from .cache import cached_json
+        from .infants.data import data_fingerprint
+
+        return cached_json(f"derived-{kind}", [self.key(), data_fingerprint()], compute, self.cache_dir,
+                           keep_order=True)  # the pages show these in the computed order
+
     @cached_property
     def results(self) -> dict:
         from .experiments import load_or_run
@@ -85,19 +97,20 @@ class Context:
     @cached_property
     def power(self) -> dict:
         """Power of the primary tests (:func:`replication.infants.analyses.power`)."""
-        return analyses.power(self.quick)
+        return self._derived("power", lambda: analyses.power(self.quick))
 
     @cached_property
     def null_sizes(self) -> dict:
         """Each primary test's size (:func:`replication.infants.analyses.null_sizes`)."""
-        return analyses.null_sizes(self.quick)
+        return self._derived("null-sizes", lambda: analyses.null_sizes(self.quick))
 
     @cached_property
     def sensitivity(self) -> dict:
         from .sensitivity import default_sweeps, sensitivity
 
         sweeps = default_sweeps()[:2] if self.quick else None
-        return sensitivity(self.cfg, self.spec, sweeps, cache_dir=self.cache_dir, progress=self.progress)
+        return self._derived("sensitivity", lambda: sensitivity(self.cfg, self.spec, sweeps, cache_dir=self.cache_dir,
+                                                                progress=self.progress))
 
     @cached_property
     def robustness(self) -> dict:
@@ -105,8 +118,23 @@ class Context:
         from .robustness import robustness
         from .scorecard_rows import headline_verdicts
 
-        return robustness(self.cfg, self.spec, headline_verdicts(self.results), cache_dir=self.cache_dir,
-                          progress=self.progress)
+        return self._derived("robustness", lambda: robustness(
+            self.cfg, self.spec, headline_verdicts(self.results), cache_dir=self.cache_dir, progress=self.progress))
+
+    @cached_property
+    def sensitivity_explorer_html(self) -> str:
+        """The sensitivity explorer (:func:`replication.explorer.explorer_html`, 38 small figures)."""
+        from .explorer import explorer_html
+
+        return self._derived("sensitivity-explorer", lambda: explorer_html(self.sensitivity))
+
+    @cached_property
+    def design_explorer_html(self) -> str:
+        """The robustness design's explorer (:func:`replication.explorer.design_explorer_html`)."""
+        from .explorer import design_explorer_html
+        from .sensitivity import DESIGN_CLAIM_LABELS
+
+        return self._derived("design-explorer", lambda: design_explorer_html(self.robustness, DESIGN_CLAIM_LABELS))
 
     @property
     def infants_real(self) -> bool:
@@ -115,7 +143,7 @@ class Context:
     @cached_property
     def infant_analysis(self) -> list[dict]:
         """Every infant effect claim's pre-declared test (:func:`replication.infants.analyses.claim_analysis`)."""
-        return analyses.claim_analysis()
+        return self._derived("infant-analysis", analyses.claim_analysis)
 
     @cached_property
     def scorecard_rows(self) -> list[dict]:

@@ -44,3 +44,34 @@ def test_corrupt_entries_are_reported_and_recomputed(cache_dir, corrupt):
         assert cache.cached_json("probe", ["k"], compute, cache_dir) == {"x": [1.0, 2.0]}
     assert len(calls) == 2
     assert cache.cached_json("probe", ["k"], compute, cache_dir) == {"x": [1.0, 2.0]} and len(calls) == 2
+
+
+def test_keep_order_gives_a_hit_the_fresh_values_key_order(tmp_path):
+    """A table's columns come from a dictionary's order: with ``keep_order`` a cache hit iterates
+    as the fresh value does; without it, as the entry is written (sorted keys)."""
+    value = {"zeta": {"b": 1, "a": 2}, "alpha": [{"y": 1, "x": 2}]}
+    fresh = cache.cached_json("order-test", ["k"], lambda: value, tmp_path, keep_order=True)
+    hit = cache.cached_json("order-test", ["k"], lambda: pytest.fail("recomputed"), tmp_path, keep_order=True)
+    assert json.dumps(fresh) == json.dumps(hit) == json.dumps(value)
+    cache.cached_json("order-test", ["sorted"], lambda: value, tmp_path)
+    hit = cache.cached_json("order-test", ["sorted"], lambda: pytest.fail("recomputed"), tmp_path)
+    assert hit == value and list(hit) == ["alpha", "zeta"]
+
+
+def test_derived_values_follow_the_infant_data(tmp_path, monkeypatch):
+    """A value derived from the infant data is keyed by the data files' bytes: another file, or an
+    edited one, is a fresh computation."""
+    from replication.infants.data import ENV_VAR, data_fingerprint
+
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    base = data_fingerprint()
+    f = tmp_path / "lab.csv"
+    f.write_text("a,b\n1,2\n")
+    monkeypatch.setenv(ENV_VAR, str(f))
+    one = data_fingerprint()
+    f.write_text("a,b\n1,3\n")
+    assert len({base, one, data_fingerprint()}) == 3
+    monkeypatch.setenv(ENV_VAR, str(tmp_path))  # a folder: its study1.csv / study2.csv
+    empty = data_fingerprint()
+    (tmp_path / "study1.csv").write_text("x\n")
+    assert data_fingerprint() != empty
