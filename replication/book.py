@@ -220,13 +220,16 @@ def labelled(df, caption: str, precision: int = 3):
     """A table with a caption line (e.g. the data's provenance) and no index column.  Cells,
     column labels and caption are HTML-escaped: they may come from a lab's file or a config.
     Booleans show as yes/no and missing values blank, as in :func:`table`."""
+    import hashlib
     import html
 
     df = df.copy()
     for c in df.columns:
         if df[c].dtype == bool or df[c].dtype == object:
             df[c] = df[c].map(lambda v: cell(v, text=False))
-    return (df.style.set_caption(html.escape(str(caption), quote=False)).hide(axis="index")
+    # The table's HTML ids from its caption and columns, not pandas' random uuid: same build, same page bytes.
+    uuid = hashlib.sha256(repr((str(caption), [str(c) for c in df.columns], df.shape)).encode()).hexdigest()[:8]
+    return (df.style.set_uuid(uuid).set_caption(html.escape(str(caption), quote=False)).hide(axis="index")
             .format(precision=precision, escape="html", na_rep="").format_index(escape="html", axis=1)
             .set_table_attributes('class="table dataframe"'))
 
