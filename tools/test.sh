@@ -25,6 +25,7 @@ REPLICATION_CACHE="$cache" .venv/bin/python -c '
 from replication.config import ReplicationConfig
 from replication.experiments import RunSpec, walk_table
 walk_table(ReplicationConfig(), lateral_jitter_cm=RunSpec().presentation_jitter_cm)'
+echo "   (done $(( $(date +%s) - start )) s after the start)"
 export REPLICATION_ROBOT_CACHE_FROM="$cache"
 
 browser_cmd=(.venv/bin/python -m pytest -m "book or browser" -q -p no:cacheprovider)  # no .pytest_cache: the pytest run beside it writes there
@@ -48,12 +49,14 @@ else
   echo "== 2/3 strict executed book build"
   book_rc=0 browser_rc=0 pytest_rc=0
   bash tools/book.sh || book_rc=$?
+  echo "   (book build done $(( $(date +%s) - start )) s after the start)"
   if [ "$book_rc" = 0 ]; then
     echo "== 3/3 the built book in a real browser"
     { bash tools/ensure-chromium.sh && "${browser_cmd[@]}"; } || browser_rc=$?
   else
     echo "== 3/3 the browser checks are skipped: the book build failed (exit status $book_rc)"
   fi
+  echo "   (browser checks done $(( $(date +%s) - start )) s after the start)"
   wait "$pytest_pid" || pytest_rc=$?
   pytest_pid=
   echo "== 1/3 pytest's output (exit status $pytest_rc)"
