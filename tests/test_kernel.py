@@ -1,21 +1,25 @@
 """The compiled kernel (engine "fast") against the numpy reference, and readings trained as rows.
 
-What "identical" means here.  Both engines consume the same uniforms and compute the hidden layer,
-hand errors, rewards and updates with the same IEEE operations in the same order.  Two things
-differ in the last bit: the Q-values (numpy's batched matmul goes through BLAS, which blocks and
-fuses the 20-term sums; the kernel sums them in order) and the softmax's exp (numpy's SIMD exp vs
-the kernel's vectorised one; both within an ulp of the exact value).  A last-bit difference in a
-probability changes a sampled action only if the uniform lands within ~1e-16 of a cumulative
-probability edge, so the tests assert:
+What "identical" means here.  Both engines consume the same uniforms and compute the hand
+errors, rewards and updates with the same IEEE operations in the same order.  Four things differ
+in the last bit, each within about an ulp of the exact value: the hidden layer's exp (scipy's
+expit calls the C library's exp; the kernel its own vectorised one, with fused multiply-adds),
+so the hidden activities; the Q-values (numpy's batched matmul goes through BLAS, which blocks
+and fuses the 20-term sums; the kernel sums them in order); the softmax's arguments (q / tau in
+numpy, q * (1 / tau) in the kernel); and the softmax's exp (numpy's SIMD exp vs the kernel's).
+A last-bit difference in a hidden activity or a probability changes a sampled action only if the
+uniform lands within ~1e-16 of a cumulative probability edge, so the tests assert:
 
 * every learning curve (per-chunk mean reach reward, reach error, walk reward, walk hits)
   identical to the bit, with chunks of 100 steps;
 * the weights within 1e-9 of the weights' scale (max(1, max |weight|)) at many recorded steps
   and at the end.  One differing decision would move a weight by lr (r - z) y ~ 1e-2 at once,
   so this also says that every decision was the same.  Rounding differences alone stay near
-  1e-15 for the paper's readings; they grow with the rewards: Eq. 3 as printed (rewards up to
-  (rho - 27)^2 here) shared with the walking net drives weights to ~70 and the differences to
-  ~3e-8, 4e-10 of that scale.
+  1e-15 for the paper's readings (the median over this file's comparisons: 4e-16 of scale);
+  they grow with the rewards: Eq. 3 as printed (rewards up to (rho - 27)^2 here) shared with
+  the walking net drives weights to ~40 and the differences to ~1e-10, 1e-12 of that scale
+  (the worst in this file: 8e-13 with the kernel's own hidden-layer exp, 3e-12 with the C
+  library's before it).
 
 Within the fast engine everything is bit for bit: a reading trained in a batch with other,
 different readings equals the same reading trained alone.
@@ -396,3 +400,30 @@ def test_blocks_row_groups_and_threads_change_no_bit(monkeypatch, body):
         assert sorted(snaps) == sorted(ref_snaps)
         for t in snaps:
             assert_nets_equal([x for x in ref_snaps[t] if x is not None], [x for x in snaps[t] if x is not None])
+
+
+def test_kernel_exp_is_within_an_ulp_and_clamps():
+    """The kernel's exp (hidden layer and softmax) against extended precision: within 1.02 ulp of
+    the exact value over the softmax's range and the hidden layer's, as numpy's and the C
+    library's are within about one; clamped to [-708, 708] instead of underflowing or
+    overflowing."""
+    from numba import njit
+
+    from replication.model.kernel import _exp
+
+    @njit
+    def exp_all(x, out):
+        for i in range(x.shape[0]):
+            out[i] = _exp(x[i])
+
+    rng = np.random.default_rng(0)
+    x = np.concatenate([-rng.random(200_000) * 708, -rng.random(100_000), rng.uniform(-30, 30, 100_000),
+                        [0.0, -0.0, -708.0, 708.0, -1e-300]])
+    got = np.empty_like(x)
+    exp_all(x, got)
+    exact = np.exp(x.astype(np.longdouble))
+    assert np.max(np.abs((got.astype(np.longdouble) - exact) / np.spacing(got))) <= 1.02
+    big = np.array([-800.0, -1e300, 800.0, 1e300])
+    out = np.empty(4)
+    exp_all(big, out)
+    assert np.all(np.abs(out / np.repeat([np.exp(-708.0), np.exp(708.0)], 2) - 1) <= 3e-16)

@@ -21,22 +21,34 @@ numpy, with the same functions the numpy engine uses, so the kernel consumes the
 Per-row parameters (schedules, rewards, error mode, reach input, walk reward, body) come from
 per-job tables indexed by the row's job.
 
-Identity with the numpy engine: every operation is written in the numpy engine's order, without
-fast-math (no reassociation, no fused multiply-add), so the hidden layer, rewards, errors and
-updates are the same IEEE operations (the hidden layer's ``exp`` is the C library's, as in scipy's
-``expit``: the same bits).  Two differ in the last bit: the Q-values (numpy's matmul calls BLAS,
-which blocks and fuses the 20-term sums; here they are summed in order) and the softmax's ``exp``
-(numpy's own SIMD exp there; here :func:`_exp_into`, a table-driven loop the compiler
-vectorises; all within one ulp of the exact value).  A last-bit difference in a probability
-changes a sampled action only if the uniform falls within ~1e-16 of a cumulative-probability
-edge; the weights then agree to ~1e-15.  See ``tests/test_kernel.py``.
+Identity with the numpy engine: the rewards, errors and updates are the same IEEE operations in
+the numpy engine's order, without fast-math.  Four operations differ in the last bit, each within
+about one ulp of the exact value: the hidden layer's ``exp`` (scipy's ``expit`` calls the C
+library's; here :func:`_exp`, straight-line arithmetic with fused multiply-adds that LLVM
+vectorises: twenty scalar library calls per network and step cost more than the rest of the
+hidden layer), so the hidden activities y; the Q-values (numpy's matmul calls BLAS, which blocks
+and fuses the 20-term sums; here they are summed in order); the softmax's arguments (z * (1 / tau)
+here, z / tau there: a multiplication per action instead of a division); and the softmax's
+``exp`` (numpy's own SIMD exp there; :func:`_exp` here).  Why that is safe: a last-bit difference
+in y or in a probability moves a Q-value or a cumulative probability by ~1e-16 relative, so a
+sampled action changes only if its uniform falls within ~1e-16 of a cumulative-probability edge
+(no action differs in any of ``tests/test_kernel.py``'s runs), and the updates (Eqs. 4-5) then
+differ by ~1e-16 relative, so the weights agree to ~1e-15 (see ``tests/test_kernel.py``).  The
+project's outputs (``results --quick``: results.json, scorecard.json) came out byte-identical
+when the hidden layer moved off the C library's exp.
+
+The module is over 300 lines because it is one compiled unit: the per-step helpers (and the exp
+with its constants) are inlined into the loop of :func:`run_rows`, which is what lets LLVM
+vectorise them; split across modules they would be read more easily but not compiled better.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 # Columns of the per-job float table ``fpar``.
 F_TAU0, F_NU_TAU, F_FLOOR, F_LR0, F_NU_LR, F_RADIUS, F_BIN = range(7)  # reach network
@@ -49,48 +61,78 @@ N_IPAR = 9
 BODY_ANALYTIC, BODY_MEASURED = 0, 1
 READINGS = {"as_printed": 0, "as_described": 1, "exact_hit": 2}
 
-# exp(x) = 2^(i / 64) exp(r), i = round(64 x / ln 2), |r| <= ln2 / 128: a table of the 64 values
-# 2^(j/64) (correctly rounded, from 50-digit decimal arithmetic) and a degree-5 polynomial.
-def _exp_tables():
+@intrinsic
+def _as_float(typingctx, i):
+    """The float64 whose bits are the int64 ``i`` (a bit cast: numpy's ``view`` for one number)."""
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return types.float64(types.int64), codegen
+
+
+@intrinsic
+def _as_int(typingctx, x):
+    """The int64 whose bits are the float64 ``x``."""
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+
+    return types.int64(types.float64), codegen
+
+
+# exp(x) = 2^i exp(r), i = round(x / ln 2), r = x - i ln 2 (Cody-Waite: ln 2 = hi + lo, hi to 21
+# bits so that i * hi is exact), |r| <= ln2 / 2, and exp(r) by its Taylor polynomial of degree 13
+# (the remainder r^14 / 14! < 5e-18 of it).  No table: a table look-up (a gather) keeps LLVM from
+# vectorising the loop on AVX2.
+def _exp_constants():
     from decimal import Decimal, localcontext
 
     with localcontext() as ctx:
         ctx.prec = 50
         ln2 = Decimal(2).ln()
-        table = np.array([float((Decimal(j) / 64 * ln2).exp()) for j in range(64)])
-        bits = np.array([float(ln2 / 64)]).view(np.int64) & ~np.int64((1 << 32) - 1)  # low 32 bits cleared
+        bits = np.array([float(ln2)]).view(np.int64) & ~np.int64((1 << 32) - 1)  # low 32 bits cleared
         hi = float(bits.view(np.float64)[0])
-        lo = float(ln2 / 64 - Decimal(hi))
-        return table, hi, lo, float(64 / ln2)
+        lo = float(ln2 - Decimal(hi))
+        inv_fact = [float(1 / Decimal(math.factorial(i))) for i in range(14)]
+        return hi, lo, float(1 / ln2), inv_fact
 
 
-_EXP2_64, _LN2_64_HI, _LN2_64_LO, _INV_LN2_64 = _exp_tables()  # hi: ln2/64 to 21 bits: i * hi is exact
-_ROUND = 6755399441055744.0  # 1.5 * 2^52: (x + _ROUND) - _ROUND rounds x to an integer
+_LN2_HI, _LN2_LO, _INV_LN2, _INV_FACT = _exp_constants()
+_C2, _C3, _C4, _C5, _C6, _C7, _C8, _C9, _C10, _C11, _C12, _C13 = _INV_FACT[2:]
+_ROUND = 6755399441055744.0  # 1.5 * 2^52: x + _ROUND rounds x to an integer, held in its low bits
+_ROUND_BITS = int(np.array([_ROUND]).view(np.int64)[0])
 
 
-@njit(cache=True, error_model="numpy")
-def _exp_into(a, out, bits, n):
-    """out[:n] = exp(a[:n]) for a <= 0 (the softmax's arguments): a loop LLVM vectorises, within
-    one ulp of the exact value (as numpy's and the C library's exp; the three differ in the last
-    bit for some arguments).  Arguments below -708 give exp(-708) ~ 3e-308 instead of a subnormal
-    or 0: added to a sum that holds exp(0) = 1, it is lost either way."""
-    for k in range(n):
-        x = a[k]
-        x = x if x > -708.0 else -708.0
-        kf = (x * _INV_LN2_64 + _ROUND) - _ROUND
-        r = (x - kf * _LN2_64_HI) - kf * _LN2_64_LO
-        ki = np.int64(kf)
-        t = _EXP2_64[ki & 63]
-        p = 1.0 / 120.0
-        p = p * r + 1.0 / 24.0
-        p = p * r + 1.0 / 6.0
-        p = p * r + 0.5
-        p = p * r * r + r
-        out[k] = t + t * p
-        bits[k] = ((ki >> 6) + 1023) << 52
-    s = bits.view(np.float64)
-    for k in range(n):
-        out[k] = out[k] * s[k]
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _exp(x):
+    """exp(x) within about one ulp of the exact value, as numpy's and the C library's exp
+    (measured over 4e6 arguments in [-708, 10] against extended precision: at most 1.02 ulp; the
+    three differ in the last bit for some arguments), in straight-line arithmetic that LLVM
+    vectorises in the loops it is inlined into.  Arguments are clamped to [-708, 708]: below,
+    exp(-708) ~ 3e-308 instead of a subnormal or 0 (added to a softmax sum that holds exp(0) = 1
+    it is lost either way; in the hidden layer 1 / (1 + 3e-308) = 1); above, 3e307 instead of
+    1e308 to infinity (1 / (1 + exp) = 3e-308 instead of ~0; weights of 708 are far beyond any
+    the training reaches).
+
+    ``fastmath={'contract'}``: the multiply-adds are fused (one rounding each) where the CPU has
+    FMA (AVX2 + FMA here), so a CPU without FMA gives other last bits, as numpy's SIMD exp and
+    BLAS already do.  The polynomial in Estrin's scheme: a shorter chain of dependent operations
+    than Horner's, which bounds loops this short."""
+    x = x if x > -708.0 else -708.0
+    x = x if x < 708.0 else 708.0
+    kb = x * _INV_LN2 + _ROUND  # i in the low bits
+    kf = kb - _ROUND
+    r = (x - kf * _LN2_HI) - kf * _LN2_LO
+    r2 = r * r
+    r4 = r2 * r2
+    q0 = _C2 + _C3 * r
+    q1 = _C4 + _C5 * r
+    q2 = _C6 + _C7 * r
+    q3 = _C8 + _C9 * r
+    q4 = _C10 + _C11 * r
+    q5 = _C12 + _C13 * r
+    q = (q0 + q1 * r2) + (q2 + q3 * r2) * r4 + (q4 + q5 * r2) * (r4 * r4)
+    scale = _as_float((_as_int(kb) - _ROUND_BITS + 1023) << 52)  # 2^i
+    return (1.0 + (r + r2 * q)) * scale
 
 
 @njit(cache=True, error_model="numpy")
@@ -123,9 +165,10 @@ def _reward(e, radius, reading):
 
 @njit(cache=True, error_model="numpy")
 def _hidden(v, unit, y):
-    """Eq. (1) for the active unit: y_j = 1 / (1 + exp(-v_unit,j)) (scipy's expit, same bits)."""
+    """Eq. (1) for the active unit: y_j = 1 / (1 + exp(-v_unit,j)) (scipy's expit), with the
+    vectorised :func:`_exp` (within an ulp of the C library's exp that expit calls)."""
     for j in range(y.shape[0]):
-        y[j] = 1.0 / (1.0 + math.exp(-v[unit, j]))
+        y[j] = 1.0 / (1.0 + _exp(-v[unit, j]))
 
 
 @njit(cache=True, error_model="numpy")
@@ -160,11 +203,13 @@ def _q_values(w, y, z):
 
 
 @njit(cache=True, error_model="numpy")
-def _sample(z, tau, u, buf, ebuf, bits):
+def _sample(z, tau, u, buf):
     """policy.sample_actions for one row: inverse-CDF draw on exp(z / tau - max(z / tau)).
 
-    max(z / tau) is taken as max(z) / tau: division by tau > 0 is monotone in IEEE arithmetic, so
-    the two are the same number (and a max does not depend on the order it is taken in)."""
+    z / tau is computed as z * (1 / tau) (a multiplication instead of a division per action: the
+    two differ by at most an ulp).  max(z * s) is taken as max(z) * s: multiplication by s > 0 is
+    monotone in IEEE arithmetic, so the two are the same number (and a max does not depend on the
+    order it is taken in)."""
     K = z.shape[0]
     m0 = z[0]
     m1 = z[0]
@@ -179,13 +224,13 @@ def _sample(z, tau, u, buf, ebuf, bits):
         k += 4
     for i in range(k, K):
         m0 = max(m0, z[i])
-    m = max(max(m0, m1), max(m2, m3)) / tau
+    s = 1.0 / tau
+    m = max(max(m0, m1), max(m2, m3)) * s
     for k in range(K):
-        buf[k] = z[k] / tau - m
-    _exp_into(buf, ebuf, bits, K)
+        buf[k] = _exp(z[k] * s - m)
     c = 0.0
     for k in range(K):  # cumulative sums in order, as numpy's cumsum
-        c = c + ebuf[k]
+        c = c + buf[k]
         buf[k] = c
     thr = u * c
     n = 0
@@ -233,10 +278,6 @@ def run_rows(r_lo, r_hi, c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
     yw = np.empty(Hw)
     zw = np.empty(Kw)
     bufw = np.empty(Kw)
-    eb = np.empty(K)
-    bits = np.empty(K, np.int64)
-    ebw = np.empty(Kw)
-    bitsw = np.empty(Kw, np.int64)
     for r in range(r_lo, r_hi):
         j = row_job[r]
         tau0, nu_tau, floor = fpar[j, F_TAU0], fpar[j, F_NU_TAU], fpar[j, F_FLOOR]
@@ -264,7 +305,7 @@ def run_rows(r_lo, r_hi, c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
                 tw_lr = _learning_rate(t, wlr0, wnu_lr)
                 _hidden(v_w, u0, yw)
                 _q_values(w_w, yw, zw)
-                n = _sample(zw, tw_tau, u[r, c, 4], bufw, ebw, bitsw)
+                n = _sample(zw, tw_tau, u[r, c, 4], bufw)
                 if post_walk == 1:
                     ur = unit_post[r, c, n]
                 wcm = walk_cm[j, n]
@@ -272,7 +313,7 @@ def run_rows(r_lo, r_hi, c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
             tr_t = t0 + t
             _hidden(v_r, ur, y)
             _q_values(w_r, y, z)
-            k = _sample(z, _temperature(tr_t, tau0, nu_tau, floor), u[r, c, 2], buf, eb, bits)
+            k = _sample(z, _temperature(tr_t, tau0, nu_tau, floor), u[r, c, 2], buf)
             dd = dist[r, c]
             if kind == BODY_ANALYTIC:
                 tgt = reach_val[j, k]
