@@ -366,10 +366,11 @@ def test_trainings_in_two_threads_equal_trainings_one_after_another():
 
 
 @pytest.mark.parametrize("body", ["analytic", "lateral"])
-def test_blocks_row_groups_and_threads_change_no_bit(monkeypatch, body):
-    """The driver feeds the kernel blocks of a chunk and trains groups of rows in several threads:
-    neither the block lengths (here 3, 6, 7, 7, ... crossing chunk ends and recording steps)
-    nor the number of threads changes a bit of the weights, snapshots or learning curves."""
+def test_blocks_rows_claimed_and_threads_change_no_bit(monkeypatch, body):
+    """The driver feeds the kernel blocks of a chunk and several threads claim its rows one at a
+    time: neither the block lengths (here 3, 6, 7, 7, ... crossing chunk ends and recording
+    steps) nor the number of threads (so which thread trains which row) changes a bit of the
+    weights, snapshots or learning curves."""
     import numba
 
     from replication.model import rows

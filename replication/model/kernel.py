@@ -1,8 +1,8 @@
 """The compiled training kernel: Eqs. (1)-(5) per row, compiled with numba (engine ``"fast"``).
 
 One *row* is one seed of one reading (a :class:`~replication.model.training.TrainingJob`).  The
-kernel (:func:`run_rows`) runs a segment of a block of steps for a range of rows (the driver runs
-groups of rows in parallel threads); each row runs its steps in order, exactly as
+kernel (:func:`run_rows`) runs a segment of a block of steps for the rows it claims (the driver
+calls it in parallel threads sharing one counter); each row runs its steps in order, exactly as
 :func:`replication.model.training.train`'s numpy loop does for that seed:
 
 1. (Exp. 2) the walking network's hidden layer (Eq. 1), Q-values, softmax choice (Eq. 2) of the
@@ -135,6 +135,19 @@ def _exp(x):
     return (1.0 + (r + r2 * q)) * scale
 
 
+@intrinsic
+def _claim(typingctx, counter):
+    """counter[0] += 1 atomically (LLVM ``atomicrmw add``); returns the value before: each call,
+    in whichever thread, gets a different number."""
+    sig = types.int64(counter)
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        return builder.atomic_rmw("add", ary.data, context.get_constant(types.int64, 1), "seq_cst")
+
+    return sig, codegen
+
+
 @njit(cache=True, error_model="numpy")
 def _temperature(t, tau0, nu, floor):
     """policy.temperature: tau_0 (nu - t) / nu, floored (Python's max: the first unless floor > tau)."""
@@ -250,12 +263,14 @@ def _update(v, w, unit, y, z, k, r, lr):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def run_rows(r_lo, r_hi, c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
+def run_rows(counter, n_rows, c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
              unit0, dist, u, noise, needed, unit_post, lat_y, lat_pos, lat_f,
              fpar, ipar, reach_val, walk_steps, walk_cm, walk_idx, palm, sums):
-    """Train rows ``r_lo <= r < r_hi`` for the block's steps ``c_lo <= c < c_hi`` (step time
-    t = t_chunk + c + 1).  Rows are independent: the driver runs groups of rows in several
-    threads at once (the GIL is released), in any order, with the same result.
+    """Train rows for the block's steps ``c_lo <= c < c_hi`` (step time t = t_chunk + c + 1),
+    one row at a time, each claimed from ``counter`` (int64 (1,), see :func:`_claim`) until all
+    ``n_rows`` are claimed.  Rows are independent: the driver calls this in several threads at
+    once on one counter (the GIL is released), so each row is trained once, by whichever thread
+    comes free first, with the same result; no thread needs the GIL between rows.
 
     Shapes (R rows, C chunk steps, K / Kw actions, H / Hw hidden units, J jobs):
     ``rv`` (R, n_in, H), ``rw`` (R, H, K), ``wv``/``ww`` likewise for the walking net (ignored
@@ -278,7 +293,10 @@ def run_rows(r_lo, r_hi, c_lo, c_hi, t_chunk, has_walk, row_job, rv, rw, wv, ww,
     yw = np.empty(Hw)
     zw = np.empty(Kw)
     bufw = np.empty(Kw)
-    for r in range(r_lo, r_hi):
+    while True:
+        r = _claim(counter)
+        if r >= n_rows:
+            return
         j = row_job[r]
         tau0, nu_tau, floor = fpar[j, F_TAU0], fpar[j, F_NU_TAU], fpar[j, F_FLOOR]
         lr0, nu_lr, radius, bin_r = fpar[j, F_LR0], fpar[j, F_NU_LR], fpar[j, F_RADIUS], fpar[j, F_BIN]

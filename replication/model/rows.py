@@ -9,12 +9,13 @@ into each job's networks and calls its hooks, and collects each job's learning c
 
 The chunk's work is done in blocks of :func:`block_steps` steps (a few MB of buffers for all
 rows, two sets reused), the first ones short.  While the kernel trains a block, the calling
-thread prepares the next one and then joins the training: the rows are trained in groups handed
-out to the threads (``numba.get_num_threads()`` of them: this one and a pool's) as they come
-free, so a thread slowed by the preparation or by other processes takes fewer groups, and no
-thread spins or waits while there is work.  A seed's uniforms for consecutive blocks are the
-numbers its Generator gives for the whole chunk, and rows are independent, so neither the blocks
-nor the groups change a result (the learning curves are still per chunk).
+thread prepares the next one and then joins the training: each of the threads
+(``numba.get_num_threads()`` of them: this one and a pool's) claims the rows one at a time in
+the kernel as it comes free (an atomic counter), so a thread slowed by the preparation or by
+other processes trains fewer rows, and no thread spins, or waits for the GIL, while there is
+work.  A seed's uniforms for consecutive blocks are the numbers its Generator gives for the
+whole chunk, and rows are independent, so neither the blocks nor which thread trains a row
+change a result (the learning curves are still per chunk).
 """
 from __future__ import annotations
 
@@ -120,7 +121,6 @@ def _prepare_chunk(job, C: int, sl, u: np.ndarray, arrays: dict, walk_cm_j: np.n
 _BLOCK_BYTES = 4 << 20
 _MIN_BLOCK = 128
 _FIRST_BLOCK = 32  # steps of the first block (then doubling up to block_steps)
-_GROUPS_PER_THREAD = 16  # row groups per thread and segment: the last group bounds the idle tail
 
 
 def block_steps(R: int, chunk: int, n_walk: int) -> int:
@@ -218,37 +218,35 @@ def train_rows(jobs, *, progress: bool = False, desc: str = "training") -> list:
         counts = [_prepare_chunk(job, n, slices[a], u[:, :n], arrays, walk_cm[a]) for a, job in enumerate(jobs)]
         return arrays, u, counts
 
-    # Groups of rows, handed out to the threads as they come free (a thread slowed by the block
-    # preparation or by other processes takes fewer): this thread prepares the next block first,
-    # then trains groups beside the pool's threads.
+    # Rows are claimed one at a time inside the kernel (an atomic counter per segment), so a
+    # thread slowed by the block preparation or by other processes trains fewer rows, and no
+    # thread needs the GIL between rows: a pool thread handed rows through Python waits for the
+    # GIL (up to the 5 ms switch interval) while this thread prepares the next block.
     n_threads = max(1, min(int(numba.get_num_threads()), R))
-    n_groups = min(R, n_threads * _GROUPS_PER_THREAD)
-    edges = np.linspace(0, R, n_groups + 1).round().astype(int)
-    groups = [(int(edges[g]), int(edges[g + 1])) for g in range(n_groups) if edges[g + 1] > edges[g]]
 
     def _train_segment(pool, c_lo, c_hi, tb, data, sums, meanwhile=None):
         """Train every row for the block's steps ``c_lo <= c < c_hi``; run ``meanwhile()`` (the
-        next block's preparation) in this thread first; return what it returns."""
+        next block's preparation) in this thread once the pool's threads are in the kernel (so
+        none waits for the GIL to start); then train beside them; return what it returns."""
         arrays = data[0]
-        args = (c_lo, c_hi, tb, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"], arrays["dist"],
-                data[1], arrays["noise"], arrays["needed"], arrays["unit_post"], arrays["lat_y"],
-                arrays["lat_pos"], arrays["lat_f"], fpar, ipar, reach_val, walk_steps, walk_cm,
-                walk_idx, palm, sums)
-        todo = iter(groups)
-        lock = threading.Lock()
+        counter = np.zeros(1, np.int64)
+        args = (counter, R, c_lo, c_hi, tb, has_walk, row_job, rv, rw, wv, ww, arrays["unit0"],
+                arrays["dist"], data[1], arrays["noise"], arrays["needed"], arrays["unit_post"],
+                arrays["lat_y"], arrays["lat_pos"], arrays["lat_f"], fpar, ipar, reach_val,
+                walk_steps, walk_cm, walk_idx, palm, sums)
+        n_help = n_threads - 1 if pool is not None else 0
+        started = threading.Semaphore(0)
 
-        def _drain():
-            while True:
-                with lock:
-                    g = next(todo, None)
-                if g is None:
-                    return
-                run_rows(g[0], g[1], *args)
+        def _helper():
+            started.release()
+            run_rows(*args)
 
-        helpers = [pool.submit(_drain) for _ in range(n_threads - 1)] if pool is not None else []
+        helpers = [pool.submit(_helper) for _ in range(n_help)]
         try:
+            for _ in range(n_help):
+                started.acquire()
             out = meanwhile() if meanwhile is not None else None
-            _drain()
+            run_rows(*args)
         finally:
             for h in helpers:
                 h.result()
