@@ -227,8 +227,8 @@ def labelled(df, caption: str, precision: int = 3):
     for c in df.columns:
         if df[c].dtype == bool or df[c].dtype == object:
             df[c] = df[c].map(lambda v: cell(v, text=False))
-    # The table's HTML ids from its caption and columns, not pandas' random uuid: same build, same page bytes.
-    uuid = hashlib.sha256(repr((str(caption), [str(c) for c in df.columns], df.shape)).encode()).hexdigest()[:8]
+    # The table's HTML ids from its caption and cells, not pandas' random uuid: same build, same page bytes.
+    uuid = hashlib.sha256(repr((str(caption), [str(c) for c in df.columns])).encode() + df.to_csv().encode()).hexdigest()[:8]
     return (df.style.set_uuid(uuid).set_caption(html.escape(str(caption), quote=False)).hide(axis="index")
             .format(precision=precision, escape="html", na_rep="").format_index(escape="html", axis=1)
             .set_table_attributes('class="table dataframe"'))

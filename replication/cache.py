@@ -171,7 +171,8 @@ def _lookup(path: Path, kind: str, parts):
 def _store(path: Path, kind: str, parts, value, keep_order: bool = False):
     from .io import atomic_write_json
 
-    value = json.loads(json.dumps(value, allow_nan=False))
+    # The value in the order it is written, so a fresh value iterates as a later hit does.
+    value = json.loads(json.dumps(value, allow_nan=False, sort_keys=not keep_order))
     entry = {"schema": ENTRY_SCHEMA, "kind": kind, "key_parts": parts, "sha256": _checksum(value), "value": value}
     try:
         if (path.exists() or path.is_symlink()) and (not path.is_file() or path.is_symlink()):
@@ -186,11 +187,11 @@ def _store(path: Path, kind: str, parts, value, keep_order: bool = False):
 def cached_json(kind: str, key_parts, compute: Callable[[], Any], cache_dir=None, keep_order: bool = False) -> Any:
     """``compute()``'s JSON-serialisable value, cached under a hash of ``key_parts``.
 
-    The returned value is always the JSON round-trip of what was computed, so a cache hit and a
-    fresh computation give equal objects.  Entries are written with sorted keys, so a hit's
-    dictionaries iterate in sorted order; ``keep_order=True`` writes them in the computed order
-    instead (for values whose key order is shown: a table's columns), so a hit iterates exactly as
-    the fresh value does.
+    The returned value is always the JSON round-trip of what was computed, in the order it is
+    written, so a cache hit and a fresh computation give identical objects, down to the order
+    their dictionaries iterate in.  Entries are written with sorted keys; ``keep_order=True``
+    writes (and returns) them in the computed order instead, for values whose key order is shown
+    (a table's columns).
     """
     path, parts = _entry_path(kind, key_parts, cache_dir)
     value = _lookup(path, kind, parts)

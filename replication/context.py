@@ -22,6 +22,10 @@ from .lazy import LazyModule
 figures = LazyModule("replication.figures")  # imported at the first figure (not for a usage error)
 
 
+class _NotJSON(Exception):
+    """A derived value JSON cannot hold (it is then used uncached)."""
+
+
 @dataclass
 class Context:
     """Everything the figures draw, computed lazily and cached (on disk by content hash)."""
@@ -54,17 +58,45 @@ class Context:
     def key(self) -> str:
         return content_hash(asdict(self.spec), self.cfg.to_dict(), self.quick)
 
+    @cached_property
+    def _derived_inputs(self) -> list:
+        """What a derived value depends on besides the context and the package source: the sha256
+        of every infant data file (the package's data folder -- the trials, claims.json with its
+        alpha and pre-registrations, the schema -- and a lab's file) and the libraries' versions."""
+        import pandas
+
+        from .outputs import data_checksums
+        from .results import versions
+
+        return [data_checksums(), {**versions(), "pandas": pandas.__version__}]
+
     def _derived(self, kind: str, compute):
         """``compute()``, a JSON value derived from this context's runs or infant data, cached on disk
-        (:func:`replication.cache.cached_json`: keyed by the context, the infant data files' bytes
-        and the package's source) so that each chapter, executed in its own process, reads it
-        instead of recomputing it (the sensitivity and robustness tables re-read every reading's
-        results; the infant analyses and test sizes re-run their simulations)."""
-        from .cache import cached_json
-        from .infants.data import data_fingerprint
+        (:func:`replication.cache.cached_json`: keyed by the context, :attr:`_derived_inputs` and
+        the package's source) so that each chapter, executed in its own process, reads it instead
+        of recomputing it (the sensitivity and robustness tables re-read every reading's results;
+        the infant analyses and test sizes re-run their simulations).  A value JSON cannot hold
+        (NaN, say, from a lab's data) is returned as computed, uncached."""
+        import json
 
-        return cached_json(f"derived-{kind}", [self.key(), data_fingerprint()], compute, self.cache_dir,
-                           keep_order=True)  # the pages show these in the computed order
+        from .cache import cached_json
+
+        raw = {}
+
+        def _checked():
+            value = compute()
+            try:
+                json.dumps(value, allow_nan=False)
+            except (TypeError, ValueError):
+                raw["value"] = value
+                raise _NotJSON from None
+            return value
+
+        try:
+            return cached_json(f"derived-{kind}", [self.key(), *self._derived_inputs], _checked, self.cache_dir,
+                               keep_order=True)  # the pages show these in the computed order
+        except _NotJSON:
+            return raw["value"]
 
     @cached_property
     def results(self) -> dict:

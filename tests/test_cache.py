@@ -58,20 +58,32 @@ def test_keep_order_gives_a_hit_the_fresh_values_key_order(tmp_path):
     assert hit == value and list(hit) == ["alpha", "zeta"]
 
 
-def test_derived_values_follow_the_infant_data(tmp_path, monkeypatch):
-    """A value derived from the infant data is keyed by the data files' bytes: another file, or an
-    edited one, is a fresh computation."""
-    from replication.infants.data import ENV_VAR, data_fingerprint
+def test_derived_values_follow_the_infant_data_and_the_libraries(tmp_path, monkeypatch):
+    """A value derived from the runs or the infant data is keyed by every infant data file's bytes
+    (a lab's file, an edit of it, the package's claims.json) and the libraries' versions; a value
+    JSON cannot hold is returned uncached."""
+    from replication import context, outputs
+    from replication.infants.data import ENV_VAR
+
+    def inputs():
+        return context.Context(cache_dir=tmp_path)._derived_inputs
 
     monkeypatch.delenv(ENV_VAR, raising=False)
-    base = data_fingerprint()
+    base = inputs()
+    assert "claims.json" in base[0] and "numpy" in base[1]
     f = tmp_path / "lab.csv"
     f.write_text("a,b\n1,2\n")
     monkeypatch.setenv(ENV_VAR, str(f))
-    one = data_fingerprint()
+    one = inputs()
     f.write_text("a,b\n1,3\n")
-    assert len({base, one, data_fingerprint()}) == 3
-    monkeypatch.setenv(ENV_VAR, str(tmp_path))  # a folder: its study1.csv / study2.csv
-    empty = data_fingerprint()
-    (tmp_path / "study1.csv").write_text("x\n")
-    assert data_fingerprint() != empty
+    assert len({json.dumps(x, sort_keys=True) for x in (base, one, inputs())}) == 3
+    monkeypatch.delenv(ENV_VAR)
+    real = outputs.data_checksums()
+    monkeypatch.setattr(outputs, "data_checksums", lambda: {**real, "claims.json": "edited"})
+    assert inputs() != base
+
+    ctx = context.Context(cache_dir=tmp_path)
+    calls = []
+    nan = ctx._derived("nan-test", lambda: calls.append(1) or {"x": float("nan")})
+    assert nan["x"] != nan["x"] and ctx._derived("nan-test", lambda: calls.append(1) or {"x": 1.0}) == {"x": 1.0}
+    assert len(calls) == 2  # not cached: computed each time

@@ -2,13 +2,14 @@
 
 What "identical" means here.  Both engines consume the same uniforms and compute the hand
 errors, rewards and updates with the same IEEE operations in the same order.  Four things differ
-in the last bit, each within about an ulp of the exact value: the hidden layer's exp (scipy's
-expit calls the C library's exp; the kernel its own vectorised one, with fused multiply-adds),
-so the hidden activities; the Q-values (numpy's batched matmul goes through BLAS, which blocks
-and fuses the 20-term sums; the kernel sums them in order); the softmax's arguments (q / tau in
-numpy, q * (1 / tau) in the kernel); and the softmax's exp (numpy's SIMD exp vs the kernel's).
-A last-bit difference in a hidden activity or a probability changes a sampled action only if the
-uniform lands within ~1e-16 of a cumulative probability edge, so the tests assert:
+in their last bits: the hidden layer's exp (scipy's expit calls the C library's exp; the kernel
+its own vectorised one, with fused multiply-adds, within about an ulp), so the hidden activities;
+the Q-values (numpy's batched matmul goes through BLAS, which blocks and fuses the 20-term sums;
+the kernel sums them in order: a few ulp of the sum of |w y| apart); the softmax's arguments
+(q / tau in numpy, q * (1 / tau) in the kernel: ~|q / tau| 1e-16 apart, up to ~1e-14 near the
+temperature floor); and the softmax's exp (numpy's -- the C library's on a machine without
+AVX-512 -- vs the kernel's).  A sampled action changes only if the uniform lands within ~1e-14
+of a cumulative probability edge, so the tests assert:
 
 * every learning curve (per-chunk mean reach reward, reach error, walk reward, walk hits)
   identical to the bit, with chunks of 100 steps;
@@ -17,9 +18,9 @@ uniform lands within ~1e-16 of a cumulative probability edge, so the tests asser
   so this also says that every decision was the same.  Rounding differences alone stay near
   1e-15 for the paper's readings (the median over this file's comparisons: 4e-16 of scale);
   they grow with the rewards: Eq. 3 as printed (rewards up to (rho - 27)^2 here) shared with
-  the walking net drives weights to ~40 and the differences to ~1e-10, 1e-12 of that scale
-  (the worst in this file: 8e-13 with the kernel's own hidden-layer exp, 3e-12 with the C
-  library's before it).
+  the walking net drives weights to ~40 and the differences to ~1e-12 of that scale (the worst
+  in this file: 8e-13 with the kernel's own hidden-layer exp, 3e-12 with the C library's before
+  it).
 
 Within the fast engine everything is bit for bit: a reading trained in a batch with other,
 different readings equals the same reading trained alone.
@@ -428,3 +429,6 @@ def test_kernel_exp_is_within_an_ulp_and_clamps():
     out = np.empty(4)
     exp_all(big, out)
     assert np.all(np.abs(out / np.repeat([np.exp(-708.0), np.exp(708.0)], 2) - 1) <= 3e-16)
+    nan = np.empty(1)
+    exp_all(np.array([np.nan]), nan)
+    assert np.isnan(nan[0])  # a diverged weight shows as NaN, as the C library's exp gives

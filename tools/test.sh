@@ -56,7 +56,7 @@ else
   else
     echo "== 3/3 the browser checks are skipped: the book build failed (exit status $book_rc)"
   fi
-  echo "   (browser checks done $(( $(date +%s) - start )) s after the start)"
+  if [ "$book_rc" = 0 ]; then echo "   (browser checks done $(( $(date +%s) - start )) s after the start)"; fi
   wait "$pytest_pid" || pytest_rc=$?
   pytest_pid=
   echo "== 1/3 pytest's output (exit status $pytest_rc)"

@@ -193,31 +193,6 @@ def load_study(study: int) -> InfantData:
 _LOADED: dict = {}
 
 
-def data_fingerprint() -> str:
-    """sha256 over the path and bytes of every file :func:`load_study` reads (the lab's file or
-    folder named by ``REPLICATION_INFANT_DATA``, else the two reconstructed files): the part of a
-    cache key that makes a value derived from the infant data follow the data."""
-    import hashlib
-
-    user = os.environ.get(ENV_VAR)
-    if user:
-        p = Path(user)
-        files = [p / f"study{s}.csv" for s in (1, 2)] if p.is_dir() else [p]
-    else:
-        files = [reconstructed_path(1), reconstructed_path(2)]
-    h = hashlib.sha256()
-    for f in files:
-        h.update(str(f.resolve()).encode() + b"\0")
-        if f.is_file():
-            with open(f, "rb") as fh:
-                for block in iter(lambda: fh.read(1 << 20), b""):
-                    h.update(block)
-        else:
-            h.update(b"<no file>")
-        h.update(b"\0")
-    return h.hexdigest()
-
-
 def load_path(path, coder: str | None = None) -> dict:
     """A lab's file or folder as ``{1: InfantData | None, 2: InfantData | None}``.
 

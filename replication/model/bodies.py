@@ -178,6 +178,8 @@ class MeasuredBody:
         if not np.array_equal(lat[col], y):
             return None
         i = np.clip(np.rint(np.asarray(d, float) / self._GRID_CM).astype(np.int64), 0, self._best.shape[2] - 1)
+        if len(lat) == 1:  # the general rule ignores the offsets' shape then (one column)
+            col = 0
         return np.asarray(self._needed[col, i])
 
     @property

@@ -22,20 +22,21 @@ Per-row parameters (schedules, rewards, error mode, reach input, walk reward, bo
 per-job tables indexed by the row's job.
 
 Identity with the numpy engine: the rewards, errors and updates are the same IEEE operations in
-the numpy engine's order, without fast-math.  Four operations differ in the last bit, each within
-about one ulp of the exact value: the hidden layer's ``exp`` (scipy's ``expit`` calls the C
-library's; here :func:`_exp`, straight-line arithmetic with fused multiply-adds that LLVM
-vectorises: twenty scalar library calls per network and step cost more than the rest of the
-hidden layer), so the hidden activities y; the Q-values (numpy's matmul calls BLAS, which blocks
-and fuses the 20-term sums; here they are summed in order); the softmax's arguments (z * (1 / tau)
-here, z / tau there: a multiplication per action instead of a division); and the softmax's
-``exp`` (numpy's own SIMD exp there; :func:`_exp` here).  Why that is safe: a last-bit difference
-in y or in a probability moves a Q-value or a cumulative probability by ~1e-16 relative, so a
-sampled action changes only if its uniform falls within ~1e-16 of a cumulative-probability edge
-(no action differs in any of ``tests/test_kernel.py``'s runs), and the updates (Eqs. 4-5) then
-differ by ~1e-16 relative, so the weights agree to ~1e-15 (see ``tests/test_kernel.py``).  The
-project's outputs (``results --quick``: results.json, scorecard.json) came out byte-identical
-when the hidden layer moved off the C library's exp.
+the numpy engine's order, without fast-math.  Four operations differ in their last bits: the
+hidden layer's ``exp`` (scipy's ``expit`` calls the C library's; here :func:`_exp`, within about
+an ulp, straight-line arithmetic with fused multiply-adds that LLVM vectorises: twenty scalar
+library calls per network and step cost more than the rest of the hidden layer), so the hidden
+activities y; the Q-values (numpy's matmul calls BLAS, which blocks and fuses the 20-term sums;
+here they are summed in order: the two differ by a few ulp of the sum of |w y|, more relative to
+z where the terms cancel); the softmax's arguments (z * (1 / tau) here, z / tau there, an ulp or
+two apart: an absolute difference of ~|z / tau| 1e-16, up to ~1e-14 near the temperature
+floor); and the softmax's ``exp`` (numpy's: on a machine without AVX-512 the C library's, with
+it numpy's own SIMD exp; :func:`_exp` here).  Why that is safe: a sampled action changes only if
+its uniform falls within ~1e-14 of a cumulative-probability edge (no action differs in any of
+``tests/test_kernel.py``'s runs), and the updates (Eqs. 4-5) then differ in their last bits, so
+the weights agree to ~1e-15 of their scale (see ``tests/test_kernel.py``).  The project's
+outputs (``results --quick``: results.json, scorecard.json) came out byte-identical when the
+hidden layer moved off the C library's exp.
 
 The module is over 300 lines because it is one compiled unit: the per-step helpers (and the exp
 with its constants) are inlined into the loop of :func:`run_rows`, which is what lets LLVM
@@ -111,14 +112,14 @@ def _exp(x):
     exp(-708) ~ 3e-308 instead of a subnormal or 0 (added to a softmax sum that holds exp(0) = 1
     it is lost either way; in the hidden layer 1 / (1 + 3e-308) = 1); above, 3e307 instead of
     1e308 to infinity (1 / (1 + exp) = 3e-308 instead of ~0; weights of 708 are far beyond any
-    the training reaches).
+    the training reaches).  NaN gives NaN, as the C library's exp does.
 
     ``fastmath={'contract'}``: the multiply-adds are fused (one rounding each) where the CPU has
     FMA (AVX2 + FMA here), so a CPU without FMA gives other last bits, as numpy's SIMD exp and
     BLAS already do.  The polynomial in Estrin's scheme: a shorter chain of dependent operations
     than Horner's, which bounds loops this short."""
-    x = x if x > -708.0 else -708.0
-    x = x if x < 708.0 else 708.0
+    x = -708.0 if x < -708.0 else x  # written so that NaN passes through (and gives NaN)
+    x = 708.0 if x > 708.0 else x
     kb = x * _INV_LN2 + _ROUND  # i in the low bits
     kf = kb - _ROUND
     r = (x - kf * _LN2_HI) - kf * _LN2_LO
