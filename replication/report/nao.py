@@ -105,11 +105,12 @@ def robot(ctx) -> Page:
 
     page.table("body", pd.DataFrame(body.PARAMETER_TABLE, columns=["quantity", "value", "unit", "source"]),
                "The simulated NAO's body: each quantity, its value and unit, and its source")
-    page.table("caps", pd.DataFrame(cap_rows).rename(columns={
+    caps_columns = {  # in this order (the cached rows' keys come back sorted)
         "distance_cm": "ball (cm)", "joints_at_cap": "joints at their torque cap (time)",
         "settling_s": "palm settles (s)", "settling_raised_s": "… caps x10 (s)",
         "hand_error_cm": "hand error (cm)", "hand_error_raised_cm": "… caps x10 (cm)",
-        "max_torque_raised_nm": "largest torque, caps x10 (N·m)"}).round(3),
+        "max_torque_raised_nm": "largest torque, caps x10 (N·m)"}
+    page.table("caps", pd.DataFrame(cap_rows)[list(caps_columns)].rename(columns=caps_columns).round(3),
         "Where the torque caps bind: reaches on the fixed base with the real caps and with every cap raised tenfold")
     page.table("probes", pd.DataFrame(rd["border_probes"])[["target_cm", "palm_ahead_cm", "hand_error_cm", "success"]].rename(columns={
         "target_cm": "ball (cm)", "palm_ahead_cm": "palm ahead of shoulder (cm)",
