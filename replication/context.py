@@ -23,7 +23,11 @@ figures = LazyModule("replication.figures")  # imported at the first figure (not
 
 
 class _NotJSON(Exception):
-    """A derived value JSON cannot hold (it is then used uncached)."""
+    """A derived value JSON cannot hold (it is then used uncached): carries the value."""
+
+    def __init__(self, value):
+        super().__init__("a derived value JSON cannot hold")
+        self.value = value
 
 
 @dataclass
@@ -81,22 +85,19 @@ class Context:
 
         from .cache import cached_json
 
-        raw = {}
-
         def _checked():
             value = compute()
             try:
                 json.dumps(value, allow_nan=False)
             except (TypeError, ValueError):
-                raw["value"] = value
-                raise _NotJSON from None
+                raise _NotJSON(value) from None
             return value
 
         try:
             return cached_json(f"derived-{kind}", [self.key(), *self._derived_inputs], _checked, self.cache_dir,
                                keep_order=True)  # the pages show these in the computed order
-        except _NotJSON:
-            return raw["value"]
+        except _NotJSON as uncached:
+            return uncached.value
 
     @cached_property
     def results(self) -> dict:

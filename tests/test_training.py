@@ -131,9 +131,8 @@ def test_steps_needed_on_the_lateral_grid_is_the_general_rule():
                         lateral_jitter_cm=1.0)
     d = rng.uniform(13, 142, (50, 200))
     y = offsets_on_grid(lat, rng.random((50, 200)))
-    general = np.where(np.stack([body.best_error(d, n, y) < body.success_tolerance_cm for n in range(4)], -1).any(-1),
-                       np.stack([body.best_error(d, n, y) < body.success_tolerance_cm for n in range(4)], -1).argmax(-1),
-                       3)
+    ok = np.stack([body.best_error(d, n, y) < body.success_tolerance_cm for n in range(4)], -1)
+    general = np.where(ok.any(-1), ok.argmax(-1), 3)
     got = steps_needed(d, body, y)
     assert got.dtype == np.int64 and got.shape == d.shape
     np.testing.assert_array_equal(got, general)
