@@ -139,8 +139,8 @@ def decide_to_reach(cfg: ReplicationConfig, reach: QNetwork, estimates_cm: np.nd
 
 def greedy_actions(net: QNetwork, units: np.ndarray) -> np.ndarray:
     """argmax_k Q(x, k) for each seed and input unit (S, ...)."""
-    q = net.q_map()  # (S, n_in, K)
-    return q[:, units].argmax(axis=-1)
+    best = net.q_map().argmax(axis=-1)  # (S, n_in): one argmax per unit, then looked up (same ties)
+    return best[:, units]
 
 
 def resolution_bound_cm(cfg: ReplicationConfig, source, distances_cm) -> list:
