@@ -1,4 +1,4 @@
-"""Command line: ``python -m replication {reproduce,figure,results,infants,list}``."""
+"""Command line: ``python -m replication {reproduce,figure,results,infants,sweep,multiverse,config,list}``."""
 from __future__ import annotations
 
 import argparse
@@ -14,6 +14,7 @@ SWEEP_NAMES = ("sweep.csv", "sweep.json", "sweep.png")
 
 
 def _parser() -> argparse.ArgumentParser:
+    from .multiverse_command import readings_arg, sampler_seed_arg
     from .reproduce import FIGURES
 
     ids = "\n".join(f"  {k:22s} {v[0]}" for k, v in FIGURES.items())
@@ -72,6 +73,22 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--scheduler", default=None, metavar="ADDRESS",
                     help="run the readings on an existing dask.distributed cluster, e.g. "
                          "tcp://127.0.0.1:8786 (default: in this process, batched)")
+    mv = sub.add_parser("multiverse", help="random readings of the paper's open choices: the share of every "
+                        "verdict per claim, and the choices that decide it")
+    mv.add_argument("--out", default="multiverse", help="output folder (default: multiverse/)")
+    mv.add_argument("--readings", type=readings_arg, default=None,
+                    help="readings drawn from the declared space (default 400; 24 with --quick)")
+    mv.add_argument("--seeds", type=_positive, default=None,
+                    help="seeds per reading (default 10; 3 with --quick)")
+    mv.add_argument("--sampler-seed", type=sampler_seed_arg, default=None, metavar="N",
+                    help="the sampler's seed (default: the book's, fixed before any run)")
+    mv.add_argument("--quick", action="store_true", help="10x shorter training (smoke run)")
+    mv.add_argument("--body", choices=["robot", "analytic"], default="robot",
+                    help="the simulated NAO (default) or the analytic stand-in (fast, for trying things)")
+    mv.add_argument("--no-progress", action="store_true", help="no progress bars")
+    mv.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="run the readings on an existing dask.distributed cluster, e.g. tcp://127.0.0.1:8786")
+    variant(mv)
     cf = sub.add_parser("config", help="show the configuration, or what differs from the defaults")
     cf.add_argument("what", choices=["show", "diff"])
     variant(cf)
@@ -137,6 +154,10 @@ def _main(argv=None) -> int:
     ctx = Context(n_seeds=args.seeds, quick=args.quick, progress=not args.no_progress, cfg=cfg)
     if args.command == "sweep":
         return _sweep(ctx, args)
+    if args.command == "multiverse":
+        from .multiverse_command import multiverse_command
+
+        return multiverse_command(ctx, args, _scheduler(args.scheduler))
     if args.command == "reproduce":
         out = reproduce(args.out, ctx)
     elif args.command == "figure":

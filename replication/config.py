@@ -38,15 +38,26 @@ class ConfigError(ValueError):
     """An impossible or inconsistent configuration value (the message names field and fix)."""
 
 
-def _src(default, source: str, plausible=None, why: str = ""):
+#: How a declared value of an OPEN choice stands to the paper (Del Giudice & Gangestad 2021): no
+#: principled reason to prefer one value over another; a defensible reading with reasons either
+#: way; or a reading the paper itself rules out (an erratum reading, shown beside the multiverse,
+#: never sampled inside it).  :mod:`replication.multiverse` reads the classes from the metadata.
+EQUIVALENT, UNCERTAIN, NOT_EQUIVALENT = "equivalent", "uncertain", "not equivalent"
+EQUIVALENCE_CLASSES = (EQUIVALENT, UNCERTAIN, NOT_EQUIVALENT)
+
+
+def _src(default, source: str, plausible=None, why: str = "", *, equivalence=UNCERTAIN, excluded=None):
     """A config field with its default, the provenance of that default (paper section, NAO
     documentation, or OPEN) and, for an OPEN choice, the values it could plausibly take with a
     one-line reason (``plausible``; a dict by network name for :class:`NetworkConfig` fields).
-    The book's configuration table and the sensitivity sweep read them from the field's metadata,
-    so the plausible values are declared here, before any sweep is run."""
+    ``equivalence`` classes the plausible values (:data:`EQUIVALENT` or :data:`UNCERTAIN`), and
+    ``excluded`` maps each value the paper itself rules out to its reason (class
+    :data:`NOT_EQUIVALENT`); both may be dicts by network name.  The book's configuration table,
+    the sensitivity sweep and the multiverse read them from the field's metadata, so the plausible
+    values and their classes are declared here, before any sweep is run."""
     meta = {"source": source}
     if plausible is not None:
-        meta.update(plausible=plausible, why=why)
+        meta.update(plausible=plausible, why=why, equivalence=equivalence, excluded=excluded or {})
     return field(default=default, metadata=meta)
 
 
@@ -61,9 +72,23 @@ def plausible_values(section: str, name: str, net: str | None = None) -> tuple:
     return tuple(vals)
 
 
+def value_classes(section: str, name: str, net: str | None = None) -> tuple[str, dict]:
+    """The class of an OPEN field's retained plausible values and ``{excluded value: reason}``."""
+    cls = {"coding": InputCoding, "reach": NetworkConfig, "walk": NetworkConfig, "body": BodyStandIn,
+           "training": TrainingConfig, "protocol": ProtocolConfig}[section]
+    f = next(f for f in dataclasses.fields(cls) if f.name == name)
+    eq, ex = f.metadata.get("equivalence", UNCERTAIN), f.metadata.get("excluded", {})
+    if isinstance(eq, dict):
+        eq = eq.get(net or section, UNCERTAIN)
+    if ex and all(isinstance(v, dict) for v in ex.values()) and set(ex) <= {"reach", "walk"}:
+        ex = ex.get(net or section, {})
+    return eq, dict(ex)
+
+
 def open_choices() -> list[dict]:
-    """Every OPEN field with declared plausible values: ``{"field", "default", "plausible", "why"}``,
-    in the order of the configuration (one entry per network for network fields)."""
+    """Every OPEN field with declared plausible values: ``{"field", "default", "plausible", "why",
+    "equivalence", "excluded"}``, in the order of the configuration (one entry per network for
+    network fields)."""
     base = ReplicationConfig()
     out = []
     for sec in dataclasses.fields(base):
@@ -72,8 +97,10 @@ def open_choices() -> list[dict]:
             if "plausible" not in f.metadata:
                 continue
             vals = plausible_values(sec.name, f.name)
+            eq, ex = value_classes(sec.name, f.name)
             out.append({"field": f"{sec.name}.{f.name}", "default": getattr(sub, f.name),
-                        "plausible": vals, "why": f.metadata.get("why", "")})
+                        "plausible": vals, "why": f.metadata.get("why", ""),
+                        "equivalence": eq, "excluded": ex})
     return out
 
 
@@ -175,7 +202,8 @@ class NetworkConfig:
     action_bin: float = field(metadata={"source": "paper §3"})  # paper §3: 1 cm / 1 step
     reward_radius: float = field(metadata={"source": "paper §3"})  # paper §3: rho = 4 (reach) / 0 (walk)
     hidden_units: int = _src(20, "OPEN", {"reach": (5, 20, 50), "walk": (5, 20, 50)},
-                             "unpublished; 5-50 spans a small to a generous layer for 62 one-hot inputs")  # OPEN: not published; chosen in the model chapter's sweep
+                             "unpublished; 5-50 spans a small to a generous layer for 62 one-hot inputs",
+                             equivalence=EQUIVALENT)  # OPEN: not published; chosen in the model chapter's sweep
     softmax_temperature0: float = _src(paper.SOFTMAX_TEMPERATURE0, "paper §3")  # paper §3: tau_0 = 10
     temperature_decay_steps: int = _src(paper.DECAY_STEPS, "paper §3")  # paper §3: nu_tau
     # OPEN: Eq. 2's tau(t) reaches 0 at t = nu_tau; it is floored so that Eq. 2 stays defined.
@@ -184,7 +212,8 @@ class NetworkConfig:
     # often.  (A fixed floor of 0.1 is 10 % of the walking net's 0-1 scale: it never settles.)
     temperature_floor_fraction: float = _src(
         0.005, "OPEN", {"reach": (0.005, 0.02, 0.1), "walk": (0.005, 0.02, 0.1)},
-        "tau(t) reaches 0 at nu_tau: floors from nearly greedy (0.5 %) to 10 % of the reward scale")
+        "tau(t) reaches 0 at nu_tau: floors from nearly greedy (0.5 %) to 10 % of the reward scale",
+        equivalence=EQUIVALENT)
     learning_rate0: float = _src(paper.LEARNING_RATE0, "paper §3")  # paper §3: epsilon_0 = 0.05
     learning_rate_decay_steps: int = _src(paper.DECAY_STEPS, "paper §3")  # paper §3: nu_epsilon
     # OPEN: Eq. 3 as printed, max(0,(rho-d)^2), rises again outside the radius; the prose
@@ -192,7 +221,15 @@ class NetworkConfig:
     reward_reading: str = _src("as_described", "OPEN (Eq. 3)",
                                {"reach": ("as_described", "as_printed"),
                                 "walk": ("exact_hit", "as_printed", "as_described")},
-                               "Eq. 3 as printed vs its prose; for rho = 0 only an exact-hit reward teaches")
+                               "Eq. 3 as printed vs its prose; for rho = 0 only an exact-hit reward teaches",
+                               excluded={
+                                   "reach": {"as_printed": "Eq. 3 as printed rises again outside the radius "
+                                             "(16, 9, 4, 1, 0, 1, 4, ...), against the paper's own prose "
+                                             "('zero otherwise'): an erratum reading"},
+                                   "walk": {"as_printed": "with rho = 0 the printed Eq. 3 is the squared error: "
+                                            "it rewards missing, against the prose ('decaying'): an erratum reading",
+                                            "as_described": "with rho = 0 the prose's reward is zero for every "
+                                            "action: no learning signal, so no walking network (the paper trains one)"}})
     init_hidden_range: float = _src(paper.INIT_HIDDEN_RANGE, "paper §3")  # paper §3: v ~ U(-0.1, 0.1)
     init_output_range: float = _src(paper.INIT_OUTPUT_RANGE, "paper §3")  # paper §3: w ~ U(-1, 1)
 
@@ -310,7 +347,8 @@ class TrainingConfig:
     reach_steps: int = _src(paper.TRAINING_STEPS, "paper §4.3")  # paper §4.3: "trained during 50000 time steps"
     # OPEN: Exp. 2's length is unpublished; one reach schedule (nu_tau = 50,000) long.
     exp2_steps: int = _src(50_000, "OPEN", (25_000, 50_000),
-                           "one reach schedule long, or half (the walk net's schedule is 5,000)")
+                           "one reach schedule long, or half (the walk net's schedule is 5,000)",
+                           equivalence=EQUIVALENT)
     # OPEN: training distances, uniform over [low, high] cm. Default: the whole input range.
     distance_low_cm: float = _src(13.0, "OPEN", (13.0,), "the input range's start, the nearest test ball")
     distance_high_cm: float = _src(142.0, "OPEN", (142.0, 40.0),
@@ -336,7 +374,8 @@ class TrainingConfig:
                             "the steps the ball needs, or the reach reward the walk led to")
     # OPEN: reach error in Eq. 3 as the continuous hand error in bins, or rounded to whole bins.
     reach_error: str = _src("continuous", "OPEN", REACH_ERRORS,
-                            "the hand error in bins as measured, or rounded to whole bins (Eq. 3's |k - k_t|)")
+                            "the hand error in bins as measured, or rounded to whole bins (Eq. 3's |k - k_t|)",
+                            equivalence=EQUIVALENT)
     chunk_steps: int = _src(2_000, "implementation")  # random draws are made per seed in chunks of this many steps
 
     def __post_init__(self) -> None:
@@ -389,7 +428,9 @@ class ProtocolConfig:
     decision_temperature: float = _src(1.0, "OPEN", (1.0,), "only for the softmax decision rule")  # only for "softmax_reach_vs_rest"
     noise_fraction: float = _src(paper.NOISE_FRACTION, "paper §4.2")  # paper §4.2: "random variation on 20% of the robot's decisions"
     noise_mechanism: str = _src("coin", "OPEN", NOISE_MECHANISMS,
-                                "the 20 % 'random variation' as a fair coin, an inverted decision, or none")  # OPEN: on a noisy trial the decision is a fair coin
+                                "the 20 % 'random variation' as a fair coin, an inverted decision, or none",
+                                excluded={"none": "the paper states a random variation on 20 % of the decisions "
+                                          "(§4.2): a protocol without it drops a stated part of the test"})  # OPEN: on a noisy trial the decision is a fair coin
 
     def __post_init__(self) -> None:
         _check_types(self, "protocol")

@@ -5,7 +5,7 @@ content hash there).
 The context decides nothing itself: the robot run and the pipeline are :mod:`replication.experiments`'
 (:func:`~replication.experiments.run_spec`, :func:`~replication.experiments.load_or_run`,
 :func:`~replication.experiments.robot_data`), the infant analyses :mod:`replication.infants.analyses`',
-the scorecard's assembly :mod:`replication.scorecard_rows`', the sensitivity and robustness
+the scorecard's assembly :mod:`replication.scorecard_rows`', the sensitivity and multiverse
 analyses their modules'.
 """
 from __future__ import annotations
@@ -78,7 +78,7 @@ class Context:
         """``compute()``, a JSON value derived from this context's runs or infant data, cached on disk
         (:func:`replication.cache.cached_json`: keyed by the context, :attr:`_derived_inputs` and
         the package's source) so that each chapter, executed in its own process, reads it instead
-        of recomputing it (the sensitivity and robustness tables re-read every reading's results;
+        of recomputing it (the sensitivity and multiverse tables re-read every reading's results;
         the infant analyses and test sizes re-run their simulations).  A value JSON cannot hold
         (NaN, say, from a lab's data) is returned as computed, uncached."""
         import json
@@ -146,13 +146,16 @@ class Context:
                                                                 progress=self.progress))
 
     @cached_property
-    def robustness(self) -> dict:
-        """Every robot verdict over the declared factorial design (:mod:`replication.robustness`)."""
-        from .robustness import robustness
+    def multiverse(self) -> dict:
+        """Every robot verdict over random readings of the declared open choices
+        (:mod:`replication.multiverse`; fewer readings and seeds in quick mode)."""
+        from . import multiverse as mv
         from .scorecard_rows import headline_verdicts
 
-        return self._derived("robustness", lambda: robustness(
-            self.cfg, self.spec, headline_verdicts(self.results), cache_dir=self.cache_dir, progress=self.progress))
+        n, s = (mv.QUICK_READINGS, mv.QUICK_SEEDS_PER_READING) if self.quick else (mv.READINGS, mv.SEEDS_PER_READING)
+        return self._derived("multiverse", lambda: mv.run(
+            self.cfg, self.spec, n_readings=n, n_seeds=s, cache_dir=self.cache_dir, progress=self.progress,
+            primary=headline_verdicts(self.results)))
 
     @cached_property
     def sensitivity_explorer_html(self) -> str:
@@ -162,12 +165,11 @@ class Context:
         return self._derived("sensitivity-explorer", lambda: explorer_html(self.sensitivity))
 
     @cached_property
-    def design_explorer_html(self) -> str:
-        """The robustness design's explorer (:func:`replication.explorer.design_explorer_html`)."""
-        from .explorer import design_explorer_html
-        from .sensitivity import DESIGN_CLAIM_LABELS
+    def multiverse_explorer_html(self) -> str:
+        """The multiverse explorer (:func:`replication.explorer.multiverse_explorer_html`)."""
+        from .explorer import multiverse_explorer_html
 
-        return self._derived("design-explorer", lambda: design_explorer_html(self.robustness, DESIGN_CLAIM_LABELS))
+        return self._derived("multiverse-explorer", lambda: multiverse_explorer_html(self.multiverse))
 
     @property
     def infants_real(self) -> bool:
@@ -183,7 +185,7 @@ class Context:
         """Every claim's row (:func:`replication.scorecard_rows.scorecard_rows`)."""
         from .scorecard_rows import scorecard_rows
 
-        return scorecard_rows(self.results, self.infant_analysis, self.study2, self.robustness)
+        return scorecard_rows(self.results, self.infant_analysis, self.study2, self.multiverse)
 
     def test_distance(self, i: int) -> float:
         """The ``i``-th test distance of the headline run (cm; the protocol's order)."""

@@ -43,7 +43,7 @@ class RunSpec:
     presentation_jitter_cm: float = 1.0  # lateral placement jitter of the test ball (seeded)
     fast_training: bool = False  # quick mode: 10x fewer training steps (labelled in outputs)
     # Walking enabled: execute every presentation's commands in PyBullet (True), or take their
-    # outcome from the training body (False: the robustness design's 64 readings, whose commands
+    # outcome from the training body (False: the sensitivity and multiverse readings, whose commands
     # would cost minutes; the executed runs measure how well the two agree).
     execute_walking: bool = True
 

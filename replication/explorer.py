@@ -14,7 +14,7 @@ import html
 import json
 
 from . import figures
-from .views import RobustnessDesign, SensitivityRow, SensitivityTable, as_design, as_row, as_table
+from .views import SensitivityRow, SensitivityTable, as_row, as_table
 
 
 def _key(choice: str, value: str) -> str:
@@ -213,25 +213,30 @@ def explorer_html(table: SensitivityTable | dict) -> str:
 
 
 # ---------------------------------------------------------------------------------------
-# the factorial design: every factor set at once
-_DESIGN_SCRIPT = """
+# the multiverse: filter the sampled readings by any choice's value
+_MV_SCRIPT = """
 (function () {
-  var root = document.getElementById("design-explorer");
+  var root = document.getElementById("multiverse-explorer");
   var data = JSON.parse(root.querySelector("script[type='application/json']").textContent);
   var selects = root.querySelectorAll("select");
-  var body = root.querySelector("tbody.design-verdicts");
-  var label = root.querySelector(".design-current");
+  var body = root.querySelector("tbody.mv-shares");
+  var count = root.querySelector(".mv-count");
+  function pct(k, n) { return n ? Math.round(100 * k / n) + " %" : "-"; }
   function show() {
-    var key = Array.prototype.map.call(selects, function (s) { return s.value; }).join("");
-    var v = data.readings[key];
-    label.textContent = v.label;
+    var want = Array.prototype.map.call(selects, function (s) { return s.value; });
+    var rows = data.readings.filter(function (r) {
+      return want.every(function (w, i) { return w === "" || String(r.c[i]) === w; });
+    });
+    count.textContent = rows.length + " of " + data.readings.length + " readings";
     body.innerHTML = "";
-    v.verdicts.forEach(function (r) {
+    data.claims.forEach(function (c, j) {
+      var k = {}; data.outcomes.forEach(function (o) { k[o] = 0; });
+      rows.forEach(function (r) { k[data.outcomes[r.v[j]]] += 1; });
       var tr = document.createElement("tr");
-      if (r.moved) { tr.className = "design-moved"; }
-      [r.claim, r.verdict + (r.moved ? " (differs from the headline)" : "")].forEach(function (t) {
-        var td = document.createElement("td"); td.textContent = t; tr.appendChild(td);
-      });
+      var cells = [c.label].concat(data.outcomes.map(function (o, m) {
+        return pct(k[o], rows.length) + " (all: " + pct(c.all[m], data.readings.length) + ")";
+      }));
+      cells.forEach(function (t) { var td = document.createElement("td"); td.textContent = t; tr.appendChild(td); });
       body.appendChild(tr);
     });
   }
@@ -240,62 +245,58 @@ _DESIGN_SCRIPT = """
 })();
 """
 
-_DESIGN_STYLE = """
-#design-explorer .design-controls { display: grid; grid-template-columns: minmax(12em, 22em) minmax(0, 1fr);
+_MV_STYLE = """
+#multiverse-explorer .mv-controls { display: grid; grid-template-columns: minmax(12em, 22em) minmax(0, 1fr);
   gap: 0.3em 1em; align-items: center; margin-bottom: 1em; }
-#design-explorer select { width: 100%; max-width: 100%; min-width: 0; }
-#design-explorer label { overflow-wrap: anywhere; }
-#design-explorer tr.design-moved td { font-weight: bold; }
+#multiverse-explorer select { width: 100%; max-width: 100%; min-width: 0; }
+#multiverse-explorer label { overflow-wrap: anywhere; }
+#multiverse-explorer caption { caption-side: top; text-align: left; }
+@media (max-width: 40em) { #multiverse-explorer .mv-controls { grid-template-columns: minmax(0, 1fr); } }
 """
 
 
-def _design_readings(design: RobustnessDesign, claim_labels: dict) -> dict:
-    fields = [f.field for f in design.factors]
-    headline = {c: s.headline_verdict for c, s in design.claims.items()}
-    readings = {}
-    for r in design.readings:
-        key = "".join("1" if f in r.overrides else "0" for f in fields)
-        changed = [f"{f} = {r.overrides[f]}" for f in fields if f in r.overrides]
-        readings[key] = {"label": "; ".join(changed) if changed else "every factor at its default",
-                         "verdicts": [{"claim": claim_labels.get(c, c), "verdict": r.verdicts[c],
-                                       "moved": r.verdicts[c] != headline[c]}
-                                      for c in headline if c in r.verdicts]}
-    return readings
+def multiverse_data(mv: dict, claim_labels: dict) -> dict:
+    """The multiverse's readings compactly: each reading's value index per sampled choice and its
+    verdict index per claim, with the labels the explorer shows."""
+    from .summary import value_label
+
+    fields = mv["sampled_fields"]
+    decl = {c["field"]: c for c in mv["declaration"]["choices"]}
+    claims = list(mv["claims"])
+    outcomes = [o for o in ("replicated", "partially", "not replicated", "untestable")
+                if any(r["verdicts"][c] == o for r in mv["table"] for c in claims)]
+    readings = [{"c": [decl[f]["retained"].index(r["choices"][f]) for f in fields],
+                 "v": [outcomes.index(r["verdicts"][c]) for c in claims]} for r in mv["table"]]
+    return {"fields": [{"field": f, "values": [value_label(v) for v in decl[f]["retained"]]} for f in fields],
+            "outcomes": outcomes, "readings": readings,
+            "claims": [{"id": c, "label": claim_labels.get(c, c),
+                        "all": [sum(r["verdicts"][c] == o for r in mv["table"]) for o in outcomes]} for c in claims]}
 
 
-def design_data(summary: RobustnessDesign | dict, claim_labels: dict) -> dict:
-    """The design's readings keyed by their factor levels ("010011": factor i at its alternative
-    where the i-th digit is 1), each with its verdicts and whether they differ from the headline."""
-    design = as_design(summary)
-    return {"factors": [f.to_dict() for f in design.factors], "readings": _design_readings(design, claim_labels)}
+def multiverse_explorer_html(mv: dict, claim_labels: dict | None = None) -> str:
+    """A select box per sampled choice ("any value" or one of its values): the table gives each
+    claim's verdict shares over the readings that match every box, beside the shares over all."""
+    from .sensitivity import CLAIM_LABELS
+    from .summary import choice_label
 
-
-def design_explorer_html(summary: RobustnessDesign | dict, claim_labels: dict) -> str:
-    """A select box per factor of the robustness design; any combination shows its verdicts.
-
-    The design is a full factorial, so every combination of the boxes is a computed reading."""
-    from .summary import choice_label, value_label
-
-    design = as_design(summary)
-    readings = _design_readings(design, claim_labels)
+    data = multiverse_data(mv, CLAIM_LABELS if claim_labels is None else claim_labels)
     controls = []
-    for i, f in enumerate(design.factors):
-        opts = (f'<option value="0">{html.escape(value_label(f.default))} (default)</option>'
-                f'<option value="1">{html.escape(value_label(f.alternative))}</option>')
-        controls.append(f'<label for="design-factor-{i}">{html.escape(choice_label(f.field))} '
-                        f'(<code>{html.escape(f.field)}</code>)</label>'
-                        f'<select id="design-factor-{i}">{opts}</select>')
-    payload = script_json({"factors": [f.to_dict() for f in design.factors], "readings": readings})
-    all_defaults = "0" * len(design.factors)  # the reading with every factor at its default
-    first = readings[all_defaults]
-    rows = "".join(f"<tr><td>{html.escape(r['claim'])}</td><td>{html.escape(r['verdict'])}</td></tr>"
-                   for r in first["verdicts"])
-    return (f'<div id="design-explorer"><style>{_DESIGN_STYLE}</style>'
-            f'<div class="design-controls">{"".join(controls)}</div>'
-            f'<p>Showing: <span class="design-current">{html.escape(first["label"])}</span></p>'
-            f'<table class="explorer-table"><caption>Verdicts of the reading set above (bold: differs '
-            f'from the headline)</caption><thead><tr><th>claim</th><th>verdict</th></tr></thead>'
-            f'<tbody class="design-verdicts">{rows}</tbody></table>'
-            f'<noscript><p>The explorer needs JavaScript; the same readings are in the scorecard\'s '
-            f'robustness table.</p></noscript>'
-            f'<script type="application/json">{payload}</script><script>{_DESIGN_SCRIPT}</script></div>')
+    for i, f in enumerate(data["fields"]):
+        opts = '<option value="">any value</option>' + "".join(
+            f'<option value="{j}">{html.escape(v)}</option>' for j, v in enumerate(f["values"]))
+        controls.append(f'<label for="mv-choice-{i}">{html.escape(choice_label(f["field"]))}</label>'
+                        f'<select id="mv-choice-{i}">{opts}</select>')
+    head = "".join(f"<th>{html.escape(o)}</th>" for o in data["outcomes"])
+    n = len(data["readings"])
+    rows = "".join("<tr><td>" + html.escape(c["label"]) + "</td>" + "".join(
+        f"<td>{round(100 * k / n) if n else 0} % (all: {round(100 * k / n) if n else 0} %)</td>" for k in c["all"])
+        + "</tr>" for c in data["claims"])
+    return (f'<div id="multiverse-explorer"><style>{_MV_STYLE}</style>'
+            f'<div class="mv-controls">{"".join(controls)}</div>'
+            f'<p>Showing: <span class="mv-count">{n} of {n} readings</span></p>'
+            f'<table class="explorer-table"><caption>Share of each verdict over the readings that match every '
+            f'box (in brackets: over all readings)</caption><thead><tr><th>claim</th>{head}</tr></thead>'
+            f'<tbody class="mv-shares">{rows}</tbody></table>'
+            f'<noscript><p>The explorer needs JavaScript; the same shares per choice and value are in the '
+            f'scorecard\'s multiverse tables.</p></noscript>'
+            f'<script type="application/json">{script_json(data)}</script><script>{_MV_SCRIPT}</script></div>')

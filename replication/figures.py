@@ -542,7 +542,7 @@ def fig_trajectory(results: Results | dict, study2: dict):
 
 
 #: Short, horizontal column labels for the claims in the verdict grids (two lines each).
-CLAIM_SHORT = {"border": "border\n~21 cm", "exp1_pattern": "Exp. 1\nnear/\nfar", "exp1_infant_match": "Exp. 1\n~infants",
+CLAIM_SHORT = {"border": "border\nat reach", "exp1_pattern": "Exp. 1\nnear/\nfar", "exp1_infant_match": "Exp. 1\n~infants",
                "exp2_became_reachable": "Exp. 2\nfar\nreached", "exp2_near_space_kept": "Exp. 2\nnear\nkept",
                "exp2_walking_enabled": "walking\nenabled", "training_length": "training\nlength"}
 
@@ -650,5 +650,80 @@ def fig_far_input_drift(results: Results | dict):
     ax.set_xlabel("true distance of the input unit's centre (cm)")
     ax.set_ylabel("max_k Q")
     ax.legend(frameon=False, fontsize=9, loc="upper right")
+    fig.tight_layout()
+    return fig
+
+
+VERDICT_COLOURS = {"replicated": OKABE_ITO[2], "partially": OKABE_ITO[6], "not replicated": OKABE_ITO[1],
+                   "untestable": "#dddddd"}
+
+
+def fig_multiverse_shares(mv: dict):
+    """Per claim, the share of the multiverse's readings giving each verdict (stacked bars, with the
+    replicated share's 95 % interval), and the primary reading's verdict marked beside each bar."""
+    claims = list(mv["claims"])
+    fig, ax = plt.subplots(figsize=(7.7, 0.62 * len(claims) + 1.5))
+    y = np.arange(len(claims))[::-1]
+    for yi, c in zip(y, claims):
+        left = 0.0
+        by = mv["claims"][c]["shares"]["by_verdict"]
+        for o in ("replicated", "partially", "not replicated", "untestable"):
+            if o not in by:
+                continue
+            w = 100 * by[o]["share"]
+            ax.barh(yi, w, left=left, color=VERDICT_COLOURS[o], edgecolor="white",
+                    label=o if yi == y[0] else None, height=0.62)
+            if w >= 9:
+                ax.text(left + w / 2, yi, f"{w:.0f} %", ha="center", va="center", fontsize=9)
+            left += w
+        lo, hi = by["replicated"]["ci95"]
+        ax.plot([100 * lo, 100 * hi], [yi + 0.38, yi + 0.38], color="black", lw=1.5)
+        prim = mv["claims"][c].get("primary_verdict")
+        if prim:
+            ax.text(101.5, yi, f"primary: {prim}", va="center", fontsize=9)
+    ax.set_yticks(y, [CLAIM_SHORT.get(c, c).replace("\n", " ") for c in claims], fontsize=9)
+    ax.set_xlim(0, 100)
+    ax.set_xlabel("% of the multiverse's readings", fontsize=9)
+    ax.tick_params(labelsize=9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16 - 0.02 * len(claims) / 6), ncol=4, fontsize=9,
+              frameon=False)
+    for side in ("top", "right"):
+        ax.spines[side].set_visible(False)
+    fig.subplots_adjust(left=0.2, right=0.78, top=0.97, bottom=0.28)
+    return fig
+
+
+def fig_spec_curve(mv: dict, claim: str, value_key: str, value_label: str):
+    """A specification curve (Simonsohn, Simmons & Nelson 2020): the readings sorted by one key
+    value (top, coloured by ``claim``'s verdict), and beneath, a dot for each reading's value of
+    every sampled choice."""
+    from .summary import choice_label, value_label as vlabel
+
+    table = [r for r in mv["table"] if r["values"].get(value_key) is not None]
+    table.sort(key=lambda r: r["values"][value_key])
+    fields = mv["sampled_fields"]
+    decl = {c["field"]: c for c in mv["declaration"]["choices"]}
+    rows = [(f, v) for f in fields for v in decl[f]["retained"]]
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.7, 2.8 + 0.19 * len(rows)), sharex=True,
+                                      gridspec_kw={"height_ratios": [2.2, 0.19 * len(rows)]})
+    x = np.arange(len(table))
+    col = [VERDICT_COLOURS[r["verdicts"][claim]] for r in table]
+    top.scatter(x, [r["values"][value_key] for r in table], c=col, s=8)
+    top.set_ylabel(value_label, fontsize=9)
+    top.tick_params(labelsize=9)
+    for o, cl in VERDICT_COLOURS.items():
+        if any(r["verdicts"][claim] == o for r in table):
+            top.scatter([], [], c=cl, s=16, label=o)
+    top.legend(fontsize=9, loc="upper left", frameon=False, ncol=3)
+    for i, (f, v) in enumerate(rows):
+        xs = [j for j, r in enumerate(table) if r["choices"][f] == v]
+        bottom.scatter(xs, [i] * len(xs), s=1.5, color="#333333", marker="s")
+    bottom.set_yticks(range(len(rows)), [f"{choice_label(f)[:24]}: {vlabel(v)[:12]}" for f, v in rows], fontsize=9)
+    bottom.invert_yaxis()
+    bottom.set_xlabel("readings, sorted by the value above", fontsize=9)
+    bottom.tick_params(axis="x", labelsize=9)
+    for i in range(1, len(rows)):
+        if rows[i][0] != rows[i - 1][0]:
+            bottom.axhline(i - 0.5, color="#bbbbbb", lw=0.6)
     fig.tight_layout()
     return fig

@@ -1,4 +1,4 @@
-"""Many readings at once: every reading of a sweep or of the robustness design in one run.
+"""Many readings at once: every reading of a sweep or of the multiverse in one run.
 
 A *reading* is one configuration measured exactly like the base run (:func:`.experiments.run`).
 :func:`run_many` looks every reading up in the results cache (the key :func:`.experiments.load_or_run`

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Callable
 
 from .context import Context
-from .io import atomic_write_bytes, atomic_write_json, code_version_hash, content_hash
+from .io import atomic_write_bytes, atomic_write_json, atomic_write_text, code_version_hash, content_hash
 from .lazy import LazyModule
 from .outputs import Manifest, data_checksums, output_folder, render_png, run_fields
 from .paper import BORDER_CM
@@ -92,6 +92,17 @@ FIGURES: dict[str, Figure] = {
     "fig-sensitivity": Figure("Verdicts under each open choice", lambda c: figures.fig_sensitivity(c.sensitivity)),
     "fig-far-drift": Figure("Exp. 2 reach net's max-Q over the whole input range (the far-input drift)",
                             lambda c: figures.fig_far_input_drift(c.results)),
+    "fig-multiverse": Figure("The multiverse: share of readings giving each verdict, per claim",
+                             lambda c: figures.fig_multiverse_shares(c.multiverse)),
+    "fig-spec-curve": Figure("Specification curve: the multiverse's readings sorted by the far reach rate after "
+                             "walking (walking blocked), coloured by the far-became-reachable verdict",
+                             lambda c: figures.fig_spec_curve(c.multiverse, "exp2_became_reachable",
+                                                              "exp2_far_reach_percent",
+                                                              "far reach after walking (%)")),
+    "fig-spec-curve-border": Figure("Specification curve: the multiverse's readings sorted by the learned border's "
+                                    "offset from this body's border, coloured by the border verdict",
+                                    lambda c: figures.fig_spec_curve(c.multiverse, "border", "border_offset_cm",
+                                                                     "learned − body border (cm)")),
     "fig-trajectory": Figure("Beyond the paper: reach rates and border along walking experience",
                              lambda c: figures.fig_trajectory(c.results, c.study2)),
 }
@@ -107,7 +118,34 @@ def input_hash(ctx: Context, fig_id: str) -> str:
 
 #: The names of the files ``reproduce`` writes into ``--out``: the only files, with their atomic
 #: writes' temporary ``.NAME.*.tmp`` files, it ever replaces or deletes there.
-OUTPUT_NAMES = ("results.json", "scorecard.json", "manifest.json", *(f"{f}.png" for f in FIGURES))
+OUTPUT_NAMES = ("results.json", "scorecard.json", "multiverse.json", "multiverse.csv", "manifest.json",
+                *(f"{f}.png" for f in FIGURES))
+
+
+#: The files ``multiverse`` writes into its ``--out`` (the only ones it replaces there).
+MULTIVERSE_NAMES = ("multiverse.json", "multiverse.csv")
+
+
+def multiverse_csv(mv: dict) -> str:
+    """``multiverse.csv``'s text: one row per reading (:func:`replication.multiverse.csv_rows`)."""
+    import csv
+    import io
+
+    from .multiverse import csv_rows
+
+    rows = csv_rows(mv)
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(rows[0]) if rows else ["reading"], lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+def write_multiverse(out_dir: Path, mv: dict) -> None:
+    """``multiverse.json`` (everything :func:`replication.multiverse.run` returns) and
+    ``multiverse.csv`` (one row per reading), each written atomically."""
+    atomic_write_json(out_dir / "multiverse.json", mv)
+    atomic_write_text(out_dir / "multiverse.csv", multiverse_csv(mv))
 
 
 def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True) -> dict:
@@ -127,7 +165,8 @@ def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True)
 
     out_dir = writable_dir(out_dir, "--out")
     ids = list(FIGURES) if only is None else list(only)
-    targets = ["manifest.json", *(("results.json", "scorecard.json") if with_results else ()),
+    targets = ["manifest.json", *(("results.json", "scorecard.json", "multiverse.json", "multiverse.csv")
+                                  if with_results else ()),
                *(f"{f}.png" for f in ids)]
     with output_folder(out_dir, targets, OUTPUT_NAMES):
         manifest = Manifest(out_dir, ctx.key(), {"seeds": list(ctx.spec.seeds), "quick": ctx.quick})
@@ -137,6 +176,9 @@ def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True)
             manifest.keep_or_write("scorecard.json", content_hash("scorecard", res_hash, data_checksums()),
                                    lambda p: atomic_write_json(p, {"schema": "reachable-by-walking-scorecard/1",
                                                                    "rows": ctx.scorecard_rows}))
+            mv_hash = content_hash("multiverse", res_hash, data_checksums())
+            manifest.keep_or_write("multiverse.json", mv_hash, lambda p: atomic_write_json(p, ctx.multiverse))
+            manifest.keep_or_write("multiverse.csv", mv_hash, lambda p: atomic_write_text(p, multiverse_csv(ctx.multiverse)))
         for fig_id in tqdm(ids, desc="figures", disable=not ctx.progress):
             fig = FIGURES[fig_id]
             manifest.keep_or_write(f"{fig_id}.png", input_hash(ctx, fig_id),

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from .declaration import record as declaration_record
 from .io import json_array as _json
 from .roles import design_distance_roles
 
@@ -315,6 +316,7 @@ def build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walk
                 k: robot_data[k] for k in ("reach_border_cm", "largest_successful_probe_cm", "walk",
                                            "border_probes", "seed")},
             "versions": versions(),
+            "open_choices": declaration_record(),
         },
     }
     return validate(results)

@@ -86,14 +86,14 @@ def input_unit_cm(results: Results | dict, true_distance: bool = True) -> float:
     return float(w / scale if true_distance else w)
 
 
-def _accepted_span(res: Results, u: float):
+def _accepted_span(res: Results, u: float, reference_cm: float):
     """The true distances covered by the input units the border rule accepts (None: grid unknown)."""
     coding = res.coding
     if not coding:
         return None
     scale = res.estimate_scale or 1.0
     e = (coding.low_cm + coding.unit_width_cm * np.arange(coding.n_units + 1)) / scale
-    ok = np.abs((e[:-1] + e[1:]) / 2 - PAPER_BORDER_CM) <= u
+    ok = np.abs((e[:-1] + e[1:]) / 2 - reference_cm) <= u
     return (float(e[:-1][ok].min()), float(e[1:][ok].max())) if ok.any() else None
 
 
@@ -108,27 +108,62 @@ def _modal_border_unit(res: Results):
     return ([float(np.mean(lo[sel])), float(np.mean(hi[sel]))] if sel.any() else None), lo, hi
 
 
-def border_claim(results: Results | dict, unit_width_cm: float | None = None) -> dict:
-    """§3/§4.2: the border of reachable space emerges at ~21 cm, judged at the model's resolution.
+#: What the border rule compares the learned border with: this body's measured success border
+#: (the paper's claim is that the network finds its own body's border: on the paper's NAO that was
+#: about 21 cm), or, as the printed reading, the paper's 21 cm itself.
+BORDER_REFERENCES = ("body", "printed")
+
+
+def body_border_cm(results: Results | dict) -> float | None:
+    """This body's measured success border (cm ahead of the shoulder), None if the results lack it."""
+    res = as_results(results)
+    a = res.distance_anchor
+    b = None if a is None else a.success_border_cm
+    return float(b) if b is not None and np.isfinite(b) else None
+
+
+def _border_share(lo, hi, reference_cm: float, u: float) -> float:
+    with np.errstate(invalid="ignore"):
+        near = np.abs((lo + hi) / 2 - reference_cm) <= u
+    return float(np.mean(near)) if near.size else 0.0
+
+
+def _border_verdict(share: float) -> str:
+    return REPLICATED if share >= MOST else PARTIAL if share >= HALF else NOT
+
+
+def border_claim(results: Results | dict, unit_width_cm: float | None = None, reference: str = "body") -> dict:
+    """§3/§4.2: the border of reachable space emerges where the body's reach ends (about 21 cm on the
+    paper's NAO), judged at the model's resolution.
 
     Per seed the border is the receptive field (as a true distance) of the farthest input unit
-    whose max-Q is above the decision threshold; no sub-unit precision is claimed.  "About 21 cm"
-    means: that unit's centre lies within one input unit (the run's own, as a true distance) of
-    21 cm -- the unit holding 21 cm or its nearer neighbour.
+    whose max-Q is above the decision threshold; no sub-unit precision is claimed.  The border
+    "emerges" when that unit's centre lies within one input unit (the run's own, as a true
+    distance) of this body's measured success border (``reference="body"``), or of the paper's
+    printed 21 cm (``reference="printed"``, the printed reading, reported beside it in the row).
     """
+    if reference not in BORDER_REFERENCES:
+        raise ValueError(f"reference = {reference!r}: use one of {', '.join(BORDER_REFERENCES)}")
     res = as_results(results)
     u = input_unit_cm(res) if unit_width_cm is None else float(unit_width_cm)
     modal, lo, hi = _modal_border_unit(res)
-    with np.errstate(invalid="ignore"):
-        near = np.abs((lo + hi) / 2 - PAPER_BORDER_CM) <= u
-    share = float(np.mean(near)) if near.size else 0.0
-    v = REPLICATED if share >= MOST else PARTIAL if share >= HALF else NOT
-    value = {"modal border unit (true cm)": modal, "share of seeds near 21 cm": share, "input unit (true cm)": u}
-    span = _accepted_span(res, u)
+    body = body_border_cm(res)
+    if reference == "body" and body is None:
+        return _row("border", None, None, UNTESTABLE, "untestable: the results do not record this body's "
+                    "measured success border (distance_anchor.success_border_cm)")
+    ref = body if reference == "body" else PAPER_BORDER_CM
+    share = _border_share(lo, hi, ref, u)
+    printed_share = _border_share(lo, hi, PAPER_BORDER_CM, u)
+    value = {"modal border unit (true cm)": modal, "share of seeds near the reference": share,
+             "reference border (cm)": ref, "body border (cm)": body, "input unit (true cm)": u,
+             "printed reading: share of seeds near 21 cm": printed_share,
+             "printed reading: verdict": _border_verdict(printed_share)}
+    span = _accepted_span(res, u, ref)
     accepts = f" (under this coding: units spanning {span[0]:.1f}-{span[1]:.1f} cm)" if span else ""
-    return _row("border", value, None, v,
+    what = f"this body's measured border, {ref:.2f} cm" if reference == "body" else "the paper's 21 cm"
+    return _row("border", value, None, _border_verdict(share),
                 f"per seed, the border unit's centre lies within one input unit ({u:.2f} cm as a true "
-                f"distance) of 21 cm{accepts}, in >= {100 * MOST:g} % of seeds: replicated; >= {100 * HALF:g} %: "
+                f"distance) of {what}{accepts}, in >= {100 * MOST:g} % of seeds: replicated; >= {100 * HALF:g} %: "
                 "partially; else not replicated")
 
 

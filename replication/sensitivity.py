@@ -11,15 +11,11 @@ from __future__ import annotations
 from .scorecard import CLAIMS, verdicts
 from .views import Results, SensitivityTable, as_results, as_table, plain
 
-CLAIM_LABELS = {"border": "border ~21 cm", "exp1_pattern": "Exp. 1 near/far",
+CLAIM_LABELS = {"border": "border at the body's reach", "exp1_pattern": "Exp. 1 near/far",
                 "exp2_became_reachable": "far became reachable",
                 "exp2_near_space_kept": "near space kept",
                 "exp2_walking_enabled": "walk+reach < 1 cm", "training_length": "needs ~50k steps"}
 assert set(CLAIM_LABELS) <= set(CLAIMS)
-#: Labels of the robustness design's claims (the scorecard's robustness table and the explorer's
-#: design panel read this one dict): the sensitivity claims' and the infant match's.
-DESIGN_CLAIM_LABELS = {**CLAIM_LABELS, "exp1_infant_match": "Exp. 1 matches infants"}
-assert set(DESIGN_CLAIM_LABELS) <= set(CLAIMS)
 
 
 #: Sweeps that change several fields together, each with its reason (the one-field sweeps come
@@ -92,7 +88,7 @@ def sensitivity(base_cfg, spec, sweeps=None, cache_dir=None, progress: bool = Fa
     sweeps = default_sweeps() if sweeps is None else sweeps
     items = [("defaults", {})] + [(lab, ov) for lab, ovs in sweeps for ov in ovs]
     # Every row, the defaults' too, takes the walking-enabled outcome from the training body, as
-    # the robustness design does: executing every reading's commands costs minutes, and the
+    # the multiverse does: executing every reading's commands costs minutes, and the
     # headline run (executed) reports how far the two agree (exp2_walking_enabled.agreement).
     swept = dataclasses.replace(spec, execute_walking=False)
     runs = run_many([override(base_cfg, **ov) for _lab, ov in items], swept, cache_dir=cache_dir,

@@ -31,12 +31,17 @@ def _rates(d: dict) -> str:
 
 
 def _border(v, verdict):
+    if v is None:
+        return "this body's measured border is not recorded"
     unit = v["modal border unit (true cm)"]
-    share = v["share of seeds near 21 cm"]
+    share = v["share of seeds near the reference"]
     where = "no seed has a border" if unit is None else \
         f"the most common border unit spans {unit[0]:.1f}–{unit[1]:.1f} cm (true distance)"
+    ref = (f"this body's measured border ({v['reference border (cm)']:.2f} cm)"
+           if v.get("body border (cm)") is not None and v["reference border (cm)"] == v["body border (cm)"]
+           else "the paper's 21 cm")
     s = (f"{where}; {share:.0%} of seeds put it within one input unit ({v['input unit (true cm)']:.2f} cm) "
-         "of the paper's 21 cm")
+         f"of {ref}")
     if verdict == PARTIAL:
         s += f" — more than {HALF:.0%}, fewer than the {MOST:.0%} the rule asks"
     return s
@@ -134,42 +139,6 @@ def verdict_counts(rows) -> dict:
     return out
 
 
-def opening(robot: list[dict], infant: list[dict], top_flippers: str) -> str:
-    """The landing page's first paragraph: claim, finding, what it hangs on (3-5 sentences)."""
-    testable = [r for r in robot if r["verdict"] != "untestable"]
-    c = verdict_counts(testable)
-    words = {"replicated": "replicated", "partially": "partially replicated", "not replicated": "not replicated"}
-    parts = [f"{c[k]} {words[k]}" for k in ("replicated", "partially", "not replicated") if c.get(k)]
-    found = ", ".join(parts[:-1]) + (" and " if len(parts) > 1 else "") + parts[-1] if parts else "none decided"
-    n_untest = len(robot) - len(testable) + sum(r["verdict"] == "untestable" for r in infant)
-    return (
-        "**The paper claims** that a robot which learns to reach and then learns to walk comes to treat "
-        "balls it could reach *by walking* as reachable, and reaches for them even when it cannot walk — "
-        "the distance error 12-month-old infants make as they learn to walk. "
-        f"**This replication finds**, on a simulated NAO robot, that of the {len(testable)} robot and "
-        f"model claims a computation can decide, {found} (\"partially\": one part of a claim held, the "
-        f"other did not; the table says which). "
-        f"{n_untest} claims cannot be tested here, most of them about infants: the paper publishes no "
-        "infant data, and the infant data in this book are reconstructed. "
-        f"**The verdicts hang on** choices the paper leaves open; those that flip the most are {top_flippers}."
-        + robustness_caveat(testable))
-
-
-def robustness_caveat(rows: list[dict]) -> str:
-    """A sentence (with its leading space) naming how many of the decided verdicts are held by
-    fewer than half of the robustness design's readings; empty when none is."""
-    judged = [r for r in rows if r.get("robustness")]
-    minority = [r["robustness"] for r in judged if r["robustness"]["share_same_verdict"] < 0.5]
-    if not minority:
-        return ""
-    n = minority[0]["readings"]
-    shares = _and(f"{100 * m['share_same_verdict']:.0f} %" for m in minority)
-    return (f" **Not settled:** across the robustness design ({n} readings of the open choices), "
-            f"{len(minority)} of these {len(rows)} verdicts are given by fewer than half of the readings "
-            f"({shares}; see the robustness column): they are this book's verdicts at its defaults, "
-            "not results that hold whatever the paper meant.")
-
-
 #: Human names of the open choices (``config.open_choices`` fields), for tables and the explorer.
 CHOICE_LABELS = {
     "coding.out_of_range": "input outside the coded range",
@@ -254,7 +223,7 @@ def agreement_check_sentence(agreement: Agreement | dict, distances_cm) -> str:
     one = len(over) == 1
     return (f"fails the run's check: it differs from the executed success by more than the "
             f"{limit:g} percentage points the run allows at {where}; the readings that use the "
-            f"prediction (the sensitivity and robustness rows) are uncertain by about that much at "
+            f"prediction (the sensitivity and multiverse rows) are uncertain by about that much at "
             f"{'that distance' if one else 'those distances'}")
 
 

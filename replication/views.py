@@ -20,7 +20,7 @@ only reads: :mod:`replication.results` builds and serialises the file.
 A dictionary without the ``schema`` key is read as a *fragment* (the tests' hand-made results,
 a chapter's partial record): its absent keys are ``None`` instead of an error
 (:func:`as_results`).  The sensitivity table (:func:`replication.sensitivity.sensitivity`) and
-the robustness design (:func:`replication.robustness.robustness`) have their views here too
+(the multiverse's record is plain JSON: :mod:`replication.multiverse`)
 (:class:`SensitivityTable`, :class:`RobustnessDesign`).
 
 The module is over 300 lines because it holds one small frozen dataclass per block of the
@@ -482,6 +482,8 @@ class Meta:
     """the simulated robot's border probes and walk probe (None for the analytic body)"""
     versions: Mapping = _raw()
     """Python and package versions"""
+    open_choices: Mapping | None = _raw(optional=True)
+    """the multiverse's declaration (every open choice's values, classes and reasons) and its hash"""
 
 
 @dataclass(frozen=True)
@@ -745,75 +747,3 @@ def as_table(table) -> SensitivityTable:
     """A :class:`SensitivityTable` from the table's dictionary (or the view itself)."""
     return table if isinstance(table, SensitivityTable) else SensitivityTable.from_dict(table)
 
-
-# --- the robustness design ------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Factor:
-    """One factor of the robustness design (:data:`replication.robustness.FACTORS`)."""
-
-    field: str = _value()
-    """the dotted config field"""
-    default: Any = _value()
-    """its level in the headline run (the configuration's value)"""
-    alternative: Any = _value()
-    """its other level"""
-    why: str | None = _value(optional=True)
-    """why it is a factor"""
-
-    def to_dict(self) -> dict:
-        return _dump(self)
-
-
-@dataclass(frozen=True)
-class DesignReading:
-    """One reading of the full factorial: the factors at their alternative, and its verdicts."""
-
-    overrides: Mapping = _raw()
-    """dotted config field -> alternative level, for the factors set to their alternative"""
-    verdicts: Mapping = _raw()
-    """claim id -> verdict"""
-
-
-@dataclass(frozen=True)
-class ClaimRobustness:
-    """How one claim's verdict fares over the design (:func:`replication.robustness.summarise`)."""
-
-    share_same_verdict: float = _value()
-    """the share of readings whose verdict is the headline verdict"""
-    readings: int = _value()
-    """how many readings"""
-    flipped_by: tuple = _value()
-    """the factors with a non-zero flip share, largest first"""
-    flip_share: Mapping = _raw()
-    """factor -> share of the pairs differing in it alone whose verdicts differ"""
-    headline_verdict: str = _value()
-    """the headline run's verdict"""
-    verdicts_seen: tuple = _value()
-    """every verdict some reading gives"""
-
-
-@dataclass(frozen=True)
-class RobustnessDesign:
-    """The robustness design's record (:func:`replication.robustness.robustness`)."""
-
-    factors: tuple = ()
-    """the factors (:class:`Factor`), the first varying slowest"""
-    seeds: tuple = ()
-    """the seeds of every reading"""
-    readings: tuple = ()
-    """every reading (:class:`DesignReading`)"""
-    claims: Mapping = field(default_factory=dict)
-    """claim id -> :class:`ClaimRobustness`"""
-
-    @classmethod
-    def from_dict(cls, d: Mapping) -> "RobustnessDesign":
-        return cls(factors=tuple(_build(Factor, f, "factors[]", True, None) for f in d.get("factors", ())),
-                   seeds=tuple(d.get("seeds", ())),
-                   readings=tuple(_build(DesignReading, r, "readings[]", True, None) for r in d.get("readings", ())),
-                   claims={c: _build(ClaimRobustness, s, f"claims.{c}", True, None)
-                           for c, s in d.get("claims", {}).items()})
-
-
-def as_design(design) -> RobustnessDesign:
-    """A :class:`RobustnessDesign` from the design's dictionary (or the view itself)."""
-    return design if isinstance(design, RobustnessDesign) else RobustnessDesign.from_dict(design)

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 
 from replication import book, explorer
-from replication.sensitivity import CLAIM_LABELS, DESIGN_CLAIM_LABELS
+from replication.sensitivity import CLAIM_LABELS
 from replication.summary import value_label
 
 
@@ -77,15 +77,6 @@ def test_default_text_names_each_key_when_defaults_differ():
     text = explorer.default_text(["reach.hidden_units", "protocol.success_tolerance_cm"], cfg)
     assert text == f"reach.hidden_units = {cfg.reach.hidden_units}, protocol.success_tolerance_cm = {cfg.protocol.success_tolerance_cm}"
     assert explorer.default_text([]) == ""
-
-
-def test_design_panel_labels_every_claim_of_the_design():
-    summary = {"factors": [{"field": "reach.hidden_units", "default": 20, "alternative": 50}],
-               "claims": {c: {"headline_verdict": "replicated"} for c in DESIGN_CLAIM_LABELS},
-               "readings": [{"overrides": {}, "verdicts": {c: "replicated" for c in DESIGN_CLAIM_LABELS}}]}
-    shown = [v["claim"] for v in explorer.design_data(summary, DESIGN_CLAIM_LABELS)["readings"]["0"]["verdicts"]]
-    assert "exp1_infant_match" not in shown and DESIGN_CLAIM_LABELS["exp1_infant_match"] in shown
-    assert set(CLAIM_LABELS) < set(DESIGN_CLAIM_LABELS)
 
 
 def test_labelled_table_shows_missing_blank_and_booleans_as_words():

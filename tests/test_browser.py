@@ -56,6 +56,9 @@ f.onload = async () => {
       const c = fg.querySelector("figcaption"); return c ? c.textContent : ""; });
   const tables = [...col.querySelectorAll("table")];
   const firstTableTop = tables.length ? tables[0].getBoundingClientRect().top + w.scrollY : null;
+  // what a reader sees before scrolling: the text of every paragraph that starts on the first screen
+  const firstScreen = [...col.querySelectorAll("p")].filter(e => e.getBoundingClientRect().top + w.scrollY < w.innerHeight)
+    .map(e => e.innerText).join(" ");
   let explorer = null;
   const root = d.getElementById("choice-explorer");
   if (root) {
@@ -110,7 +113,7 @@ f.onload = async () => {
   const cued = [...col.querySelectorAll(".scroll-cue")].map(e => ({
       hint: w.getComputedStyle(e, "::before").content, top: e.getBoundingClientRect().top}));
   const out = {imgs, uncued, cued, mathSrc, mathOut, mathjax: !!(w.MathJax && w.MathJax.version), wide, figimgs,
-    captions, firstTableTop, explorer, downloads, uncaptioned, badAlt, clipped, uncited,
+    captions, firstTableTop, firstScreen, explorer, downloads, uncaptioned, badAlt, clipped, uncited,
     duplicateIds: (() => { const seen = {}, dup = new Set();
       d.querySelectorAll("[id]").forEach(e => { if (seen[e.id]) dup.add(e.id); seen[e.id] = 1; });
       return [...dup].slice(0, 10); })(),
@@ -332,6 +335,22 @@ def test_every_figure_caption_names_its_command(checks, page):
 def test_the_landing_page_shows_the_verdict_table_on_its_first_screen(checks):
     top = checks["book/intro"]["firstTableTop"]
     assert top is not None and top < 800 - 60, f"the verdict table starts at {top} px (screen: 800 px)"
+
+
+def test_the_landing_pages_first_screen_states_each_robot_claims_multiverse_share(checks):
+    """The opening paragraph, on the first screen, gives every robot claim's replicated share over
+    the multiverse, as this build's scorecard.json records it."""
+    import json
+
+    from replication.report.multiverse_tables import OPENING_CLAIM_WORDS
+
+    rows = json.loads((ROOT / "book" / "_generated" / "scorecard.json").read_text())["rows"]
+    text = checks["book/intro"]["firstScreen"]
+    judged = [r for r in rows if r.get("multiverse")]
+    assert len(judged) >= 6, [r["id"] for r in rows]
+    for r in judged:
+        share = f"{OPENING_CLAIM_WORDS[r['id']]} in {100 * r['multiverse']['shares']['replicated']:.0f} %"
+        assert share in text, f"not on the first screen: {share!r}"
 
 
 def test_the_explorer_swaps_the_panels_and_the_verdict_row(checks):

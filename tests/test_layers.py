@@ -4,7 +4,8 @@ cannot see it).
 
 The layers, lowest first (a module may import its own layer and the layers below it, never above):
 
-0. foundation: the paper's facts and the config (``paper``, ``roles``, ``config``, ``overrides``) and the
+0. foundation: the paper's facts and the config (``paper``, ``roles``, ``config``, ``overrides``,
+   ``declaration``: the open choices' values and classes) and the
    utilities everything uses (``io``, ``settings``, ``rng``, ``cache``, ``formatting``);
 1. model: ``model/`` (Eqs. 1-5, the analytic and measured bodies, training);
 2. robot: ``robot/`` (the simulated NAO, its command outcomes and training data);
@@ -14,7 +15,7 @@ The layers, lowest first (a module may import its own layer and the layers below
    pipeline builds it), ``views`` (that record typed, as every reader above uses it) and
    ``infants/`` (the infant studies' analyses);
 5. verdicts and sensitivity: ``scorecard``, ``scorecard_rows`` (the scorecard assembled), ``sensitivity``,
-   ``robustness``;
+   ``multiverse``;
 6. outputs: ``figures``, ``context``, ``reproduce``, ``outputs`` (the output folder: lock, leftovers,
    checksums, manifest), ``citation``, ``explorer``, ``pdf``;
 7. chapter reports: ``report/`` (one function per chapter: the facts, tables and figures it shows);
@@ -37,19 +38,21 @@ LAYERS = (
     ("foundation", ("replication", "replication.roles", "replication.config", "replication.overrides",
                     "replication.io", "replication.settings", "replication.rng", "replication.cache",
                     "replication.errors", "replication.lazy", "replication.strictjson",
-                    "replication.schemacheck", "replication.formatting", "replication.paper")),
+                    "replication.schemacheck", "replication.formatting", "replication.paper",
+                    "replication.declaration")),
     ("model", ("replication.model",)),
     ("robot", ("replication.robot",)),
     ("protocol", ("replication.protocol", "replication.presentations")),
     ("experiments", ("replication.experiments", "replication.readings", "replication.results",
                      "replication.views", "replication.infants")),
     ("verdicts and sensitivity", ("replication.scorecard", "replication.scorecard_rows", "replication.sensitivity",
-                                  "replication.robustness")),
+                                  "replication.multiverse")),
     ("outputs", ("replication.figures", "replication.context", "replication.reproduce", "replication.outputs",
                  "replication.citation",
                  "replication.explorer", "replication.pdf", "replication.figcheck", "replication.summary")),
     ("chapter reports", ("replication.report",)),
-    ("command line and book", ("replication.__main__", "replication.book", "replication.sphinx_ext")),
+    ("command line and book", ("replication.__main__", "replication.multiverse_command", "replication.book",
+                               "replication.sphinx_ext")),
 )
 
 #: Third-party modules that may be imported inside a function (to keep ``import replication.x``

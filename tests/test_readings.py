@@ -1,5 +1,5 @@
 """Many readings at once: batched runs equal single runs, a dask cluster equals the process, the
-distance anchor, and the robustness design's bookkeeping (each branch of its summary)."""
+distance anchor."""
 import json
 
 import pytest
@@ -8,7 +8,6 @@ from replication.cache import cached_json, cached_json_many
 from replication.config import ConfigError, ReplicationConfig, override
 from replication.experiments import RunSpec, run
 from replication.readings import run_many
-from replication import robustness
 
 SPEC = RunSpec(seeds=(0, 1, 2), body="analytic", fast_training=True)
 READINGS = [{"protocol.distance_anchor": "border"}, {"protocol.distance_anchor": "printed"}, {"reach.hidden_units": 5},
@@ -65,47 +64,3 @@ def test_results_record_where_the_distances_came_from(tmp_path):
     assert r[0]["distances_cm"] == [round(border + d - 21.0, 2) for d in (13, 15, 21, 23, 26)]
     assert r[1]["distances_cm"] == [13.0, 15.0, 21.0, 23.0, 26.0]
     assert r[0]["meta"]["config"]["protocol"]["distances_cm"] == [13.0, 15.0, 21.0, 23.0, 26.0]
-
-
-# --- robustness: the design and its summary ----------------------------------------------
-FACTORS = (("a.x", 1, ""), ("b.y", 2, ""), ("c.z", 3, ""))
-
-
-def _verdicts(rule):
-    readings = robustness.design(FACTORS)
-    return readings, [{"claim": rule(r)} for r in readings]
-
-
-def test_the_design_is_the_full_factorial():
-    d = robustness.design()
-    assert len(d) == 2 ** len(robustness.FACTORS) >= 64
-    assert len({json.dumps(r, sort_keys=True) for r in d}) == len(d) and {} in d
-
-
-@pytest.mark.parametrize("rule, share, flipped", [
-    (lambda r: "replicated", 1.0, []),                                          # never moves
-    (lambda r: "not" if "b.y" in r else "replicated", 0.5, ["b.y"]),            # one factor decides
-    (lambda r: "not" if {"a.x", "c.z"} <= set(r) else "replicated", 0.75, ["a.x", "c.z"]),  # a pair
-])
-def test_summary_share_and_flips(rule, share, flipped):
-    readings, verdicts = _verdicts(rule)
-    s = robustness.summarise(readings, verdicts, {"claim": "replicated"}, FACTORS)["claim"]
-    assert s["share_same_verdict"] == share and s["readings"] == 8
-    assert sorted(s["flipped_by"]) == flipped
-    if flipped == ["a.x", "c.z"]:
-        assert s["flip_share"] == {"a.x": 0.5, "b.y": 0.0, "c.z": 0.5}
-
-
-def test_summary_refuses_an_incomplete_design():
-    readings, verdicts = _verdicts(lambda r: "replicated")
-    with pytest.raises(ValueError, match="full factorial"):
-        robustness.summarise(readings[:-1], verdicts[:-1], {"claim": "replicated"}, FACTORS)
-
-
-def test_outside_design_lists_movers_that_are_not_factors():
-    table = {"claims": ["c"], "rows": [
-        {"choice": "defaults", "value": "-", "overrides": {}, "verdicts": {"c": "replicated"}},
-        {"choice": "a.x", "value": "1", "overrides": {"a.x": 1}, "verdicts": {"c": "not"}},
-        {"choice": "q.q", "value": "2", "overrides": {"q.q": 2}, "verdicts": {"c": "not"}},
-        {"choice": "r.r", "value": "3", "overrides": {"r.r": 3}, "verdicts": {"c": "replicated"}}]}
-    assert robustness.outside_design(table, FACTORS) == [{"choice": "q.q", "value": "2", "claims moved": ["c"]}]

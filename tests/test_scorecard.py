@@ -20,13 +20,15 @@ def _summ(mean, lo=None, hi=None):
 
 def _res(e1=(90, 90, 90, 10, 10), e2=(90, 90, 90, 90, 90), e2_lo=None, e1_hi=None, border_lo=None,
          border_hi=None, success=(100,) * 5, bound=(0.5,) * 5, curves=None, steps=None, d=D, coding=CODING,
-         scale=1.0):
+         scale=1.0, body_border=21.0):
     border_lo = [20.0] * 10 if border_lo is None else border_lo
     border_hi = [b + 2.0 for b in border_lo] if border_hi is None else border_hi
     steps = steps or STEPS
     curves = curves or [[22.0] * len(steps)] * 3
     return {"distances_cm": list(map(float, d)), "distance_roles": roles.distance_roles(d),
             "success_tolerance_cm": 1.0, "estimate_scale": scale, "meta": {"config": {"coding": coding}},
+            "distance_anchor": {"anchor": "printed", "printed_cm": list(map(float, d)),
+                                "success_border_cm": body_border},
             "exp1": {"reach_percent": _summ(e1, hi=e1_hi),
                      "border_at_resolution": {"unit_index": [4] * len(border_lo), "low_true_cm": border_lo,
                                               "high_true_cm": border_hi}},
@@ -101,6 +103,29 @@ def test_border_tolerance_is_the_runs_input_unit_as_a_true_distance():
     assert sc.input_unit_cm(_res(scale=1.04), true_distance=False) == pytest.approx(129 / 62)
     rule = sc.border_claim(_res())["rule"]
     assert "2.08 cm" in rule and "units spanning 19.2-23.4 cm" in rule  # says what it accepts
+
+
+def test_border_is_judged_against_this_bodys_measured_border_and_the_printed_21_cm_beside_it():
+    # A learned unit 22-24 cm (centre 23): within one unit (2.08 cm) of a body border at 22.84 cm,
+    # and of 21 cm too; a unit 23.5-25.5 cm (centre 24.5) is near the body's border only.
+    near_both = sc.border_claim(_res(border_lo=[22.0] * 10, body_border=22.84))
+    assert near_both["verdict"] == sc.REPLICATED
+    assert near_both["value"]["printed reading: verdict"] == sc.REPLICATED
+    body_only = sc.border_claim(_res(border_lo=[23.5] * 10, body_border=22.84))
+    assert body_only["verdict"] == sc.REPLICATED and "22.84 cm" in body_only["rule"]
+    assert body_only["value"]["printed reading: verdict"] == sc.NOT
+    assert sc.border_claim(_res(border_lo=[23.5] * 10, body_border=22.84), reference="printed")["verdict"] == sc.NOT
+    # ... and a body whose border is 21 cm does not accept the 23.5-25.5 cm unit.
+    assert sc.border_claim(_res(border_lo=[23.5] * 10, body_border=21.0))["verdict"] == sc.NOT
+
+
+def test_border_without_the_bodys_border_is_untestable_and_a_bad_reference_is_refused():
+    r = _res()
+    del r["distance_anchor"]
+    assert sc.border_claim(r)["verdict"] == sc.UNTESTABLE
+    assert sc.border_claim(r, reference="printed")["verdict"] == sc.REPLICATED
+    with pytest.raises(ValueError, match="reference = 'paper'"):
+        sc.border_claim(_res(), reference="paper")
 
 
 # --- Exp. 1 pattern, infants --------------------------------------------------------------------

@@ -10,9 +10,11 @@ def _row(cid, value, verdict, ci95=None):
 
 
 def test_border_partially_says_the_share_held_short_of_the_rule():
-    v = {"modal border unit (true cm)": [20.1, 22.2], "share of seeds near 21 cm": 0.6, "input unit (true cm)": 2.08}
+    v = {"modal border unit (true cm)": [20.1, 22.2], "share of seeds near the reference": 0.6,
+         "reference border (cm)": 22.84, "body border (cm)": 22.84, "input unit (true cm)": 2.08}
     text = summary.finding(_row("border", v, "partially"))
     assert "20.1–22.2 cm" in text and "60%" in text and "2.08 cm" in text and "80%" in text
+    assert "measured border (22.84 cm)" in text
 
 
 def test_pattern_partially_names_the_part_that_held():
@@ -75,14 +77,6 @@ def test_sentences_chosen_by_value_never_say_zero_point_zero():
     assert "every (seed, trial) cell" in summary.steps_sentence([13, 15], [100, 100])
 
 
-def test_opening_counts_the_verdicts_and_names_what_they_hang_on():
-    rows = [{"verdict": v} for v in ("replicated", "replicated", "partially", "not replicated", "untestable")]
-    text = summary.opening(rows, [{"verdict": "untestable"}] * 3, "where the test distances are placed")
-    assert "of the 4 robot and model claims" in text and "2 replicated, 1 partially replicated and 1 not replicated" in text
-    assert "4 claims cannot be tested" in text and "where the test distances are placed" in text
-    assert 3 <= text.count(". ") + 1 <= 6
-
-
 def test_every_open_choice_has_a_human_label():
     from replication.config import open_choices
 
@@ -100,13 +94,3 @@ def test_the_agreement_check_is_worded_by_its_outcome():
     assert "14.84" not in text and "that distance" in text
 
 
-def test_the_opening_says_when_verdicts_are_a_minority_of_the_design():
-    def row(v, share):
-        return {"verdict": v, "robustness": {"share_same_verdict": share, "readings": 64}}
-
-    settled = [row("replicated", 1.0), row("partially", 0.5)]
-    assert summary.robustness_caveat(settled) == ""
-    mixed = [row("replicated", 1.0), row("replicated", 0.156), row("partially", 0.094)]
-    text = summary.robustness_caveat(mixed)
-    assert "2 of these 3 verdicts" in text and "16 % and 9 %" in text and "64 readings" in text
-    assert "Not settled" in summary.opening(mixed, [], "x")

@@ -106,17 +106,6 @@ def test_the_sensitivity_rows_view_reads_every_headline_number(path):
         views.as_table({"claims": [], "rows": [{"choice": "defaults", "extra": 1}]})
 
 
-def test_the_design_view_reads_every_key_the_design_summary_writes():
-    from replication import robustness
-
-    readings = robustness.design()
-    claims = robustness.summarise(readings, [{"c": "replicated"}] * len(readings), {"c": "replicated"})
-    assert set(claims["c"]) == {f.name for f in dataclasses.fields(views.ClaimRobustness)}
-    design = views.as_design({"factors": [{"field": "a.b", "default": 1, "alternative": 2}], "claims": claims})
-    assert design.claims["c"].share_same_verdict == 1.0 and design.factors[0].to_dict() == \
-        {"field": "a.b", "default": 1, "alternative": 2}  # an absent reason is not invented
-
-
 def test_the_readers_give_what_the_dictionary_code_gave_before_the_view(golden_dir):
     """The scorecard rows, the headline and the variant row of a results file, read through the
     view, equal what the dictionary-reading code of commit d8f85ec (before ``views``) computed from
@@ -132,7 +121,14 @@ def test_the_readers_give_what_the_dictionary_code_gave_before_the_view(golden_d
         return json.loads(json.dumps(o, default=lambda x: x.tolist() if hasattr(x, "tolist") else str(x)))
 
     view = views.load(golden_dir / "results.json")
-    assert plain(scorecard.scorecard(view)) == golden["scorecard"]
+    rows = plain(scorecard.scorecard(view))
+    # The border rule changed after the golden was written (it compares with this body's measured
+    # border, the 21 cm as the printed reading: CHANGELOG, rule history); its own table-driven tests
+    # cover it. Its printed reading is the old rule, and must give the golden's verdict.
+    assert [r["id"] for r in rows] == [r["id"] for r in golden["scorecard"]]
+    old_border = next(r for r in golden["scorecard"] if r["id"] == "border")
+    assert scorecard.border_claim(view, reference="printed")["verdict"] == old_border["verdict"]
+    assert [r for r in rows if r["id"] != "border"] == [r for r in golden["scorecard"] if r["id"] != "border"]
     assert plain(sensitivity.headline(view)) == golden["headline"]
     assert plain(sensitivity.variant_row(view)) == golden["variant_row"]
 

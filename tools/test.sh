@@ -20,11 +20,13 @@ pytest_cmd=(.venv/bin/python -m pytest -m "not browser and not book" -q --durati
 # of them (tests/test_report.py) would repeat that work (about 5 min): it is skipped here.
 export REPLICATION_REPORTS_RUN_BY_BOOK=1
 
-echo "== 0/3 the free robot's walk-then-reach table (read by pytest and the book)"
+echo "== 0/3 the free robot's walk-then-reach tables, one per declared step length (read by pytest and the book)"
 REPLICATION_CACHE="$cache" .venv/bin/python -c '
-from replication.config import ReplicationConfig
+from replication.config import ReplicationConfig, override, plausible_values
 from replication.experiments import RunSpec, walk_table
-walk_table(ReplicationConfig(), lateral_jitter_cm=RunSpec().presentation_jitter_cm)'
+for step in plausible_values("body", "step_length_cm"):  # the sensitivity rows and the multiverse need each
+    walk_table(override(ReplicationConfig(), **{"body.step_length_cm": step}),
+               lateral_jitter_cm=RunSpec().presentation_jitter_cm)'
 echo "   (done $(( $(date +%s) - start )) s after the start)"
 export REPLICATION_ROBOT_CACHE_FROM="$cache"
 

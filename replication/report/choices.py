@@ -134,26 +134,26 @@ CHOICES: tuple[Choice, ...] = (
            "Exp. 2, scorecard", ("training.exp2_reach_input",)),
     Choice("Exp. 2 start and length", "not said",
            lambda ctx: f"from Exp. 1 weights, schedules restarted, {ctx.cfg.training.exp2_steps:,} steps",
-           "one reach schedule long; fresh weights, continued schedules and 25,000 steps swept, the first two in "
-           "the robustness design", "Exp. 2, scorecard",
+           "one reach schedule long; fresh weights, continued schedules and 25,000 steps swept, all three in "
+           "the multiverse", "Exp. 2, scorecard",
            ("training.exp2_reach_from_exp1", "training.exp2_restart_reach_schedule", "training.exp2_steps")),
     Choice("Exp. 2 training range", "not said",
            lambda ctx: f"{ctx.cfg.training.exp2_distance_low_cm:g}-{ctx.cfg.training.exp2_distance_high_cm:g} cm",
-           "what 0-3 steps bring within reach; 60 and 142 cm swept, 60 cm in the robustness design",
+           "what 0-3 steps bring within reach; 60 and 142 cm swept and in the multiverse",
            "Exp. 2, scorecard", ("training.exp2_distance_low_cm", "training.exp2_distance_high_cm")),
     Choice("Test distances", "13, 15, 21, 23, 26 cm, chosen 'to reflect [the robot's] size'", _anchor,
            "the paper's design (offsets from its border) on this body; the printed numbers on the landing page "
-           "and in the robustness design", "Exp. 1, intro, scorecard", ("protocol.distance_anchor",)),
+           "and in the multiverse", "Exp. 1, intro, scorecard", ("protocol.distance_anchor",)),
     Choice("Success tolerance", "'the error of the reaching distance was less than 1 cm'",
            lambda ctx: f"< {ctx.cfg.protocol.success_tolerance_cm:g} cm (also sets the steps a ball needs)",
-           "0.75 and 1.25 cm swept, 0.75 cm in the robustness design", "Exp. 2, scorecard",
+           "0.75 and 1.25 cm swept and in the multiverse", "Exp. 2, scorecard",
            ("protocol.success_tolerance_cm",), "task definition"),
     Choice("Step length", "not said; NAO default MaxStepX 4 cm",
            lambda ctx: f"{ctx.cfg.body.step_length_cm:g} cm commanded, each step count's advance measured",
            "3 and 5 cm swept (6 cm is beyond this gait's leg reach)", "robot, scorecard", ("body.step_length_cm",),
            "published default, OPEN for the paper"),
     Choice("Camera calibration", "not said (a real NAO's familiar-size estimate has some bias)", _calibration,
-           "+3 % (the previous renderer's bias) swept and in the robustness design", "robot, Exp. 1, Exp. 2, scorecard",
+           "+3 % (the previous renderer's bias) swept and in the multiverse", "robot, Exp. 1, Exp. 2, scorecard",
            ("body.estimate_calibration",)),
     Choice("Analytic stand-in body (no simulator)", "not applicable: the paper used a real NAO",
            lambda ctx: (f"estimate bias {100 * ctx.cfg.body.estimate_rel_bias:g} %, spread "
@@ -248,6 +248,12 @@ def deviations(ctx):
                "Every place this replication had to choose: what the paper says, the default and where the alternative is shown")
     page.table("open_choices", _open_choices_table(),
                "The open choices: default, the plausible values swept, and why", scroll=True)
+    from ..declaration import declaration
+    from .multiverse_tables import declaration_table
+
+    page.table("declaration", declaration_table(declaration()),
+               "The multiverse's declaration: every value of every open choice with more than one, its class "
+               "(equivalent, uncertain, or not equivalent: not sampled) and the reason", scroll=True)
     page.table("runs", pd.DataFrame([{"choice": r["choice"], "value": str(r["value"]),
                                       **{sens["claim_labels"][c]: r["verdicts"][c] for c in sens["claims"]},
                                       "Exp. 1 border (cm)": round(r["exp1_border_true_cm"], 1)} for r in sens["rows"]]),

@@ -42,6 +42,12 @@ def experiment1(ctx) -> Page:
     f["infant_border"] = ReconstructionParams().boundary_cm
     f["v_border"] = border["verdict"]
     f["border_mean"] = _unit(border)
+    f["body_border"] = f"{scorecard.body_border_cm(res):.2f}"
+    f["v_border_21"] = border["value"]["printed reading: verdict"]
+    from .multiverse_tables import claim_share_text
+
+    f["mv_pattern"] = claim_share_text(ctx.multiverse, "exp1_pattern")
+    f["mv_border"] = claim_share_text(ctx.multiverse, "border")
     printed = ctx.variant(execute_walking=False, **{"reach.reward_reading": "as_printed"})
     f["v_pattern_printed"] = scorecard.exp1_pattern_claim(printed)["verdict"]
     pb = scorecard.border_claim(printed)

@@ -24,9 +24,12 @@ def experiment2(ctx) -> Page:
     f = page.facts
     res, cfg = ctx.results, ctx.cfg
     rows = {r["id"]: r for r in scorecard.robot_rows(res)}
+    from .multiverse_tables import claim_share_text
+
     for cid in EXP2_CLAIMS:
         f["v_" + cid] = rows[cid]["verdict"]
         f["rule_" + cid] = rows[cid]["rule"]
+        f["mv_" + cid] = claim_share_text(ctx.multiverse, cid)
     roles = res["distance_roles"]
     d = res["distances_cm"]
     f["near_d"] = g_list([x for x, r in zip(d, roles) if r == "near"], " and ")

@@ -14,19 +14,20 @@ def intro(ctx) -> Page:
     from ..infants import data
     from . import tables
 
-    page = Page()
+    page = Page(figures=("fig-multiverse",))
     f = page.facts
     f.update(design_facts(ctx.cfg))
-    rob = ctx.robustness
+    mv = ctx.multiverse
     f["anchor"] = ctx.cfg.protocol.distance_anchor
     f["n_seeds"] = len(ctx.results["meta"]["seeds"])
-    f["n_readings"] = len(rob["readings"])
-    f["n_factors"] = len(rob["factors"])
-    f["design_seeds"] = len(rob["seeds"])
+    f["mv_readings"] = len(mv["table"])
+    f["mv_choices"] = len(mv["sampled_fields"])
+    f["mv_seeds"] = mv["seeds_per_reading"]
     f["distances"] = g_list(ctx.results["distances_cm"])
     page.text("opening", tables.opening(ctx))
-    page.table("verdicts", tables.landing_verdicts(ctx), "The paper's robot and model claims: what this replication "
-               "finds, and its verdict under each placement of the test distances and over the robustness design")
+    page.table("verdicts", tables.landing_verdicts(ctx), "The paper's robot and model claims: the share of the "
+               "multiverse's readings giving each verdict and the choices that decide it, then the primary reading's "
+               "verdict under each placement of the test distances and what it finds")
     page.table("robot_claims", pd.DataFrame(paper.ROBOT_CLAIMS).rename(columns={"id": "key in results"})
                [["claim", "section", "key in results"]], "The paper's robot and model claims (section of the paper)")
     page.table("infant_claims", tables.claims_table(data.claims()),

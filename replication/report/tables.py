@@ -45,49 +45,39 @@ def scorecard_frame(rows):
     return df
 
 
-def design_table(summary: dict):
-    """The robustness design's factors: default, alternative and why each is a factor."""
-    import pandas as pd
-
-    from ..summary import choice_label, value_label
-
-    return pd.DataFrame([{"factor": choice_label(f["field"]), "config key": f["field"],
-                          "default": value_label(f["default"]), "alternative": value_label(f["alternative"]),
-                          "why": f["why"]} for f in summary["factors"]])
+def _pct_ci(share, ci) -> str:
+    return f"{100 * share:.0f} % [{100 * ci[0]:.0f}, {100 * ci[1]:.0f}]"
 
 
-def robustness_text(entry: dict | None) -> str:
-    """One cell: the share of design readings with this verdict and what flips it."""
+def multiverse_text(entry: dict | None) -> str:
+    """One cell: the share of the multiverse's readings giving each verdict, with 95 % intervals."""
     if entry is None:
         return "—"
-    from ..summary import choice_label
-
-    share = f"{100 * entry['share_same_verdict']:.0f} % of {entry['readings']} readings"
-    flips = ", ".join(f"{choice_label(f)} (changing it alone flips it in {100 * entry['flip_share'][f]:.0f} % of cases)"
-                      for f in entry["flipped_by"])
-    return share + ("; flipped by " + flips if flips else "; no factor flips it")
+    parts = [f"{name} {_pct_ci(entry['shares'][k], entry['ci95'][k])}"
+             for k, name in (("replicated", "replicated"), ("partially", "partially"), ("not", "not replicated"))
+             if entry["shares"].get(k) is not None]
+    return "; ".join(parts) + f" (of {entry['readings']} readings)"
 
 
-def robustness_table(summary: dict, claim_labels: dict):
-    """Per claim: the headline verdict, the share of design readings that give it, every verdict
-    seen, and the share of one-factor changes that flip it, per factor."""
-    import pandas as pd
+def decided_text(entry: dict | None) -> str:
+    """One cell: the choices that move the replicated share most, each value's replicated share."""
+    from ..summary import choice_label, value_label
 
-    from ..summary import choice_label
-
-    rows = []
-    for c, s in summary["claims"].items():
-        rows.append({"claim": claim_labels.get(c, c), "headline verdict": s["headline_verdict"],
-                     "same verdict (% of readings)": round(100 * s["share_same_verdict"], 1),
-                     "verdicts seen": ", ".join(s["verdicts_seen"]),
-                     **{f"flipped by: {choice_label(f)}": f"{100 * x:.0f} %" for f, x in s["flip_share"].items()}})
-    return pd.DataFrame(rows)
+    if entry is None:
+        return "—"
+    by: dict = {}
+    for d in entry["decided_by"]:
+        if d["replicated_share"] is not None:
+            by.setdefault(d["choice"], []).append(f"{value_label(d['value'])} {100 * d['replicated_share']:.0f} %")
+    if not by:
+        return "no choice moves it clearly (logistic model: no choice at p < 0.05)"
+    return "; ".join(f"{choice_label(c)}: {', '.join(v)}" for c, v in by.items())
 
 
 def landing_verdicts(ctx):
-    """The landing page's table: each claim, what this replication finds (in words, with units;
-    a "partially" says which part held), its verdict with the distances anchored at this body's
-    border and at the printed numbers, and its robustness over the design."""
+    """The landing page's table: each claim; the share of the multiverse's readings that give each
+    verdict and the choices that decide it; then the primary reading -- its verdict with the
+    distances anchored at this body's border and at the printed numbers, and what it finds."""
     import pandas as pd
 
     from ..paper import CLAIMS
@@ -103,36 +93,33 @@ def landing_verdicts(ctx):
         if r["id"] not in CLAIMS:
             continue
         rows.append({"claim (paper section)": f"{r['claim']} ({r['source']})",
-                     "what this replication finds": finding(r),
-                     f"verdict ({name[anchor]})": r["verdict"],
-                     f"verdict ({name[other]})": alt.get(r["id"], "—"),
-                     "robustness (share of readings with this verdict)": robustness_text(r.get("robustness"))})
+                     "multiverse: share of readings per verdict [95 % interval]": multiverse_text(r.get("multiverse")),
+                     "decided by (replicated share per value)": decided_text(r.get("multiverse")),
+                     f"primary reading: verdict ({name[anchor]})": r["verdict"],
+                     f"primary reading: verdict ({name[other]})": alt.get(r["id"], "—"),
+                     "what the primary reading finds": finding(r)})
     return pd.DataFrame(rows)
 
 
 def opening(ctx) -> str:
     """The landing page's first paragraph (Markdown), computed from this build's verdicts."""
     from ..paper import CLAIMS
-    from ..summary import opening as _opening
+    from .multiverse_tables import opening as _opening
 
     rows = ctx.scorecard_rows
     return _opening([r for r in rows if r["id"] in CLAIMS], [r for r in rows if r["id"] not in CLAIMS],
-                    top_flippers(ctx.robustness))
+                    ctx.multiverse, printed_anchor_counts(ctx))
 
 
-def top_flippers(summary: dict, n: int = 3) -> str:
-    """The design's factors ranked by how many claims' verdicts they flip (mean flip share)."""
-    fields = [f["field"] for f in summary["factors"]]
-    claims = summary["claims"].values()
-    flips = {f: sum(s["flip_share"][f] > 0 for s in claims) for f in fields}
-    share = {f: sum(s["flip_share"][f] for s in claims) for f in fields}
-    ranked = [f for f in sorted(fields, key=lambda f: (-flips[f], -share[f])) if flips[f]][:n]
-    if not ranked:
-        return "none (no factor of the design flips any verdict)"
-    from ..summary import choice_label
+def printed_anchor_counts(ctx) -> dict:
+    """The primary reading's verdict counts with the distances at the paper's printed numbers."""
+    from ..scorecard import robot_rows
+    from ..summary import verdict_counts
 
-    return "; ".join(f"{choice_label(f)} (`{f}`, flips {flips[f]} claim{'s' if flips[f] != 1 else ''})"
-                     for f in ranked)
+    anchor = ctx.cfg.protocol.distance_anchor
+    other = "printed" if anchor == "border" else "border"
+    rows = [r for r in robot_rows(ctx.variant(**{"protocol.distance_anchor": other})) if r["verdict"] != "untestable"]
+    return {"anchor": other, "counts": verdict_counts(rows)}
 
 
 #: The infant claims' ``source`` and ``study`` codes (``data/infants/claims.json``) in words.

@@ -1,8 +1,9 @@
 """The scorecard chapter (``book/scorecard.md``) and the limitations chapter
-(``book/limitations.md``): the verdict counts, the sensitivity and robustness summaries, and how
+(``book/limitations.md``): the verdict counts, the sensitivity and multiverse summaries, and how
 far each kind of conclusion reaches."""
 from __future__ import annotations
 
+from . import multiverse_tables as mvtables
 from . import tables
 from .page import Page
 from .common import design_facts
@@ -10,12 +11,13 @@ from .common import design_facts
 
 def scorecard(ctx) -> Page:
     """Facts and tables of the scorecard chapter: the counts of each verdict, the sensitivity
-    summary and the robustness design."""
+    summary and the multiverse (its shares, what decides each claim, the paper's world, the
+    erratum readings beside it, and its checks)."""
     import collections
 
-    from .. import robustness, sensitivity
+    from .. import sensitivity
 
-    page = Page()
+    page = Page(figures=("fig-multiverse", "fig-spec-curve", "fig-spec-curve-border"))
     f = page.facts
     f.update(design_facts(ctx.cfg))
     rows = ctx.scorecard_rows
@@ -25,21 +27,49 @@ def scorecard(ctx) -> Page:
     f["n_claims"] = len(rows)
     sens = ctx.sensitivity
     f["sens_summary"] = sensitivity.summary_sentence(sens)
-    rob = ctx.robustness
-    f["n_factors"] = len(rob["factors"])
-    f["n_readings"] = len(rob["readings"])
-    f["n_pairs"] = len(rob["readings"]) // 2
-    f["design_seeds"] = len(rob["seeds"])
-    f["outside_design"] = "; ".join(f"{o['choice']} = {o['value']} (moves {', '.join(o['claims moved'])})"
-                                    for o in robustness.outside_design(sens)) or "none"
+    mv = ctx.multiverse
+    f.update(multiverse_facts(mv))
     page.table("scorecard", tables.scorecard_frame(rows), "Every claim: the paper's source, the reproduced value, its "
                "95 % interval, the verdict and the rule that decides it", scroll=True)
-    page.table("design", tables.design_table(rob),
-               "The robustness design's factors: default, alternative and why each is a factor", scroll=True)
-    page.table("robustness", tables.robustness_table(rob, sensitivity.DESIGN_CLAIM_LABELS),
-               "Robustness per claim: share of readings (%) with the headline verdict, verdicts seen, and the share of "
-               "one-factor changes that flip it, per factor", scroll=True)
+    page.table("mv_shares", mvtables.shares_table(mv, sensitivity.CLAIM_LABELS),
+               "The multiverse per claim: % of readings giving each verdict, with 95 % Wilson intervals (readings "
+               "as units), and the primary reading's verdict (the headline run)", scroll=True)
+    page.table("mv_decided", mvtables.decided_table(mv, sensitivity.CLAIM_LABELS),
+               "What decides each claim: the choices of the logistic model of \"replicated\" ranked by their "
+               "likelihood-ratio test, with the % of readings replicating the claim at each value", scroll=True)
+    page.table("mv_world", mvtables.world_table(mv),
+               "The paper's world: readings in which every claim replicates at once, and the choice values "
+               "over-represented among them (enrichment = their share there / their share in all readings)",
+               scroll=True)
+    page.table("mv_errata", mvtables.errata_table(mv, sensitivity.CLAIM_LABELS),
+               "Beside the multiverse: the primary reading with each value the paper itself rules out "
+               "(not sampled), and the primary reading itself, measured like every reading", scroll=True)
     return page
+
+
+def multiverse_facts(mv: dict) -> dict:
+    """The multiverse's numbers for the pages' prose."""
+    from .. import multiverse
+    from .multiverse_tables import multiverse_sentence
+
+    st = mv["stability"]
+    counts = multiverse.equivalence_counts(mv["declaration"])
+    worst = max(st["shares"].values(), key=lambda v: abs(v["difference"]) / max(v["mc_se"], 1e-12))
+    return {"mv_readings": len(mv["table"]), "mv_choices": len(mv["sampled_fields"]),
+            "mv_seeds": mv["seeds_per_reading"], "mv_dropped": len(mv["dropped"]),
+            "mv_sampler_seed": mv["sampler_seed"], "mv_hash": mv["declaration_hash"][:12],
+            "mv_n_equivalent": counts["equivalent"], "mv_n_uncertain": counts["uncertain"],
+            "mv_n_excluded": counts["not equivalent"], "mv_sentence": multiverse_sentence(mv),
+            "mv_half": st["half_readings"],
+            "mv_stability": ("every share over the first half of the readings lies within two Monte-Carlo "
+                             "standard errors of the share over all of them" if st["all_within_2se"] else
+                             "not every share over the first half lies within two Monte-Carlo standard errors of "
+                             "the share over all readings"),
+            "mv_worst_diff": f"{100 * abs(worst['difference']):.1f}",
+            "mv_worst_se": f"{100 * worst['mc_se']:.1f}",
+            "mv_max_se": f"{100 * max(v['mc_se'] for v in st['shares'].values()):.1f}",
+            "mv_uniform_p": f"{min(u['p'] for u in mv['uniformity'].values()):.2g}",
+            "mv_world_n": mv["paper_world"]["readings"]}
 
 
 def limitations(ctx) -> Page:
@@ -61,8 +91,7 @@ def limitations(ctx) -> Page:
     f["n_robot_claims"] = len(decided)
     f["n_robot_untestable"] = len(robot_rows) - len(decided)
     f["n_robot_replicated"] = counts.get("replicated", 0)
-    f["robustness_caveat"] = (summary.robustness_caveat(decided).strip().replace("**", "")
-                              or "Every decided verdict is given by at least half of the robustness design's readings.")
+    f["mv_sentence"] = mvtables.multiverse_sentence(ctx.multiverse)
     f["agreement_check"] = summary.agreement_check_sentence(res["exp2_walking_enabled"]["agreement"], res["distances_cm"])
     f["n_untestable"] = sum(1 for r in rows if r["verdict"] == "untestable" and r["id"] not in CLAIMS)
     w = res["exp2_walking_enabled"]
