@@ -57,3 +57,26 @@ def robot_cache(tmp_path_factory):
         from replication.cache import share_robot_entries
 
         share_robot_entries(d, target)
+
+
+#: Files a user keeps in an output folder: the session's quick reproduction is written into a
+#: folder holding them, so the test that a reproduction keeps a user's files reads the same run.
+USER_FILES = {".draft.tmp": "draft", "notes.txt": "notes"}
+
+
+@pytest.fixture(scope="session")
+def quick_reproduction(robot_cache, tmp_path_factory):
+    """One ``reproduce --quick --seeds 2`` of the session (a subprocess, in ``robot_cache``), into
+    an output folder that already holds a user's files (:data:`USER_FILES`): the command-line
+    tests that need a quick reproduction read this one instead of running their own.  Returns
+    the output folder and the subprocess's result."""
+    import subprocess
+
+    out = tmp_path_factory.mktemp("quick-reproduction") / "out"
+    out.mkdir()
+    for name, text in USER_FILES.items():
+        (out / name).write_text(text)
+    env = {**os.environ, "REPLICATION_CACHE": str(robot_cache), "MPLBACKEND": "Agg"}
+    r = subprocess.run([sys.executable, "-m", "replication", "reproduce", "--quick", "--seeds", "2", "--no-progress",
+                        "--out", str(out)], capture_output=True, text=True, env=env, timeout=1800)
+    return out, r

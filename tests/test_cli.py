@@ -33,29 +33,37 @@ def test_help_documents_the_figure_ids():
         assert fid in r.stdout
 
 
-def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path, robot_cache):
-    """Run a: the session's cache (warm or not); run b: a fresh cache holding only a copy of the
-    walk-then-reach table (minutes of PyBullet).  Their outputs must be byte-identical.  Two seeds
-    (the fewest the command takes): whether a fresh run reproduces a cached one byte for byte does
-    not depend on how many seeds are trained, and every seed's walking-enabled commands are
-    executed in PyBullet."""
+def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path, robot_cache, quick_reproduction):
+    """Run a: the session's quick reproduction (its cache warm or not); run b: a fresh cache
+    holding only a copy of run a's robot measurements.  Their outputs must be byte-identical:
+    what this checks is the pipeline's determinism (training, tests, figures, every derived value
+    computed anew), not PyBullet's twice -- a robot measurement's repeatability is checked apart
+    (``tests/test_robot.py``'s process-split tests, ``benchmarks/check_libm_dependence.py``).  Two
+    seeds (the fewest the command takes): whether a fresh run reproduces a cached one byte for
+    byte does not depend on how many seeds are trained."""
     import json
     import os
 
-    import shutil
+    from conftest import USER_FILES
 
-    caches = {"a": robot_cache, "b": tmp_path / "cache-b"}
-    outs = []
-    for name in ("a", "b"):
-        if name == "b":  # the free robot's walk-then-reach table is shared; all else anew
-            shutil.copytree(robot_cache / "walk-then-reach-row", caches["b"] / "walk-then-reach-row")
-        env = {**os.environ, "REPLICATION_CACHE": str(caches[name]), "MPLBACKEND": "Agg"}
-        out = tmp_path / f"out-{name}"
-        r = _run(["reproduce", "--quick", "--seeds", "2", "--no-progress", "--out", str(out)], env=env, timeout=900)
-        assert r.returncode == 0, r.stderr[-2000:]
-        outs.append(out)
-    a, b = outs
-    names = sorted(p.name for p in a.iterdir())
+    from replication.cache import ROBOT_KINDS, share_robot_entries
+
+    a, ra = quick_reproduction
+    assert ra.returncode == 0, ra.stderr[-2000:]
+    cache_b = tmp_path / "cache-b"
+    assert share_robot_entries(robot_cache, cache_b) > 0  # every robot measurement; all else anew
+    assert {p.name for p in cache_b.iterdir()} <= ROBOT_KINDS
+
+    def robot_entries():
+        return sorted(str(p.relative_to(cache_b)) for k in ROBOT_KINDS for p in (cache_b / k).glob("*.json"))
+
+    shared = robot_entries()
+    env = {**os.environ, "REPLICATION_CACHE": str(cache_b), "MPLBACKEND": "Agg"}
+    b = tmp_path / "out-b"
+    r = _run(["reproduce", "--quick", "--seeds", "2", "--no-progress", "--out", str(b)], env=env, timeout=900)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert robot_entries() == shared  # run b measured nothing in PyBullet: it read run a's measurements
+    names = sorted(p.name for p in a.iterdir() if p.name not in USER_FILES)
     assert names == sorted(p.name for p in b.iterdir())
     assert {"results.json", "manifest.json", "fig1.png", "fig4a.png", "fig4b.png"} <= set(names)
     for n in names:
@@ -64,7 +72,7 @@ def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path, robot_c
     m = json.loads((a / "manifest.json").read_text())
     assert m["outputs"]["fig4a.png"]["command"] == "python -m replication figure fig4a"
     assert len(m["outputs"]["fig4a.png"]["sha256"]) == 64
-    env = {**os.environ, "REPLICATION_CACHE": str(caches["a"]), "MPLBACKEND": "Agg"}
+    env = {**os.environ, "REPLICATION_CACHE": str(robot_cache), "MPLBACKEND": "Agg"}
     r = _run(["reproduce", "--quick", "--seeds", "2", "--no-progress", "--out", str(a)], env=env, timeout=600)
     assert r.returncode == 0 and "wrote 0," in r.stdout
 

@@ -395,21 +395,15 @@ def test_per_infant_is_linear_and_names_the_left_out():
 
 
 @pytest.mark.slow
-def test_reproduce_keeps_a_users_files(tmp_path, robot_cache):
-    import subprocess
-    import sys
+def test_reproduce_keeps_a_users_files(quick_reproduction):
+    # The session's quick reproduction was written into a folder holding a user's files
+    # (conftest.USER_FILES): whether they are kept does not depend on how many seeds are trained
+    # (the outputs are all written anew), so this reads that run instead of running its own.
+    from conftest import USER_FILES
 
-    out = tmp_path / "o"
-    out.mkdir()
-    (out / ".draft.tmp").write_text("draft")
-    (out / "notes.txt").write_text("notes")
-    env = {**os.environ, "REPLICATION_CACHE": str(robot_cache), "MPLBACKEND": "Agg"}
-    # two seeds, as tests/test_cli.py's reproduce runs in the same session cache: whether a user's
-    # files are kept does not depend on how many seeds are trained (the outputs are all written anew)
-    r = subprocess.run([sys.executable, "-m", "replication", "reproduce", "--quick", "--seeds", "2", "--no-progress",
-                        "--out", str(out)], capture_output=True, text=True, env=env, timeout=1800)
+    out, r = quick_reproduction
     assert r.returncode == 0, r.stderr[-2000:]
-    assert (out / ".draft.tmp").read_text() == "draft" and (out / "notes.txt").read_text() == "notes"
+    assert {name: (out / name).read_text() for name in USER_FILES} == USER_FILES
 
 
 def test_a_study_too_large_for_the_monte_carlo_tests_is_refused_before_they_run(world, monkeypatch, capsys):
