@@ -16,6 +16,7 @@ fails if they run any other package code.
 """
 from __future__ import annotations
 
+import collections
 import functools
 import hashlib
 import json
@@ -168,8 +169,17 @@ def _lookup(path: Path, kind: str, parts):
     return _MISSING
 
 
+#: How many times this process computed each robot measurement (``(kind, entry name)``; a value
+#: read from the cache does not count): the trace that shows a measurement is made once, however
+#: many runs, readings and chapters ask for it (``tests/test_measure_once.py``).
+ROBOT_MEASURED: "collections.Counter[tuple[str, str]]" = collections.Counter()
+
+
 def _store(path: Path, kind: str, parts, value, keep_order: bool = False):
     from .io import atomic_write_json
+
+    if kind in ROBOT_KINDS:
+        ROBOT_MEASURED[(kind, path.stem)] += 1
 
     # The value in the order it is written, so a fresh value iterates as a later hit does.
     value = json.loads(json.dumps(value, allow_nan=False, sort_keys=not keep_order))

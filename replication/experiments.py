@@ -44,7 +44,9 @@ class RunSpec:
     fast_training: bool = False  # quick mode: 10x fewer training steps (labelled in outputs)
     # Walking enabled: execute every presentation's commands in PyBullet (True), or take their
     # outcome from the training body (False: the robustness design's 64 readings, whose commands
-    # would cost minutes; the executed runs measure how well the two agree).
+    # would cost minutes; the executed runs measure how well the two agree).  False also takes the
+    # presentations' reach for the ball from the training body (no page or verdict reads a
+    # reading's; ``presentations.robot_presentations``): such a run executes nothing at test.
     execute_walking: bool = True
 
     def __post_init__(self):
@@ -271,7 +273,8 @@ def evaluate(cfg: ReplicationConfig, spec: RunSpec, source, robot_data, wtable, 
     seeds = list(spec.seeds)
     pres_rng = np.random.default_rng([spec.robot_data_seed, STREAMS["presentations"]])
     if spec.body == "robot":
-        pres = robot_presentations(cfg, pres_rng, spec.presentation_jitter_cm, cache_dir, progress)
+        pres = robot_presentations(cfg, pres_rng, spec.presentation_jitter_cm, cache_dir, progress,
+                                   source=source, execute=spec.execute_walking)
     else:
         pres = analytic_presentations(cfg, source, pres_rng)
     if spec.body == "robot" and cfg.body.estimate_calibration:

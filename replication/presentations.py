@@ -44,7 +44,7 @@ def presentation_offsets(jitter_cm: float, u) -> np.ndarray:
 
 
 def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir: Path | None = None,
-                        progress: bool = False) -> dict:
+                        progress: bool = False, *, source=None, execute: bool = True) -> dict:
     """Simulate each test presentation once: ball placed, camera estimate, reach for the ball.
 
     The ball stands sideways at :func:`presentation_offsets` (one uniform per presentation).  The
@@ -58,6 +58,11 @@ def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir
     success margin; ``fixed_base_hand_error_cm`` keeps it for comparison).
     Only the raw measurements are cached; ``success`` is derived after loading from the current
     ``protocol.success_tolerance_cm``.
+
+    ``execute=False`` (a reading whose walking-enabled outcome is not executed either,
+    ``RunSpec.execute_walking``; no page or verdict reads its reach for the ball) takes the reach
+    for the ball from the training body ``source`` instead: its palm table's standing row for the
+    same command, no PyBullet (labelled in ``source``).
     """
     d = np.asarray(cfg.protocol.distances_cm, float)
     T = cfg.protocol.trials_per_distance
@@ -68,17 +73,29 @@ def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir
 
     raw = cached_json("presentations", [d.tolist(), lateral.tolist()], compute, cache_dir)
     dd = np.broadcast_to(d[:, None], (len(d), T)).copy()
-    ex = execute_presentations(cfg, np.zeros((len(d), T), np.int64), dd, lateral, cache_dir, progress)
-    err = hand_error_cm(ex["palm_cm"], dd, ex["below_cm"], lateral)
+    standing = np.zeros((len(d), T), np.int64)
+    if execute:
+        ex = execute_presentations(cfg, standing, dd, lateral, cache_dir, progress)
+        palm, below, label = ex["palm_cm"], ex["below_cm"], PRESENTATIONS_SOURCE
+    else:
+        if source is None or not hasattr(source, "palm"):
+            raise ValueError("robot_presentations(execute=False) needs the training body (source=) to "
+                             "predict the reach for the ball")
+        palm, below, label = source.palm(dd, standing, lateral), source.below_cm, PRESENTATIONS_SOURCE_PREDICTED
+    err = hand_error_cm(palm, dd, below, lateral)
     return {"estimate_cm": np.array(raw["estimate_cm"], float), "hand_error_cm": err,
-            "palm_ahead_cm": ex["palm_cm"][..., 0], "fixed_base_hand_error_cm": np.array(raw["hand_error_cm"], float),
+            "palm_ahead_cm": palm[..., 0], "fixed_base_hand_error_cm": np.array(raw["hand_error_cm"], float),
             "true_cm": dd, "lateral_cm": lateral, "success": err < cfg.protocol.success_tolerance_cm,
-            "source": PRESENTATIONS_SOURCE}
+            "source": label}
 
 
 #: What produced the simulated test presentations (``results.json`` ``presentations.source``).
 PRESENTATIONS_SOURCE = ("simulated NAO: camera estimate from the robot trials' stance; the reach for the "
                         "ball by the free robot standing (the training body), executed in PyBullet")
+#: The same, for a reading that executes nothing at test (``RunSpec.execute_walking = False``).
+PRESENTATIONS_SOURCE_PREDICTED = ("simulated NAO: camera estimate from the robot trials' stance; the reach for "
+                                  "the ball as the training body predicts it (its palm table's standing row), "
+                                  "not executed")
 
 
 #: Executed and predicted walking-enabled success must agree within this many percentage points

@@ -1,0 +1,95 @@
+"""A robot measurement is made once: however many runs and readings ask for it in one process
+(the book's chapters share one cache on disk the same way), each simulated measurement -- a
+walk-then-reach row, an executed command, the robot trials, the presentations' camera -- is
+computed once and read from the cache after (:data:`replication.cache.ROBOT_MEASURED` counts
+them), and a reading that executes nothing at test (``RunSpec.execute_walking = False``: the
+sensitivity, robustness and multiverse readings) reaches for no ball in PyBullet.
+
+PyBullet's reaches and the presentations' camera are replaced by fakes (the trace is what is
+tested, not the physics); the robot trials are the real ones (seconds, kinematic)."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from replication import cache, presentations
+from replication.config import ReplicationConfig, override
+from replication.experiments import run, run_spec
+from replication.robot import command_outcomes
+
+pytestmark = pytest.mark.slow  # the robot trials run in PyBullet
+
+
+def _fake_job(n, step_length_cm, commands):
+    """The free robot walks ``n`` steps (90 % of each commanded) and its palm ends at the command,
+    at most 22.3 cm ahead of the walked shoulder, at the ball's offset and height."""
+    advance = 0.9 * n * step_length_cm
+    return {"advance_cm": advance, "drift_cm": 0.0, "fell": False,
+            "palms": [[advance + min(float(t), 22.3), float(y), -3.0] for t, y in commands]}
+
+
+def _fake_presentations(d, lat, progress=False):
+    return {"estimate_cm": [[x * 1.002] * len(lat[0]) for x in d], "hand_error_cm": [[0.0] * len(lat[0]) for _ in d],
+            "palm_ahead_cm": [[x] * len(lat[0]) for x in d]}
+
+
+def test_a_robot_measurement_is_made_once_and_a_prediction_reading_reaches_for_no_ball(cache_dir, monkeypatch):
+    reached = []  # (what, step count, command) of every PyBullet reach the runs asked for
+    real_run_jobs = command_outcomes._run_jobs
+
+    def run_jobs(jobs, step_length_cm, workers, progress, desc):
+        reached.extend((desc, n, tuple(c)) for _key, n, cmds in jobs for c in cmds)
+        return real_run_jobs(jobs, step_length_cm, 1, progress, desc)  # one process: the fakes' calls stay here
+
+    monkeypatch.setattr(command_outcomes, "_walk_then_reach_job", _fake_job)
+    monkeypatch.setattr(command_outcomes, "_run_jobs", run_jobs)
+    monkeypatch.setattr(presentations, "measure_presentations", _fake_presentations)
+    monkeypatch.setattr(cache, "ROBOT_MEASURED", type(cache.ROBOT_MEASURED)())
+    cfg, spec = ReplicationConfig(), run_spec(n_seeds=2, quick=True)
+    predicted = dataclasses.replace(spec, execute_walking=False)
+
+    def executed_commands():
+        return {k for k in cache.ROBOT_MEASURED if k[0] == "walk-reach-command"}
+
+    first = run(cfg, spec, cache_dir=cache_dir)
+    n_first = len(reached)
+    assert n_first and cache.ROBOT_MEASURED and max(cache.ROBOT_MEASURED.values()) == 1
+    assert first["presentations"]["source"] == presentations.PRESENTATIONS_SOURCE
+    assert run(cfg, spec, cache_dir=cache_dir) == first and len(reached) == n_first  # all read back
+    # A reading with another border (other test distances) that executes nothing at test: new
+    # camera presentations, no reach in PyBullet, the reach for the ball from the training body.
+    before = executed_commands()
+    other = run(override(cfg, **{"protocol.success_tolerance_cm": 0.75}), predicted, cache_dir=cache_dir)
+    assert other["distances_cm"] != first["distances_cm"]
+    assert len(reached) == n_first and executed_commands() == before
+    assert other["presentations"]["source"] == presentations.PRESENTATIONS_SOURCE_PREDICTED
+    # An executed reading with other distances executes only the commands not executed before.
+    printed = run(override(cfg, **{"protocol.distance_anchor": "printed"}), spec, cache_dir=cache_dir)
+    assert printed["distances_cm"] != first["distances_cm"] and len(reached) > n_first
+    assert max(cache.ROBOT_MEASURED.values()) == 1
+    for what in {w for w, _n, _c in reached}:
+        mine = [(n, c) for w, n, c in reached if w == what]
+        assert len(mine) == len(set(mine)), f"{what}: a command reached twice"
+
+
+def test_the_training_bodys_reach_for_the_ball_is_its_standing_row(cache_dir, monkeypatch):
+    """``execute=False``: the reach for the ball is the training body's palm for the standing
+    command (0 steps, the ball's distance, its offset); nothing is executed."""
+    monkeypatch.setattr(presentations, "measure_presentations", _fake_presentations)
+    monkeypatch.setattr(presentations, "command_palms", lambda *a, **k: pytest.fail("executed in PyBullet"))
+
+    class Body:
+        below_cm = 3.0
+
+        def palm(self, target, n_steps, lateral_cm):
+            assert np.all(np.asarray(n_steps) == 0)
+            t = np.asarray(target, float)
+            return np.stack([t - 0.5, np.broadcast_to(lateral_cm, t.shape), np.full(t.shape, -3.0)], axis=-1)
+
+    cfg = override(ReplicationConfig(), **{"protocol.distances_cm": (14.84, 22.84), "protocol.trials_per_distance": 4})
+    pres = presentations.robot_presentations(cfg, np.random.default_rng(0), 1.0, cache_dir, source=Body(),
+                                             execute=False)
+    np.testing.assert_allclose(pres["hand_error_cm"], 0.5, atol=1e-12)
+    assert pres["success"].all() and pres["source"] == presentations.PRESENTATIONS_SOURCE_PREDICTED
+    with pytest.raises(ValueError, match="training body"):
+        presentations.robot_presentations(cfg, np.random.default_rng(0), 1.0, cache_dir, execute=False)
