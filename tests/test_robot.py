@@ -182,6 +182,25 @@ def test_walk_then_reach_table_does_not_depend_on_the_process_split():
                         "fell": a["fell"][0], "palms": a["palm_rel_initial_shoulder_cm"][0]}
 
 
+def test_executed_commands_do_not_depend_on_the_process_split():
+    cmds = [(1, 30.0, 1.0), (0, 20.0, -1.0), (0, 22.5, 0.0), (1, 21.0, -1.0), (0, 14.84, 1.0)]
+    a = command_outcomes.execute_commands(4.0, cmds, workers=1)
+    assert command_outcomes.execute_commands(4.0, cmds, workers=2) == a
+
+
+def test_robot_trials_and_presentations_do_not_depend_on_the_process_split():
+    """The fixed-base trials (camera estimate, kinematic reach) split over processes, each part in
+    its own fresh world, give the bytes of one world doing them all (``workers=1``)."""
+    import json
+
+    cfg = trials.RobotDataConfig(n_trials=8, border_probe_cm=(21.0, 24.0))
+    one = trials.collect(cfg, np.random.default_rng(5), workers=1)
+    split = trials.collect(cfg, np.random.default_rng(5), workers=2)
+    assert json.dumps(split) == json.dumps(one)
+    d, lat = [14.84, 22.84, 27.84], [[-1.0, 0.0, 1.0]] * 3
+    assert trials.measure_presentations(d, lat, workers=2) == trials.measure_presentations(d, lat, workers=1)
+
+
 def test_cylinder_inertia_along_its_real_axis_matches_the_rotated_tensor():
     m, r, L = 0.158, 0.02, 0.105
     z = np.diag(body._inertia_cyl(m, r, L, "z"))

@@ -93,35 +93,41 @@ def _walk_then_reach_job(n: int, step_length_cm: float, commands: list) -> dict:
             "palms": palms}
 
 
-def _run_jobs(jobs: list, step_length_cm: float, workers: int | None, progress: bool, desc: str) -> dict:
-    """Run ``(key, n, commands)`` jobs in up to ``workers`` processes (default: the machine's cores,
-    at most 2); each job starts from a freshly settled robot, so results do not depend on the split."""
+def default_workers(workers: int | None = None) -> int:
+    """How many processes the robot's measurements use: ``workers``, or the machine's cores (at
+    most 2); 1 inside a daemonic process (e.g. a dask worker), which may not have children."""
+    import multiprocessing as mp
     import os
 
-    import multiprocessing as mp
-
     workers = min(2, os.cpu_count() or 1) if workers is None else workers
-    if mp.current_process().daemon:  # e.g. a dask worker: daemonic processes may not have children
-        workers = 1
+    return 1 if mp.current_process().daemon else workers
+
+
+def run_in_processes(fn, calls: list, workers: int | None = None, progress: bool = False, desc: str = "") -> list:
+    """``[fn(*args) for args in calls]``, the calls spread over up to ``workers`` processes
+    (:func:`default_workers`); each call must not depend on which process runs it (each starts
+    from a freshly built world), so the results are those of one process, in order."""
+    workers = default_workers(workers)
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(jobs), desc=desc, leave=False)
-    done = {}
-    if workers <= 1 or len(jobs) <= 1:
-        for key, n, cmds in jobs:
-            done[key] = _walk_then_reach_job(n, step_length_cm, cmds)
+        bar = tqdm(total=len(calls), desc=desc, leave=False)
+    done: list = [None] * len(calls)
+    if workers <= 1 or len(calls) <= 1:
+        for i, args in enumerate(calls):
+            done[i] = fn(*args)
             if bar is not None:
                 bar.update()
     else:
+        import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
         # fork, not spawn: spawn re-runs the caller's __main__, which breaks plain scripts that
         # call the pipeline without an `if __name__ == "__main__"` guard.
         ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
         with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
-            futs = {ex.submit(_walk_then_reach_job, n, step_length_cm, cmds): key for key, n, cmds in jobs}
+            futs = {ex.submit(fn, *args): i for i, args in enumerate(calls)}
             for f in as_completed(futs):
                 done[futs[f]] = f.result()
                 if bar is not None:
@@ -129,6 +135,14 @@ def _run_jobs(jobs: list, step_length_cm: float, workers: int | None, progress: 
     if bar is not None:
         bar.close()
     return done
+
+
+def _run_jobs(jobs: list, step_length_cm: float, workers: int | None, progress: bool, desc: str) -> dict:
+    """Run ``(key, n, commands)`` jobs in up to ``workers`` processes (default: the machine's cores,
+    at most 2); each job starts from a freshly settled robot, so results do not depend on the split."""
+    out = run_in_processes(_walk_then_reach_job, [(n, step_length_cm, cmds) for _key, n, cmds in jobs],
+                           workers, progress, desc)
+    return {key: value for (key, _n, _c), value in zip(jobs, out)}
 
 
 def _halves(items: list) -> list[list]:

@@ -67,28 +67,52 @@ def present_ball(w: World, distance_cm: float, lateral_cm: float = 0.0, reach: b
     return out
 
 
-def measure_presentations(distances_cm, lateral_cm, progress: bool = False) -> dict:
+def _present_chunk(items: list, dynamics: bool) -> list[dict]:
+    """:func:`present_ball` for each ``(distance_cm, lateral_cm, reach)`` in one freshly built
+    fixed-base world, in order."""
+    with World(fixed_base=True) as w:
+        return [present_ball(w, d, y, reach=r, dynamics=dynamics) for d, y, r in items]
+
+
+def present_many(items, dynamics: bool = False, workers: int | None = None, progress: bool = False,
+                 desc: str = "robot trials") -> list[dict]:
+    """:func:`present_ball` for each ``(distance_cm, lateral_cm, reach)`` on the fixed base, the
+    items split over up to ``workers`` processes (:func:`.command_outcomes.default_workers`), each
+    part in its own freshly built world.  Every trial sets the arms and places the ball anew, and
+    the kinematic reach sets the pose rather than stepping, so a trial does not depend on the
+    trials before it: the results are those of one world doing them all (a test checks it).  (A
+    dynamic reach steps the world from where the last trial left it: with ``dynamics`` the items
+    stay in one world.)"""
+    items = [(float(d), float(y), bool(r)) for d, y, r in items]
+    n = 1 if dynamics else command_outcomes.default_workers(workers)
+    parts = [items[i * len(items) // n:(i + 1) * len(items) // n] for i in range(n)] if items else []
+    parts = [p for p in parts if p]
+    done = command_outcomes.run_in_processes(_present_chunk, [(p, dynamics) for p in parts], n, progress, desc)
+    return [t for part in done for t in part]
+
+
+def measure_presentations(distances_cm, lateral_cm, progress: bool = False, workers: int | None = None) -> dict:
     """The test presentations as measured (fixed base): for distance ``distances_cm[i]`` and
     sideways offset ``lateral_cm[i][j]``, the camera estimate, the reach's hand error and how far
-    ahead of the shoulder the palm ended, as lists ``[i][j]``."""
+    ahead of the shoulder the palm ended, as lists ``[i][j]`` (split over the machine's cores,
+    :func:`present_many`)."""
     d = [float(x) for x in distances_cm]
     lat = [[float(y) for y in row] for row in lateral_cm]
     T = len(lat[0]) if lat else 0
     est, err, ahead = (np.zeros((len(d), T)) for _ in range(3))
     cells = [(i, j) for i in range(len(d)) for j in range(T)]
-    if progress:
-        from tqdm.auto import tqdm
-
-        cells = tqdm(cells, desc="test presentations", leave=False)
-    with World(fixed_base=True) as w:
-        for i, j in cells:
-            t = present_ball(w, d[i], lat[i][j])
-            est[i, j], err[i, j], ahead[i, j] = t["estimate_cm"], t["hand_error_cm"], t["palm_ahead_cm"]
+    done = present_many([(d[i], lat[i][j], True) for i, j in cells], workers=workers, progress=progress,
+                        desc="test presentations")
+    for (i, j), t in zip(cells, done):
+        est[i, j], err[i, j], ahead[i, j] = t["estimate_cm"], t["hand_error_cm"], t["palm_ahead_cm"]
     return {"estimate_cm": est.tolist(), "hand_error_cm": err.tolist(), "palm_ahead_cm": ahead.tolist()}
 
 
-def collect(cfg: RobotDataConfig, rng: np.random.Generator, progress: bool = False) -> dict:
-    """Run the simulator; every random draw (distances, jitter) comes from ``rng``."""
+def collect(cfg: RobotDataConfig, rng: np.random.Generator, progress: bool = False,
+            workers: int | None = None) -> dict:
+    """Run the simulator; every random draw (distances, jitter) comes from ``rng``.  The trials and
+    border probes are split over the machine's cores (:func:`present_many`: the same results as
+    one process)."""
     u = rng.random((cfg.n_trials, 2))
     # Stratified over the range so that a few trials cover it evenly; jitter within strata.
     edges = np.linspace(cfg.distance_low_cm, cfg.distance_high_cm, cfg.n_trials + 1)
@@ -96,34 +120,27 @@ def collect(cfg: RobotDataConfig, rng: np.random.Generator, progress: bool = Fal
     lateral_cm = cfg.lateral_jitter_cm * (2 * u[:, 1] - 1)
     rec = {k: [] for k in ("true_cm", "lateral_cm", "estimate_cm", "camera", "reached",
                            "hand_error_cm", "palm_ahead_cm", "residual_cm")}
-    it = range(cfg.n_trials)
-    if progress:
-        from tqdm.auto import tqdm
-
-        it = tqdm(it, desc="robot trials", leave=False)
-    with World(fixed_base=True) as w:
-        for i in it:
-            reached = bool(true_cm[i] <= cfg.reach_up_to_cm)
-            t = present_ball(w, float(true_cm[i]), float(lateral_cm[i]), reach=reached,
-                             dynamics=cfg.reach_dynamics)
-            rec["true_cm"].append(float(true_cm[i]))
-            rec["lateral_cm"].append(float(lateral_cm[i]))
-            rec["estimate_cm"].append(t["estimate_cm"])
-            rec["camera"].append(t["camera"])
-            if reached:
-                rec["reached"].append(True)
-                for k in ("hand_error_cm", "palm_ahead_cm"):
-                    rec[k].append(t[k])
-                rec["residual_cm"].append(t["palm_ahead_cm"] - float(true_cm[i]))
-            else:
-                for k, v in (("reached", False), ("hand_error_cm", None),
-                             ("palm_ahead_cm", None), ("residual_cm", None)):
-                    rec[k].append(v)
-        probes = []
-        for d in cfg.border_probe_cm:
-            t = present_ball(w, d, dynamics=cfg.reach_dynamics)
-            probes.append({"target_cm": d, "palm_ahead_cm": t["palm_ahead_cm"],
-                           "hand_error_cm": t["hand_error_cm"]})
+    reached_all = [bool(true_cm[i] <= cfg.reach_up_to_cm) for i in range(cfg.n_trials)]
+    items = [(float(true_cm[i]), float(lateral_cm[i]), reached_all[i]) for i in range(cfg.n_trials)]
+    items += [(float(d), 0.0, True) for d in cfg.border_probe_cm]
+    done = present_many(items, dynamics=cfg.reach_dynamics, workers=workers, progress=progress)
+    for i in range(cfg.n_trials):
+        reached, t = reached_all[i], done[i]
+        rec["true_cm"].append(float(true_cm[i]))
+        rec["lateral_cm"].append(float(lateral_cm[i]))
+        rec["estimate_cm"].append(t["estimate_cm"])
+        rec["camera"].append(t["camera"])
+        if reached:
+            rec["reached"].append(True)
+            for k in ("hand_error_cm", "palm_ahead_cm"):
+                rec[k].append(t[k])
+            rec["residual_cm"].append(t["palm_ahead_cm"] - float(true_cm[i]))
+        else:
+            for k, v in (("reached", False), ("hand_error_cm", None),
+                         ("palm_ahead_cm", None), ("residual_cm", None)):
+                rec[k].append(v)
+    probes = [{"target_cm": d, "palm_ahead_cm": t["palm_ahead_cm"], "hand_error_cm": t["hand_error_cm"]}
+              for d, t in zip(cfg.border_probe_cm, done[cfg.n_trials:])]
     with World(fixed_base=False) as w:
         walk_mod.settle_standing(w)
         wr = walk_mod.walk(w, cfg.walk_probe_steps, cfg.step_length_cm / 100)
