@@ -3,7 +3,7 @@
 walk-then-reach row, an executed command, the robot trials, the presentations' camera -- is
 computed once and read from the cache after (:data:`replication.cache.ROBOT_MEASURED` counts
 them), and a reading that executes nothing at test (``RunSpec.execute_walking = False``: the
-sensitivity, robustness and multiverse readings) reaches for no ball in PyBullet.
+sensitivity and robustness readings) reaches for no ball in PyBullet.
 
 PyBullet's reaches and the presentations' camera are replaced by fakes (the trace is what is
 tested, not the physics); the robot trials are the real ones (seconds, kinematic)."""

@@ -92,6 +92,12 @@ def _lateral(ctx) -> str:
             "and at test (the run's seeded jitter)")
 
 
+def _reach_duration(ctx) -> str:
+    from ..robot import reach, sim
+
+    return f"every dynamic reach runs {reach.REACH_SECONDS:g} s of simulated time at {1 / sim.TIME_STEP:.0f} Hz"
+
+
 CHOICES: tuple[Choice, ...] = (
     Choice("Eq. 3 (reward)", "printed max(0, (ρ − d)²) never clips; text: zero outside the radius",
            _key("reach.reward_reading"), "follows the text; as printed shown in Exp. 1 and swept",
@@ -165,6 +171,11 @@ CHOICES: tuple[Choice, ...] = (
     Choice("Reaching controller", "RBF module", "best pose (global search) + position control",
            "same role; failures are physical", "robot",
            status="substitute"),
+    Choice("Reach duration", "not said", _reach_duration,
+           "the free robot's palm is still creeping at the end, so a reach that stops when the arm has "
+           "settled moves the palm by more than the simulation's run-to-run scale wherever it saves time; "
+           "measured on every command of the walk-then-reach table (benchmarks/check_settle_criterion.py) "
+           "and not adopted", "robot"),
     Choice("Walking", "NAO built-in LIPM walk", "quasi-static step-to gait", "stable in simulation; achieved step measured",
            "robot", status="substitute"),
     Choice("Distance reference point", "not said", "shoulder joint, horizontally",
