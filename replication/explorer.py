@@ -251,6 +251,7 @@ _MV_STYLE = """
 #multiverse-explorer select { width: 100%; max-width: 100%; min-width: 0; }
 #multiverse-explorer label { overflow-wrap: anywhere; }
 #multiverse-explorer caption { caption-side: top; text-align: left; }
+#multiverse-explorer table { margin-bottom: 1em; }
 @media (max-width: 40em) { #multiverse-explorer .mv-controls { grid-template-columns: minmax(0, 1fr); } }
 """
 
@@ -291,12 +292,13 @@ def multiverse_explorer_html(mv: dict, claim_labels: dict | None = None) -> str:
     rows = "".join("<tr><td>" + html.escape(c["label"]) + "</td>" + "".join(
         f"<td>{round(100 * k / n) if n else 0} % (all: {round(100 * k / n) if n else 0} %)</td>" for k in c["all"])
         + "</tr>" for c in data["claims"])
+    # the shares first, the boxes beneath (the table is what changes: it stays where the reader looks)
     return (f'<div id="multiverse-explorer"><style>{_MV_STYLE}</style>'
-            f'<div class="mv-controls">{"".join(controls)}</div>'
             f'<p>Showing: <span class="mv-count">{n} of {n} readings</span></p>'
             f'<table class="explorer-table"><caption>Share of each verdict over the readings that match every '
-            f'box (in brackets: over all readings)</caption><thead><tr><th>claim</th>{head}</tr></thead>'
+            f'box below (in brackets: over all readings)</caption><thead><tr><th>claim</th>{head}</tr></thead>'
             f'<tbody class="mv-shares">{rows}</tbody></table>'
+            f'<div class="mv-controls">{"".join(controls)}</div>'
             f'<noscript><p>The explorer needs JavaScript; the same shares per choice and value are in the '
             f'scorecard\'s multiverse tables.</p></noscript>'
             f'<script type="application/json">{script_json(data)}</script><script>{_MV_SCRIPT}</script></div>')

@@ -77,6 +77,18 @@ f.onload = async () => {
       label: root.querySelector(".explorer-current").textContent,
       rows: root.querySelectorAll("tbody.explorer-verdicts tr").length};
   }
+  let mvExplorer = null;
+  const mroot = d.getElementById("multiverse-explorer");
+  if (mroot) {
+    const count = mroot.querySelector(".mv-count"), sel = mroot.querySelectorAll("select");
+    const before = count.textContent, cells = () => [...mroot.querySelectorAll("tbody.mv-shares td")].map(t => t.textContent);
+    const shares0 = cells();
+    sel[0].value = sel[0].options[1].value; sel[0].dispatchEvent(new w.Event("change"));
+    await new Promise(r => setTimeout(r, 200));
+    mvExplorer = {selects: sel.length, before, after: count.textContent, changed: JSON.stringify(cells()) !== JSON.stringify(shares0),
+      rows: mroot.querySelectorAll("tbody.mv-shares tr").length};
+    sel[0].value = ""; sel[0].dispatchEvent(new w.Event("change"));
+  }
   const downloads = [...d.querySelectorAll("a.download")].map(a => a.getAttribute("href"));
   const uncaptioned = tables.filter(t => { const c = t.querySelector("caption");
       return !c || !c.textContent.trim(); }).map(t => (t.textContent || "").trim().slice(0, 60));
@@ -113,7 +125,7 @@ f.onload = async () => {
   const cued = [...col.querySelectorAll(".scroll-cue")].map(e => ({
       hint: w.getComputedStyle(e, "::before").content, top: e.getBoundingClientRect().top}));
   const out = {imgs, uncued, cued, mathSrc, mathOut, mathjax: !!(w.MathJax && w.MathJax.version), wide, figimgs,
-    captions, firstTableTop, firstScreen, explorer, downloads, uncaptioned, badAlt, clipped, uncited,
+    captions, firstTableTop, firstScreen, explorer, mvExplorer, downloads, uncaptioned, badAlt, clipped, uncited,
     duplicateIds: (() => { const seen = {}, dup = new Set();
       d.querySelectorAll("[id]").forEach(e => { if (seen[e.id]) dup.add(e.id); seen[e.id] = 1; });
       return [...dup].slice(0, 10); })(),
@@ -351,6 +363,15 @@ def test_the_landing_pages_first_screen_states_each_robot_claims_multiverse_shar
     for r in judged:
         share = f"{OPENING_CLAIM_WORDS[r['id']]} in {100 * r['multiverse']['shares']['replicated']:.0f} %"
         assert share in text, f"not on the first screen: {share!r}"
+
+
+def test_the_multiverse_explorer_filters_the_readings_by_a_choice(checks):
+    """Setting one box to one value shows fewer readings and their shares (the table changes)."""
+    e = checks["book/explorer"]["mvExplorer"]
+    assert e is not None, "no multiverse explorer on the explorer page"
+    n_all, n_sel = int(e["before"].split()[0]), int(e["after"].split()[0])
+    assert e["selects"] >= 10 and e["rows"] >= 6 and 0 < n_sel < n_all, e
+    assert e["changed"], e
 
 
 def test_the_explorer_swaps_the_panels_and_the_verdict_row(checks):
