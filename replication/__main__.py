@@ -246,7 +246,7 @@ def _infants(args) -> int:
         return 0
     import json
 
-    from .infants.claims_analysis import analyse, check_design_size, json_safe
+    from .infants.claims_analysis import PIPELINE_CHECK, analyse, check_design_size, json_safe
     from .infants.data import load_path
 
     studies = load_path(args.path, coder=args.coder)  # InfantDataError: exit 2 (see main)
@@ -261,8 +261,8 @@ def _infants(args) -> int:
                              "coders": d.coders, "rows_excluded": d.n_excluded, "loader_notes": list(d.notes),
                              "reliability": d.reliability}
     if args.json:
-        keys = ("id", "estimand", "test", "rule", "verdict", "estimate", "ci95", "p", "p_values", "n",
-                "smallest_p", "reason", "exclusions")
+        keys = ("id", "estimand", "test", "rule", "verdict", "rule_outcome", "evidence", "estimate", "ci95", "p",
+                "p_values", "n", "smallest_p", "reason", "exclusions")
         from .infants.data import claims_document
 
         print(json.dumps(json_safe({"data": info, "alpha": claims_document()["alpha"], "claims": [{k: r.get(k) for k in keys} for r in rows]}),
@@ -286,8 +286,12 @@ def _infants(args) -> int:
             print("  inter-rater reliability: no second coder's rows in the file")
         for n in d["loader_notes"]:
             print(f"  note: {n}")
+    if any(r["verdict"] == PIPELINE_CHECK for r in rows):
+        print("Reconstructed data (generated to follow the claims): each claim's result below is a pipeline "
+              "check -- the test and its rule run -- not evidence about infants; only a lab's own file gets verdicts.")
     for r in rows:
-        print(f"{r['id']:22s} {r['verdict']:15s} estimate {num(r['estimate'], '.1f')}")
+        shown = f"{r['verdict']} (rule gives: {r['rule_outcome']})" if r["verdict"] == PIPELINE_CHECK else r["verdict"]
+        print(f"{r['id']:22s} {shown:15s} estimate {num(r['estimate'], '.1f')}")
         print(f"{'':22s} n: {num(r.get('n') or None, 'd')}; p: {num(r.get('p_values') or r['p'], '.3g')}")
         print(f"{'':22s} test: {r['test']}")
         if r.get("reason"):

@@ -314,16 +314,19 @@ def infant_rows(analysis: list[dict], claim_texts: dict, real: bool) -> list[dic
     """Scorecard rows for the infant effect claims from :func:`.infants.claims_analysis.analyse`.
 
     On reconstructed data every row is untestable (the data follow the claims by construction);
-    the analysis' own verdict is kept as ``pipeline_verdict`` to show the rule runs.
+    what the rule gave (the analysis' ``rule_outcome``, a pipeline check) is kept as
+    ``pipeline_verdict`` to show the rule runs.  ``real`` and each row's ``evidence`` must both say
+    a lab's data for a row to carry the analysis' verdict.
     """
     rows = []
     for a in analysis:
         text, source = claim_texts[a["id"]]
-        row = {"id": a["id"], "claim": text, "source": source, "value": a["estimate"] if real else None,
-               "ci95": a["ci95"] if real else None, "verdict": a["verdict"] if real else UNTESTABLE,
-               "rule": a["rule"] if real else "untestable: the data are reconstructed, not the authors' "
+        real_row = real and a["evidence"]
+        row = {"id": a["id"], "claim": text, "source": source, "value": a["estimate"] if real_row else None,
+               "ci95": a["ci95"] if real_row else None, "verdict": a["verdict"] if real_row else UNTESTABLE,
+               "rule": a["rule"] if real_row else "untestable: the data are reconstructed, not the authors' "
                "(the pre-declared rule is in the Statistics chapter)", "declared_rule": a["rule"],
-               "test": a["test"], "p": a["p"], "pipeline_verdict": a["verdict"]}
+               "test": a["test"], "p": a["p"], "pipeline_verdict": a["rule_outcome"]}
         rows.append(row)
     return rows
 

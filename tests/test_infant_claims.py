@@ -178,10 +178,55 @@ def test_infants_analyse_names_every_effect_claim(tmp_path, layout):
     ids = [c["id"] for c in out["claims"]]
     assert ids == ca.effect_claim_ids()
     for c in out["claims"]:
-        assert {"id", "estimand", "test", "estimate", "ci95", "p", "verdict"} <= set(c)
+        assert {"id", "estimand", "test", "estimate", "ci95", "p", "verdict", "rule_outcome", "evidence"} <= set(c)
         study = ca.STUDY_OF[c["id"]]
         absent = (layout == "study1_only" and study == 2) or (layout == "study2_only" and study == 1)
-        assert (c["verdict"] == "untestable") == absent
+        assert (c["rule_outcome"] == "untestable") == absent
+        # copies of the reconstruction (their "Reconstructed" header kept): never a verdict
+        assert c["verdict"] == ("untestable" if absent else ca.PIPELINE_CHECK) and c["evidence"] is False
+
+
+def _lab_csv(tmp_path, name, study):
+    """A file labelled as a lab's own: the reconstruction's rows without its "Reconstructed" header."""
+    src = data.reconstructed_path(study).read_text().splitlines()
+    p = tmp_path / name
+    p.write_text("\n".join(line for line in src if not line.startswith("#")) + "\n")
+    return p
+
+
+@pytest.mark.slow
+def test_only_a_labs_file_gets_verdicts_on_the_command_line(tmp_path):
+    """The same rows give verdicts when the file is a lab's and a pipeline check when its header
+    says reconstructed, in --json and in the text output."""
+    lab = _analyse_cli(_lab_csv(tmp_path, "lab.csv", 2))
+    rec = _analyse_cli(_csv(tmp_path, "rec.csv", 2))
+    assert lab["data"]["study2"]["provenance"].startswith("User-supplied data")
+    for a, b in zip(lab["claims"], rec["claims"]):
+        if ca.STUDY_OF[a["id"]] != 2:
+            continue
+        assert a["evidence"] is True and a["verdict"] == a["rule_outcome"] in (*ca.VERDICTS, ca.UNTESTABLE)
+        assert b["evidence"] is False and b["verdict"] == ca.PIPELINE_CHECK
+        assert b["rule_outcome"] == a["rule_outcome"] and b["estimate"] == a["estimate"]
+    text = subprocess.run([sys.executable, "-m", "replication", "infants", "analyse", str(tmp_path / "rec.csv")],
+                          capture_output=True, text=True).stdout
+    assert "pipeline check (rule gives:" in text and "not evidence" in text
+    text = subprocess.run([sys.executable, "-m", "replication", "infants", "analyse", str(tmp_path / "lab.csv")],
+                          capture_output=True, text=True).stdout
+    assert "pipeline check" not in text
+
+
+def _row(**kw):
+    return {"id": "s1_12m_more", "estimate": 12.0, "ci95": [1.0, 2.0], "p": 0.01, "verdict": ca.REPLICATED,
+            "rule": "r", "test": "t", **kw}
+
+
+@pytest.mark.parametrize("provenance,verdict,evidence", [
+    (data.RECONSTRUCTED_LABEL, ca.PIPELINE_CHECK, False),  # the reconstruction: a pipeline check
+    ("User-supplied data: lab.csv", ca.REPLICATED, True),  # a lab's file: the rule's verdict
+    (None, ca.REPLICATED, False)])  # no such study: nothing tested (its row is untestable anyway)
+def test_label_verdict_gives_verdicts_only_on_a_labs_data(provenance, verdict, evidence):
+    r = ca.label_verdict(_row(), provenance)
+    assert (r["verdict"], r["evidence"], r["rule_outcome"]) == (verdict, evidence, ca.REPLICATED)
 
 
 @pytest.mark.slow
@@ -234,7 +279,7 @@ def test_analyse_json_exits_0_and_names_every_exclusion(tmp_path, name, keep):
         pers = next(c for c in out["claims"] if c["id"] == "s1_12m_persistent")
         assert any("s1-12m-01" in e for e in pers["exclusions"])
     if name == "only_12m.csv":
-        assert out["claims"][0]["verdict"] == "untestable"
+        assert out["claims"][0]["rule_outcome"] == "untestable"
 
 
 def _double_coded(tmp_path):
@@ -276,7 +321,7 @@ def test_the_analysed_coder_is_chosen_explicitly_and_reported(tmp_path):
 def test_json_carries_n_every_p_and_reasons(tmp_path):
     out = _analyse_cli(_csv(tmp_path, "mine.csv", 2))
     for c in out["claims"]:
-        if c["verdict"] == "untestable":
+        if c["rule_outcome"] == "untestable":
             assert c["reason"]
         else:
             assert c["n"] and isinstance(c["p_values"], dict) and c["smallest_p"]

@@ -152,3 +152,43 @@ def test_the_robot_chapters_shared_choices_come_from_the_deviations_registry():
     for c in shared:
         assert (f"{c.choice}: {c.default_text(ctx)}", c.paper, c.status) in rows
     assert len({r[0] for r in rows}) == len(rows), "a modelling choice listed twice"
+
+
+def _claim_rows(evidence: bool):
+    from replication.infants import claims_analysis as ca
+
+    row = {"id": "s1_12m_more", "estimate": 20.0, "ci95": [5.0, 35.0], "p": 0.01, "p_values": {"difference": 0.01},
+           "n": {"9m": 8, "12m": 8}, "exclusions": [], "rule": "r", "test": "t", "verdict": ca.REPLICATED}
+    return [ca.label_verdict(row, "User-supplied data: lab.csv" if evidence else "Reconstructed — not the authors' data")]
+
+
+@pytest.mark.parametrize("evidence", [False, True])
+def test_the_statistics_claims_table_gives_verdicts_only_on_a_labs_data(evidence):
+    """Reconstructed data: the column, its cells, the caption and the note say pipeline check, never
+    a bare verdict; a lab's file: the rule's verdict, and no pipeline-check wording."""
+    from replication.report import infant_tests
+
+    rows = _claim_rows(evidence)
+    frame, caption = infant_tests.claims_table(rows, {"s1_12m_more": ("12-month-olds reach more", "P 3")},
+                                               "User-supplied data: lab.csv")
+    note = infant_tests.verdict_note(rows)
+    shown = " ".join([caption, note, *map(str, frame.columns), *map(str, frame.iloc[0])])
+    if evidence:
+        assert "verdict" in frame.columns and frame["verdict"].iloc[0] == "replicated"
+        assert "pipeline check" not in shown and "lab.csv" in caption
+    else:
+        assert "verdict" not in frame.columns
+        cell = frame.iloc[0, 1]
+        assert cell.startswith("pipeline check, not evidence") and "pipeline check, not evidence" in caption
+        assert "no row is a verdict" in note
+
+
+@pytest.mark.parametrize("evidence", [False, True])
+def test_scorecard_infant_rows_keep_the_rule_outcome_as_a_pipeline_verdict(evidence):
+    from replication import scorecard
+
+    rows = _claim_rows(evidence)
+    sc = scorecard.infant_rows(rows, {"s1_12m_more": ("12-month-olds reach more", "P 3")}, real=evidence)[0]
+    assert sc["pipeline_verdict"] == "replicated"
+    assert sc["verdict"] == ("replicated" if evidence else "untestable")
+    assert (sc["value"] is None) is (not evidence)

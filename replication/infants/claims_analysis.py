@@ -9,8 +9,11 @@ changes (including equivalence, TOST) by calibrated tests, "most infants" by an 
 test on the share of infants.  Each claim's core works on D simulated data sets at once, so the
 size benchmark and the verdict operating characteristics (:mod:`.operating`) run the very code
 a lab's file runs.  Verdicts are ``replicated``, ``not replicated``, ``inconclusive``, or
-``untestable`` (with a reason).  On reconstructed data the verdicts illustrate the pipeline and
-are labelled so.
+``untestable`` (with a reason).  Only a lab's own file gets verdicts: on reconstructed data
+(:func:`.data.is_reconstructed` of the study's provenance) every row's ``verdict`` is
+:data:`PIPELINE_CHECK` and what the rule gave is kept apart as ``rule_outcome`` -- the data were
+generated to follow the claims, so the rule's answer shows that the pipeline runs, not anything
+about infants (:func:`label_verdict`).
 
 The module runs over 300 lines because it holds one function per pre-declared claim, beside the
 study's size guard (infants and outcome patterns) those functions share.
@@ -23,7 +26,11 @@ from . import calibrated as cal, inference
 from .claim_tests import (INCONCLUSIVE, KINDS, NOT, REPLICATED, UNTESTABLE, VERDICTS,  # noqa: F401 (verdict names)
                           _design, _pick, core_adjust, core_aligned, core_difference, core_persistent,
                           core_share, rate, share_most, tables_change, tables_difference, tables_mean)
-from .data import InfantData, claims_document, unreachable_beyond_cm
+from .data import InfantData, claims_document, is_reconstructed, unreachable_beyond_cm
+
+#: The verdict of every claim on reconstructed data: the rule ran (its answer is ``rule_outcome``),
+#: which checks the pipeline and is no evidence about infants.
+PIPELINE_CHECK = "pipeline check"
 
 WALKERS = ("walker_with_help", "independent_walker")
 SEED = 20120901  # the Monte-Carlo tests' and bootstraps' fixed seed (results are reproducible)
@@ -323,8 +330,25 @@ def check_design_size(studies: dict) -> None:
                     "numbers in a separate file")
 
 
+def label_verdict(row: dict, provenance: str | None) -> dict:
+    """``row`` (an :func:`analyse_claim` answer) with its rule's answer moved to ``rule_outcome``,
+    ``evidence`` (whether the data are a lab's own: ``provenance`` not reconstructed) and the
+    ``verdict`` a reader sees: the rule's answer on a lab's data, :data:`PIPELINE_CHECK` on the
+    reconstruction.  ``provenance`` ``None``: the study is absent, nothing was tested (untestable,
+    no evidence)."""
+    out = dict(row)
+    outcome = out.pop("verdict")
+    evidence = provenance is not None and not is_reconstructed(provenance)
+    reconstructed = provenance is not None and is_reconstructed(provenance)
+    out.update(rule_outcome=outcome, evidence=evidence, verdict=PIPELINE_CHECK if reconstructed else outcome)
+    return out
+
+
 def analyse(studies: dict) -> list[dict]:
     """Every effect claim's pre-declared test on ``{study number: InfantData}`` (either may be absent).
+
+    Each row's ``verdict`` is the rule's answer only on a lab's own file; on reconstructed data it
+    is :data:`PIPELINE_CHECK` (:func:`label_verdict`; the rule's answer is ``rule_outcome``).
 
     Each claim draws from its own Generator seeded from (:data:`SEED`, claim index), so a claim's
     answer does not depend on which other claims run.  A study larger than
@@ -340,13 +364,13 @@ def analyse(studies: dict) -> list[dict]:
     for k, cid in enumerate(ids):
         study = STUDY_OF[cid]
         if study not in pers:
-            rows.append(_untestable(cid, f"no Study {study} rows in the data"))
+            rows.append(label_verdict(_untestable(cid, f"no Study {study} rows in the data"), None))
             continue
         row = analyse_claim(cid, pers[study], np.random.default_rng([SEED, k]))
         row["n"] = {GROUP_NAMES[cid].get(g, g): v for g, v in row["n"].items()}
         row["provenance"] = studies[study].provenance
         row["exclusions"] = list(pers[study]["excluded"]) + row.pop("notes")
-        rows.append(row)
+        rows.append(label_verdict(row, row["provenance"]))
     return rows
 
 

@@ -22,6 +22,56 @@ def _find(obj, key):
     return None
 
 
+def verdict_cell(row: dict) -> str:
+    """The verdict a reader sees: the rule's answer on a lab's data; on reconstructed data a
+    pipeline check, with what the rule gave."""
+    from ..infants.claims_analysis import PIPELINE_CHECK
+
+    if row["verdict"] == PIPELINE_CHECK:
+        return f"{PIPELINE_CHECK}, not evidence (the rule gives: {row['rule_outcome']})"
+    return row["verdict"]
+
+
+def _evidence(rows: list[dict]) -> bool:
+    return any(r["evidence"] for r in rows)
+
+
+def claims_table(rows: list[dict], texts: dict, prov: str):
+    """The first table of the chapter (frame, caption): every effect claim's pre-declared test.
+    Its verdict column says *verdict* only on a lab's data; on reconstructed data it is the
+    rule's answer, headed and captioned as a pipeline check."""
+    import pandas as pd
+
+    evidence = _evidence(rows)
+    head = "verdict" if evidence else "pipeline check (what the rule gives)"
+    frame = pd.DataFrame([{
+        # the paper's words first; the id is the key in results and in the declarations below
+        "claim": f"{texts[r['id']][0]} ({r['id']})" if r["id"] in texts else r["id"], head: verdict_cell(r),
+        "n": formatting.value_text(r.get("n") or None),
+        "estimate": value_text(r["estimate"]), "95 % CI": value_text(r["ci95"]),
+        "p-values the rule uses": value_text(r.get("p_values") or r["p"], pct=True),
+        "notes": "; ".join([r["reason"]] if r.get("reason") else []) + "; ".join(r.get("exclusions") or []) or "—"}
+        for r in rows])
+    if evidence:
+        caption = (f"The infant claims' pre-declared tests on {prov}: n, estimate, 95 % interval, p-values and "
+                   "the verdict each claim's rule gives")
+    else:
+        caption = ("The infant claims' pre-declared tests on reconstructed data (not the authors' data): n, "
+                   "estimate, 95 % interval, p-values and what each claim's rule gives: a pipeline check, not "
+                   "evidence, since the data were generated to follow the claims")
+    return frame, caption
+
+
+def verdict_note(rows: list[dict]) -> str:
+    """The sentence after the declarations: what the first table's verdicts are, by the data."""
+    if _evidence(rows):
+        return ("On this file each row's verdict is the pre-declared rule's answer: evidence about these "
+                "infants, at each claim's own alpha.")
+    return ("On reconstructed data no row is a verdict: the data were generated to follow the claims, so "
+            "each rule's answer only shows that the test and the rule run (a pipeline check), and the "
+            "scorecard marks every infant claim untestable. Only a lab's own file gets verdicts.")
+
+
 def statistics(ctx) -> Page:
     """Facts and tables of the statistics chapter (data tables carry the data's provenance)."""
     import inspect
@@ -63,16 +113,9 @@ def statistics(ctx) -> Page:
     f["dist_p"] = "not computed" if not df_ or df_["p"] is None else p_text(df_["p"])
 
     rows = ctx.infant_analysis
-    texts = analyses.claim_texts()
-    page.table("claims", pd.DataFrame([{
-        # the paper's words first; the id is the key in results and in the declarations below
-        "claim": f"{texts[r['id']][0]} ({r['id']})" if r["id"] in texts else r["id"], "verdict": r["verdict"], "n": formatting.value_text(r.get("n") or None),
-        "estimate": value_text(r["estimate"]), "95 % CI": value_text(r["ci95"]),
-        "p-values the verdict uses": value_text(r.get("p_values") or r["p"], pct=True),
-        "notes": "; ".join([r["reason"]] if r.get("reason") else []) + "; ".join(r.get("exclusions") or []) or "—"}
-        for r in rows]),
-        "The infant claims' pre-declared tests on the reconstructed data: n, estimate, 95 % interval, p-values and "
-        "the verdict the rule gives (reconstructed, not the authors' data)", scroll=True)
+    frame, caption = claims_table(rows, analyses.claim_texts(), prov)
+    page.table("claims", frame, caption, scroll=True)
+    f["verdict_note"] = verdict_note(rows)
     page.text("declarations", "\n".join(f"- **{r['id']}** — *estimand:* {r['estimand']}; *primary test:* {r['test']}; "
                                         f"*rule:* {r['rule']}." for r in rows))
     page.table("size", pd.DataFrame([{"claim": r["claim"], "null": r["null"], "test": r["test"],
