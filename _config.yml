@@ -44,13 +44,30 @@ parse:
     - substitution
 
 sphinx:
-  extra_extensions:
-    - sphinx-mathjax-offline
-    - sphinx.ext.autodoc
-    - sphinx.ext.viewcode
-    # the book's own: chapters as .ipynb downloads, BibTeX, figure alt texts (replication/sphinx_ext.py)
-    - replication.sphinx_ext
   config:
+    # The whole extension list, given here because it is jupyter-book 1.x's defaults *without*
+    # sphinx_thebe: that extension writes a script naming a JavaScript bundle on an external host
+    # (unpkg.com) and a Binder repository (binder-examples/...) into every page even when no page
+    # has a live-kernel button, and this book has none (it is read offline). `sphinx.config`
+    # replaces the list jupyter-book builds (from `extra_extensions` and `bibtex_bibfiles`), so the
+    # BibTeX extension and the book's extras are listed too; tests/test_book_build.py compares
+    # this list with jupyter-book's defaults.
+    extensions:
+      - sphinx_togglebutton
+      - sphinx_copybutton
+      - myst_nb
+      - jupyter_book
+      - sphinx_comments
+      - sphinx_external_toc
+      - sphinx.ext.intersphinx
+      - sphinx_design
+      - sphinx_book_theme
+      - sphinxcontrib.bibtex
+      - sphinx-mathjax-offline
+      - sphinx.ext.autodoc
+      - sphinx.ext.viewcode
+      # the book's own: chapters as .ipynb downloads, BibTeX, figure alt texts (replication/sphinx_ext.py)
+      - replication.sphinx_ext
     autodoc_typehints: none
     autodoc_member_order: bysource
     # Docstrings cite helpers by short name (:class:`RobotTrialSource`); those are not all on the

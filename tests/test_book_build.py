@@ -73,7 +73,25 @@ def test_config_is_strict_and_offline():
     assert cfg["only_build_toc_files"] is True
     assert cfg["execute"]["execute_notebooks"] == "force"
     assert {".venv", ".git", "_build", "data", "tests", "replication"} <= set(cfg["exclude_patterns"])
-    assert "sphinx-mathjax-offline" in cfg["sphinx"]["extra_extensions"]
+    assert "sphinx-mathjax-offline" in cfg["sphinx"]["config"]["extensions"]
+
+
+def test_the_extensions_are_jupyter_books_defaults_without_thebe():
+    """``sphinx.config.extensions`` replaces jupyter-book's list: it must hold every default but
+    sphinx_thebe (whose script names an external host and a Binder repository on every page),
+    and jupyter-book must not add it back."""
+    from jupyter_book.config import get_default_sphinx_config, get_final_config
+
+    cfg = yaml.safe_load((ROOT / "_config.yml").read_text())
+    listed = cfg["sphinx"]["config"]["extensions"]
+    defaults = get_default_sphinx_config()["extensions"]
+    assert "sphinx_thebe" in defaults, "jupyter-book no longer loads sphinx_thebe by default: simplify _config.yml"
+    assert [e for e in defaults if e != "sphinx_thebe"] == listed[:len(defaults) - 1]
+    assert {"sphinxcontrib.bibtex", "replication.sphinx_ext"} <= set(listed)
+    final, _ = get_final_config(user_yaml=ROOT / "_config.yml", cli_config={"latex_individualpages": False},
+                                sourcedir=ROOT)
+    # jupyter-book appends its LaTeX helpers after the list; it adds nothing else
+    assert "sphinx_thebe" not in final["extensions"] and final["extensions"][:len(listed)] == listed
 
 
 def test_citation_cff_is_valid():

@@ -273,6 +273,68 @@ class _Links(HTMLParser):
             self.hrefs.append(a["href"])
 
 
+class _Scripts(HTMLParser):
+    """Every ``<script>``'s src and body of a page."""
+
+    def __init__(self):
+        super().__init__()
+        self.srcs, self.bodies, self._open = [], [], False
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "script":
+            a = dict(attrs)
+            if a.get("src"):
+                self.srcs.append(a["src"])
+            self._open = True
+            self.bodies.append("")
+
+    def handle_endtag(self, tag):
+        if tag == "script":
+            self._open = False
+
+    def handle_data(self, data):
+        if self._open:
+            self.bodies[-1] += data
+
+
+EXTERNAL = re.compile(r"(?:https?:)?//[A-Za-z0-9.-]+\.[A-Za-z]{2,}[^\s\"'`]*")
+
+
+def external_script_urls(page_html: str) -> list[str]:
+    """Every address on another host in a page's scripts: a ``src`` with a scheme or starting with
+    ``//``, or a URL written in a script's body (a configuration naming a CDN or a Binder repository)."""
+    parser = _Scripts()
+    parser.feed(page_html)
+    found = [s for s in parser.srcs if urlparse(s).scheme or s.startswith("//")]
+    for body in parser.bodies:
+        found += EXTERNAL.findall(body)
+        if "binderOptions" in body or "x-thebe-config" in body:
+            found.append("a thebe/Binder configuration")
+    return found
+
+
+def test_the_external_script_check_catches_sphinx_thebes_defaults():
+    planted = ('<script src="_static/ok.js"></script><script>const THEBE_JS_URL = "https://unpkg.com/thebe@0.8.2/lib/index.js"'
+               '</script><script type="text/x-thebe-config">{binderOptions: {repo: "binder-examples/x"}}</script>'
+               '<script src="https://cdn.example.org/a.js"></script><script src="//cdn.example.org/b.js"></script>')
+    found = external_script_urls(planted)
+    assert "https://unpkg.com/thebe@0.8.2/lib/index.js" in found and "a thebe/Binder configuration" in found
+    assert "https://cdn.example.org/a.js" in found and "//cdn.example.org/b.js" in found
+    assert external_script_urls('<script src="../_static/x.js"></script><script>var a = 1 / 2;</script>') == []
+
+
+def test_no_page_names_an_external_address_in_its_scripts():
+    """The book is read offline: no page's scripts load from (or configure) another host."""
+    bad = {}
+    for p in sorted(HTML.rglob("*.html")):
+        if "_static" in p.parts:
+            continue
+        found = external_script_urls(p.read_text(encoding="utf-8"))
+        if found:
+            bad[str(p.relative_to(HTML))] = sorted(set(found))[:5]
+    assert not bad, f"{len(bad)} page(s) with external addresses in <script>: {dict(list(bad.items())[:5])}"
+
+
 def test_no_broken_internal_links():
     pages = {}
     for p in HTML.rglob("*.html"):
