@@ -78,7 +78,9 @@ def _rule_bands(ax, x, roles, high, low, width):
 
 # --- infants ------------------------------------------------------------------------------
 def fig1_far_reach_by_walking_group(s2: dict):
-    """Fig. 1 re-drawn: mean % reaches to far distances by walking group (per-infant dots, 95 % CI)."""
+    """Mean % reaches to far distances by walking group (per-infant dots, 95 % CI) in the layout of
+    Paper Fig. 1: on reconstructed data an illustration (the data were generated to follow the
+    paper's claims), titled so; on a lab's file, the figure re-drawn from its data."""
     from scipy import stats
 
     groups = INFANT_GROUPS
@@ -95,9 +97,19 @@ def fig1_far_reach_by_walking_group(s2: dict):
     ax.set_xticks(range(3), labels)
     ax.set_ylabel("% reaches to far distances")
     ax.set_ylim(0, 105)
-    ax.set_title(_title_lines(f"Far reaching by walking group\n{s2['provenance']}", 60), fontsize=10)
+    ax.set_title(_title_lines(fig1_title(s2["provenance"]), 60), fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def fig1_title(provenance: str) -> str:
+    """Fig. 1's title by its data: an illustration on reconstructed data, else the lab's data named."""
+    from .infants.data import is_reconstructed
+
+    if is_reconstructed(provenance):
+        return ("Illustration on reconstructed data (not the authors'): far reaching by walking group, "
+                "in the layout of Paper Fig. 1")
+    return f"Far reaching by walking group (Paper Fig. 1 re-drawn)\n{provenance}"
 
 
 def fig_infant_age_curves(s1: dict):

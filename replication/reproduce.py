@@ -58,7 +58,8 @@ def _fig_walk_reach_setup(ctx):
 
 #: Every figure, by id, in the order ``reproduce`` writes them and ``list`` shows them.
 FIGURES: dict[str, Figure] = {
-    "fig1": Figure("Paper Fig. 1 (re-drawn, reconstructed data): far reaching by walking group",
+    "fig1": Figure("Far reaching by walking group in the layout of Paper Fig. 1: an illustration on "
+                   "reconstructed data (re-drawn only from a lab's file)",
                    lambda c: figures.fig1_far_reach_by_walking_group(c.study2)),
     "fig-age": Figure("Study 1: 9- vs 12-month reach rate by distance",
                       lambda c: figures.fig_infant_age_curves(c.study1)),

@@ -154,3 +154,25 @@ def test_the_key_figure_draws_both_reproductions_with_the_claims_bands():
     assert "Fig. 4a" in titles[0] and "Fig. 4b" in titles[1]
     assert any(lab.startswith("paper's pattern") for lab in labels[0]) and any("Reconstructed" in lab for lab in labels[0])
     assert any(lab.startswith("paper: far reached") for lab in labels[1])
+
+
+def test_fig1_is_an_illustration_on_reconstructed_data_and_re_drawn_only_from_a_labs_file():
+    """Title (the figure) and caption (the page) by the data: never "re-drawn" on reconstructed data."""
+    from replication.figures import fig1_title
+    from replication.infants import data
+    from replication.report.landing import fig1_caption
+
+    for text in (fig1_title(data.RECONSTRUCTED_LABEL), fig1_caption(data.RECONSTRUCTED_LABEL)):
+        assert "llustration on reconstructed data" in text and "re-drawn" not in text
+    lab = "User-supplied data: lab.csv"
+    for text in (fig1_title(lab), fig1_caption(lab)):
+        assert "re-drawn" in text and "lab.csv" in text and "llustration" not in text
+
+
+def test_fig1_with_its_long_title_passes_the_layout_check():
+    from replication.figcheck import check_layout
+    from replication.figures import fig1_far_reach_by_walking_group
+    from replication.infants import analyses
+
+    fig = fig1_far_reach_by_walking_group(analyses.study_summary(2))
+    check_layout(fig, "fig1")

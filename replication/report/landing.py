@@ -34,6 +34,17 @@ def intro(ctx) -> Page:
     return page
 
 
+def fig1_caption(provenance: str) -> str:
+    """The start of Fig. 1's caption: what the figure is, by its data (an illustration on
+    reconstructed data; Paper Fig. 1 re-drawn only from a lab's file)."""
+    from ..infants import data
+
+    if data.is_reconstructed(provenance):
+        return ("An illustration on reconstructed data, not the authors' (generated to follow the paper's "
+                "claims), drawn in the layout of Paper Fig. 1")
+    return f"Paper Fig. 1 re-drawn from {provenance}"
+
+
 def infants(ctx) -> Page:
     """The infant studies: the design, the claims, the data schema and the reconstruction."""
     import pandas as pd
@@ -54,6 +65,7 @@ def infants(ctx) -> Page:
     f["border_between"] = " and ".join(f"{d:g}" for d in (max(d for d in p.distances_cm if d <= p.boundary_cm),
                                                           min(d for d in p.distances_cm if d > p.boundary_cm)))
     f["s2_n"] = operating.DESIGN_N["infants"]
+    f["fig1_what"] = fig1_caption(s2.provenance)
     page.table("claims", tables.claims_table(data.claims(), studies=(1, 2)),
                "The infant claims of Studies 1 and 2, where each is stated, and what kind of claim it is")
     page.table("schema", pd.DataFrame([{
