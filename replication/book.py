@@ -158,13 +158,25 @@ def glue_page(page):
 
 def show(tab):
     """Show a report's table (:class:`replication.report.Table`) with its caption, or its
-    Markdown block (:class:`replication.report.Text`)."""
+    Markdown block (:class:`replication.report.Text`).  A table whose labels would mislead -- a
+    "(%)" column of fractions, a raw id or config key outside code, a Python literal
+    (:func:`replication.labelcheck.table_problems`) -- fails the build, as a figure defect does;
+    a file's own rows (``preview``) are shown as written."""
+    from .labelcheck import raw_names, table_problems
+
     if not hasattr(tab, "frame"):
         from IPython.display import Markdown
 
+        names = raw_names(tab.markdown)
+        if names:
+            raise ValueError(f"a report's text shows raw names {sorted(set(names))}: use the reader's words "
+                             "or put them in backticks (code)")
         return Markdown(tab.markdown)
+    problems = [] if tab.preview else table_problems(tab.frame, tab.caption, literals=tab.precision is not None)
+    if problems:
+        raise ValueError(f"table {tab.caption[:60]!r}: " + "; ".join(problems))
     if tab.precision is not None:
-        return labelled(tab.frame, tab.caption, tab.precision)
+        return labelled(tab.frame, tab.caption, tab.precision, preview=tab.preview)
     return scroll_table(tab.frame, tab.caption) if tab.scroll else table(tab.frame, tab.caption)
 
 
@@ -216,7 +228,7 @@ def config_table(cfg: ReplicationConfig | None = None, sections=None):
                          if not sections or r["field"].split(".")[0] in sections])
 
 
-def labelled(df, caption: str, precision: int = 3):
+def labelled(df, caption: str, precision: int = 3, preview: bool = False):
     """A table with a caption line (e.g. the data's provenance) and no index column.  Cells,
     column labels and caption are HTML-escaped: they may come from a lab's file or a config.
     Booleans show as yes/no and missing values blank, as in :func:`table`."""
@@ -231,7 +243,8 @@ def labelled(df, caption: str, precision: int = 3):
     uuid = hashlib.sha256(repr((str(caption), [str(c) for c in df.columns])).encode() + df.to_csv().encode()).hexdigest()[:8]
     return (df.style.set_uuid(uuid).set_caption(html.escape(str(caption), quote=False)).hide(axis="index")
             .format(precision=precision, escape="html", na_rep="").format_index(escape="html", axis=1)
-            .set_table_attributes('class="table dataframe"'))
+            # a file's own rows carry "file-preview": the browser's label check leaves them as written
+            .set_table_attributes('class="table dataframe file-preview"' if preview else 'class="table dataframe"'))
 
 
 def scorecard_table(rows, caption: str | None = None):

@@ -312,7 +312,8 @@ def fig_depth_error(robot_data: dict):
 
 
 def fig_reach_envelope(robot_data: dict):
-    """Hand error and how far the palm got, against ball distance, around the 21 cm border; the
+    """Hand error and how far the palm got, against ball distance, around the paper's 21 cm border
+    (the robot's measured reach border is drawn); the
     success line at the tolerance the data's successes were derived at
     (:func:`replication.robot.training_data.with_success`, the run's config)."""
     t = robot_data["trials"]

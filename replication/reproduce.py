@@ -75,7 +75,9 @@ FIGURES: dict[str, Figure] = {
                               "shoulder drawn", lambda c: figures.fig_robot_views(tuple(c.results["distances_cm"]))),
     "fig-depth": Figure("Familiar-size depth estimate against true distance",
                         lambda c: figures.fig_depth_error(c.robot_data)),
-    "fig-envelope": Figure(f"Reach envelope around the {BORDER_CM:g} cm border", lambda c: figures.fig_reach_envelope(c.robot_data)),
+    "fig-envelope": Figure(f"Reach envelope of the simulated arm around the paper's {BORDER_CM:g} cm border "
+                           "(the robot's own measured border is marked in the figure)",
+                           lambda c: figures.fig_reach_envelope(c.robot_data)),
     "fig-walk": Figure("Walking sequence (physics): the torso advancing during and after each step",
                        lambda c: figures.fig_walking_strip(step_length_cm=c.cfg.body.step_length_cm)),
     "fig-reach-setup": Figure("Exp. 1 set-up: reaching for balls at the second, third and fifth test distances",

@@ -143,15 +143,16 @@ def _mean(values, decimals: int) -> float:
     return round(float(sum(values) / len(values)), decimals)
 
 
-def readings_table(table: SensitivityTable | dict, choices=EXP2_READINGS):
-    """The Exp. 2 readings table: one row per reading, measured exactly like the defaults."""
+def readings_table(table: SensitivityTable | dict, choices=EXP2_READINGS, label=lambda c, v: f"{c}: {v}"):
+    """The Exp. 2 readings table: one row per reading, measured exactly like the defaults;
+    ``label(choice, value)`` names a reading (default: as the sensitivity rows store it)."""
     import pandas as pd
 
     rows = []
     for r in as_table(table).rows:
         if r.choice not in choices:
             continue
-        rows.append({"reading": r.choice if r.is_defaults else f"{r.choice}: {r.value}",
+        rows.append({"reading": r.choice if r.is_defaults else label(r.choice, r.value),
                      **{f"blocked {d} cm (%)": round(v, 1) for d, v in r.exp2_reach_percent.items()},
                      "enabled success < 1 cm (% mean)": _mean(r.walking_enabled_success_percent, 1),
                      "enabled success <= 1 cm (% mean)": _mean(r.walking_enabled_success_le_percent, 1),

@@ -217,6 +217,26 @@ VALUE_LABELS = {
 }
 
 
+def choice_text(choice: str) -> str:
+    """A swept choice as a reader reads it: a config key's name (:func:`choice_label`), or a joint
+    choice's own label as written."""
+    return choice_label(choice) if "." in choice and " " not in choice else choice
+
+
+def value_text(value: str) -> str:
+    """A swept value as a reader reads it: each ``key=value`` part of a joint reading in words
+    (``reach.hidden_units=5`` -> "hidden units H: 5"), a single value by :func:`value_label`."""
+    parts = [p.strip() for p in str(value).split(", ")]
+    if all("=" in p for p in parts):
+        out = []
+        for p in parts:
+            k, v = p.split("=", 1)
+            key = k if "." in k else next((f for f in CHOICE_LABELS if f.endswith("." + k)), k)
+            out.append(f"{choice_text(key) if '.' in key else key.replace('_', ' ')}: {value_label(v)}")
+        return "; ".join(out)
+    return value_label(value)
+
+
 def choice_label(field: str) -> str:
     """A reader's name for an open choice (its config key in parentheses is left to the caller)."""
     return CHOICE_LABELS.get(field, field.split(".")[-1].replace("_", " "))

@@ -105,3 +105,21 @@ def test_default_text_of_two_fields_names_both_even_when_equal():
     text = explorer.default_text(["coding.high_cm", "training.distance_high_cm"], cfg)
     assert text == (f"coding.high_cm = {value_label(cfg.coding.high_cm)}, "
                     f"training.distance_high_cm = {value_label(cfg.training.distance_high_cm)}")
+
+
+def test_the_configuration_pages_caption_names_every_source_the_column_shows():
+    """The caption's list of sources is the source column's own vocabulary (no PUBLISHED/DERIVED
+    promised beside a column that says "paper §3")."""
+    import re
+    from pathlib import Path
+
+    from replication.config import ReplicationConfig
+    from replication.overrides import config_rows
+
+    page = (Path(__file__).resolve().parent.parent / "book" / "configuration.md").read_text(encoding="utf-8")
+    caption = re.search(r"book\.table\(book\.config_table\(\),\s*(.*?)\)\n", page, re.S).group(1)
+    caption = re.sub(r"'\s+'", "", caption)
+    kinds = {re.split(r" §| \(| /", s.strip())[0] for r in config_rows(ReplicationConfig())
+             for s in r["source"].split(" / ")}
+    assert kinds and all(k in caption for k in kinds), (kinds, caption)
+    assert "PUBLISHED" not in caption and "DERIVED" not in caption

@@ -335,6 +335,104 @@ def test_no_page_names_an_external_address_in_its_scripts():
     assert not bad, f"{len(bad)} page(s) with external addresses in <script>: {dict(list(bad.items())[:5])}"
 
 
+class _Reader(HTMLParser):
+    """What a reader reads on a page's article: its prose (outside code, math, scripts and the code
+    cells' inputs) and its tables (rows of cell texts; a file's own rows, ``file-preview``, aside)."""
+
+    SKIP_TAGS = {"script", "style", "code", "pre", "kbd", "samp", "nav", "header", "footer"}
+    SKIP_CLASSES = {"cell_input", "highlight", "math", "headerlink", "caption-number", "file-preview"}
+    VOID = {"br", "img", "hr", "input", "meta", "link", "wbr", "source", "col"}
+
+    def __init__(self):
+        super().__init__()
+        self.stack, self.in_article, self.prose, self.tables = [], 0, [], []
+        self._cell = None
+
+    def _skipping(self):
+        return any(skip for _, skip in self.stack)
+
+    def handle_starttag(self, tag, attrs):
+        if tag in self.VOID:
+            return
+        a = dict(attrs)
+        classes = set((a.get("class") or "").split())
+        skip = tag in self.SKIP_TAGS or bool(classes & self.SKIP_CLASSES)
+        if tag == "article":
+            self.in_article += 1
+        self.stack.append((tag, skip))
+        if self.in_article and not self._skipping():
+            if tag == "table":
+                self.tables.append([])
+            elif tag == "tr" and self.tables:
+                self.tables[-1].append([])
+            elif tag in ("td", "th") and self.tables and self.tables[-1]:
+                self._cell = []
+
+    def handle_endtag(self, tag):
+        if tag in self.VOID:
+            return
+        while self.stack:
+            t, _ = self.stack.pop()
+            if t == "article":
+                self.in_article -= 1
+            if t in ("td", "th") and self._cell is not None and self.tables and self.tables[-1]:
+                self.tables[-1][-1].append(" ".join("".join(self._cell).split()))
+                self._cell = None
+            if t == tag:
+                break
+
+    def handle_data(self, data):
+        if not self.in_article or self._skipping():
+            return
+        if self._cell is not None:
+            self._cell.append(data)
+        else:
+            self.prose.append(data)
+
+
+def label_problems(page_html: str) -> list[str]:
+    """A built page's dishonest labels: a "(%)" column of fractions, a raw id or config key outside
+    code (:mod:`replication.labelcheck`, the check every report table passes at build)."""
+    import pandas as pd
+
+    from replication.labelcheck import fraction_columns, raw_names
+
+    r = _Reader()
+    r.feed(page_html)
+    out = [f"prose: {n!r}" for n in raw_names(" ".join(r.prose))]
+    for rows in r.tables:
+        rows = [row for row in rows if row]
+        if len(rows) < 2:
+            continue
+        head, body = rows[0], [row for row in rows[1:] if len(row) == len(rows[0])]
+        for j, h in enumerate(head):
+            if body and fraction_columns(pd.DataFrame({h: [row[j] for row in body]})):
+                out.append(f"column {h!r} holds fractions")
+        out += [f"table cell: {n!r}" for row in rows for cell in row for n in raw_names(cell)]
+    return out
+
+
+def test_the_label_check_catches_a_planted_fraction_column_and_raw_names():
+    planted = ("<article><p>Groups: walker_with_help; see <code>walker_with_help</code> and "
+               "protocol.success_tolerance_cm.</p><div class='cell_input'>x_y = 1</div>"
+               "<table><tr><th>group</th><th>Reach probability (%)</th></tr>"
+               "<tr><td>s1_12m_more</td><td>0.917</td></tr><tr><td>b</td><td>0.5</td></tr></table>"
+               "<table class='file-preview'><tr><th>infant_id</th></tr><tr><td>1</td></tr></table>"
+               "<span class='math'>k_t</span></article><nav>some_nav_id</nav>")
+    found = " | ".join(label_problems(planted))
+    for what in ("'walker_with_help'", "protocol.success_tolerance_cm", "'Reach probability (%)'", "s1_12m_more"):
+        assert what in found, what
+    for what in ("x_y", "infant_id", "k_t", "some_nav_id"):
+        assert what not in found, what
+
+
+@pytest.mark.parametrize("page", [p for p in PAGES if Path(p).name not in __import__(
+    "replication.labelcheck", fromlist=["NAME_PAGES"]).NAME_PAGES])
+def test_no_page_shows_fractions_under_percent_or_raw_names(page):
+    problems = label_problems((HTML / f"{page}.html").read_text(encoding="utf-8"))
+    assert not problems, f"{page}: {sorted(set(problems))[:15]}"
+
+
 def test_no_broken_internal_links():
     pages = {}
     for p in HTML.rglob("*.html"):

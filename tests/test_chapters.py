@@ -133,3 +133,22 @@ def test_the_checks_catch_a_long_cell_and_a_typed_number():
             "{glue:text}`b` cm, $\\rho = 4$, `x = 2`, {numref}`fig-4a`.\n")
     assert typed_numbers(page) == []
     assert typed_numbers("The border is 21.3 cm.\n") == ["'21.3' in: The border is 21.3 cm."]
+
+
+def _name_params():
+    from replication.labelcheck import NAME_PAGES
+
+    return [p for p in CHAPTERS if p.stem not in NAME_PAGES]
+
+
+@pytest.mark.parametrize("path", _name_params(), ids=lambda p: p.name)
+def test_no_raw_id_or_config_key_in_a_chapters_prose(path):
+    """A reader reads words: a snake_case id or a dotted config key in prose goes in backticks
+    (code) or becomes the reader's name for it.  The pages about names (commands, configuration,
+    results keys, API) are exempt (:data:`replication.labelcheck.NAME_PAGES`)."""
+    from replication.labelcheck import raw_names
+
+    found = []
+    for line in prose(path.read_text(encoding="utf-8")).splitlines():
+        found += [f"{n!r} in: {line.strip()[:100]}" for n in raw_names(line)]
+    assert not found, f"{path.name}: raw names in the prose:\n" + "\n".join(found)

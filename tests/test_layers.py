@@ -47,7 +47,8 @@ LAYERS = (
                                   "replication.robustness")),
     ("outputs", ("replication.figures", "replication.context", "replication.reproduce", "replication.outputs",
                  "replication.citation",
-                 "replication.explorer", "replication.pdf", "replication.figcheck", "replication.summary")),
+                 "replication.explorer", "replication.pdf", "replication.figcheck", "replication.labelcheck",
+                 "replication.summary")),
     ("chapter reports", ("replication.report",)),
     ("command line and book", ("replication.__main__", "replication.book", "replication.sphinx_ext")),
 )

@@ -132,6 +132,8 @@ def test_every_report_function_runs_on_a_small_run(robot_cache, monkeypatch):
     from replication.context import Context
     from replication.reproduce import FIGURES
 
+    from replication.labelcheck import raw_names, table_problems
+
     monkeypatch.setenv("REPLICATION_CACHE", str(robot_cache))
     ctx = Context(n_seeds=2, cache_dir=robot_cache)
     for name in CHAPTER_REPORTS:
@@ -140,6 +142,14 @@ def test_every_report_function_runs_on_a_small_run(robot_cache, monkeypatch):
         assert all(isinstance(v, (str, int, float)) for v in page.facts.values()), name
         assert all(getattr(t, "caption", "x").strip() for t in page.tables.values()), name
         assert set(page.figures) <= set(FIGURES), name
+        # honest labels: percentages under "(%)", no raw id or config key outside code
+        problems = [f"{k}: {p}" for k, t in page.tables.items() if hasattr(t, "frame") and not t.preview
+                    for p in table_problems(t.frame, t.caption, literals=t.precision is not None)]
+        problems += [f"text {k}: {raw_names(t.markdown)}" for k, t in page.tables.items()
+                     if not hasattr(t, "frame") and raw_names(t.markdown)]
+        problems += [f"fact {k}: {raw_names(v)}" for k, v in page.facts.items()
+                     if isinstance(v, str) and raw_names(v)]
+        assert not problems, f"{name}: " + "\n".join(problems)
 
 
 def test_the_robot_chapters_shared_choices_come_from_the_deviations_registry():
@@ -178,7 +188,7 @@ def test_the_statistics_claims_table_gives_verdicts_only_on_a_labs_data(evidence
         assert "pipeline check" not in shown and "lab.csv" in caption
     else:
         assert "verdict" not in frame.columns
-        cell = frame.iloc[0, 1]
+        cell = frame["pipeline check (what the rule gives)"].iloc[0]
         assert cell.startswith("pipeline check, not evidence") and "pipeline check, not evidence" in caption
         assert "no row is a verdict" in note
 
@@ -192,3 +202,21 @@ def test_scorecard_infant_rows_keep_the_rule_outcome_as_a_pipeline_verdict(evide
     assert sc["pipeline_verdict"] == "replicated"
     assert sc["verdict"] == ("replicated" if evidence else "untestable")
     assert (sc["value"] is None) is (not evidence)
+
+
+def test_the_label_check_catches_fractions_under_percent_and_raw_names():
+    import pandas as pd
+
+    from replication.labelcheck import raw_names, table_problems
+
+    bad = pd.DataFrame({"Reach probability (%)": [0.917, 0.5], "steps chosen correctly (%)": [0.864, 0.2],
+                        "group": ["walker_with_help", "non-walkers"], "flag": ["False", "yes"]})
+    problems = " | ".join(table_problems(bad, "caption naming protocol.success_tolerance_cm"))
+    for what in ("'Reach probability (%)'", "'steps chosen correctly (%)'", "walker_with_help", "'False'",
+                 "protocol.success_tolerance_cm"):
+        assert what in problems, what
+    good = pd.DataFrame({"reach (%)": [91.7, 50.0], "MC SE (%)": [0.3, 0.7], "none (%)": [0.0, 0.0],
+                         "group": ["walkers with help", "`walker_with_help` in the file"]})
+    assert table_problems(good, "Study 1 at 30 cm (9-month-olds); data/infants/claims.json") == []
+    assert raw_names("s1_12m_more and reach.hidden_units; `code_id`, study1_reconstructed_not_authors_data.csv, "
+                     "Fig. 4a, e.g. a, ca1a8c6948d40063, non-walker") == ["reach.hidden_units", "s1_12m_more"]

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .data import RECONSTRUCTED_LABEL, claims, is_reconstructed, load_study
+from .data import (CLAIM_LABELS, GROUP_LABELS, RECONSTRUCTED_LABEL, claim_label, claims, group_label,  # noqa: F401
+                   is_reconstructed, load_study)
 
 #: Simulated datasets per power estimate and per size estimate, in the full run and the quick run.
 POWER_SIMS, QUICK_POWER_SIMS = 400, 150

@@ -35,6 +35,33 @@ def provenance_label(provenance: str) -> str:
     return RECONSTRUCTED_LABEL if is_reconstructed(provenance) else provenance
 
 
+#: A short name a reader can follow from table to table, per effect claim (its id is the key in
+#: ``claims.json`` and in the results, shown as code where a page documents those files).
+CLAIM_LABELS = {
+    "s1_12m_more": "Study 1: 12-month-olds reach more",
+    "s1_9m_aligned": "Study 1: 9-month-olds' reaches aligned",
+    "s1_12m_persistent": "Study 1: 12-month-olds persist",
+    "s2_walkers_more": "Study 2: walkers reach more",
+    "s2_first_trial": "Study 2: most reach at the first presentation",
+    "s2_nonwalkers_adjust": "Study 2: non-walkers adjust, walkers keep reaching",
+}
+
+#: The infant groups in words (the data files' values are the keys).
+GROUP_LABELS = {"9m": "9-month-olds", "12m": "12-month-olds", "non_walker": "non-walkers",
+                "walker_with_help": "walkers with help", "independent_walker": "independent walkers",
+                "walkers": "walkers", "infants": "infants", "unknown": "walking not recorded"}
+
+
+def claim_label(cid: str) -> str:
+    """An effect claim's short name (:data:`CLAIM_LABELS`); another claim's id as it is."""
+    return CLAIM_LABELS.get(cid, cid)
+
+
+def group_label(group: str) -> str:
+    """An infant group in words (:data:`GROUP_LABELS`); a lab's own group name as written."""
+    return GROUP_LABELS.get(str(group), str(group))
+
+
 def claims_document() -> dict:
     """``data/infants/claims.json``: claims, the pre-registration of each effect claim, alpha."""
     return json.loads((DATA_DIR / "claims.json").read_text())

@@ -112,6 +112,8 @@ def operating_characteristics(rng: np.random.Generator, n_sims: int = 1000, clai
     """P(each verdict) for every claim when true at its smallest effect of interest, null, and
     reversed, at the real design and at 16 and 32 infants a group (Study 2's walkers: twice the
     non-walkers, as in the design; ``s2_first_trial``: 24, 48, 96 infants)."""
+    from .data import group_label
+
     rows, cache = [], {}
     for cid in claims or effect_claim_ids():
         op = _claim(cid)["operating_points"]
@@ -123,7 +125,7 @@ def operating_characteristics(rng: np.random.Generator, n_sims: int = 1000, clai
                         v["n"] = size * DESIGN_N[g] // 8
                 r = _run(cid, rng, n_sims, spec, cache=cache, scale=scale, n_resamples=n_resamples)
                 v = np.asarray(r["verdict"])
-                ns = ", ".join(f"{g} {spec[g].get('n', DESIGN_N[g])}" for g in spec)
+                ns = ", ".join(f"{group_label(g)} {spec[g].get('n', DESIGN_N[g])}" for g in spec)
                 rows.append({"claim": cid, "infants": ns, "design": "real" if size == "design" else f"{size} a group",
                              "truth": point, **{VERDICTS[i]: float(np.mean(v == i)) for i in range(3)},
                              "n_sims": n_sims})

@@ -141,18 +141,31 @@ def params_dict(params: ReconstructionParams | None = None) -> dict:
     return asdict(params or ReconstructionParams())
 
 
+def parameter_rows(params: ReconstructionParams | None = None) -> list[dict]:
+    """The generating model's parameters per group, in words (one row a group)."""
+    from .data import group_label
+
+    p = params or ReconstructionParams()
+    return [{"group": f"Study {study}, {group_label(g)}", "intercept a (log-odds at the border, first presentation)":
+             gp.intercept, "slope b (log-odds per 10 cm beyond the border)": gp.slope,
+             "later presentations c (log-odds)": gp.later_trials}
+            for study, groups in ((1, p.study1), (2, p.study2)) for g, gp in groups.items()]
+
+
 def generating_probabilities(params: ReconstructionParams | None = None) -> list[dict]:
     """The reconstruction's reach probabilities per group and distance (first and later trials),
-    at the typical infant (u = 0), beside the log-odds they come from."""
+    at the typical infant (u = 0), in percent, beside the log-odds they come from."""
+    from .data import group_label
+
     p = params or ReconstructionParams()
     rows = []
     for study, groups in ((1, p.study1), (2, p.study2)):
         for g, gp in groups.items():
-            row = {"group": f"Study {study}, {g}"}
+            row = {"group": f"Study {study}, {group_label(g)}"}
             for d in p.distances_cm:
                 lo = gp.intercept + gp.slope * (d - p.boundary_cm) / 10
                 row[f"{d:g} cm: log-odds"] = round(lo, 2)
-                row[f"{d:g} cm: P(first)"] = round(float(1 / (1 + np.exp(-lo))), 3)
-                row[f"{d:g} cm: P(later)"] = round(float(1 / (1 + np.exp(-(lo + gp.later_trials)))), 3)
+                row[f"{d:g} cm: first (%)"] = round(100 * float(1 / (1 + np.exp(-lo))), 1)
+                row[f"{d:g} cm: later (%)"] = round(100 * float(1 / (1 + np.exp(-(lo + gp.later_trials)))), 1)
             rows.append(row)
     return rows

@@ -43,9 +43,12 @@ class Choice:
 
 
 def _key(field: str) -> Callable[..., str]:
-    """``"reach.reward_reading = as_described"``: the field and its value in the context's config."""
+    """``"as described in the text (`reach.reward_reading`)"``: the field's value in the context's
+    config, in words, and the field as code."""
+    from ..summary import value_label
+
     section, name = field.split(".")
-    return lambda ctx: f"{field} = {getattr(getattr(ctx.cfg, section), name)}"
+    return lambda ctx: f"{value_label(getattr(getattr(ctx.cfg, section), name))} (`{field}`)"
 
 
 def _floor(ctx) -> str:
@@ -60,7 +63,9 @@ def _units(ctx) -> str:
 
 
 def _anchor(ctx) -> str:
-    return (f"protocol.distance_anchor = {ctx.cfg.protocol.distance_anchor}: "
+    from ..summary import value_label
+
+    return (f"{value_label(ctx.cfg.protocol.distance_anchor)} (`protocol.distance_anchor`): "
             f"{', '.join(f'{d:g}' for d in ctx.results['distances_cm'])} cm")
 
 
@@ -232,6 +237,13 @@ def moves_per_choice(sens: dict) -> list[dict]:
     return rows
 
 
+def _readable(rows: list[dict]) -> list[dict]:
+    """Rows whose ``choice`` and ``value`` are shown in the reader's words (config keys and codes named)."""
+    from ..summary import choice_text, value_text
+
+    return [{**r, "choice": choice_text(str(r["choice"])), "value": value_text(str(r["value"]))} for r in rows]
+
+
 def deviations(ctx):
     """The deviations chapter: the deviations table, the open choices, and the sensitivity runs
     (their verdicts, the readings, which verdicts each choice moves and what each claim depends on)."""
@@ -248,15 +260,16 @@ def deviations(ctx):
                "Every place this replication had to choose: what the paper says, the default and where the alternative is shown")
     page.table("open_choices", _open_choices_table(),
                "The open choices: default, the plausible values swept, and why", scroll=True)
-    page.table("runs", pd.DataFrame([{"choice": r["choice"], "value": str(r["value"]),
+    page.table("runs", pd.DataFrame(_readable([{"choice": r["choice"], "value": str(r["value"]),
                                       **{sens["claim_labels"][c]: r["verdicts"][c] for c in sens["claims"]},
-                                      "Exp. 1 border (cm)": round(r["exp1_border_true_cm"], 1)} for r in sens["rows"]]),
+                                      "Exp. 1 border (cm)": round(r["exp1_border_true_cm"], 1)} for r in sens["rows"]])),
                "The sensitivity runs, one row per open choice and value: each claim's verdict and the Exp. 1 border (cm)",
                scroll=True)
-    page.table("readings", sensitivity.readings_table(sens),
+    page.table("readings", sensitivity.readings_table(
+        sens, label=lambda c, v: f"{summary.choice_text(c)}: {summary.value_text(v)}"),
                "Every reading of the open choices: Exp. 1 border (cm), Exp. 2 reach rates (%) and walking-enabled outcomes",
                scroll=True)
-    page.table("moves", pd.DataFrame(moves_per_choice(sens)),
+    page.table("moves", pd.DataFrame(_readable(moves_per_choice(sens))),
                "Verdicts each open choice moves (computed from the sensitivity runs)")
     base = sens["rows"][0]["verdicts"]
     moved = sensitivity.moved_verdicts(sens)
@@ -277,9 +290,10 @@ def _open_choices_table():
 
     from ..config import open_choices
     from ..summary import choice_label, value_label
+    from .tables import code_raw
 
-    return pd.DataFrame([{"choice": choice_label(c["field"]), "config key": c["field"],
+    return pd.DataFrame([{"choice": choice_label(c["field"]), "config key": f"`{c['field']}`",
                           "default": value_label(c["default"]),
                           "plausible values": ", ".join(map(value_label, c["plausible"])),
-                          "swept": "yes" if len(c["plausible"]) > 1 else "no (one value)", "why": c["why"]}
+                          "swept": "yes" if len(c["plausible"]) > 1 else "no (one value)", "why": code_raw(c["why"])}
                          for c in open_choices()])

@@ -44,9 +44,12 @@ def claims_table(rows: list[dict], texts: dict, prov: str):
 
     evidence = _evidence(rows)
     head = "verdict" if evidence else "pipeline check (what the rule gives)"
+    from ..infants.analyses import claim_label
+
     frame = pd.DataFrame([{
-        # the paper's words first; the id is the key in results and in the declarations below
-        "claim": f"{texts[r['id']][0]} ({r['id']})" if r["id"] in texts else r["id"], head: verdict_cell(r),
+        # a short name to follow the claim through the page's tables, then the paper's words
+        "claim": claim_label(r["id"]), "in the paper's words": texts[r["id"]][0] if r["id"] in texts else "—",
+        head: verdict_cell(r),
         "n": formatting.value_text(r.get("n") or None),
         "estimate": value_text(r["estimate"]), "95 % CI": value_text(r["ci95"]),
         "p-values the rule uses": value_text(r.get("p_values") or r["p"], pct=True),
@@ -116,21 +119,25 @@ def statistics(ctx) -> Page:
     frame, caption = claims_table(rows, analyses.claim_texts(), prov)
     page.table("claims", frame, caption, scroll=True)
     f["verdict_note"] = verdict_note(rows)
-    page.text("declarations", "\n".join(f"- **{r['id']}** — *estimand:* {r['estimand']}; *primary test:* {r['test']}; "
+    page.text("declarations", "\n".join(f"- **{analyses.claim_label(r['id'])}** (`{r['id']}` in `claims.json`) — "
+                                        f"*estimand:* {r['estimand']}; *primary test:* {r['test']}; "
                                         f"*rule:* {r['rule']}." for r in rows))
-    page.table("size", pd.DataFrame([{"claim": r["claim"], "null": r["null"], "test": r["test"],
+    label = analyses.claim_label
+    page.table("size", pd.DataFrame([{"claim": label(r["claim"]), "null": r["null"], "test": r["test"],
                                       "rejection rate at alpha = 0.05 (%)": round(100 * r["size"], 1),
                                       "MC SE (%)": round(100 * r["mc_se"], 1),
                                       "within 5 % + 2 MC SE": "yes" if r["holds"] else "NO"} for r in size_rows]),
                "Size of each test: rejection rate (%) at alpha = 0.05 on simulated null data, with its Monte Carlo SE",
                scroll=True)
     oc = pd.DataFrame(ops["oc"])
+    oc["claim"] = oc["claim"].map(label)
     for v in ("replicated", "not replicated", "inconclusive"):
         oc[v] = (100 * oc[v]).round(0).astype(int).astype(str) + " %"
     page.table("oc", oc[["claim", "design", "infants", "truth", "replicated", "not replicated", "inconclusive"]],
                "Operating characteristics: share of simulated studies (%) giving each verdict, by design, group size and truth",
                scroll=True)
     cov = pd.DataFrame(ops["coverage"])
+    cov["claim"] = cov["claim"].map(label)
     cov["coverage (%)"] = (100 * cov["coverage"]).round(1)
     cov["MC SE (%)"] = (100 * cov["mc_se"]).round(1)
     page.table("coverage", cov[["claim", "point", "estimand", "true value", "coverage (%)", "MC SE (%)", "mean width"]].round(1),
@@ -143,7 +150,7 @@ def _models(page: Page, s1: dict, s2: dict, prov: str) -> None:
     """The secondary trial-level models and the coding's reliability, captioned with the provenance."""
     import pandas as pd
 
-    from ..infants import data
+    from ..infants import analyses, data
 
     def lab(name, df, what, precision=3):
         page.table(name, df, f"{what}. {prov}.", precision=precision)
@@ -155,9 +162,9 @@ def _models(page: Page, s1: dict, s2: dict, prov: str) -> None:
     lab("alignment", pd.Series(s1["alignment_percent_contact"], name="% of reaches with contact").round(1)
         .rename_axis("age group").reset_index(), "Study 1, alignment")
     lab("s2_gee", fit_table(s2["gee"]), "Study 2, GEE")
-    lab("s2_presentation", s2["by_group_and_trial"].rename(columns={0: "first presentation (%)",
-                                                                    1: "later presentations (%)"}).reset_index(),
-        "Study 2, far reaching by presentation", precision=1)
+    by = s2["by_group_and_trial"].rename(columns={0: "first presentation (%)", 1: "later presentations (%)"})
+    by = by.rename(index=analyses.group_label).rename_axis("walking group").reset_index()
+    lab("s2_presentation", by, "Study 2, far reaching by presentation", precision=1)
     rel_rows = []
     for st in (1, 2):
         d_ = data.load_study(st)

@@ -27,7 +27,8 @@ def intro(ctx) -> Page:
     page.text("opening", tables.opening(ctx))
     page.table("verdicts", tables.landing_verdicts(ctx), "The paper's robot and model claims: what this replication "
                "finds, and its verdict under each placement of the test distances and over the robustness design")
-    page.table("robot_claims", pd.DataFrame(paper.ROBOT_CLAIMS).rename(columns={"id": "key in results"})
+    page.table("robot_claims", pd.DataFrame(paper.ROBOT_CLAIMS).assign(id=lambda t: "`" + t["id"] + "`")
+               .rename(columns={"id": "key in results"})
                [["claim", "section", "key in results"]], "The paper's robot and model claims (section of the paper)")
     page.table("infant_claims", tables.claims_table(data.claims()),
                "The infant claims, where each is stated, and what kind of claim it is")
@@ -68,22 +69,22 @@ def infants(ctx) -> Page:
     f["fig1_what"] = fig1_caption(s2.provenance)
     page.table("claims", tables.claims_table(data.claims(), studies=(1, 2)),
                "The infant claims of Studies 1 and 2, where each is stated, and what kind of claim it is")
+    columns = [c["name"] for c in data.table_schema()["fields"]]
     page.table("schema", pd.DataFrame([{
-        "column": c["name"], "type": c["type"],
+        "column": f"`{c['name']}`", "type": c["type"],  # the file's names and values: code
         "required": "yes" if c.get("constraints", {}).get("required") else "no",
-        "allowed": ", ".join(map(str, c.get("constraints", {}).get("enum", []))),
+        "allowed": ", ".join(f"`{v}`" for v in c.get("constraints", {}).get("enum", [])),
         "minimum": c.get("constraints", {}).get("minimum", ""),
-        "meaning": c["description"]} for c in data.table_schema()["fields"]]),
+        "meaning": tables.code_names(c["description"], columns)} for c in data.table_schema()["fields"]]),
         "The infant data's columns (from the Table Schema): type, whether required, allowed values and meaning",
         scroll=True)
-    page.text("cross_row_rules", "\n".join(f"- {rule}" for rule in data.package_descriptor()["x-cross-row-rules"]))
-    rows = [{"group": f"Study 1, {g}", **vars(v)} for g, v in p.study1.items()]
-    rows += [{"group": f"Study 2, {g}", **vars(v)} for g, v in p.study2.items()]
-    page.table("parameters", pd.DataFrame(rows), "Parameters of the reconstruction's generating model (round values "
+    page.text("cross_row_rules", "\n".join(f"- {tables.code_names(rule, columns)}"
+                                            for rule in data.package_descriptor()["x-cross-row-rules"]))
+    page.table("parameters", pd.DataFrame(reconstruct.parameter_rows(p)), "Parameters of the reconstruction's generating model (round values "
                "chosen to follow the published directions; reconstructed, not the authors' data)", scroll=True)
     page.table("probabilities", pd.DataFrame(reconstruct.generating_probabilities(p)),
                "Reach probability (%) of a typical infant per distance, first and later presentations, under the "
                "reconstruction (reconstructed, not the authors' data)", scroll=True)
     page.table("first_rows", s1.to_frame().head(8), f"First rows of Study 1. {data.provenance_label(s1.provenance)}.",
-               precision=3)
+               precision=3, preview=True)
     return page

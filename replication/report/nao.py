@@ -121,7 +121,9 @@ def robot(ctx) -> Page:
         "error_at_cm": "error at (cm)", "robot_error_cm": "robot's error (cm)",
         "geometric_border_cm": "palm ahead, far target (cm)"}).round(2),
         "Reach margins per ball height: the success border and the best pose's hand error (cm)", scroll=True)
-    page.table("trials", pd.DataFrame({k: t[k] for k in ("true_cm", "estimate_cm", "camera", "reached", "hand_error_cm", "success")}).head(12).round(3),
+    page.table("trials", pd.DataFrame({label: t[k] for k, label in (
+        ("true_cm", "true distance (cm)"), ("estimate_cm", "estimate (cm)"), ("camera", "camera"), ("reached", "reached"),
+        ("hand_error_cm", "hand error (cm)"), ("success", "success"))}).head(12).round(3),
                "The first recorded training trials: true distance and estimate (cm), camera, whether it reached, hand error (cm) and success")
     page.table("choices", pd.DataFrame(modelling_choices(ctx), columns=["choice", "basis", "status"]),
                "Every modelling choice of the simulated robot, its basis and status")
@@ -178,7 +180,8 @@ def _crosscheck(f: dict, page: Page, cc: dict, body) -> None:
     f["cc_inertia_min"] = f"{ccs['inertia_ratio_min']:.2f}"
     f["cc_inertia_max"] = f"{ccs['inertia_ratio_max']:.2f}"
     f["cc_inertia_median"] = f"{ccs['inertia_ratio_median']:.2f}"
-    page.table("links", pd.DataFrame([{"role (joint that moves it)": r["role"], "ours": r["ours"], "qibullet": r["ref"],
+    page.table("links", pd.DataFrame([{"role (joint that moves it)": r["role"], "ours": f"`{r['ours']}`",
+                                       "qibullet": f"`{r['ref']}`",  # the models' link names: code
                                        "mass ours (kg)": r["mass"][0], "mass qibullet (kg)": r["mass"][1],
                                        "CoM difference (mm)": r["com_mm"],
                                        "inertia ours / qibullet (xx, yy, zz)": ", ".join(f"{x:.2f}" for x in r["inertia_diag_ratio"])}

@@ -24,6 +24,7 @@ def model(ctx) -> Page:
 
     from .. import sensitivity
     from ..model import reward
+    from ..summary import value_label
 
     page = Page(figures=("fig-reward", "fig-learning", "fig-qmap"))
     f = page.facts
@@ -49,14 +50,28 @@ def model(ctx) -> Page:
                       f"{cfg.walk.temperature_floor:g} for walking, {100 * cfg.walk.temperature_floor_fraction:g} % of "
                       f"{cfg.walk.reward_scale:g}")
     f["sens_border_range"] = sensitivity.border_range_sentence(ctx.sensitivity)
+    f.update(border_compared(res))
     d = np.arange(0, 9)
-    page.table("reward", pd.DataFrame({f"{r}, rho={rho:g}": reward.reward(d, rho, r) for rho in (4.0, 0.0)
+    page.table("reward", pd.DataFrame({f"{value_label(r)}, rho={rho:g}": reward.reward(d, rho, r) for rho in (4.0, 0.0)
                                        for r in ("as_printed", "as_described", "exact_hit")},
-                                      index=pd.Index(d, name="|k - k_t|")),
+                                      index=pd.Index(d, name="bins from the target")),
                "Reward of Eq. (3) against the distance in bins from the target, under each reading, for rho = 4 (reach) "
                "and rho = 0 (walk)")
     _walk_learns(page, ctx)
     return page
+
+
+def border_compared(results) -> dict:
+    """What the scorecard's border claim compares (:func:`replication.scorecard.border_claim`),
+    as facts: the seeds' modal border unit (true cm), the input unit, its rule's share of seeds."""
+    from ..scorecard import border_claim
+
+    row = border_claim(results)
+    v = row["value"]
+    unit = v["modal border unit (true cm)"]
+    return {"border_unit": "none learned" if unit is None else f"{unit[0]:.1f}–{unit[1]:.1f}",
+            "border_unit_width": f"{v['input unit (true cm)']:.2f}",
+            "border_unit_share": f"{100 * v['share of seeds near 21 cm']:.0f}"}
 
 
 def _walk_learns(page: Page, ctx) -> None:
@@ -66,6 +81,7 @@ def _walk_learns(page: Page, ctx) -> None:
 
     from .. import sensitivity
     from ..config import ReplicationConfig
+    from ..summary import value_label
 
     cfg, f = ctx.cfg, page.facts
     printed_nu = ReplicationConfig().walk.learning_rate_decay_steps
@@ -77,19 +93,22 @@ def _walk_learns(page: Page, ctx) -> None:
             is_default = reading == cfg.walk.reward_reading and nu == cfg.walk.learning_rate_decay_steps
             r = ctx.results if is_default else ctx.variant(execute_walking=False, **ov)
             hit = r["training"]["exp2_walk_hit"]["mean"][-1]
-            rows.append({"reward reading (rho = 0)": reading, "nu_epsilon": nu,
-                         "hit rate at end": round(hit, 3), "learns": sensitivity.walk_net_learns(r)})
+            rows.append({"reading": reading, "nu": nu, "hit": hit, "learns": sensitivity.walk_net_learns(r)})
     walk = pd.DataFrame(rows)
-    exact = walk["reward reading (rho = 0)"] == "exact_hit"
-    printed = walk[~exact & (walk["nu_epsilon"] == printed_nu)]
-    minimal = walk[exact & (walk["nu_epsilon"] == printed_nu)]
-    slow = walk[exact & (walk["nu_epsilon"] == constant_nu)]
+    exact = walk["reading"] == "exact_hit"
+    printed = walk[~exact & (walk["nu"] == printed_nu)]
+    minimal = walk[exact & (walk["nu"] == printed_nu)]
+    slow = walk[exact & (walk["nu"] == constant_nu)]
     f["printed_learns"] = "learns" if printed["learns"].any() else "does not learn"
     f["minimal_learns"] = "learns" if minimal["learns"].all() else "does not learn either"
-    f["minimal_hit"] = float(minimal["hit rate at end"].iloc[0])
-    gap = float(slow["hit rate at end"].iloc[0] - minimal["hit rate at end"].iloc[0])
-    f["nu_gap"] = round(gap, 3)
+    f["minimal_hit"] = f"{100 * float(minimal['hit'].iloc[0]):.1f}"
+    gap = float(slow["hit"].iloc[0] - minimal["hit"].iloc[0])
+    f["nu_gap"] = f"{100 * gap:.1f}"
     f["nu_effect"] = change_word(gap)
+    walk = pd.DataFrame({"reward reading (rho = 0)": walk["reading"].map(value_label),
+                         "learning-rate decay ν_ε (steps)": walk["nu"],
+                         "steps chosen correctly at the end (%)": (100 * walk["hit"]).round(1),
+                         "learns": walk["learns"]})
     f["printed_nu"] = printed_nu
     f["constant_nu"] = f"{constant_nu:,}"
     page.table("walk", walk, "Does the walking network learn? Per reading of the walking reward: steps chosen "

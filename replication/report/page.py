@@ -16,6 +16,9 @@ class Table:
     #: a data table whose caption names the data's provenance (``book.labelled``), shown with
     #: this many decimals; ``None``: an ordinary table
     precision: int | None = None
+    #: a data file's own rows, as written (its column names and values are the data: the label
+    #: check of :mod:`replication.labelcheck` leaves them alone)
+    preview: bool = False
 
 
 @dataclass(frozen=True)
@@ -34,10 +37,11 @@ class Page:
     tables: dict[str, Table] = field(default_factory=dict)
     figures: tuple[str, ...] = ()
 
-    def table(self, name: str, frame, caption: str, scroll: bool = False, precision: int | None = None) -> None:
+    def table(self, name: str, frame, caption: str, scroll: bool = False, precision: int | None = None,
+              preview: bool = False) -> None:
         if not caption or not caption.strip():
             raise ValueError(f"report table {name!r}: give it a caption (what it shows, with units)")
-        self.tables[name] = Table(frame, caption, scroll, precision)
+        self.tables[name] = Table(frame, caption, scroll, precision, preview)
 
     def text(self, name: str, markdown: str) -> None:
         self.tables[name] = Text(markdown)

@@ -23,7 +23,7 @@ def fit_table(fit):
         return pd.DataFrame({"model": [fit.name], "result": ["no coefficients: " + "; ".join(fit.notes)]})
     t = fit.table.copy()
     t["p"] = t["p"].map(p_text)
-    return t.round(3)
+    return t.rename(columns={"ci_low": "95 % CI low", "ci_high": "95 % CI high"}).round(3)
 
 
 def scorecard_frame(rows):
@@ -51,7 +51,7 @@ def design_table(summary: dict):
 
     from ..summary import choice_label, value_label
 
-    return pd.DataFrame([{"factor": choice_label(f["field"]), "config key": f["field"],
+    return pd.DataFrame([{"factor": choice_label(f["field"]), "config key": f"`{f['field']}`",
                           "default": value_label(f["default"]), "alternative": value_label(f["alternative"]),
                           "why": f["why"]} for f in summary["factors"]])
 
@@ -140,12 +140,33 @@ SOURCE_NAMES = {"P": "this paper (RobotDoC 2012)", "J": "journal version (2013; 
 STUDY_NAMES = {0: "both studies / general", 1: "Study 1 (9 vs 12 months)", 2: "Study 2 (12 months, by walking)"}
 
 
+def code_raw(text: str) -> str:
+    """``text`` with every raw id or config key it names (:func:`replication.labelcheck.raw_names`:
+    a symbol such as ``nu_tau``, a field such as ``body.estimate_calibration``) in backticks, so the
+    page shows them as code."""
+    from ..labelcheck import raw_names
+
+    return code_names(text, set(raw_names(text)))
+
+
+def code_names(text: str, names) -> str:
+    """``text`` with every whole-word occurrence of ``names`` (a data file's column names, say)
+    in backticks, so the page shows them as code."""
+    import re
+
+    if not names:
+        return text
+    pattern = r"(?<![\w`])(" + "|".join(map(re.escape, sorted(names, key=len, reverse=True))) + r")(?![\w`])"
+    return re.sub(pattern, r"`\1`", text)
+
+
 def claims_table(claims, studies=None):
     """The infant claims with their codes in words: source P = this paper, J = its journal
     version; study 0 = a claim about both studies or none in particular."""
     import pandas as pd
 
     rows = [{"claim": c["text"], "study": STUDY_NAMES.get(c["study"], str(c["study"])), "kind": c["kind"],
-             "source": SOURCE_NAMES.get(c["source"], c["source"]), "where": c["page"], "id": c["id"]}
+             "source": SOURCE_NAMES.get(c["source"], c["source"]), "where": c["page"],
+             "id": f"`{c['id']}`"}  # the claim's key in claims.json and the results: code
             for c in claims if studies is None or c["study"] in studies]
     return pd.DataFrame(rows)
