@@ -14,5 +14,6 @@ chapters:
   - file: book/reproducing
   - file: book/results-keys
   - file: book/configuration
+  - file: book/glossary
   - file: book/api
   - file: CHANGELOG

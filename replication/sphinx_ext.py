@@ -7,6 +7,10 @@ besides the pages.
   ``book/_generated/citation.bib``; the pages link them with the ``{download}`` role.
 - Every figure image gets the alt text :func:`replication.book.glue_figure` recorded for its PNG
   (the figure registry's description), instead of the file path Sphinx would use.
+- Every captioned table is numbered like the figures, through the whole book in the toc's order
+  ("Table 7" before its caption): the chapters' tables are HTML written by their code cells, which
+  Sphinx's own ``numfig`` does not see, so their ``<caption>`` elements are counted when a page is
+  read and numbered when it is written (:func:`number_tables`).
 """
 from __future__ import annotations
 
@@ -58,8 +62,83 @@ def _on_builder_inited(app):
     (GENERATED / "citation.bib").write_text(bibtex(root / "CITATION.cff"), encoding="utf-8")
 
 
+_CAPTION = None
+
+
+def _caption_re():
+    global _CAPTION
+    if _CAPTION is None:
+        import re
+
+        _CAPTION = re.compile(r"(<caption[^>]*>)")
+    return _CAPTION
+
+
+def _html_tables(doctree):
+    """The raw HTML nodes of a page that hold a captioned table (a code cell's table output)."""
+    from docutils import nodes
+
+    return [n for n in doctree.findall(nodes.raw) if "html" in n.get("format", "").split()
+            and _caption_re().search(n.astext())]
+
+
+def number_tables(html: str, first: int) -> tuple[str, int]:
+    """``html`` with each ``<caption>`` opened by its number (from ``first``), and the next number."""
+    counter = [first]
+
+    def numbered(m):
+        n = counter[0]
+        counter[0] += 1
+        return f'{m.group(1)}<span class="caption-number">Table {n} </span>'
+
+    return _caption_re().sub(numbered, html), counter[0]
+
+
+def _toc_order(env) -> list[str]:
+    """The documents in reading order: the root, then its toctree depth first."""
+    order, seen = [], set()
+
+    def walk(doc):
+        if doc in seen:
+            return
+        seen.add(doc)
+        order.append(doc)
+        for child in env.toctree_includes.get(doc, []):
+            walk(child)
+
+    walk(env.config.root_doc)
+    return order + sorted(d for d in env.found_docs if d not in seen)
+
+
+def _on_doctree_resolved(app, doctree, docname):
+    from docutils import nodes
+
+    counts = getattr(app.env, "replication_table_counts", {})
+    n = 1
+    for doc in _toc_order(app.env):
+        if doc == docname:
+            break
+        n += counts.get(doc, 0)
+    for node in _html_tables(doctree):
+        text, n = number_tables(node.astext(), n)
+        node.replace_self(nodes.raw("", text, format="html"))
+
+
+def _on_purge(app, env, docname):
+    getattr(env, "replication_table_counts", {}).pop(docname, None)
+
+
+def _on_merge(app, env, docnames, other):
+    env.replication_table_counts = getattr(env, "replication_table_counts", {})
+    env.replication_table_counts.update({d: c for d, c in getattr(other, "replication_table_counts", {}).items()
+                                         if d in docnames})
+
+
 def _on_doctree_read(app, doctree):
     from docutils import nodes
+
+    counts = app.env.replication_table_counts = getattr(app.env, "replication_table_counts", {})
+    counts[app.env.docname] = sum(len(_caption_re().findall(n.astext())) for n in _html_tables(doctree))
 
     for img in doctree.findall(nodes.image):
         if img.get("alt"):
@@ -72,4 +151,7 @@ def _on_doctree_read(app, doctree):
 def setup(app):
     app.connect("builder-inited", _on_builder_inited)
     app.connect("doctree-read", _on_doctree_read)
+    app.connect("doctree-resolved", _on_doctree_resolved)
+    app.connect("env-purge-doc", _on_purge)
+    app.connect("env-merge-info", _on_merge)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

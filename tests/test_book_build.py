@@ -60,7 +60,7 @@ def test_toc_lists_every_chapter_and_each_is_an_executable_myst_notebook():
     files = [toc["root"]] + [c["file"] for c in toc["chapters"]]
     expected = ["intro", "infants", "statistics", "model", "robot", "experiment1", "experiment2",
                 "scorecard", "explorer", "limitations", "deviations", "reproducing", "results-keys", "configuration",
-                "api", "CHANGELOG"]
+                "glossary", "api", "CHANGELOG"]
     assert [Path(f).name for f in files] == expected
     for f in files[:-2]:  # the API page is autodoc and the changelog plain text, not notebooks
         text = (ROOT / f"{f}.md").read_text()
@@ -201,3 +201,15 @@ def test_a_figure_with_clipped_text_fails_the_strict_build(tmp_path):
     assert r.returncode != 0
     reports = "".join(p.read_text() for p in (tmp_path / "_build" / "html" / "reports").glob("*.log"))
     assert "FigureLayoutError" in reports and "outside the canvas" in reports, reports[-2000:]
+
+
+def test_tables_are_numbered_through_the_book_like_figures():
+    from types import SimpleNamespace
+
+    from replication.sphinx_ext import _toc_order, number_tables
+
+    html, nxt = number_tables('<table><caption>A</caption></table><table class="x"><caption class="c">B</caption>', 4)
+    assert nxt == 6 and 'Table 4 </span>A' in html and '<caption class="c"><span class="caption-number">Table 5 ' in html
+    env = SimpleNamespace(config=SimpleNamespace(root_doc="intro"), found_docs={"intro", "a", "b", "c", "orphan"},
+                          toctree_includes={"intro": ["a", "b"], "a": ["c"]})
+    assert _toc_order(env) == ["intro", "a", "c", "b", "orphan"]

@@ -22,7 +22,8 @@ HTML = ROOT / "_build" / "html"
 SHOTS = ROOT / "_build" / "screenshots"
 PAGES = ["book/intro", "book/infants", "book/statistics", "book/model", "book/robot",
          "book/experiment1", "book/experiment2", "book/scorecard", "book/explorer", "book/limitations",
-         "book/deviations", "book/reproducing", "book/results-keys", "book/configuration", "book/api", "CHANGELOG"]
+         "book/deviations", "book/reproducing", "book/results-keys", "book/configuration", "book/glossary", "book/api",
+         "CHANGELOG"]
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -431,6 +432,22 @@ def test_the_label_check_catches_a_planted_fraction_column_and_raw_names():
 def test_no_page_shows_fractions_under_percent_or_raw_names(page):
     problems = label_problems((HTML / f"{page}.html").read_text(encoding="utf-8"))
     assert not problems, f"{page}: {sorted(set(problems))[:15]}"
+
+
+def test_every_table_is_numbered_in_book_order():
+    """Tables are numbered like figures: "Table N" in each caption, 1, 2, 3 ... through the pages
+    in the toc's order."""
+    numbers, unnumbered = [], []
+    for page in PAGES:
+        text = (HTML / f"{page}.html").read_text(encoding="utf-8")
+        for cap in re.findall(r"<caption[^>]*>(.*?)</caption>", text, re.S):
+            m = re.match(r'\s*<span class="caption-number">Table (\d+) </span>', cap)
+            if m:
+                numbers.append(int(m.group(1)))
+            else:
+                unnumbered.append(f"{page}: {re.sub('<[^>]+>', '', cap)[:60]}")
+    assert not unnumbered, unnumbered[:5]
+    assert numbers == list(range(1, len(numbers) + 1)), numbers[:40]
 
 
 def test_no_broken_internal_links():

@@ -113,7 +113,7 @@ def test_per_distance_table_rounds_the_summary():
 
 
 CHAPTER_REPORTS = ("robot", "experiment1", "experiment2", "model", "statistics", "deviations", "scorecard", "limitations",
-                   "intro", "infants")
+                   "intro", "infants", "glossary")
 
 
 @pytest.mark.slow

@@ -15,11 +15,12 @@ from .page import Page, Table, Text
 from .choices import deviations
 from .exp1 import experiment1
 from .exp2 import experiment2
+from .glossary import glossary
 from .networks import model
 from .nao import robot
 from .infant_tests import statistics
 from .landing import infants, intro
 from .verdicts import limitations, scorecard
 
-__all__ = ["Page", "Table", "Text", "deviations", "experiment1", "experiment2", "infants", "intro", "limitations", "model", "robot", "scorecard",
+__all__ = ["Page", "Table", "Text", "deviations", "experiment1", "experiment2", "glossary", "infants", "intro", "limitations", "model", "robot", "scorecard",
            "statistics"]
