@@ -349,16 +349,19 @@ def infant_rows(analysis: list[dict], claim_texts: dict, real: bool) -> list[dic
     """Scorecard rows for the infant effect claims from :func:`.infants.claims_analysis.analyse`.
 
     On reconstructed data every row is untestable (the data follow the claims by construction);
-    the analysis' own verdict is kept as ``pipeline_verdict`` to show the rule runs.
+    what the rule gave (the analysis' ``rule_outcome``, a pipeline check) is kept as
+    ``pipeline_verdict`` to show the rule runs.  ``real`` and each row's ``evidence`` must both say
+    a lab's data for a row to carry the analysis' verdict.
     """
     rows = []
     for a in analysis:
         text, source = claim_texts[a["id"]]
-        row = {"id": a["id"], "claim": text, "source": source, "value": a["estimate"] if real else None,
-               "ci95": a["ci95"] if real else None, "verdict": a["verdict"] if real else UNTESTABLE,
-               "rule": a["rule"] if real else "untestable: the data are reconstructed, not the authors' "
+        real_row = real and a["evidence"]
+        row = {"id": a["id"], "claim": text, "source": source, "value": a["estimate"] if real_row else None,
+               "ci95": a["ci95"] if real_row else None, "verdict": a["verdict"] if real_row else UNTESTABLE,
+               "rule": a["rule"] if real_row else "untestable: the data are reconstructed, not the authors' "
                "(the pre-declared rule is in the Statistics chapter)", "declared_rule": a["rule"],
-               "test": a["test"], "p": a["p"], "pipeline_verdict": a["verdict"]}
+               "test": a["test"], "p": a["p"], "pipeline_verdict": a["rule_outcome"]}
         rows.append(row)
     return rows
 
@@ -423,26 +426,26 @@ def borders(results: Results | dict, robot_data: dict, margins_row: dict, paper_
                            round(float(margins_row["success_border_cm"]), 2),
                            "farthest ball at Exp. 1's height the best arm pose reaches within 1 cm "
                            "(kinematic reach, bisection to 0.01 cm)",
-                           "simulated NAO, robot.margins.reach_margins (robot chapter)"),
+                           "simulated NAO, `robot.margins.reach_margins` (robot chapter)"),
     }
     if body is not None and body.success_border_cm is not None:
         out["training_success"] = row(
             "training body: success border (1 cm rule)", round(float(body.success_border_cm), 2),
             "farthest ball, standing, that one of the measured reach commands the networks can issue "
             "hits within 1 cm (0.01 cm grid); the border the training reward and the steps needed use",
-            "simulated NAO's walk-then-reach table, results.json meta.body.success_border_cm")
+            "simulated NAO's walk-then-reach table, results.json `meta.body.success_border_cm`")
     out.update({
         "exp1_true": row("Exp. 1: learned border, true distance (mean of seeds)",
                          NO_BORDER if e1_mean is None else round(e1_mean, 2),
-                         "where max-Q crosses the threshold, interpolated", "model, results.json exp1.border_true_cm"),
+                         "where max-Q crosses the threshold, interpolated", "model, results.json `exp1.border_true_cm`"),
         "exp1_resolution": row("Exp. 1: learned border at the model's resolution",
                                f"{modal[0]:.2f}–{modal[1]:.2f}" if modal else "—",
                                "the farthest input unit predicted reachable (its receptive field), the seeds' modal unit",
-                               "model, exp1.border_at_resolution (the scorecard's rule)"),
+                               "model, `exp1.border_at_resolution` (the scorecard's rule)"),
         "exp2_blocked": row("Exp. 2 (walking blocked): learned border", NO_BORDER if e2_mean is None else round(e2_mean, 2),
                             "as for Exp. 1" + (f"; at the range's end ({hi_range:g} cm): everything is reachable"
                                                if e2_mean is not None and e2_mean >= 0.95 * hi_range else ""),
-                            "model, exp2_walking_blocked.border_true_cm"),
+                            "model, `exp2_walking_blocked.border_true_cm`"),
         "infants": row("infants: assumed reachable border", f"{infant_boundary_cm:g}",
                        "the reconstruction's border for a seated infant (leaning allowed)",
                        "OPEN parameter of the reconstruction (not the authors' data)"),

@@ -60,7 +60,7 @@ def test_toc_lists_every_chapter_and_each_is_an_executable_myst_notebook():
     files = [toc["root"]] + [c["file"] for c in toc["chapters"]]
     expected = ["intro", "infants", "statistics", "model", "robot", "experiment1", "experiment2",
                 "scorecard", "explorer", "limitations", "deviations", "reproducing", "results-keys", "configuration",
-                "api", "CHANGELOG"]
+                "glossary", "api", "CHANGELOG"]
     assert [Path(f).name for f in files] == expected
     for f in files[:-2]:  # the API page is autodoc and the changelog plain text, not notebooks
         text = (ROOT / f"{f}.md").read_text()
@@ -73,7 +73,25 @@ def test_config_is_strict_and_offline():
     assert cfg["only_build_toc_files"] is True
     assert cfg["execute"]["execute_notebooks"] == "force"
     assert {".venv", ".git", "_build", "data", "tests", "replication"} <= set(cfg["exclude_patterns"])
-    assert "sphinx-mathjax-offline" in cfg["sphinx"]["extra_extensions"]
+    assert "sphinx-mathjax-offline" in cfg["sphinx"]["config"]["extensions"]
+
+
+def test_the_extensions_are_jupyter_books_defaults_without_thebe():
+    """``sphinx.config.extensions`` replaces jupyter-book's list: it must hold every default but
+    sphinx_thebe (whose script names an external host and a Binder repository on every page),
+    and jupyter-book must not add it back."""
+    from jupyter_book.config import get_default_sphinx_config, get_final_config
+
+    cfg = yaml.safe_load((ROOT / "_config.yml").read_text())
+    listed = cfg["sphinx"]["config"]["extensions"]
+    defaults = get_default_sphinx_config()["extensions"]
+    assert "sphinx_thebe" in defaults, "jupyter-book no longer loads sphinx_thebe by default: simplify _config.yml"
+    assert [e for e in defaults if e != "sphinx_thebe"] == listed[:len(defaults) - 1]
+    assert {"sphinxcontrib.bibtex", "replication.sphinx_ext"} <= set(listed)
+    final, _ = get_final_config(user_yaml=ROOT / "_config.yml", cli_config={"latex_individualpages": False},
+                                sourcedir=ROOT)
+    # jupyter-book appends its LaTeX helpers after the list; it adds nothing else
+    assert "sphinx_thebe" not in final["extensions"] and final["extensions"][:len(listed)] == listed
 
 
 def test_citation_cff_is_valid():
@@ -183,3 +201,15 @@ def test_a_figure_with_clipped_text_fails_the_strict_build(tmp_path):
     assert r.returncode != 0
     reports = "".join(p.read_text() for p in (tmp_path / "_build" / "html" / "reports").glob("*.log"))
     assert "FigureLayoutError" in reports and "outside the canvas" in reports, reports[-2000:]
+
+
+def test_tables_are_numbered_through_the_book_like_figures():
+    from types import SimpleNamespace
+
+    from replication.sphinx_ext import _toc_order, number_tables
+
+    html, nxt = number_tables('<table><caption>A</caption></table><table class="x"><caption class="c">B</caption>', 4)
+    assert nxt == 6 and 'Table 4 </span>A' in html and '<caption class="c"><span class="caption-number">Table 5 ' in html
+    env = SimpleNamespace(config=SimpleNamespace(root_doc="intro"), found_docs={"intro", "a", "b", "c", "orphan"},
+                          toctree_includes={"intro": ["a", "b"], "a": ["c"]})
+    assert _toc_order(env) == ["intro", "a", "c", "b", "orphan"]

@@ -22,7 +22,8 @@ HTML = ROOT / "_build" / "html"
 SHOTS = ROOT / "_build" / "screenshots"
 PAGES = ["book/intro", "book/infants", "book/statistics", "book/model", "book/robot",
          "book/experiment1", "book/experiment2", "book/scorecard", "book/explorer", "book/limitations",
-         "book/deviations", "book/reproducing", "book/results-keys", "book/configuration", "book/api", "CHANGELOG"]
+         "book/deviations", "book/reproducing", "book/results-keys", "book/configuration", "book/glossary", "book/api",
+         "CHANGELOG"]
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -286,6 +287,182 @@ class _Links(HTMLParser):
             self.hrefs.append(a["src"])
         if tag == "link" and a.get("href"):
             self.hrefs.append(a["href"])
+
+
+class _Scripts(HTMLParser):
+    """Every ``<script>``'s src and body of a page."""
+
+    def __init__(self):
+        super().__init__()
+        self.srcs, self.bodies, self._open = [], [], False
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "script":
+            a = dict(attrs)
+            if a.get("src"):
+                self.srcs.append(a["src"])
+            self._open = True
+            self.bodies.append("")
+
+    def handle_endtag(self, tag):
+        if tag == "script":
+            self._open = False
+
+    def handle_data(self, data):
+        if self._open:
+            self.bodies[-1] += data
+
+
+EXTERNAL = re.compile(r"(?:https?:)?//[A-Za-z0-9.-]+\.[A-Za-z]{2,}[^\s\"'`]*")
+
+
+def external_script_urls(page_html: str) -> list[str]:
+    """Every address on another host in a page's scripts: a ``src`` with a scheme or starting with
+    ``//``, or a URL written in a script's body (a configuration naming a CDN or a Binder repository)."""
+    parser = _Scripts()
+    parser.feed(page_html)
+    found = [s for s in parser.srcs if urlparse(s).scheme or s.startswith("//")]
+    for body in parser.bodies:
+        found += EXTERNAL.findall(body)
+        if "binderOptions" in body or "x-thebe-config" in body:
+            found.append("a thebe/Binder configuration")
+    return found
+
+
+def test_the_external_script_check_catches_sphinx_thebes_defaults():
+    planted = ('<script src="_static/ok.js"></script><script>const THEBE_JS_URL = "https://unpkg.com/thebe@0.8.2/lib/index.js"'
+               '</script><script type="text/x-thebe-config">{binderOptions: {repo: "binder-examples/x"}}</script>'
+               '<script src="https://cdn.example.org/a.js"></script><script src="//cdn.example.org/b.js"></script>')
+    found = external_script_urls(planted)
+    assert "https://unpkg.com/thebe@0.8.2/lib/index.js" in found and "a thebe/Binder configuration" in found
+    assert "https://cdn.example.org/a.js" in found and "//cdn.example.org/b.js" in found
+    assert external_script_urls('<script src="../_static/x.js"></script><script>var a = 1 / 2;</script>') == []
+
+
+def test_no_page_names_an_external_address_in_its_scripts():
+    """The book is read offline: no page's scripts load from (or configure) another host."""
+    bad = {}
+    for p in sorted(HTML.rglob("*.html")):
+        if "_static" in p.parts:
+            continue
+        found = external_script_urls(p.read_text(encoding="utf-8"))
+        if found:
+            bad[str(p.relative_to(HTML))] = sorted(set(found))[:5]
+    assert not bad, f"{len(bad)} page(s) with external addresses in <script>: {dict(list(bad.items())[:5])}"
+
+
+class _Reader(HTMLParser):
+    """What a reader reads on a page's article: its prose (outside code, math, scripts and the code
+    cells' inputs) and its tables (rows of cell texts; a file's own rows, ``file-preview``, aside)."""
+
+    SKIP_TAGS = {"script", "style", "code", "pre", "kbd", "samp", "nav", "header", "footer"}
+    SKIP_CLASSES = {"cell_input", "highlight", "math", "headerlink", "caption-number", "file-preview"}
+    VOID = {"br", "img", "hr", "input", "meta", "link", "wbr", "source", "col"}
+
+    def __init__(self):
+        super().__init__()
+        self.stack, self.in_article, self.prose, self.tables = [], 0, [], []
+        self._cell = None
+
+    def _skipping(self):
+        return any(skip for _, skip in self.stack)
+
+    def handle_starttag(self, tag, attrs):
+        if tag in self.VOID:
+            return
+        a = dict(attrs)
+        classes = set((a.get("class") or "").split())
+        skip = tag in self.SKIP_TAGS or bool(classes & self.SKIP_CLASSES)
+        if tag == "article":
+            self.in_article += 1
+        self.stack.append((tag, skip))
+        if self.in_article and not self._skipping():
+            if tag == "table":
+                self.tables.append([])
+            elif tag == "tr" and self.tables:
+                self.tables[-1].append([])
+            elif tag in ("td", "th") and self.tables and self.tables[-1]:
+                self._cell = []
+
+    def handle_endtag(self, tag):
+        if tag in self.VOID:
+            return
+        while self.stack:
+            t, _ = self.stack.pop()
+            if t == "article":
+                self.in_article -= 1
+            if t in ("td", "th") and self._cell is not None and self.tables and self.tables[-1]:
+                self.tables[-1][-1].append(" ".join("".join(self._cell).split()))
+                self._cell = None
+            if t == tag:
+                break
+
+    def handle_data(self, data):
+        if not self.in_article or self._skipping():
+            return
+        if self._cell is not None:
+            self._cell.append(data)
+        else:
+            self.prose.append(data)
+
+
+def label_problems(page_html: str) -> list[str]:
+    """A built page's dishonest labels: a "(%)" column of fractions, a raw id or config key outside
+    code (:mod:`replication.labelcheck`, the check every report table passes at build)."""
+    import pandas as pd
+
+    from replication.labelcheck import fraction_columns, raw_names
+
+    r = _Reader()
+    r.feed(page_html)
+    out = [f"prose: {n!r}" for n in raw_names(" ".join(r.prose))]
+    for rows in r.tables:
+        rows = [row for row in rows if row]
+        if len(rows) < 2:
+            continue
+        head, body = rows[0], [row for row in rows[1:] if len(row) == len(rows[0])]
+        for j, h in enumerate(head):
+            if body and fraction_columns(pd.DataFrame({h: [row[j] for row in body]})):
+                out.append(f"column {h!r} holds fractions")
+        out += [f"table cell: {n!r}" for row in rows for cell in row for n in raw_names(cell)]
+    return out
+
+
+def test_the_label_check_catches_a_planted_fraction_column_and_raw_names():
+    planted = ("<article><p>Groups: walker_with_help; see <code>walker_with_help</code> and "
+               "protocol.success_tolerance_cm.</p><div class='cell_input'>x_y = 1</div>"
+               "<table><tr><th>group</th><th>Reach probability (%)</th></tr>"
+               "<tr><td>s1_12m_more</td><td>0.917</td></tr><tr><td>b</td><td>0.5</td></tr></table>"
+               "<table class='file-preview'><tr><th>infant_id</th></tr><tr><td>1</td></tr></table>"
+               "<span class='math'>k_t</span></article><nav>some_nav_id</nav>")
+    found = " | ".join(label_problems(planted))
+    for what in ("'walker_with_help'", "protocol.success_tolerance_cm", "'Reach probability (%)'", "s1_12m_more"):
+        assert what in found, what
+    for what in ("x_y", "infant_id", "k_t", "some_nav_id"):
+        assert what not in found, what
+
+
+@pytest.mark.parametrize("page", [p for p in PAGES if Path(p).name not in __import__(
+    "replication.labelcheck", fromlist=["NAME_PAGES"]).NAME_PAGES])
+def test_no_page_shows_fractions_under_percent_or_raw_names(page):
+    problems = label_problems((HTML / f"{page}.html").read_text(encoding="utf-8"))
+    assert not problems, f"{page}: {sorted(set(problems))[:15]}"
+
+
+def test_every_table_is_numbered_in_book_order():
+    """Tables are numbered like figures: "Table N" in each caption, 1, 2, 3 ... through the pages
+    in the toc's order."""
+    numbers, unnumbered = [], []
+    for page in PAGES:
+        text = (HTML / f"{page}.html").read_text(encoding="utf-8")
+        for cap in re.findall(r"<caption[^>]*>(.*?)</caption>", text, re.S):
+            m = re.match(r'\s*<span class="caption-number">Table (\d+) </span>', cap)
+            if m:
+                numbers.append(int(m.group(1)))
+            else:
+                unnumbered.append(f"{page}: {re.sub('<[^>]+>', '', cap)[:60]}")
+    assert not unnumbered, unnumbered[:5]
+    assert numbers == list(range(1, len(numbers) + 1)), numbers[:40]
 
 
 def test_no_broken_internal_links():
