@@ -169,9 +169,9 @@ def show(tab):
 
 
 def figure_download(fig_id: str):
-    """Write figure ``fig_id`` into ``book/_generated`` as ``reproduce`` writes it (PNG and its
-    manifest entry) and return how to cite it, as Markdown (the page links the PNG with the
-    ``{download}`` role beside it)."""
+    """Write figure ``fig_id`` into ``book/_generated`` as ``reproduce`` writes it (PNG, its data
+    as CSV and their manifest entries) and return how to cite it, as Markdown (the page links the
+    PNG, the CSV and the BibTeX with the ``{download}`` role beside it)."""
     import json
     import warnings
 

@@ -88,10 +88,10 @@ def fig1_far_reach_by_walking_group(s2: dict):
         r = np.asarray(s2["per_infant"][g], float)
         m = r.mean()
         half = stats.t.ppf(0.975, len(r) - 1) * r.std(ddof=1) / np.sqrt(len(r))
-        ax.bar(i, m, color=("#bbbbbb", OKABE_ITO[5], OKABE_ITO[0])[i], width=0.6)
-        ax.errorbar(i, m, yerr=half, color="k", capsize=4)
+        ax.bar(i, m, color=("#bbbbbb", OKABE_ITO[5], OKABE_ITO[0])[i], width=0.6, gid="mean over infants")
+        ax.errorbar(i, m, yerr=half, color="k", capsize=4, gid="mean over infants, 95 % CI (t)")
         jitter = np.linspace(-0.15, 0.15, len(r))
-        ax.scatter(i + jitter, r, s=10, color="k", alpha=0.6, zorder=3)
+        ax.scatter(i + jitter, r, s=10, color="k", alpha=0.6, zorder=3, gid="one infant")
     ax.set_xticks(range(3), labels)
     ax.set_ylabel("% reaches to far distances")
     ax.set_ylim(0, 105)
@@ -173,7 +173,7 @@ def fig_learning_curves(results: Results | dict):
                      transform=axes[1].transAxes, ha="center", va="center", fontsize=10, color="0.3")
     elif not np.isfinite(mean[0]):
         first = bx[np.flatnonzero(np.isfinite(mean))[0]]
-        axes[1].axvspan(0, first, color="0.9", lw=0, zorder=0)
+        axes[1].axvspan(0, first, color="0.9", lw=0, zorder=0, gid="no border yet")
         axes[1].text(first / 2, 12, f"no border yet\n(before step {first:,.0f})", ha="center",
                      va="bottom", fontsize=10, color="0.3")
     axes[1].set_xlabel("training step")
@@ -287,12 +287,12 @@ def fig_depth_error(robot_data: dict):
     d = np.asarray(t["true_cm"])
     e = np.asarray(t["estimate_cm"])
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
-    axes[0].plot(d, e, ".", ms=4)
-    axes[0].plot([13, 142], [13, 142], "k--", lw=0.8)
+    axes[0].plot(d, e, ".", ms=4, gid="one trial")
+    axes[0].plot([13, 142], [13, 142], "k--", lw=0.8, gid="estimate = true distance")
     axes[0].set_xlabel("true distance (cm)")
     axes[0].set_ylabel("familiar-size estimate (cm)")
-    axes[1].plot(d, 100 * (e / d - 1), ".", ms=4)
-    axes[1].axhline(0, color="k", lw=0.8)
+    axes[1].plot(d, 100 * (e / d - 1), ".", ms=4, gid="one trial")
+    axes[1].axhline(0, color="k", lw=0.8, gid="no error")
     axes[1].set_xlabel("true distance (cm)")
     axes[1].set_ylabel("relative error (%)")
     fig.tight_layout()
@@ -309,14 +309,14 @@ def fig_reach_envelope(robot_data: dict):
     err = np.asarray(t["hand_error_cm"], float)[sel]
     ahead = np.asarray(t["palm_ahead_cm"], float)[sel]
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
-    axes[0].plot(d, err, "o", ms=3)
+    axes[0].plot(d, err, "o", ms=3, gid="one reach")
     tol = robot_data["success_tolerance_cm"]
     axes[0].axhline(tol, color="k", ls="--", lw=0.8, label=f"success: error < {tol:g} cm")
     axes[0].set_xlabel("ball distance ahead of the shoulder (cm)")
     axes[0].set_ylabel("palm-to-ball error (cm)")
     axes[0].legend(frameon=False)
-    axes[1].plot(d, ahead, "o", ms=3)
-    axes[1].plot([13, 34], [13, 34], "k--", lw=0.8)
+    axes[1].plot(d, ahead, "o", ms=3, gid="one reach")
+    axes[1].plot([13, 34], [13, 34], "k--", lw=0.8, gid="palm at the ball")
     axes[1].axhline(robot_data["reach_border_cm"], color="orange", lw=1,
                     label=f"reach border {robot_data['reach_border_cm']:.1f} cm")
     axes[1].set_xlabel("ball distance (cm)")
@@ -521,7 +521,7 @@ def fig_trajectory(results: Results | dict, study2: dict):
     axes[0].set_ylim(-3, 103)
     axes[0].legend(frameon=False, fontsize=10)
     b = tr.border_true_cm
-    axes[1].plot(x, b.mean, "o-", ms=3, color=ROBOT_C)
+    axes[1].plot(x, b.mean, "o-", ms=3, color=ROBOT_C, gid="border, mean over seeds")
     axes[1].fill_between(x, *(np.array(c, float) for c in b.ci), color=ROBOT_C, alpha=0.2)
     axes[1].set_xscale("symlog", linthresh=1000)
     axes[1].set_xticks(ticks, tick_labels)
@@ -530,7 +530,8 @@ def fig_trajectory(results: Results | dict, study2: dict):
     groups = [g for g in INFANT_GROUPS if g in study2["far_percent_by_group"]]
     vals = [float(study2["far_percent_by_group"][g]) for g in groups]
     # greys: the infant groups share no colour with the robot's distances
-    axes[2].bar(range(len(groups)), vals, color=("#d9d9d9", "#a6a6a6", "#6e6e6e")[:len(groups)])
+    axes[2].bar(range(len(groups)), vals, color=("#d9d9d9", "#a6a6a6", "#6e6e6e")[:len(groups)],
+                gid="infants' far-reach rate")
     names = {"non_walker": "non-\nwalkers", "walker_with_help": "with\nhelp", "independent_walker": "indep.\nwalkers"}
     axes[2].set_xticks(range(len(groups)), [names[g] for g in groups], fontsize=10)
     axes[2].set_ylabel("% far reaches (infants)")
@@ -559,7 +560,10 @@ def fig_sensitivity(table: SensitivityTable | dict):
     grid = np.array([[colour.get(r.verdicts[c], 3) for c in claims] for r in rows], float)
     fig, ax = plt.subplots(figsize=(7.7, 0.36 * len(rows) + 1.6))  # 7.7 in: shown at full size
     cmap = matplotlib.colors.ListedColormap([OKABE_ITO[1], OKABE_ITO[6], OKABE_ITO[2], "#dddddd"])
-    ax.imshow(grid, cmap=cmap, vmin=0, vmax=3, aspect="auto")
+    ax.imshow(grid, cmap=cmap, vmin=0, vmax=3, aspect="auto", gid="verdict")
+    # named for the figure's data file (replication.figdata), not drawn: the ticks say what they are
+    ax.set_xlabel("claim", visible=False)
+    ax.set_ylabel("open choice: value", visible=False)
 
     def row_label(r):
         if r.value in ("-", None) or r.choice in ("defaults", "default"):
@@ -582,7 +586,7 @@ def fig_sensitivity(table: SensitivityTable | dict):
                     ha="center", va="center", fontsize=9)
     for i in range(1, len(rows)):
         if rows[i].choice != rows[i - 1].choice:
-            ax.axhline(i - 0.5, color="white", lw=2)
+            ax.axhline(i - 0.5, color="white", lw=2, gid="_separator")
     for side in ("top", "right", "left", "bottom"):
         ax.spines[side].set_visible(False)
     fig.tight_layout()

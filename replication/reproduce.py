@@ -1,7 +1,9 @@
 """Every figure of the book and the results file, from one command.
 
-``python -m replication reproduce [--out DIR] [--seeds N] [--quick]`` writes each figure (PNG), the
-results file (``results.json``) and a manifest (sha256 of each output, package versions, seeds,
+``python -m replication reproduce [--out DIR] [--seeds N] [--quick]`` writes each figure (PNG) with
+its data (``<id>.csv``: the numbers the figure draws, read from the same Figure by
+:func:`replication.figdata.figure_csv`, so the two cannot disagree), the results file
+(``results.json``) and a manifest (sha256 of each output, package versions, seeds,
 config).  Outputs whose inputs (code version, config, seeds, data checksums) are unchanged are
 skipped.  Every file is written atomically.  The folder's lock, leftovers, data checksums and the
 manifest are :mod:`replication.outputs`'; this module holds the figure registry (:data:`FIGURES`)
@@ -107,11 +109,34 @@ def input_hash(ctx: Context, fig_id: str) -> str:
 
 #: The names of the files ``reproduce`` writes into ``--out``: the only files, with their atomic
 #: writes' temporary ``.NAME.*.tmp`` files, it ever replaces or deletes there.
-OUTPUT_NAMES = ("results.json", "scorecard.json", "manifest.json", *(f"{f}.png" for f in FIGURES))
+OUTPUT_NAMES = ("results.json", "scorecard.json", "manifest.json", *(f"{f}.{ext}" for f in FIGURES for ext in ("png", "csv")))
+
+
+def figure_files(fig_id: str) -> tuple[str, str]:
+    """The files ``reproduce`` writes for figure ``fig_id``: its PNG and its data as CSV."""
+    return f"{fig_id}.png", f"{fig_id}.csv"
+
+
+class _Drawn:
+    """One figure drawn at most once per run, giving both of its files' bytes (the CSV is read
+    from the Figure before the PNG render closes it)."""
+
+    def __init__(self, fig: Figure, ctx: Context):
+        self.fig, self.ctx, self._bytes = fig, ctx, None
+
+    def files(self) -> tuple[bytes, bytes]:
+        if self._bytes is None:
+            from .figdata import figure_csv
+
+            f = self.fig.build(self.ctx)
+            data = figure_csv(f)
+            self._bytes = (render_png(f), data)
+        return self._bytes
 
 
 def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True) -> dict:
-    """Write figures (all, or ``only``), results.json, scorecard.json and manifest.json.
+    """Write figures (all, or ``only``; each as PNG and CSV), results.json, scorecard.json and
+    manifest.json.
 
     Outputs whose inputs are unchanged are skipped.  The folder is locked for the run
     (:func:`replication.outputs.output_folder`); the manifest (:class:`replication.outputs.Manifest`)
@@ -128,7 +153,7 @@ def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True)
     out_dir = writable_dir(out_dir, "--out")
     ids = list(FIGURES) if only is None else list(only)
     targets = ["manifest.json", *(("results.json", "scorecard.json") if with_results else ()),
-               *(f"{f}.png" for f in ids)]
+               *(name for f in ids for name in figure_files(f))]
     with output_folder(out_dir, targets, OUTPUT_NAMES):
         manifest = Manifest(out_dir, ctx.key(), {"seeds": list(ctx.spec.seeds), "quick": ctx.quick})
         if with_results:
@@ -138,8 +163,11 @@ def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True)
                                    lambda p: atomic_write_json(p, {"schema": "reachable-by-walking-scorecard/1",
                                                                    "rows": ctx.scorecard_rows}))
         for fig_id in tqdm(ids, desc="figures", disable=not ctx.progress):
-            fig = FIGURES[fig_id]
-            manifest.keep_or_write(f"{fig_id}.png", input_hash(ctx, fig_id),
-                                   lambda p, f=fig: atomic_write_bytes(p, render_png(f.build(ctx))),
-                                   title=fig.title, command=figure_command(fig_id))
+            fig, drawn = FIGURES[fig_id], _Drawn(FIGURES[fig_id], ctx)
+            png, csv = figure_files(fig_id)
+            for k, (name, kind) in enumerate(((png, "figure"), (csv, "figure data"))):
+                manifest.keep_or_write(name, input_hash(ctx, fig_id),
+                                       lambda p, k=k: atomic_write_bytes(p, drawn.files()[k]),
+                                       title=fig.title, command=figure_command(fig_id), kind=kind,
+                                       **({"data": csv} if name == png else {"figure": png}))
         return manifest.write(run_fields(ctx, time.perf_counter() - started))

@@ -58,12 +58,17 @@ def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path, robot_c
     names = sorted(p.name for p in a.iterdir())
     assert names == sorted(p.name for p in b.iterdir())
     assert {"results.json", "manifest.json", "fig1.png", "fig4a.png", "fig4b.png"} <= set(names)
+    from replication.reproduce import FIGURES
+
+    # a CSV beside every PNG, and the manifest lists every registered figure's two files
+    assert {n[:-4] for n in names if n.endswith(".png")} == {n[:-4] for n in names if n.endswith(".csv")} == set(FIGURES)
     for n in names:
         if n != "manifest.json":
             assert (a / n).read_bytes() == (b / n).read_bytes(), n
     m = json.loads((a / "manifest.json").read_text())
     assert m["outputs"]["fig4a.png"]["command"] == "python -m replication figure fig4a"
     assert len(m["outputs"]["fig4a.png"]["sha256"]) == 64
+    assert set(m["outputs"]) >= {f"{fid}.{ext}" for fid in FIGURES for ext in ("png", "csv")}
     env = {**os.environ, "REPLICATION_CACHE": str(caches["a"]), "MPLBACKEND": "Agg"}
     r = _run(["reproduce", "--quick", "--seeds", "2", "--no-progress", "--out", str(a)], env=env, timeout=600)
     assert r.returncode == 0 and "wrote 0," in r.stdout

@@ -197,7 +197,7 @@ def test_user_files_in_out_survive_figure_and_only_own_leftovers_go(world, monke
     assert (out / ".draft.tmp").read_text() == "draft" and (out / "notes.txt").read_text() == "notes"
     assert not (out / ".fig-reward.png.x1y2.tmp").exists()
     m = json.loads((out / "manifest.json").read_text())
-    assert set(m["outputs"]) == {"fig-reward.png"}
+    assert set(m["outputs"]) == {"fig-reward.png", "fig-reward.csv"}
     assert _tree(world, skip=out) == before
 
 

@@ -15,7 +15,7 @@ The layers, lowest first (a module may import its own layer and the layers below
    ``infants/`` (the infant studies' analyses);
 5. verdicts and sensitivity: ``scorecard``, ``scorecard_rows`` (the scorecard assembled), ``sensitivity``,
    ``robustness``;
-6. outputs: ``figures``, ``context``, ``reproduce``, ``outputs`` (the output folder: lock, leftovers,
+6. outputs: ``figures``, ``figdata`` (a figure's data read back as CSV), ``context``, ``reproduce``, ``outputs`` (the output folder: lock, leftovers,
    checksums, manifest), ``citation``, ``explorer``, ``pdf``;
 7. chapter reports: ``report/`` (one function per chapter: the facts, tables and figures it shows);
 8. command line and book: ``__main__``, ``book``.
@@ -47,7 +47,8 @@ LAYERS = (
                                   "replication.robustness")),
     ("outputs", ("replication.figures", "replication.context", "replication.reproduce", "replication.outputs",
                  "replication.citation",
-                 "replication.explorer", "replication.pdf", "replication.figcheck", "replication.summary")),
+                 "replication.explorer", "replication.pdf", "replication.figcheck", "replication.figdata",
+                 "replication.summary")),
     ("chapter reports", ("replication.report",)),
     ("command line and book", ("replication.__main__", "replication.book", "replication.sphinx_ext")),
 )

@@ -30,7 +30,7 @@ def statistics(ctx) -> Page:
 
     from ..infants import analyses, claims_analysis, data, operating, stats
 
-    page = Page()
+    page = Page(figures=("fig-power",))
     f = page.facts
     s1, s2 = ctx.study1, ctx.study2
     prov = data.provenance_label(s1["provenance"])
