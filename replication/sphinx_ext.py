@@ -5,11 +5,17 @@ besides the pages.
   Jupyter notebook, ``book/_generated/notebooks/<chapter>.ipynb`` (converted by MyST-NB's own
   reader, so no other converter is needed), and the BibTeX of ``CITATION.cff`` as
   ``book/_generated/citation.bib``; the pages link them with the ``{download}`` role.
+- At the end of a build, each chapter's download is replaced by the notebook as MyST-NB executed
+  it (``_build/jupyter_execute``), with every glued figure shown as an image output where its
+  ``{glue:figure}`` stands (a code cell holding the figure, its caption below it) and every
+  ``{glue:text}`` written out: plain Jupyter, which knows no glue, shows the chapter with its
+  figures, tables and numbers (:func:`readable_notebook`).
 - Every figure image gets the alt text :func:`replication.book.glue_figure` recorded for its PNG
   (the figure registry's description), instead of the file path Sphinx would use.
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import yaml
@@ -49,6 +55,99 @@ def write_notebooks(root: Path, out_dir: Path = NOTEBOOKS) -> list[Path]:
     return written
 
 
+_GLUE_FIGURE = re.compile(r"^(`{3,}|:{3,})\{glue:figure\}\s+([\w.:-]+)[ \t]*\n(.*?)^\1[ \t]*$\n?", re.M | re.S)
+_GLUE_TEXT = re.compile(r"\{glue(?::text)?\}`([\w.-]+)(?::([^`]*))?`")
+
+
+def _glued_text(output, fmt: str | None) -> str:
+    """A glued value as ``{glue:text}`` writes it: its plain text (a string without its quotes),
+    formatted by ``fmt`` if given."""
+    import ast
+
+    text = output.get("data", {}).get("text/plain", "")
+    try:
+        value = ast.literal_eval(text)
+    except (ValueError, SyntaxError):
+        return text
+    if fmt:
+        return format(value, fmt)
+    return value if isinstance(value, str) else text
+
+
+def readable_notebook(nb, glue: dict):
+    """``nb`` (an executed chapter) as plain Jupyter can show it, given the chapter's glue data
+    (``{key: display_data output}``, as MyST-NB stores it): each ``{glue:figure} key`` block of a
+    Markdown cell becomes a code cell whose output is the figure (its source says where it was
+    drawn), then its caption as Markdown; each ``{glue:text}`key``` is replaced by its text.  A key
+    with no glue data is left as written."""
+    import nbformat
+
+    cells = []
+    for cell in nb.cells:
+        if cell.cell_type != "markdown":
+            cells.append(cell)
+            continue
+
+        def text_of(m):
+            out = glue.get(m.group(1))
+            return m.group(0) if out is None else _glued_text(out, m.group(2))
+
+        src, at = cell.source, 0
+        for m in _GLUE_FIGURE.finditer(src):
+            out = glue.get(m.group(2))
+            if out is None or "image/png" not in out.get("data", {}):
+                continue
+            before = src[at:m.start()].strip()
+            if before:
+                cells.append(nbformat.v4.new_markdown_cell(_GLUE_TEXT.sub(text_of, before)))
+            shown = nbformat.v4.new_output("display_data", data={k: v for k, v in out["data"].items()
+                                                                 if k in ("image/png", "text/plain")})
+            code = nbformat.v4.new_code_cell(f"# Figure {m.group(2)}: drawn and glued by the cells above "
+                                             f"(`python -m replication figure {m.group(2)}` redraws it)",
+                                             outputs=[shown])
+            cells.append(code)
+            caption = "\n".join(line for line in m.group(3).splitlines() if not line.startswith(":")).strip()
+            if caption:
+                cells.append(nbformat.v4.new_markdown_cell(_GLUE_TEXT.sub(text_of, caption)))
+            at = m.end()
+        if not at:  # no figure here: the cell itself, its glued text written out
+            cell.source = _GLUE_TEXT.sub(text_of, src)
+            cells.append(cell)
+        elif src[at:].strip():
+            cells.append(nbformat.v4.new_markdown_cell(_GLUE_TEXT.sub(text_of, src[at:].strip())))
+    nb = nbformat.from_dict(dict(nb))
+    nb.cells = cells
+    for k, c in enumerate(nb.cells):  # ids by position: the same chapter, the same bytes
+        c["id"] = f"cell-{k}"
+    return nb
+
+
+def _executed_downloads(app, exception):
+    """Replace each chapter's downloaded notebook with :func:`readable_notebook` of the executed one."""
+    import json
+
+    import nbformat
+
+    from .io import atomic_write_text
+
+    if exception is not None or app.builder.format != "html":
+        return
+    executed = Path(app.env.mystnb_config.output_folder)
+    wanted = {f"{p.stem}.ipynb": p for p in chapters(Path(app.srcdir))}
+    for src, (_docs, dest) in app.env.dlfiles.items():
+        name = Path(src).name
+        if Path(src).parent != Path("book/_generated/notebooks") or name not in wanted:
+            continue
+        doc = Path(wanted[name]).relative_to(app.srcdir).with_suffix("")
+        nb_path, glue_path = executed / f"{doc}.ipynb", executed / f"{doc}.glue.json"
+        if not nb_path.is_file():
+            continue  # not executed in this build folder: the download stays the unexecuted notebook
+        glue = json.loads(glue_path.read_text(encoding="utf-8")) if glue_path.is_file() else {}
+        nb = readable_notebook(nbformat.read(nb_path, as_version=4), glue)
+        nb.metadata.pop("jupytext", None)
+        atomic_write_text(Path(app.outdir) / "_downloads" / dest, nbformat.writes(nb))
+
+
 def _on_builder_inited(app):
     from .citation import bibtex
 
@@ -72,4 +171,5 @@ def _on_doctree_read(app, doctree):
 def setup(app):
     app.connect("builder-inited", _on_builder_inited)
     app.connect("doctree-read", _on_doctree_read)
+    app.connect("build-finished", _executed_downloads)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

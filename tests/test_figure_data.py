@@ -194,3 +194,50 @@ def test_the_built_books_manifest_lists_every_figure_with_its_csv():
             assert (gen / f"{fid}.{ext}").is_file()
         header = (gen / f"{fid}.csv").read_text(encoding="utf-8").splitlines()[0]
         assert "series" in header, (fid, header)
+
+
+def test_a_readable_notebook_shows_each_glued_figure_and_value():
+    import nbformat
+
+    from replication.sphinx_ext import readable_notebook
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("book.glue_page(page)"),
+                nbformat.v4.new_markdown_cell("Seeds: {glue:text}`n`, name {glue:text}`s`, {glue:text}`x:.1f` cm.\n\n"
+                                              "```{glue:figure} fig4a\n:name: fig-4a\n\nThe caption, "
+                                              "{glue:text}`n` seeds.\n```\n\nAfter it; {glue:text}`missing` stays.")]
+    glue = {"n": {"output_type": "display_data", "metadata": {}, "data": {"text/plain": "20"}},
+            "s": {"output_type": "display_data", "metadata": {}, "data": {"text/plain": "'walking'"}},
+            "x": {"output_type": "display_data", "metadata": {}, "data": {"text/plain": "22.8456"}},
+            "fig4a": {"output_type": "display_data", "metadata": {},
+                      "data": {"image/png": "iVBORw0KGgo=", "text/plain": "<Image>"}}}
+    out = readable_notebook(nb, glue)
+    nbformat.validate(out)
+    kinds = [(c.cell_type, c.source.split("\n")[0][:30]) for c in out.cells]
+    assert [k for k, _ in kinds] == ["code", "markdown", "code", "markdown", "markdown"], kinds
+    assert out.cells[1].source == "Seeds: 20, name walking, 22.8 cm."
+    assert out.cells[2].outputs[0]["data"]["image/png"] == "iVBORw0KGgo=" and "fig4a" in out.cells[2].source
+    assert out.cells[3].source == "The caption, 20 seeds."
+    assert out.cells[4].source == "After it; {glue:text}`missing` stays."
+    assert nbformat.writes(readable_notebook(nb, glue)) == nbformat.writes(out)  # same chapter, same bytes
+
+
+@pytest.mark.book
+def test_each_downloaded_chapter_opens_with_its_figures_as_image_outputs():
+    import nbformat
+
+    downloads = ROOT / "_build" / "html" / "_downloads"
+    if not downloads.is_dir():
+        pytest.skip("build the book first")
+    for name, text in _book_pages().items():
+        figs = re.findall(r"```\{glue:figure\} ([\w-]+)", text)
+        found = list(downloads.glob(f"*/{name}.ipynb"))
+        if not found:
+            continue
+        nb = nbformat.read(found[0], as_version=4)
+        images = [c for c in nb.cells if c.cell_type == "code"
+                  for o in c.get("outputs", []) if "image/png" in o.get("data", {})]
+        assert len(images) >= len(figs), (name, len(images), figs)
+        assert any(c.get("outputs") for c in nb.cells if c.cell_type == "code"), name  # executed
+        md = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
+        assert "{glue:figure}" not in md and "{glue:text}" not in md, name
