@@ -96,7 +96,8 @@ def table(df, caption: str):
 
 def glue_figure(fig_id: str, fig=None):
     """Build figure ``fig_id`` (or take ``fig``), check its layout
-    (:func:`replication.figcheck.check_layout`: a defect fails the build) and glue it, as the very
+    (:func:`replication.figcheck.check_layout`: a defect fails the build; a figure registered as
+    laid out for phones, also text too small on one) and glue it, as the very
     PNG the CLI writes.  Its alt text -- the figure registry's description -- is recorded under the
     PNG's sha256 (the file name MyST-NB gives it), for :mod:`replication.sphinx_ext` to set."""
     import hashlib
@@ -104,10 +105,10 @@ def glue_figure(fig_id: str, fig=None):
     from IPython.display import Image
     from myst_nb import glue
 
-    from .figcheck import check_layout
+    from .figcheck import PHONE_FIGURE_PX, check_layout
 
     fig = fig if fig is not None else FIGURES[fig_id][1](context())
-    check_layout(fig, fig_id)
+    check_layout(fig, fig_id, phone_px=PHONE_FIGURE_PX if fig_id in FIGURES and FIGURES[fig_id].phone else None)
     png = render_png(fig)
     ALT_DIR.mkdir(parents=True, exist_ok=True)
     (ALT_DIR / f"{hashlib.sha256(png).hexdigest()}.txt").write_text(alt_text(fig_id), encoding="utf-8")

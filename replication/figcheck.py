@@ -5,7 +5,13 @@
 - text that runs outside the canvas (it would be clipped in the PNG),
 - two pieces of text whose boxes overlap (titles, axis and tick labels, legend entries, notes),
 - a line series hidden under another one: every vertex of it coincides on screen with a line
-  drawn above it that is at least as wide and solid.
+  drawn above it that is at least as wide and solid,
+- tick labels of one axis that touch (closer than :data:`MIN_TICK_GAP_EM` of their font size:
+  "22.84 24.84" reads as one label),
+- a legend drawn over data inside its axes (a line, band, span, bar or point under its entries),
+- and, with ``phone_px`` (:func:`phone_problems`; ``glue_figure`` passes it), text smaller than
+  :data:`MIN_PHONE_TEXT_PX` CSS pixels when the figure is shown ``phone_px`` wide (a page on a
+  390 px phone shows it :data:`PHONE_FIGURE_PX` wide).
 
 :func:`check_layout` raises :class:`FigureLayoutError` listing them.  ``book.glue_figure`` runs it
 on every figure the book shows, and the tests run it on every registered figure, so a defect fails
@@ -18,6 +24,15 @@ import numpy as np
 #: Overlaps smaller than this (pixels at the figure's dpi, in both directions) are not defects:
 #: anti-aliased edges of neighbouring glyph boxes touch.
 TOLERANCE_PX = 1.0
+
+
+#: Two tick labels of one axis closer than this (in em of their font size) touch.
+MIN_TICK_GAP_EM = 0.5
+#: The smallest text a reader can read on a phone, in CSS pixels at the figure's displayed size.
+MIN_PHONE_TEXT_PX = 8.0
+#: How wide a figure is shown on a 390 px wide phone: the page's text column (measured in Chromium
+#: on the built book: the article's padding leaves 358 px).
+PHONE_FIGURE_PX = 358
 
 
 class FigureLayoutError(ValueError):
@@ -109,8 +124,114 @@ def _hidden_lines(fig, renderer):
     return problems
 
 
-def layout_problems(fig) -> list[str]:
-    """Every layout defect of ``fig`` as a sentence (empty: none found)."""
+def _tick_collisions(fig, renderer):
+    problems = []
+    for i, ax in enumerate(fig.axes):
+        if not ax.get_visible():
+            continue
+        for axis, xy in ((ax.xaxis, "x"), (ax.yaxis, "y")):
+            if not axis.get_visible():
+                continue
+            labels = []
+            for tick in _drawn_ticks(axis):  # major and minor, inside the view limits
+                for lab in (tick.label1, tick.label2):
+                    if lab.get_visible() and lab.get_text().strip():
+                        labels.append((lab.get_window_extent(renderer), lab))
+            gaps = []
+            along = (lambda b: (b.x0, b.x1), lambda b: (b.y0, b.y1)) if xy == "x" else \
+                (lambda b: (b.y0, b.y1), lambda b: (b.x0, b.x1))
+            for k, (a, la) in enumerate(labels):
+                for b, lb in labels[k + 1:]:
+                    (a0, a1), (b0, b1) = along[0](a), along[0](b)
+                    (c0, c1), (d0, d1) = along[1](a), along[1](b)
+                    if min(c1, d1) - max(c0, d0) <= TOLERANCE_PX:  # in different rows (or columns)
+                        continue
+                    gap = max(a0, b0) - min(a1, b1)
+                    em = min(la.get_fontsize(), lb.get_fontsize()) * fig.dpi / 72
+                    if gap < MIN_TICK_GAP_EM * em:
+                        gaps.append(f"axes {i} {xy} tick labels {la.get_text()!r} and {lb.get_text()!r} touch")
+            problems += gaps
+    return problems
+
+
+def _data_artists(ax):
+    """The artists of ``ax`` that show data (lines, collections, patches, images), not layout."""
+    import matplotlib.collections as mcoll
+    import matplotlib.lines as mlines
+    import matplotlib.patches as mpatches
+    import matplotlib.spines as mspines
+
+    for a in ax.get_children():
+        if a is ax.patch or isinstance(a, mspines.Spine) or not a.get_visible() or (a.get_alpha() is not None and a.get_alpha() == 0):
+            continue
+        if str(a.get_gid() or "").startswith("_"):
+            continue
+        if isinstance(a, (mlines.Line2D, mcoll.Collection, mpatches.Patch)):
+            yield a
+
+
+def _legends_over_data(fig, renderer):
+    from matplotlib.transforms import Bbox
+
+    problems = []
+    for i, ax in enumerate(fig.axes):
+        leg = ax.get_legend()
+        if leg is None or not leg.get_visible():
+            continue
+        parts = [t.get_window_extent(renderer) for t in leg.get_texts() if t.get_text().strip()]
+        parts += [h.get_window_extent(renderer) for h in getattr(leg, "legend_handles", []) if h is not None]
+        if not parts:
+            continue
+        box = Bbox.intersection(Bbox.union(parts), ax.bbox)
+        if box is None or box.width <= TOLERANCE_PX or box.height <= TOLERANCE_PX:
+            continue  # the legend sits outside its axes
+        hits = []
+        for a in _data_artists(ax):
+            try:
+                paths = a.get_paths() if hasattr(a, "get_paths") else [a.get_path()]
+                if hasattr(a, "get_offsets") and len(a.get_offsets()) and a.get_offset_transform() is not None \
+                        and not hasattr(a, "get_segments") and type(a).__name__ == "PathCollection":
+                    pts = a.get_offset_transform().transform(np.asarray(a.get_offsets(), float))
+                    inside = np.any((pts[:, 0] > box.x0) & (pts[:, 0] < box.x1) & (pts[:, 1] > box.y0)
+                                    & (pts[:, 1] < box.y1))
+                    if inside:
+                        hits.append(a)
+                    continue
+                tr = a.get_transform()
+                if hasattr(a, "get_patch_transform") and not hasattr(a, "get_paths"):
+                    tr = a.get_patch_transform() + a.get_data_transform()
+                filled = not (hasattr(a, "get_fill") and not a.get_fill()) and type(a).__name__ != "Line2D"
+                for path in paths:
+                    if path.transformed(tr).intersects_bbox(box, filled=filled):
+                        hits.append(a)
+                        break
+            except (AttributeError, ValueError, TypeError):  # pragma: no cover - an artist without a path
+                continue
+        if hits:
+            names = sorted({h.get_label() if not str(h.get_label()).startswith("_") else type(h).__name__
+                            for h in hits})
+            problems.append(f"axes {i}: the legend is drawn over data ({', '.join(map(str, names))[:120]})")
+    return problems
+
+
+def phone_problems(fig, phone_px: float = PHONE_FIGURE_PX) -> list[str]:
+    """Every text of ``fig`` smaller than :data:`MIN_PHONE_TEXT_PX` CSS pixels when the figure is
+    shown ``phone_px`` pixels wide (its font size in points scaled by the displayed width over the
+    figure's width in points)."""
+    fig.canvas.draw()
+    px_per_pt = phone_px / (fig.get_figwidth() * 72)
+    out = []
+    for t, what in _texts(fig):
+        px = t.get_fontsize() * px_per_pt
+        if px < MIN_PHONE_TEXT_PX - 1e-9:
+            out.append(f"{what} {t.get_text()[:40]!r} is {px:.1f} px on a phone (under {MIN_PHONE_TEXT_PX:g} px "
+                       f"when the figure is shown {phone_px:g} px wide)")
+    return out
+
+
+def layout_problems(fig, phone_px: float | None = None) -> list[str]:
+    """Every layout defect of ``fig`` as a sentence (empty: none found); with ``phone_px``, also
+    text too small to read at that displayed width (:func:`phone_problems`)."""
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     width, height = fig.bbox.width, fig.bbox.height
@@ -128,12 +249,16 @@ def layout_problems(fig) -> list[str]:
             if _overlap(a, b):
                 problems.append(f"{la} overlaps {lb}")
     problems += _hidden_lines(fig, renderer)
+    problems += _tick_collisions(fig, renderer)
+    problems += _legends_over_data(fig, renderer)
+    if phone_px is not None:
+        problems += phone_problems(fig, phone_px)
     return problems
 
 
-def check_layout(fig, name: str = "figure"):
+def check_layout(fig, name: str = "figure", phone_px: float | None = None):
     """Raise :class:`FigureLayoutError` naming every defect of ``fig``; return ``fig`` if none."""
-    problems = layout_problems(fig)
+    problems = layout_problems(fig, phone_px)
     if problems:
         raise FigureLayoutError(f"{name}: " + "; ".join(problems)
                                 + " (fix the figure's layout in replication/figures.py)")

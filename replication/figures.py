@@ -76,6 +76,38 @@ def _rule_bands(ax, x, roles, high, low, width):
         first = False
 
 
+def _distance_axis(ax, tests, *others, step: float = 5.0):
+    """A distance axis that every curve stays within: labelled ticks every ``step`` cm over the
+    range of the test distances and of ``others`` (e.g. the infants' scaled distances), and the
+    test distances as long unlabelled ticks (their labels, a cm or two apart, would touch)."""
+    xs = np.concatenate([np.asarray(tests, float), *(np.asarray(o, float) for o in others if o is not None)])
+    xs = xs[np.isfinite(xs)]
+    lo, hi = np.floor(xs.min() / step) * step, np.ceil(xs.max() / step) * step
+    ax.set_xticks(np.arange(lo, hi + step / 2, step))
+    ax.set_xticks(np.asarray(tests, float), minor=True)
+    ax.tick_params(axis="x", which="minor", length=7, width=1.2, color="0.35")
+    ax.set_xlim(lo - 0.5, hi + 0.5)
+    ax.set_xlabel("distance ahead of the shoulder (cm)")
+
+
+def _legend_below(fig, axes, ncol: int = 1, fontsize: float = 10, **tight):
+    """One legend for ``axes`` under the whole figure (entries of the same label once), and the
+    axes laid out above it: no entry can cover data, and the text keeps the figure's width."""
+    seen, handles, labels = set(), [], []
+    for ax in np.atleast_1d(axes):
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in seen:
+                seen.add(lab)
+                handles.append(h)
+                labels.append(lab)
+    leg = fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=fontsize, frameon=False,
+                     bbox_to_anchor=(0.5, 0.0))
+    fig.canvas.draw()
+    share = leg.get_window_extent(fig.canvas.get_renderer()).height / fig.bbox.height
+    fig.tight_layout(rect=(0, share + 0.01, 1, 1), **tight)
+    return leg
+
+
 # --- infants ------------------------------------------------------------------------------
 def fig1_far_reach_by_walking_group(s2: dict):
     """Fig. 1 re-drawn: mean % reaches to far distances by walking group (per-infant dots, 95 % CI)."""
@@ -103,7 +135,7 @@ def fig1_far_reach_by_walking_group(s2: dict):
 def fig_infant_age_curves(s1: dict):
     """Reach rate by distance for 9- and 12-month-olds (Study 1)."""
     curve = s1["curve"]
-    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    fig, ax = plt.subplots(figsize=(5.2, 4.2))
     for g, c in (("9m", OKABE_ITO[4]), ("12m", OKABE_ITO[0])):
         ax.plot(curve.index, curve[g], marker="o", color=c, label={"9m": "9 months", "12m": "12 months"}[g])
     ax.axvspan(unreachable_beyond_cm(), 72, color="0.9", zorder=0,
@@ -111,9 +143,9 @@ def fig_infant_age_curves(s1: dict):
     ax.set_xlabel("ball distance (cm)")
     ax.set_ylabel("% trials with a reach")
     ax.set_ylim(-3, 103)
-    ax.legend(frameon=False)
     ax.set_title(_title_lines(f"Study 1: reaching by age and distance\n{s1['provenance']}", 60), fontsize=10)
-    fig.tight_layout()
+    # below the axes: over the grey span, the span's own grey swatch would vanish
+    _legend_below(fig, ax, ncol=2)
     return fig
 
 
@@ -201,7 +233,7 @@ def fig_q_map(cfg: ReplicationConfig, condition: Condition | dict, threshold: fl
     mq = np.asarray(cond.max_q_per_seed, float)
     c = unit_centres(cfg.coding)
     a = cfg.reach.action_values()
-    fig, axes = plt.subplots(1, 2, figsize=(8, 3.6))
+    fig, axes = plt.subplots(1, 2, figsize=(8, 4.6))
     im = axes[0].imshow(q.T, origin="lower", aspect="auto", cmap="viridis",
                         extent=(cfg.coding.low_cm, cfg.coding.high_cm, a[0] - 0.5, a[-1] + 0.5))
     fig.colorbar(im, ax=axes[0], label="Q (predicted reward)")
@@ -220,7 +252,8 @@ def fig_q_map(cfg: ReplicationConfig, condition: Condition | dict, threshold: fl
     axes[1].set_xlim(cfg.coding.low_cm, min(60, cfg.coding.high_cm))
     axes[1].set_xlabel("depth estimate (cm)")
     axes[1].set_ylabel("max_k Q")
-    axes[1].legend(frameon=False, fontsize=10)
+    # below the panel: inside, its entries would cover the border's band or the curve
+    axes[1].legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.2))
     fig.tight_layout()
     return fig
 
@@ -388,7 +421,7 @@ def fig4a(results: Results | dict, infant_x=None, infant_y=None, infant_label: s
     res = as_results(results)
     d = np.asarray(res.distances_cm)
     e1 = res.exp1
-    fig, ax = plt.subplots(figsize=(6.4, 5.6))
+    fig, ax = plt.subplots(figsize=(6.0, 5.6))  # 6 in, text >= 10 pt: readable on a phone
     from .scorecard import HIGH_RATE, LOW_RATE
 
     _rule_bands(ax, d, res.roles, HIGH_RATE, LOW_RATE, width=1.2)
@@ -397,12 +430,11 @@ def fig4a(results: Results | dict, infant_x=None, infant_y=None, infant_label: s
             label=f"robot, one 10-trial run (seed {e1.single_run_seed})")
     if infant_x is not None:
         ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=infant_label.replace(" (", "\n("))
-    ax.set_xlabel("distance ahead of the shoulder (cm); ticks at the test distances")
-    ax.set_xticks(d, [f"{x:g}" for x in d])
+    _distance_axis(ax, d, infant_x)
+    ax.set_xlabel("distance ahead of the shoulder (cm); long ticks at the test distances")
     ax.set_ylabel("% reach attempts")
     ax.set_ylim(-3, 103)
-    ax.legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=1)
-    fig.tight_layout()
+    _legend_below(fig, ax, fontsize=11)
     return fig
 
 
@@ -410,7 +442,7 @@ def fig4b(results: Results | dict):
     """Fig. 4b: Exp. 2 with walking blocked beside Exp. 1."""
     res = as_results(results)
     d = np.asarray(res.distances_cm)
-    fig, ax = plt.subplots(figsize=(6.4, 5.4))
+    fig, ax = plt.subplots(figsize=(6.0, 5.4))  # 6 in, text >= 10 pt: readable on a phone
     from .scorecard import DECISION_LEVEL
 
     _far_bands(ax, d, res.roles, DECISION_LEVEL, f"paper's claim: far distances reached (> {DECISION_LEVEL:g} %)")
@@ -418,12 +450,11 @@ def fig4b(results: Results | dict):
     _band(ax, d, res.exp2_walking_blocked.reach_percent, EXP2_C, "Exp. 2: after walking, walking blocked")
     ax.plot(d, res.exp2_walking_blocked.single_run_percent, "s--", color=EXP2_C, ms=4,
             alpha=0.6, label="Exp. 2, one 10-trial run")
-    ax.set_xlabel("distance ahead of the shoulder (cm); ticks at the test distances")
-    ax.set_xticks(d, [f"{x:g}" for x in d])
+    _distance_axis(ax, d)
+    ax.set_xlabel("distance ahead of the shoulder (cm); long ticks at the test distances")
     ax.set_ylabel("% reach attempts")
     ax.set_ylim(-3, 103)
-    ax.legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=1)
-    fig.tight_layout()
+    _legend_below(fig, ax, fontsize=11)
     return fig
 
 
@@ -431,33 +462,32 @@ def fig_key(results: Results | dict, infant_x=None, infant_y=None, infant_label:
     """The landing page's key figure: paper Fig. 4a and 4b reproduced side by side, compact --
     Exp. 1 (before walking) with the reconstructed infant curve and the rule's bands for the
     paper's near/far pattern; Exp. 2 (walking blocked) beside Exp. 1 with the band for the paper's
-    claim that the far distances are then reached. Means over seeds with their 95 % intervals."""
+    claim that the far distances are then reached. Means over seeds with their 95 % intervals.
+    6 in wide with 10 pt text and one legend below both panels: readable on a phone."""
     from .scorecard import DECISION_LEVEL, HIGH_RATE, LOW_RATE
 
     res = as_results(results)
     d = np.asarray(res.distances_cm)
-    fig, axes = plt.subplots(1, 2, figsize=(8, 4.4), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(6.0, 5.6), sharey=True)
+    exp1 = f"Exp. 1, robot ({res.n_seeds} seeds)"
     ax = axes[0]
     _rule_bands(ax, d, res.roles, HIGH_RATE, LOW_RATE, width=1.2)
-    _band(ax, d, res.exp1.reach_percent, ROBOT_C, f"robot ({res.n_seeds} seeds)")
+    _band(ax, d, res.exp1.reach_percent, ROBOT_C, exp1)
     if infant_x is not None:
-        ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=_title_lines(infant_label.replace(" (", "\n("), 40))
+        ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=_title_lines(infant_label, 46))
     ax.set_title("Exp. 1, before walking\n(paper Fig. 4a)", fontsize=10)
     ax = axes[1]
     _far_bands(ax, d, res.roles, DECISION_LEVEL, f"paper: far reached (> {DECISION_LEVEL:g} %)")
-    _band(ax, d, res.exp1.reach_percent, ROBOT_C, "Exp. 1")
+    _band(ax, d, res.exp1.reach_percent, ROBOT_C, exp1)
     _band(ax, d, res.exp2_walking_blocked.reach_percent, EXP2_C, "Exp. 2, walking blocked")
     ax.set_title("Exp. 2, after learning to walk\n(paper Fig. 4b)", fontsize=10)
     for ax in axes:
-        # every other label a row lower: the test distances can lie 2 cm apart on a compact axis
-        ax.set_xticks(d[::2], [f"{x:g}" for x in d[::2]])
-        ax.set_xticks(d[1::2], [f"{x:g}" for x in d[1::2]], minor=True)
-        ax.tick_params(axis="x", which="minor", pad=16, length=plt.rcParams["xtick.major.size"])
-        ax.set_xlabel("distance ahead of the shoulder (cm)")
+        _distance_axis(ax, d, infant_x)
+        ax.set_xlabel("distance (cm); long ticks\nat the test distances", fontsize=10)
         ax.set_ylim(-3, 103)
-        ax.legend(frameon=False, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=1)
+        ax.tick_params(labelsize=10)
     axes[0].set_ylabel("% reach attempts")
-    fig.tight_layout()
+    _legend_below(fig, axes, ncol=1, fontsize=10)
     return fig
 
 
@@ -469,7 +499,7 @@ def fig_walking_enabled(results: Results | dict):
     d = np.asarray(res.distances_cm)
     w = res.exp2_walking_enabled
     tol = res.success_tolerance_cm
-    fig, axes = plt.subplots(2, 1, figsize=(7.5, 8.0))
+    fig, axes = plt.subplots(2, 1, figsize=(6.0, 9.6))  # 6 in, text >= 10 pt: readable on a phone
     # the two success lines often coincide: the first is drawn wide underneath so both stay visible
     _band(axes[0], d, w.success_percent, EXP2_C, f"success, error < {tol:g} cm\n(executed per presentation)",
           lw=5, ms=10, alpha=0.6)
@@ -481,7 +511,7 @@ def fig_walking_enabled(results: Results | dict):
     axes[0].set_ylim(-3, 103)
     axes[0].set_ylabel("% successful walk-and-reach")
     axes[0].set_xlabel("distance (cm)")
-    axes[0].legend(frameon=False, fontsize=10, loc="center left", bbox_to_anchor=(1.0, 0.5))
+    axes[0].legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     axes[0].set_xticks(d, [f"{x:g}" for x in d])
     _band(axes[1], d, w.reach_error_cm, EXP2_C, "mean reach error")
     if w.reach_error_median_cm is not None:
@@ -493,7 +523,7 @@ def fig_walking_enabled(results: Results | dict):
     axes[1].set_ylim(0, None)
     axes[1].set_ylabel("reach error (cm)")
     axes[1].set_xlabel("distance (cm)")
-    axes[1].legend(frameon=False, fontsize=10, loc="center left", bbox_to_anchor=(1.0, 0.5))
+    axes[1].legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     axes[1].set_xticks(d, [f"{x:g}" for x in d])
     fig.tight_layout()
     return fig
@@ -506,7 +536,7 @@ def fig_trajectory(results: Results | dict, study2: dict):
     tr = res.trajectory
     x = np.asarray(tr.exp2_steps, float)
     d = res.distances_cm
-    fig, axes = plt.subplots(1, 3, figsize=(8, 4.2), gridspec_kw={"width_ratios": [1.3, 1, 0.8]})
+    fig, axes = plt.subplots(1, 3, figsize=(8, 4.6), gridspec_kw={"width_ratios": [1.3, 1, 0.95]})
     m, (lo, hi) = np.array(tr.reach_percent.mean, float), (np.array(c, float) for c in tr.reach_percent.ci)
     roles = res.distance_roles or ()  # as recorded
     shown = [j for j, r in enumerate(roles) if r in ("border", "far")] or list(range(len(d)))[-3:]
@@ -519,7 +549,9 @@ def fig_trajectory(results: Results | dict, study2: dict):
     axes[0].set_xlabel("Exp. 2 training steps (walking experience)")
     axes[0].set_ylabel("% reach attempts (walking blocked)")
     axes[0].set_ylim(-3, 103)
-    axes[0].legend(frameon=False, fontsize=10)
+    # below the panel: inside, it would cover the curves and their bands
+    axes[0].legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.24), ncol=3,
+                   handlelength=1.2, columnspacing=0.8)
     b = tr.border_true_cm
     axes[1].plot(x, b.mean, "o-", ms=3, color=ROBOT_C, gid="border, mean over seeds")
     axes[1].fill_between(x, *(np.array(c, float) for c in b.ci), color=ROBOT_C, alpha=0.2)
@@ -533,7 +565,7 @@ def fig_trajectory(results: Results | dict, study2: dict):
     axes[2].bar(range(len(groups)), vals, color=("#d9d9d9", "#a6a6a6", "#6e6e6e")[:len(groups)],
                 gid="infants' far-reach rate")
     names = {"non_walker": "non-\nwalkers", "walker_with_help": "with\nhelp", "independent_walker": "indep.\nwalkers"}
-    axes[2].set_xticks(range(len(groups)), [names[g] for g in groups], fontsize=10)
+    axes[2].set_xticks(range(len(groups)), [names[g] for g in groups], fontsize=9)
     axes[2].set_ylabel("% far reaches (infants)")
     axes[2].set_ylim(0, 100)
     if is_reconstructed(study2["provenance"]):

@@ -34,6 +34,9 @@ class Figure:
 
     title: str
     build: Callable[[Context], object]
+    #: Laid out to be read on a phone: the layout check (:func:`replication.figcheck.check_layout`)
+    #: then also fails on text under 8 px at a phone's displayed width.
+    phone: bool = False
 
     def __iter__(self):
         return iter((self.title, self.build))
@@ -61,9 +64,9 @@ def _fig_walk_reach_setup(ctx):
 #: Every figure, by id, in the order ``reproduce`` writes them and ``list`` shows them.
 FIGURES: dict[str, Figure] = {
     "fig1": Figure("Paper Fig. 1 (re-drawn, reconstructed data): far reaching by walking group",
-                   lambda c: figures.fig1_far_reach_by_walking_group(c.study2)),
+                   lambda c: figures.fig1_far_reach_by_walking_group(c.study2), phone=True),
     "fig-age": Figure("Study 1: 9- vs 12-month reach rate by distance",
-                      lambda c: figures.fig_infant_age_curves(c.study1)),
+                      lambda c: figures.fig_infant_age_curves(c.study1), phone=True),
     "fig-power": Figure("Power of the infant designs", lambda c: figures.fig_power(c.power)),
     "fig-reward": Figure("Eq. 3 under each reading", lambda c: figures.fig_reward_readings()),
     "fig-learning": Figure("Exp. 1 learning curves across seeds", lambda c: figures.fig_learning_curves(c.results)),
@@ -84,13 +87,13 @@ FIGURES: dict[str, Figure] = {
                               lambda c: figures.fig_reach_snapshots(c.setup_distances((1, 2, 4)), walk_steps=(0, 0, 0))),
     "fig-walk-reach-setup": Figure("Exp. 2 set-up (scripted: the steps each distance needs), walking, then "
                                    "reaching, at the border and the two far test distances", _fig_walk_reach_setup),
-    "fig4a": Figure("Paper Fig. 4a (reproduced): Exp. 1 reach attempts per distance", _fig4a),
+    "fig4a": Figure("Paper Fig. 4a (reproduced): Exp. 1 reach attempts per distance", _fig4a, phone=True),
     "fig-key": Figure("Key result: Exp. 1 reach attempts per distance beside the infants' (paper Fig. 4a), and "
-                      "Exp. 2 with walking blocked beside Exp. 1 (paper Fig. 4b)", _fig_key),
+                      "Exp. 2 with walking blocked beside Exp. 1 (paper Fig. 4b)", _fig_key, phone=True),
     "fig4b": Figure("Paper Fig. 4b (reproduced): Exp. 2 (walking blocked) beside Exp. 1",
-                    lambda c: figures.fig4b(c.results)),
+                    lambda c: figures.fig4b(c.results), phone=True),
     "fig-walking-enabled": Figure("Exp. 2 with walking enabled: success and reach error",
-                                  lambda c: figures.fig_walking_enabled(c.results)),
+                                  lambda c: figures.fig_walking_enabled(c.results), phone=True),
     "fig-sensitivity": Figure("Verdicts under each open choice", lambda c: figures.fig_sensitivity(c.sensitivity)),
     "fig-far-drift": Figure("Exp. 2 reach net's max-Q over the whole input range (the far-input drift)",
                             lambda c: figures.fig_far_input_drift(c.results)),

@@ -81,7 +81,7 @@ def test_the_csv_holds_the_numbers_the_key_figure_draws():
            "exp1": {"reach_percent": summ([95, 90, 85, 10, 5])},
            "exp2_walking_blocked": {"reach_percent": summ([95, 95, 90, 80, 75])}}
     rows = _rows(figures.fig_key(res, [12, 14, 20, 25, 30], [90, 85, 60, 20, 10], "12-month non-walkers"))
-    x, y = "distance ahead of the shoulder (cm)", "% reach attempts"
+    x, y = "distance (cm)", "% reach attempts"
     blocked = [r for r in rows if r["series"] == "Exp. 2, walking blocked"]
     assert [float(r[x]) for r in blocked] == res["distances_cm"]
     assert [float(r[y]) for r in blocked] == [95, 95, 90, 80, 75]

@@ -84,16 +84,18 @@ def test_every_registered_figure_has_alt_text_from_its_description():
 @pytest.mark.slow
 def test_every_registered_figure_passes_the_layout_check(robot_cache, monkeypatch):
     """Every figure of the registry, drawn from a quick run (3 seeds, short training) in a private
-    cache, passes the check (the book's build runs the same check on the full run's figures)."""
+    cache, passes the check -- touching tick labels and legends over data included, and the
+    figures laid out for phones no text under 8 px there (the book's build runs the same check on
+    the full run's figures)."""
     from replication.context import Context
 
     monkeypatch.setenv("REPLICATION_CACHE", str(robot_cache))
     monkeypatch.setenv("REPLICATION_QUICK", "1")
     ctx = Context.from_env(n_seeds=3)
     failures = {}
-    for fid, (_desc, build) in FIGURES.items():
-        fig = build(ctx)
-        problems = figcheck.layout_problems(fig)
+    for fid, entry in FIGURES.items():
+        fig = entry.build(ctx)
+        problems = figcheck.layout_problems(fig, figcheck.PHONE_FIGURE_PX if entry.phone else None)
         _close(fig)
         if problems:
             failures[fid] = problems
@@ -146,7 +148,8 @@ def test_the_key_figure_draws_both_reproductions_with_the_claims_bands():
            "exp2_walking_blocked": {"reach_percent": summ([95, 95, 90, 80, 75])}}
     fig = figures.fig_key(res, [12, 14, 20, 25, 30], [90, 85, 60, 20, 10],
                           "12-month non-walkers, scaled by reach border (Reconstructed — not the authors' data)")
-    labels = [[t.get_text() for t in ax.get_legend().get_texts()] for ax in fig.axes]
+    labels = [[lab for lab in ax.get_legend_handles_labels()[1]] for ax in fig.axes]
+    shown = [t.get_text() for leg in fig.legends for t in leg.get_texts()]  # one legend below both panels
     titles = [ax.get_title() for ax in fig.axes]
     problems = figcheck.layout_problems(fig)
     _close(fig)
@@ -154,3 +157,87 @@ def test_the_key_figure_draws_both_reproductions_with_the_claims_bands():
     assert "Fig. 4a" in titles[0] and "Fig. 4b" in titles[1]
     assert any(lab.startswith("paper's pattern") for lab in labels[0]) and any("Reconstructed" in lab for lab in labels[0])
     assert any(lab.startswith("paper: far reached") for lab in labels[1])
+    assert set(shown) == {lab for ls in labels for lab in ls}
+
+
+def test_touching_tick_labels_are_reported_and_spaced_ones_are_not():
+    d = [13, 20.93, 22.84, 24.84]
+    fig, ax = plt.subplots(figsize=(3.2, 2.4))  # the test distances 2 cm apart on a narrow axis
+    ax.plot(d, d)
+    ax.set_xticks(d, [f"{x:g}" for x in d])
+    fig.tight_layout()
+    problems = figcheck.layout_problems(fig)
+    _close(fig)
+    assert any("tick labels '22.84' and '24.84' touch" in p for p in problems), problems
+    fig, ax = plt.subplots(figsize=(3.2, 2.4))  # the fix: every other label a row lower
+    ax.plot(d, d)
+    ax.set_xticks(d[::2], [f"{x:g}" for x in d[::2]])
+    ax.set_xticks(d[1::2], [f"{x:g}" for x in d[1::2]], minor=True)
+    ax.tick_params(axis="x", which="minor", pad=16)
+    fig.tight_layout()
+    assert not [p for p in figcheck.layout_problems(fig) if "touch" in p]
+    _close(fig)
+
+
+@pytest.mark.parametrize("where, over", [("center right", True), ("upper left", False)])
+def test_a_legend_over_a_line_or_band_is_reported(where, over):
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(4, 3))
+    x = np.linspace(0, 10, 50)
+    ax.plot(x, x, label="rising line")
+    ax.axvspan(7, 9, color="orange", alpha=0.3, label="border band")
+    ax.set_ylim(0, 10)
+    ax.legend(loc=where, frameon=False)
+    fig.tight_layout()
+    problems = figcheck.layout_problems(fig)
+    _close(fig)
+    assert any("legend is drawn over data" in p and "border band" in p for p in problems) == over, problems
+
+
+def test_a_legend_outside_its_axes_is_not_over_data():
+    fig, ax = plt.subplots(figsize=(4, 3.5))
+    ax.plot([0, 1], [0, 1], label="line")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2))
+    fig.tight_layout()
+    assert figcheck.layout_problems(fig) == []
+    _close(fig)
+
+
+def test_text_too_small_on_a_phone_is_reported():
+    fig, ax = plt.subplots(figsize=(8, 3))  # 8 in shown 358 px wide: 8 pt is 5 px
+    ax.plot([0, 1], [0, 1], label="tiny")
+    ax.legend(fontsize=8)
+    ax.tick_params(labelsize=13)
+    ax.set_xlabel("x (cm)", fontsize=13)
+    fig.tight_layout()
+    assert figcheck.layout_problems(fig) == []  # without a phone width: no size rule
+    problems = figcheck.layout_problems(fig, phone_px=figcheck.PHONE_FIGURE_PX)
+    assert problems and all("legend 'tiny'" in p and "5.0 px on a phone" in p for p in problems), problems
+    with pytest.raises(figcheck.FigureLayoutError, match="on a phone"):
+        figcheck.check_layout(fig, "planted", phone_px=figcheck.PHONE_FIGURE_PX)
+    _close(fig)
+
+
+def test_the_figures_a_reader_named_are_laid_out_for_phones():
+    """The key figure, paper Figs. 1, 4a and 4b, Study 1's curves and the walking-enabled figure
+    (the one whose legends were 6 px on a phone) are checked at a phone's width."""
+    phone = {fid for fid, f in FIGURES.items() if f.phone}
+    assert {"fig-key", "fig1", "fig-age", "fig4a", "fig4b", "fig-walking-enabled"} <= phone
+
+
+def test_the_key_figure_reads_on_a_phone_with_its_legend_off_the_data():
+    def summ(m):
+        return {"mean": m, "ci95_low": [max(0, v - 10) for v in m], "ci95_high": [min(100, v + 10) for v in m]}
+
+    res = {"distances_cm": [14.84, 16.84, 22.84, 24.84, 27.84], "meta": {"seeds": list(range(20))},
+           "distance_roles": ["near", "near", "border", "far", "far"],
+           "exp1": {"reach_percent": summ([95, 90, 85, 10, 5])},
+           "exp2_walking_blocked": {"reach_percent": summ([95, 95, 90, 80, 75])}}
+    fig = figures.fig_key(res, [15.8, 19.4, 24.8, 31.5, 36.7], [71, 62, 41, 25, 17],
+                          "12-month non-walkers, scaled by reach border (Reconstructed — not the authors' data)")
+    problems = figcheck.layout_problems(fig, figcheck.PHONE_FIGURE_PX)
+    ticks = [float(t) for t in fig.axes[0].get_xticks()]
+    _close(fig)
+    assert problems == []
+    assert ticks[0] <= 14.84 and ticks[-1] >= 36.7  # every curve ends inside the labelled ticks
