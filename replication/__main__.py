@@ -40,9 +40,9 @@ def _parser() -> argparse.ArgumentParser:
         sp.add_argument("--set", action="append", default=[], metavar="SECTION.FIELD=VALUE",
                         help="override one config field (repeatable), e.g. --set reach.hidden_units=5")
 
-    r = sub.add_parser("reproduce", help="every figure, results.json and manifest.json")
+    r = sub.add_parser("reproduce", help="every figure (PNG and its data as CSV), results.json and manifest.json")
     common(r)
-    f = sub.add_parser("figure", help="one figure by id (see the list below)",
+    f = sub.add_parser("figure", help="one figure by id, PNG and CSV (see the list below)",
                        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=f"figure ids:\n{ids}")
     f.add_argument("id", choices=list(FIGURES), metavar="ID", help="figure id, e.g. fig1, fig4a, fig4b")
     common(f)

@@ -30,9 +30,9 @@ TOLERANCE_PX = 1.0
 MIN_TICK_GAP_EM = 0.5
 #: The smallest text a reader can read on a phone, in CSS pixels at the figure's displayed size.
 MIN_PHONE_TEXT_PX = 8.0
-#: How wide a figure is shown on a 390 px wide phone: the page's text column (measured in Chromium
-#: on the built book: the article's padding leaves 358 px).
-PHONE_FIGURE_PX = 358
+#: How wide a figure is shown on a 390 px wide phone: measured in Chromium on the built book (a
+#: page in a 390 px frame, as the browser checks load it: its figures' images are 327 px wide).
+PHONE_FIGURE_PX = 327
 
 
 class FigureLayoutError(ValueError):

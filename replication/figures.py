@@ -421,7 +421,7 @@ def fig4a(results: Results | dict, infant_x=None, infant_y=None, infant_label: s
     res = as_results(results)
     d = np.asarray(res.distances_cm)
     e1 = res.exp1
-    fig, ax = plt.subplots(figsize=(6.0, 5.6))  # 6 in, text >= 10 pt: readable on a phone
+    fig, ax = plt.subplots(figsize=(5.4, 5.6))  # 5.4 in, text >= 10 pt: readable on a phone
     from .scorecard import HIGH_RATE, LOW_RATE
 
     _rule_bands(ax, d, res.roles, HIGH_RATE, LOW_RATE, width=1.2)
@@ -431,7 +431,7 @@ def fig4a(results: Results | dict, infant_x=None, infant_y=None, infant_label: s
     if infant_x is not None:
         ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=infant_label.replace(" (", "\n("))
     _distance_axis(ax, d, infant_x)
-    ax.set_xlabel("distance ahead of the shoulder (cm); long ticks at the test distances")
+    ax.set_xlabel("distance ahead of the shoulder (cm);\nlong ticks at the test distances")
     ax.set_ylabel("% reach attempts")
     ax.set_ylim(-3, 103)
     _legend_below(fig, ax, fontsize=11)
@@ -442,7 +442,7 @@ def fig4b(results: Results | dict):
     """Fig. 4b: Exp. 2 with walking blocked beside Exp. 1."""
     res = as_results(results)
     d = np.asarray(res.distances_cm)
-    fig, ax = plt.subplots(figsize=(6.0, 5.4))  # 6 in, text >= 10 pt: readable on a phone
+    fig, ax = plt.subplots(figsize=(5.4, 5.4))  # 5.4 in, text >= 10 pt: readable on a phone
     from .scorecard import DECISION_LEVEL
 
     _far_bands(ax, d, res.roles, DECISION_LEVEL, f"paper's claim: far distances reached (> {DECISION_LEVEL:g} %)")
@@ -451,7 +451,7 @@ def fig4b(results: Results | dict):
     ax.plot(d, res.exp2_walking_blocked.single_run_percent, "s--", color=EXP2_C, ms=4,
             alpha=0.6, label="Exp. 2, one 10-trial run")
     _distance_axis(ax, d)
-    ax.set_xlabel("distance ahead of the shoulder (cm); long ticks at the test distances")
+    ax.set_xlabel("distance ahead of the shoulder (cm);\nlong ticks at the test distances")
     ax.set_ylabel("% reach attempts")
     ax.set_ylim(-3, 103)
     _legend_below(fig, ax, fontsize=11)
@@ -463,12 +463,12 @@ def fig_key(results: Results | dict, infant_x=None, infant_y=None, infant_label:
     Exp. 1 (before walking) with the reconstructed infant curve and the rule's bands for the
     paper's near/far pattern; Exp. 2 (walking blocked) beside Exp. 1 with the band for the paper's
     claim that the far distances are then reached. Means over seeds with their 95 % intervals.
-    6 in wide with 10 pt text and one legend below both panels: readable on a phone."""
+    5.6 in wide with 10 pt text and one legend below both panels: readable on a phone."""
     from .scorecard import DECISION_LEVEL, HIGH_RATE, LOW_RATE
 
     res = as_results(results)
     d = np.asarray(res.distances_cm)
-    fig, axes = plt.subplots(1, 2, figsize=(6.0, 5.6), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(5.6, 5.8), sharey=True)
     exp1 = f"Exp. 1, robot ({res.n_seeds} seeds)"
     ax = axes[0]
     _rule_bands(ax, d, res.roles, HIGH_RATE, LOW_RATE, width=1.2)
@@ -499,7 +499,7 @@ def fig_walking_enabled(results: Results | dict):
     d = np.asarray(res.distances_cm)
     w = res.exp2_walking_enabled
     tol = res.success_tolerance_cm
-    fig, axes = plt.subplots(2, 1, figsize=(6.0, 9.6))  # 6 in, text >= 10 pt: readable on a phone
+    fig, axes = plt.subplots(2, 1, figsize=(5.4, 9.6))  # 5.4 in, text >= 10 pt: readable on a phone
     # the two success lines often coincide: the first is drawn wide underneath so both stay visible
     _band(axes[0], d, w.success_percent, EXP2_C, f"success, error < {tol:g} cm\n(executed per presentation)",
           lw=5, ms=10, alpha=0.6)

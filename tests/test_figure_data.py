@@ -182,10 +182,10 @@ def test_every_page_figure_is_glued_by_its_page():
 
 
 @pytest.mark.book
+@pytest.mark.slow
 def test_the_built_books_manifest_lists_every_figure_with_its_csv():
     gen = ROOT / "book" / "_generated"
-    if not (gen / "manifest.json").is_file():
-        pytest.skip("build the book first")
+    assert (gen / "manifest.json").is_file(), "build the book first (bash tools/book.sh)"
     m = json.loads((gen / "manifest.json").read_text())
     for fid in FIGURES:
         for ext in ("png", "csv"):
@@ -223,12 +223,12 @@ def test_a_readable_notebook_shows_each_glued_figure_and_value():
 
 
 @pytest.mark.book
+@pytest.mark.slow
 def test_each_downloaded_chapter_opens_with_its_figures_as_image_outputs():
     import nbformat
 
     downloads = ROOT / "_build" / "html" / "_downloads"
-    if not downloads.is_dir():
-        pytest.skip("build the book first")
+    assert downloads.is_dir(), "build the book first (bash tools/book.sh)"
     for name, text in _book_pages().items():
         figs = re.findall(r"```\{glue:figure\} ([\w-]+)", text)
         found = list(downloads.glob(f"*/{name}.ipynb"))

@@ -205,15 +205,15 @@ def test_a_legend_outside_its_axes_is_not_over_data():
 
 
 def test_text_too_small_on_a_phone_is_reported():
-    fig, ax = plt.subplots(figsize=(8, 3))  # 8 in shown 358 px wide: 8 pt is 5 px
+    fig, ax = plt.subplots(figsize=(8, 3))  # 8 in shown 327 px wide: 8 pt is 4.5 px
     ax.plot([0, 1], [0, 1], label="tiny")
     ax.legend(fontsize=8)
-    ax.tick_params(labelsize=13)
-    ax.set_xlabel("x (cm)", fontsize=13)
+    ax.tick_params(labelsize=15)
+    ax.set_xlabel("x (cm)", fontsize=15)
     fig.tight_layout()
     assert figcheck.layout_problems(fig) == []  # without a phone width: no size rule
     problems = figcheck.layout_problems(fig, phone_px=figcheck.PHONE_FIGURE_PX)
-    assert problems and all("legend 'tiny'" in p and "5.0 px on a phone" in p for p in problems), problems
+    assert problems and all("legend 'tiny'" in p and "4.5 px on a phone" in p for p in problems), problems
     with pytest.raises(figcheck.FigureLayoutError, match="on a phone"):
         figcheck.check_layout(fig, "planted", phone_px=figcheck.PHONE_FIGURE_PX)
     _close(fig)
