@@ -84,7 +84,6 @@ def _colour(artist):
 
     for get in ("get_color", "get_facecolor"):
         if hasattr(artist, get):
-            c = np.asarray(getattr(artist, get)(), dtype=object)
             try:
                 c = np.asarray(mcolors.to_rgba_array(getattr(artist, get)()), float)
             except (TypeError, ValueError):

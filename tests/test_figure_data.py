@@ -238,6 +238,7 @@ def test_each_downloaded_chapter_opens_with_its_figures_as_image_outputs():
         images = [c for c in nb.cells if c.cell_type == "code"
                   for o in c.get("outputs", []) if "image/png" in o.get("data", {})]
         assert len(images) >= len(figs), (name, len(images), figs)
-        assert any(c.get("outputs") for c in nb.cells if c.cell_type == "code"), name  # executed
+        assert all(c.get("execution_count") for c in nb.cells if c.cell_type == "code"
+                   and not c.source.startswith("# Figure ")), name  # as the build executed it
         md = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
         assert "{glue:figure}" not in md and "{glue:text}" not in md, name
