@@ -76,6 +76,38 @@ def _rule_bands(ax, x, roles, high, low, width):
         first = False
 
 
+def _distance_axis(ax, tests, *others, step: float = 5.0):
+    """A distance axis that every curve stays within: labelled ticks every ``step`` cm over the
+    range of the test distances and of ``others`` (e.g. the infants' scaled distances), and the
+    test distances as long unlabelled ticks (their labels, a cm or two apart, would touch)."""
+    xs = np.concatenate([np.asarray(tests, float), *(np.asarray(o, float) for o in others if o is not None)])
+    xs = xs[np.isfinite(xs)]
+    lo, hi = np.floor(xs.min() / step) * step, np.ceil(xs.max() / step) * step
+    ax.set_xticks(np.arange(lo, hi + step / 2, step))
+    ax.set_xticks(np.asarray(tests, float), minor=True)
+    ax.tick_params(axis="x", which="minor", length=7, width=1.2, color="0.35")
+    ax.set_xlim(lo - 0.5, hi + 0.5)
+    ax.set_xlabel("distance ahead of the shoulder (cm)")
+
+
+def _legend_below(fig, axes, ncol: int = 1, fontsize: float = 10, **tight):
+    """One legend for ``axes`` under the whole figure (entries of the same label once), and the
+    axes laid out above it: no entry can cover data, and the text keeps the figure's width."""
+    seen, handles, labels = set(), [], []
+    for ax in np.atleast_1d(axes):
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in seen:
+                seen.add(lab)
+                handles.append(h)
+                labels.append(lab)
+    leg = fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=fontsize, frameon=False,
+                     bbox_to_anchor=(0.5, 0.0))
+    fig.canvas.draw()
+    share = leg.get_window_extent(fig.canvas.get_renderer()).height / fig.bbox.height
+    fig.tight_layout(rect=(0, share + 0.01, 1, 1), **tight)
+    return leg
+
+
 # --- infants ------------------------------------------------------------------------------
 def fig1_far_reach_by_walking_group(s2: dict):
     """Mean % reaches to far distances by walking group (per-infant dots, 95 % CI) in the layout of
@@ -90,10 +122,10 @@ def fig1_far_reach_by_walking_group(s2: dict):
         r = np.asarray(s2["per_infant"][g], float)
         m = r.mean()
         half = stats.t.ppf(0.975, len(r) - 1) * r.std(ddof=1) / np.sqrt(len(r))
-        ax.bar(i, m, color=("#bbbbbb", OKABE_ITO[5], OKABE_ITO[0])[i], width=0.6)
-        ax.errorbar(i, m, yerr=half, color="k", capsize=4)
+        ax.bar(i, m, color=("#bbbbbb", OKABE_ITO[5], OKABE_ITO[0])[i], width=0.6, gid="mean over infants")
+        ax.errorbar(i, m, yerr=half, color="k", capsize=4, gid="mean over infants, 95 % CI (t)")
         jitter = np.linspace(-0.15, 0.15, len(r))
-        ax.scatter(i + jitter, r, s=10, color="k", alpha=0.6, zorder=3)
+        ax.scatter(i + jitter, r, s=10, color="k", alpha=0.6, zorder=3, gid="one infant")
     ax.set_xticks(range(3), labels)
     ax.set_ylabel("% reaches to far distances")
     ax.set_ylim(0, 105)
@@ -115,7 +147,7 @@ def fig1_title(provenance: str) -> str:
 def fig_infant_age_curves(s1: dict):
     """Reach rate by distance for 9- and 12-month-olds (Study 1)."""
     curve = s1["curve"]
-    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    fig, ax = plt.subplots(figsize=(5.2, 4.2))
     for g, c in (("9m", OKABE_ITO[4]), ("12m", OKABE_ITO[0])):
         ax.plot(curve.index, curve[g], marker="o", color=c, label={"9m": "9 months", "12m": "12 months"}[g])
     ax.axvspan(unreachable_beyond_cm(), 72, color="0.9", zorder=0,
@@ -123,9 +155,9 @@ def fig_infant_age_curves(s1: dict):
     ax.set_xlabel("ball distance (cm)")
     ax.set_ylabel("% trials with a reach")
     ax.set_ylim(-3, 103)
-    ax.legend(frameon=False)
     ax.set_title(_title_lines(f"Study 1: reaching by age and distance\n{s1['provenance']}", 60), fontsize=10)
-    fig.tight_layout()
+    # below the axes: over the grey span, the span's own grey swatch would vanish
+    _legend_below(fig, ax, ncol=2)
     return fig
 
 
@@ -185,7 +217,7 @@ def fig_learning_curves(results: Results | dict):
                      transform=axes[1].transAxes, ha="center", va="center", fontsize=10, color="0.3")
     elif not np.isfinite(mean[0]):
         first = bx[np.flatnonzero(np.isfinite(mean))[0]]
-        axes[1].axvspan(0, first, color="0.9", lw=0, zorder=0)
+        axes[1].axvspan(0, first, color="0.9", lw=0, zorder=0, gid="no border yet")
         axes[1].text(first / 2, 12, f"no border yet\n(before step {first:,.0f})", ha="center",
                      va="bottom", fontsize=10, color="0.3")
     axes[1].set_xlabel("training step")
@@ -213,7 +245,7 @@ def fig_q_map(cfg: ReplicationConfig, condition: Condition | dict, threshold: fl
     mq = np.asarray(cond.max_q_per_seed, float)
     c = unit_centres(cfg.coding)
     a = cfg.reach.action_values()
-    fig, axes = plt.subplots(1, 2, figsize=(8, 3.6))
+    fig, axes = plt.subplots(1, 2, figsize=(8, 4.6))
     im = axes[0].imshow(q.T, origin="lower", aspect="auto", cmap="viridis",
                         extent=(cfg.coding.low_cm, cfg.coding.high_cm, a[0] - 0.5, a[-1] + 0.5))
     fig.colorbar(im, ax=axes[0], label="Q (predicted reward)")
@@ -232,7 +264,8 @@ def fig_q_map(cfg: ReplicationConfig, condition: Condition | dict, threshold: fl
     axes[1].set_xlim(cfg.coding.low_cm, min(60, cfg.coding.high_cm))
     axes[1].set_xlabel("depth estimate (cm)")
     axes[1].set_ylabel("max_k Q")
-    axes[1].legend(frameon=False, fontsize=10)
+    # below the panel: inside, its entries would cover the border's band or the curve
+    axes[1].legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.2))
     fig.tight_layout()
     return fig
 
@@ -299,12 +332,12 @@ def fig_depth_error(robot_data: dict):
     d = np.asarray(t["true_cm"])
     e = np.asarray(t["estimate_cm"])
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
-    axes[0].plot(d, e, ".", ms=4)
-    axes[0].plot([13, 142], [13, 142], "k--", lw=0.8)
+    axes[0].plot(d, e, ".", ms=4, gid="one trial")
+    axes[0].plot([13, 142], [13, 142], "k--", lw=0.8, gid="estimate = true distance")
     axes[0].set_xlabel("true distance (cm)")
     axes[0].set_ylabel("familiar-size estimate (cm)")
-    axes[1].plot(d, 100 * (e / d - 1), ".", ms=4)
-    axes[1].axhline(0, color="k", lw=0.8)
+    axes[1].plot(d, 100 * (e / d - 1), ".", ms=4, gid="one trial")
+    axes[1].axhline(0, color="k", lw=0.8, gid="no error")
     axes[1].set_xlabel("true distance (cm)")
     axes[1].set_ylabel("relative error (%)")
     fig.tight_layout()
@@ -322,14 +355,14 @@ def fig_reach_envelope(robot_data: dict):
     err = np.asarray(t["hand_error_cm"], float)[sel]
     ahead = np.asarray(t["palm_ahead_cm"], float)[sel]
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
-    axes[0].plot(d, err, "o", ms=3)
+    axes[0].plot(d, err, "o", ms=3, gid="one reach")
     tol = robot_data["success_tolerance_cm"]
     axes[0].axhline(tol, color="k", ls="--", lw=0.8, label=f"success: error < {tol:g} cm")
     axes[0].set_xlabel("ball distance ahead of the shoulder (cm)")
     axes[0].set_ylabel("palm-to-ball error (cm)")
     axes[0].legend(frameon=False)
-    axes[1].plot(d, ahead, "o", ms=3)
-    axes[1].plot([13, 34], [13, 34], "k--", lw=0.8)
+    axes[1].plot(d, ahead, "o", ms=3, gid="one reach")
+    axes[1].plot([13, 34], [13, 34], "k--", lw=0.8, gid="palm at the ball")
     axes[1].axhline(robot_data["reach_border_cm"], color="orange", lw=1,
                     label=f"reach border {robot_data['reach_border_cm']:.1f} cm")
     axes[1].set_xlabel("ball distance (cm)")
@@ -401,7 +434,7 @@ def fig4a(results: Results | dict, infant_x=None, infant_y=None, infant_label: s
     res = as_results(results)
     d = np.asarray(res.distances_cm)
     e1 = res.exp1
-    fig, ax = plt.subplots(figsize=(6.4, 5.6))
+    fig, ax = plt.subplots(figsize=(5.4, 5.6))  # 5.4 in, text >= 10 pt: readable on a phone
     from .scorecard import HIGH_RATE, LOW_RATE
 
     _rule_bands(ax, d, res.roles, HIGH_RATE, LOW_RATE, width=1.2)
@@ -410,12 +443,11 @@ def fig4a(results: Results | dict, infant_x=None, infant_y=None, infant_label: s
             label=f"robot, one 10-trial run (seed {e1.single_run_seed})")
     if infant_x is not None:
         ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=infant_label.replace(" (", "\n("))
-    ax.set_xlabel("distance ahead of the shoulder (cm); ticks at the test distances")
-    ax.set_xticks(d, [f"{x:g}" for x in d])
+    _distance_axis(ax, d, infant_x)
+    ax.set_xlabel("distance ahead of the shoulder (cm);\nlong ticks at the test distances")
     ax.set_ylabel("% reach attempts")
     ax.set_ylim(-3, 103)
-    ax.legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=1)
-    fig.tight_layout()
+    _legend_below(fig, ax, fontsize=11)
     return fig
 
 
@@ -423,7 +455,7 @@ def fig4b(results: Results | dict):
     """Fig. 4b: Exp. 2 with walking blocked beside Exp. 1."""
     res = as_results(results)
     d = np.asarray(res.distances_cm)
-    fig, ax = plt.subplots(figsize=(6.4, 5.4))
+    fig, ax = plt.subplots(figsize=(5.4, 5.4))  # 5.4 in, text >= 10 pt: readable on a phone
     from .scorecard import DECISION_LEVEL
 
     _far_bands(ax, d, res.roles, DECISION_LEVEL, f"paper's claim: far distances reached (> {DECISION_LEVEL:g} %)")
@@ -431,12 +463,11 @@ def fig4b(results: Results | dict):
     _band(ax, d, res.exp2_walking_blocked.reach_percent, EXP2_C, "Exp. 2: after walking, walking blocked")
     ax.plot(d, res.exp2_walking_blocked.single_run_percent, "s--", color=EXP2_C, ms=4,
             alpha=0.6, label="Exp. 2, one 10-trial run")
-    ax.set_xlabel("distance ahead of the shoulder (cm); ticks at the test distances")
-    ax.set_xticks(d, [f"{x:g}" for x in d])
+    _distance_axis(ax, d)
+    ax.set_xlabel("distance ahead of the shoulder (cm);\nlong ticks at the test distances")
     ax.set_ylabel("% reach attempts")
     ax.set_ylim(-3, 103)
-    ax.legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=1)
-    fig.tight_layout()
+    _legend_below(fig, ax, fontsize=11)
     return fig
 
 
@@ -444,33 +475,32 @@ def fig_key(results: Results | dict, infant_x=None, infant_y=None, infant_label:
     """The landing page's key figure: paper Fig. 4a and 4b reproduced side by side, compact --
     Exp. 1 (before walking) with the reconstructed infant curve and the rule's bands for the
     paper's near/far pattern; Exp. 2 (walking blocked) beside Exp. 1 with the band for the paper's
-    claim that the far distances are then reached. Means over seeds with their 95 % intervals."""
+    claim that the far distances are then reached. Means over seeds with their 95 % intervals.
+    5.6 in wide with 10 pt text and one legend below both panels: readable on a phone."""
     from .scorecard import DECISION_LEVEL, HIGH_RATE, LOW_RATE
 
     res = as_results(results)
     d = np.asarray(res.distances_cm)
-    fig, axes = plt.subplots(1, 2, figsize=(8, 4.4), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(5.6, 5.8), sharey=True)
+    exp1 = f"Exp. 1, robot ({res.n_seeds} seeds)"
     ax = axes[0]
     _rule_bands(ax, d, res.roles, HIGH_RATE, LOW_RATE, width=1.2)
-    _band(ax, d, res.exp1.reach_percent, ROBOT_C, f"robot ({res.n_seeds} seeds)")
+    _band(ax, d, res.exp1.reach_percent, ROBOT_C, exp1)
     if infant_x is not None:
-        ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=_title_lines(infant_label.replace(" (", "\n("), 40))
+        ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=_title_lines(infant_label, 46))
     ax.set_title("Exp. 1, before walking\n(paper Fig. 4a)", fontsize=10)
     ax = axes[1]
     _far_bands(ax, d, res.roles, DECISION_LEVEL, f"paper: far reached (> {DECISION_LEVEL:g} %)")
-    _band(ax, d, res.exp1.reach_percent, ROBOT_C, "Exp. 1")
+    _band(ax, d, res.exp1.reach_percent, ROBOT_C, exp1)
     _band(ax, d, res.exp2_walking_blocked.reach_percent, EXP2_C, "Exp. 2, walking blocked")
     ax.set_title("Exp. 2, after learning to walk\n(paper Fig. 4b)", fontsize=10)
     for ax in axes:
-        # every other label a row lower: the test distances can lie 2 cm apart on a compact axis
-        ax.set_xticks(d[::2], [f"{x:g}" for x in d[::2]])
-        ax.set_xticks(d[1::2], [f"{x:g}" for x in d[1::2]], minor=True)
-        ax.tick_params(axis="x", which="minor", pad=16, length=plt.rcParams["xtick.major.size"])
-        ax.set_xlabel("distance ahead of the shoulder (cm)")
+        _distance_axis(ax, d, infant_x)
+        ax.set_xlabel("distance (cm); long ticks\nat the test distances", fontsize=10)
         ax.set_ylim(-3, 103)
-        ax.legend(frameon=False, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=1)
+        ax.tick_params(labelsize=10)
     axes[0].set_ylabel("% reach attempts")
-    fig.tight_layout()
+    _legend_below(fig, axes, ncol=1, fontsize=10)
     return fig
 
 
@@ -482,7 +512,7 @@ def fig_walking_enabled(results: Results | dict):
     d = np.asarray(res.distances_cm)
     w = res.exp2_walking_enabled
     tol = res.success_tolerance_cm
-    fig, axes = plt.subplots(2, 1, figsize=(7.5, 8.0))
+    fig, axes = plt.subplots(2, 1, figsize=(5.4, 9.6))  # 5.4 in, text >= 10 pt: readable on a phone
     # the two success lines often coincide: the first is drawn wide underneath so both stay visible
     _band(axes[0], d, w.success_percent, EXP2_C, f"success, error < {tol:g} cm\n(executed per presentation)",
           lw=5, ms=10, alpha=0.6)
@@ -494,7 +524,7 @@ def fig_walking_enabled(results: Results | dict):
     axes[0].set_ylim(-3, 103)
     axes[0].set_ylabel("% successful walk-and-reach")
     axes[0].set_xlabel("distance (cm)")
-    axes[0].legend(frameon=False, fontsize=10, loc="center left", bbox_to_anchor=(1.0, 0.5))
+    axes[0].legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     axes[0].set_xticks(d, [f"{x:g}" for x in d])
     _band(axes[1], d, w.reach_error_cm, EXP2_C, "mean reach error")
     if w.reach_error_median_cm is not None:
@@ -506,7 +536,7 @@ def fig_walking_enabled(results: Results | dict):
     axes[1].set_ylim(0, None)
     axes[1].set_ylabel("reach error (cm)")
     axes[1].set_xlabel("distance (cm)")
-    axes[1].legend(frameon=False, fontsize=10, loc="center left", bbox_to_anchor=(1.0, 0.5))
+    axes[1].legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     axes[1].set_xticks(d, [f"{x:g}" for x in d])
     fig.tight_layout()
     return fig
@@ -519,7 +549,7 @@ def fig_trajectory(results: Results | dict, study2: dict):
     tr = res.trajectory
     x = np.asarray(tr.exp2_steps, float)
     d = res.distances_cm
-    fig, axes = plt.subplots(1, 3, figsize=(8, 4.2), gridspec_kw={"width_ratios": [1.3, 1, 0.8]})
+    fig, axes = plt.subplots(1, 3, figsize=(8, 4.6), gridspec_kw={"width_ratios": [1.3, 1, 0.95]})
     m, (lo, hi) = np.array(tr.reach_percent.mean, float), (np.array(c, float) for c in tr.reach_percent.ci)
     roles = res.distance_roles or ()  # as recorded
     shown = [j for j, r in enumerate(roles) if r in ("border", "far")] or list(range(len(d)))[-3:]
@@ -532,9 +562,11 @@ def fig_trajectory(results: Results | dict, study2: dict):
     axes[0].set_xlabel("Exp. 2 training steps (walking experience)")
     axes[0].set_ylabel("% reach attempts (walking blocked)")
     axes[0].set_ylim(-3, 103)
-    axes[0].legend(frameon=False, fontsize=10)
+    # below the panel: inside, it would cover the curves and their bands
+    axes[0].legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.24), ncol=3,
+                   handlelength=1.2, columnspacing=0.8)
     b = tr.border_true_cm
-    axes[1].plot(x, b.mean, "o-", ms=3, color=ROBOT_C)
+    axes[1].plot(x, b.mean, "o-", ms=3, color=ROBOT_C, gid="border, mean over seeds")
     axes[1].fill_between(x, *(np.array(c, float) for c in b.ci), color=ROBOT_C, alpha=0.2)
     axes[1].set_xscale("symlog", linthresh=1000)
     axes[1].set_xticks(ticks, tick_labels)
@@ -543,9 +575,10 @@ def fig_trajectory(results: Results | dict, study2: dict):
     groups = [g for g in INFANT_GROUPS if g in study2["far_percent_by_group"]]
     vals = [float(study2["far_percent_by_group"][g]) for g in groups]
     # greys: the infant groups share no colour with the robot's distances
-    axes[2].bar(range(len(groups)), vals, color=("#d9d9d9", "#a6a6a6", "#6e6e6e")[:len(groups)])
+    axes[2].bar(range(len(groups)), vals, color=("#d9d9d9", "#a6a6a6", "#6e6e6e")[:len(groups)],
+                gid="infants' far-reach rate")
     names = {"non_walker": "non-\nwalkers", "walker_with_help": "with\nhelp", "independent_walker": "indep.\nwalkers"}
-    axes[2].set_xticks(range(len(groups)), [names[g] for g in groups], fontsize=10)
+    axes[2].set_xticks(range(len(groups)), [names[g] for g in groups], fontsize=9)
     axes[2].set_ylabel("% far reaches (infants)")
     axes[2].set_ylim(0, 100)
     if is_reconstructed(study2["provenance"]):
@@ -572,7 +605,10 @@ def fig_sensitivity(table: SensitivityTable | dict):
     grid = np.array([[colour.get(r.verdicts[c], 3) for c in claims] for r in rows], float)
     fig, ax = plt.subplots(figsize=(7.7, 0.36 * len(rows) + 1.6))  # 7.7 in: shown at full size
     cmap = matplotlib.colors.ListedColormap([OKABE_ITO[1], OKABE_ITO[6], OKABE_ITO[2], "#dddddd"])
-    ax.imshow(grid, cmap=cmap, vmin=0, vmax=3, aspect="auto")
+    ax.imshow(grid, cmap=cmap, vmin=0, vmax=3, aspect="auto", gid="verdict")
+    # named for the figure's data file (replication.figdata), not drawn: the ticks say what they are
+    ax.set_xlabel("claim", visible=False)
+    ax.set_ylabel("open choice: value", visible=False)
 
     def row_label(r):
         if r.value in ("-", None) or r.choice in ("defaults", "default"):
@@ -595,7 +631,7 @@ def fig_sensitivity(table: SensitivityTable | dict):
                     ha="center", va="center", fontsize=9)
     for i in range(1, len(rows)):
         if rows[i].choice != rows[i - 1].choice:
-            ax.axhline(i - 0.5, color="white", lw=2)
+            ax.axhline(i - 0.5, color="white", lw=2, gid="_separator")
     for side in ("top", "right", "left", "bottom"):
         ax.spines[side].set_visible(False)
     fig.tight_layout()
@@ -677,19 +713,18 @@ def fig_multiverse_shares(mv: dict):
     claims = list(mv["claims"])
     fig, ax = plt.subplots(figsize=(7.7, 0.62 * len(claims) + 1.5))
     y = np.arange(len(claims))[::-1]
+    left = np.zeros(len(claims))
+    for o in ("replicated", "partially", "not replicated", "untestable"):
+        w = np.array([100 * mv["claims"][c]["shares"]["by_verdict"].get(o, {"share": 0.0})["share"] for c in claims])
+        if not w.any():
+            continue
+        ax.barh(y, w, left=left, color=VERDICT_COLOURS[o], edgecolor="white", label=o, height=0.62)
+        for yi, li, wi in zip(y, left, w):
+            if wi >= 9:
+                ax.text(li + wi / 2, yi, f"{wi:.0f} %", ha="center", va="center", fontsize=9)
+        left = left + w
     for yi, c in zip(y, claims):
-        left = 0.0
-        by = mv["claims"][c]["shares"]["by_verdict"]
-        for o in ("replicated", "partially", "not replicated", "untestable"):
-            if o not in by:
-                continue
-            w = 100 * by[o]["share"]
-            ax.barh(yi, w, left=left, color=VERDICT_COLOURS[o], edgecolor="white",
-                    label=o if yi == y[0] else None, height=0.62)
-            if w >= 9:
-                ax.text(left + w / 2, yi, f"{w:.0f} %", ha="center", va="center", fontsize=9)
-            left += w
-        lo, hi = by["replicated"]["ci95"]
+        lo, hi = mv["claims"][c]["shares"]["by_verdict"]["replicated"]["ci95"]
         ax.plot([100 * lo, 100 * hi], [yi + 0.38, yi + 0.38], color="black", lw=1.5)
         prim = mv["claims"][c].get("primary_verdict")
         if prim:
@@ -706,33 +741,54 @@ def fig_multiverse_shares(mv: dict):
     return fig
 
 
+#: The choices a specification curve's dot matrix shows: the claim's strongest (logistic model).
+SPEC_CURVE_CHOICES = 8
+
+
+def spec_curve_choices(mv: dict, claim: str, n: int = SPEC_CURVE_CHOICES) -> list[str]:
+    """The sampled choices that move ``claim`` most: ranked by the logistic model's likelihood-ratio
+    statistic, or (model not estimable) by the spread of their values' replicated shares."""
+    model = mv["claims"][claim]["logistic"]
+    if model["choices"]:
+        return [c["choice"] for c in model["choices"]][:n]
+    spread: dict = {}
+    for r in mv["claims"][claim]["per_value"]:
+        if r["replicated_share"] is not None:
+            lo, hi = spread.get(r["choice"], (1.0, 0.0))
+            spread[r["choice"]] = (min(lo, r["replicated_share"]), max(hi, r["replicated_share"]))
+    ranked = sorted(mv["sampled_fields"], key=lambda f: -(spread.get(f, (0, 0))[1] - spread.get(f, (0, 0))[0]))
+    return ranked[:n]
+
+
 def fig_spec_curve(mv: dict, claim: str, value_key: str, value_label: str):
     """A specification curve (Simonsohn, Simmons & Nelson 2020): the readings sorted by one key
-    value (top, coloured by ``claim``'s verdict), and beneath, a dot for each reading's value of
-    every sampled choice."""
+    value (top, coloured by ``claim``'s verdict), and beneath, a mark for each reading's value of
+    the choices that move the claim most (:func:`spec_curve_choices`)."""
     from .summary import choice_label, value_label as vlabel
 
     table = [r for r in mv["table"] if r["values"].get(value_key) is not None]
     table.sort(key=lambda r: r["values"][value_key])
-    fields = mv["sampled_fields"]
+    fields = spec_curve_choices(mv, claim)
     decl = {c["field"]: c for c in mv["declaration"]["choices"]}
     rows = [(f, v) for f in fields for v in decl[f]["retained"]]
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.7, 2.8 + 0.19 * len(rows)), sharex=True,
-                                      gridspec_kw={"height_ratios": [2.2, 0.19 * len(rows)]})
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.7, 3.2 + 0.24 * len(rows)), sharex=True,
+                                      gridspec_kw={"height_ratios": [2.2, 0.24 * len(rows)]})
     x = np.arange(len(table))
     col = [VERDICT_COLOURS[r["verdicts"][claim]] for r in table]
     top.scatter(x, [r["values"][value_key] for r in table], c=col, s=8)
     top.set_ylabel(value_label, fontsize=9)
     top.tick_params(labelsize=9)
-    for o, cl in VERDICT_COLOURS.items():
-        if any(r["verdicts"][claim] == o for r in table):
-            top.scatter([], [], c=cl, s=16, label=o)
-    top.legend(fontsize=9, loc="upper left", frameon=False, ncol=3)
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], marker="o", ls="", color=cl, label=o) for o, cl in VERDICT_COLOURS.items()
+               if any(r["verdicts"][claim] == o for r in table)]
+    top.legend(handles=handles, fontsize=9, loc="lower left", bbox_to_anchor=(0.0, 1.02), frameon=False, ncol=4,
+               borderaxespad=0)
     for i, (f, v) in enumerate(rows):
         xs = [j for j, r in enumerate(table) if r["choices"][f] == v]
         bottom.scatter(xs, [i] * len(xs), s=1.5, color="#333333", marker="s")
-    bottom.set_yticks(range(len(rows)), [f"{choice_label(f)[:24]}: {vlabel(v)[:12]}" for f, v in rows], fontsize=9)
-    bottom.invert_yaxis()
+    bottom.set_yticks(range(len(rows)), [f"{choice_label(f)[:30]}: {vlabel(v)[:16]}" for f, v in rows], fontsize=9)
+    bottom.set_ylim(len(rows) - 0.5, -0.5)
     bottom.set_xlabel("readings, sorted by the value above", fontsize=9)
     bottom.tick_params(axis="x", labelsize=9)
     for i in range(1, len(rows)):

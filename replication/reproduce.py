@@ -1,7 +1,9 @@
 """Every figure of the book and the results file, from one command.
 
-``python -m replication reproduce [--out DIR] [--seeds N] [--quick]`` writes each figure (PNG), the
-results file (``results.json``) and a manifest (sha256 of each output, package versions, seeds,
+``python -m replication reproduce [--out DIR] [--seeds N] [--quick]`` writes each figure (PNG) with
+its data (``<id>.csv``: the numbers the figure draws, read from the same Figure by
+:func:`replication.figdata.figure_csv`, so the two cannot disagree), the results file
+(``results.json``) and a manifest (sha256 of each output, package versions, seeds,
 config).  Outputs whose inputs (code version, config, seeds, data checksums) are unchanged are
 skipped.  Every file is written atomically.  The folder's lock, leftovers, data checksums and the
 manifest are :mod:`replication.outputs`'; this module holds the figure registry (:data:`FIGURES`)
@@ -32,6 +34,9 @@ class Figure:
 
     title: str
     build: Callable[[Context], object]
+    #: Laid out to be read on a phone: the layout check (:func:`replication.figcheck.check_layout`)
+    #: then also fails on text under 8 px at a phone's displayed width.
+    phone: bool = False
 
     def __iter__(self):
         return iter((self.title, self.build))
@@ -60,9 +65,9 @@ def _fig_walk_reach_setup(ctx):
 FIGURES: dict[str, Figure] = {
     "fig1": Figure("Far reaching by walking group in the layout of Paper Fig. 1: an illustration on "
                    "reconstructed data (re-drawn only from a lab's file)",
-                   lambda c: figures.fig1_far_reach_by_walking_group(c.study2)),
+                   lambda c: figures.fig1_far_reach_by_walking_group(c.study2), phone=True),
     "fig-age": Figure("Study 1: 9- vs 12-month reach rate by distance",
-                      lambda c: figures.fig_infant_age_curves(c.study1)),
+                      lambda c: figures.fig_infant_age_curves(c.study1), phone=True),
     "fig-power": Figure("Power of the infant designs", lambda c: figures.fig_power(c.power)),
     "fig-reward": Figure("Eq. 3 under each reading", lambda c: figures.fig_reward_readings()),
     "fig-learning": Figure("Exp. 1 learning curves across seeds", lambda c: figures.fig_learning_curves(c.results)),
@@ -85,13 +90,13 @@ FIGURES: dict[str, Figure] = {
                               lambda c: figures.fig_reach_snapshots(c.setup_distances((1, 2, 4)), walk_steps=(0, 0, 0))),
     "fig-walk-reach-setup": Figure("Exp. 2 set-up (scripted: the steps each distance needs), walking, then "
                                    "reaching, at the border and the two far test distances", _fig_walk_reach_setup),
-    "fig4a": Figure("Paper Fig. 4a (reproduced): Exp. 1 reach attempts per distance", _fig4a),
+    "fig4a": Figure("Paper Fig. 4a (reproduced): Exp. 1 reach attempts per distance", _fig4a, phone=True),
     "fig-key": Figure("Key result: Exp. 1 reach attempts per distance beside the infants' (paper Fig. 4a), and "
-                      "Exp. 2 with walking blocked beside Exp. 1 (paper Fig. 4b)", _fig_key),
+                      "Exp. 2 with walking blocked beside Exp. 1 (paper Fig. 4b)", _fig_key, phone=True),
     "fig4b": Figure("Paper Fig. 4b (reproduced): Exp. 2 (walking blocked) beside Exp. 1",
-                    lambda c: figures.fig4b(c.results)),
+                    lambda c: figures.fig4b(c.results), phone=True),
     "fig-walking-enabled": Figure("Exp. 2 with walking enabled: success and reach error",
-                                  lambda c: figures.fig_walking_enabled(c.results)),
+                                  lambda c: figures.fig_walking_enabled(c.results), phone=True),
     "fig-sensitivity": Figure("Verdicts under each open choice", lambda c: figures.fig_sensitivity(c.sensitivity)),
     "fig-far-drift": Figure("Exp. 2 reach net's max-Q over the whole input range (the far-input drift)",
                             lambda c: figures.fig_far_input_drift(c.results)),
@@ -122,7 +127,7 @@ def input_hash(ctx: Context, fig_id: str) -> str:
 #: The names of the files ``reproduce`` writes into ``--out``: the only files, with their atomic
 #: writes' temporary ``.NAME.*.tmp`` files, it ever replaces or deletes there.
 OUTPUT_NAMES = ("results.json", "scorecard.json", "multiverse.json", "multiverse.csv", "manifest.json",
-                *(f"{f}.png" for f in FIGURES))
+                *(f"{f}.{ext}" for f in FIGURES for ext in ("png", "csv")))
 
 
 #: The files ``multiverse`` writes into its ``--out`` (the only ones it replaces there).
@@ -151,8 +156,31 @@ def write_multiverse(out_dir: Path, mv: dict) -> None:
     atomic_write_text(out_dir / "multiverse.csv", multiverse_csv(mv))
 
 
+def figure_files(fig_id: str) -> tuple[str, str]:
+    """The files ``reproduce`` writes for figure ``fig_id``: its PNG and its data as CSV."""
+    return f"{fig_id}.png", f"{fig_id}.csv"
+
+
+class _Drawn:
+    """One figure drawn at most once per run, giving both of its files' bytes (the CSV is read
+    from the Figure before the PNG render closes it)."""
+
+    def __init__(self, fig: Figure, ctx: Context):
+        self.fig, self.ctx, self._bytes = fig, ctx, None
+
+    def files(self) -> tuple[bytes, bytes]:
+        if self._bytes is None:
+            from .figdata import figure_csv
+
+            f = self.fig.build(self.ctx)
+            data = figure_csv(f)
+            self._bytes = (render_png(f), data)
+        return self._bytes
+
+
 def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True) -> dict:
-    """Write figures (all, or ``only``), results.json, scorecard.json and manifest.json.
+    """Write figures (all, or ``only``; each as PNG and CSV), results.json, scorecard.json and
+    manifest.json.
 
     Outputs whose inputs are unchanged are skipped.  The folder is locked for the run
     (:func:`replication.outputs.output_folder`); the manifest (:class:`replication.outputs.Manifest`)
@@ -170,7 +198,7 @@ def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True)
     ids = list(FIGURES) if only is None else list(only)
     targets = ["manifest.json", *(("results.json", "scorecard.json", "multiverse.json", "multiverse.csv")
                                   if with_results else ()),
-               *(f"{f}.png" for f in ids)]
+               *(name for f in ids for name in figure_files(f))]
     with output_folder(out_dir, targets, OUTPUT_NAMES):
         manifest = Manifest(out_dir, ctx.key(), {"seeds": list(ctx.spec.seeds), "quick": ctx.quick})
         if with_results:
@@ -183,8 +211,11 @@ def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True)
             manifest.keep_or_write("multiverse.json", mv_hash, lambda p: atomic_write_json(p, ctx.multiverse))
             manifest.keep_or_write("multiverse.csv", mv_hash, lambda p: atomic_write_text(p, multiverse_csv(ctx.multiverse)))
         for fig_id in tqdm(ids, desc="figures", disable=not ctx.progress):
-            fig = FIGURES[fig_id]
-            manifest.keep_or_write(f"{fig_id}.png", input_hash(ctx, fig_id),
-                                   lambda p, f=fig: atomic_write_bytes(p, render_png(f.build(ctx))),
-                                   title=fig.title, command=figure_command(fig_id))
+            fig, drawn = FIGURES[fig_id], _Drawn(FIGURES[fig_id], ctx)
+            png, csv = figure_files(fig_id)
+            for k, (name, kind) in enumerate(((png, "figure"), (csv, "figure data"))):
+                manifest.keep_or_write(name, input_hash(ctx, fig_id),
+                                       lambda p, k=k: atomic_write_bytes(p, drawn.files()[k]),
+                                       title=fig.title, command=figure_command(fig_id), kind=kind,
+                                       **({"data": csv} if name == png else {"figure": png}))
         return manifest.write(run_fields(ctx, time.perf_counter() - started))

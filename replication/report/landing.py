@@ -14,7 +14,7 @@ def intro(ctx) -> Page:
     from ..infants import data
     from . import tables
 
-    page = Page(figures=("fig-multiverse",))
+    page = Page()
     f = page.facts
     f.update(design_facts(ctx.cfg))
     mv = ctx.multiverse
