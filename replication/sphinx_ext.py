@@ -9,8 +9,9 @@ besides the pages.
   (the figure registry's description), instead of the file path Sphinx would use.
 - Every captioned table is numbered like the figures, through the whole book in the toc's order
   ("Table 7" before its caption): the chapters' tables are HTML written by their code cells, which
-  Sphinx's own ``numfig`` does not see, so their ``<caption>`` elements are counted when a page is
-  read and numbered when it is written (:func:`number_tables`).
+  Sphinx's own ``numfig`` does not see, so their ``<caption>`` elements and Sphinx's titled tables
+  are counted together once every page is read, and the HTML ones numbered when a page is written
+  (:func:`number_tables`).
 """
 from __future__ import annotations
 
@@ -110,35 +111,48 @@ def _toc_order(env) -> list[str]:
     return order + sorted(d for d in env.found_docs if d not in seen)
 
 
+def _assign_table_numbers(app, env):
+    """After Sphinx numbers its own tables (``numfig``: a ``{table}``/``{list-table}`` with a
+    title), number every captioned table once through the book in the toc's order -- Sphinx's
+    tables and the code cells' HTML tables alike -- so "Table N" counts both.  Sphinx's get their
+    number in ``env.toc_fignumbers``; each page's HTML tables, the first number of each raw node
+    (in ``env.replication_table_numbers``, used when the page is written)."""
+    from docutils import nodes
+
+    std = env.domains["std"]
+    n, raw_numbers, changed = 1, {}, []
+    for doc in _toc_order(env):
+        if doc not in env.found_docs:
+            continue
+        doctree = env.get_doctree(doc)
+        firsts = []
+        for node in doctree.findall(lambda x: isinstance(x, (nodes.table, nodes.raw))):
+            if isinstance(node, nodes.table):
+                if node["ids"] and std.get_enumerable_node_type(node) == "table" and std.get_numfig_title(node):
+                    env.toc_fignumbers.setdefault(doc, {}).setdefault("table", {})[node["ids"][0]] = (n,)
+                    n += 1
+            elif "html" in node.get("format", "").split():
+                k = len(_caption_re().findall(node.astext()))
+                if k:
+                    firsts.append(n)
+                    n += k
+        raw_numbers[doc] = firsts
+        changed.append(doc)
+    env.replication_table_numbers = raw_numbers
+    return changed
+
+
 def _on_doctree_resolved(app, doctree, docname):
     from docutils import nodes
 
-    counts = getattr(app.env, "replication_table_counts", {})
-    n = 1
-    for doc in _toc_order(app.env):
-        if doc == docname:
-            break
-        n += counts.get(doc, 0)
-    for node in _html_tables(doctree):
-        text, n = number_tables(node.astext(), n)
+    firsts = getattr(app.env, "replication_table_numbers", {}).get(docname, [])
+    for node, first in zip(_html_tables(doctree), firsts):
+        text, _ = number_tables(node.astext(), first)
         node.replace_self(nodes.raw("", text, format="html"))
-
-
-def _on_purge(app, env, docname):
-    getattr(env, "replication_table_counts", {}).pop(docname, None)
-
-
-def _on_merge(app, env, docnames, other):
-    env.replication_table_counts = getattr(env, "replication_table_counts", {})
-    env.replication_table_counts.update({d: c for d, c in getattr(other, "replication_table_counts", {}).items()
-                                         if d in docnames})
 
 
 def _on_doctree_read(app, doctree):
     from docutils import nodes
-
-    counts = app.env.replication_table_counts = getattr(app.env, "replication_table_counts", {})
-    counts[app.env.docname] = sum(len(_caption_re().findall(n.astext())) for n in _html_tables(doctree))
 
     for img in doctree.findall(nodes.image):
         if img.get("alt"):
@@ -152,6 +166,5 @@ def setup(app):
     app.connect("builder-inited", _on_builder_inited)
     app.connect("doctree-read", _on_doctree_read)
     app.connect("doctree-resolved", _on_doctree_resolved)
-    app.connect("env-purge-doc", _on_purge)
-    app.connect("env-merge-info", _on_merge)
+    app.connect("env-get-updated", _assign_table_numbers, priority=900)  # after Sphinx's own numfig
     return {"parallel_read_safe": True, "parallel_write_safe": True}

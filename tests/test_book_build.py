@@ -213,3 +213,30 @@ def test_tables_are_numbered_through_the_book_like_figures():
     env = SimpleNamespace(config=SimpleNamespace(root_doc="intro"), found_docs={"intro", "a", "b", "c", "orphan"},
                           toctree_includes={"intro": ["a", "b"], "a": ["c"]})
     assert _toc_order(env) == ["intro", "a", "c", "b", "orphan"]
+
+
+def test_sphinx_tables_and_html_tables_share_one_numbering(tmp_path):
+    """A two-page Sphinx project: a titled docutils table (Sphinx's numfig) and code-cell-like
+    HTML tables are numbered together, in toc order, across pages."""
+    from sphinx.application import Sphinx
+
+    (tmp_path / "conf.py").write_text(
+        "numfig = True\n"
+        "def setup(app):\n"
+        "    from replication import sphinx_ext as s\n"
+        "    app.connect('env-get-updated', s._assign_table_numbers, priority=900)\n"
+        "    app.connect('doctree-resolved', s._on_doctree_resolved)\n")
+    (tmp_path / "index.rst").write_text(
+        "Root\n====\n\n.. toctree::\n\n   a\n   b\n\n.. raw:: html\n\n   <table><caption>R1</caption></table>\n")
+    (tmp_path / "a.rst").write_text(
+        "A\n=\n\n.. table:: Docutils one\n\n   ==  ==\n   x   y\n   ==  ==\n\n"
+        ".. raw:: html\n\n   <table><caption>R2</caption></table><table><caption>R3</caption></table>\n")
+    (tmp_path / "b.rst").write_text("B\n=\n\n.. raw:: html\n\n   <table><caption>R4</caption></table>\n")
+    app = Sphinx(str(tmp_path), str(tmp_path), str(tmp_path / "_out"), str(tmp_path / "_dt"), "html",
+                 status=None, warning=None, freshenv=True)
+    app.build()
+    out = {p: (tmp_path / "_out" / f"{p}.html").read_text() for p in ("index", "a", "b")}
+    assert 'Table 1 </span>R1' in out["index"]
+    assert 'Table 2 </span><span class="caption-text">Docutils one' in out["a"]
+    assert 'Table 3 </span>R2' in out["a"] and 'Table 4 </span>R3' in out["a"]
+    assert 'Table 5 </span>R4' in out["b"]
