@@ -151,9 +151,10 @@ def choice_keys(table: SensitivityTable | dict, choice: str) -> list[str]:
 
 def default_text(keys: list[str], cfg=None) -> str:
     """The default value of a sweep's config keys in words: one value when the keys are one field
-    with one default (both networks' layer size), else ``key = value`` for each; empty without keys."""
+    with one default (both networks' layer size), else "name = value" for each (the key's reader's
+    name); empty without keys."""
     from .config import ReplicationConfig
-    from .summary import value_label
+    from .summary import choice_text, value_label
 
     cfg = cfg or ReplicationConfig()
 
@@ -166,7 +167,7 @@ def default_text(keys: list[str], cfg=None) -> str:
     vals = [value_label(get(k)) for k in keys]
     if len(set(vals)) == 1 and len({k.split(".", 1)[-1] for k in keys}) == 1:
         return vals[0]
-    return ", ".join(f"{k} = {v}" for k, v in zip(keys, vals))
+    return ", ".join(f"{choice_text(k)} = {v}" for k, v in zip(keys, vals))
 
 
 def choice_heading(table: SensitivityTable | dict, choice: str, defaults: dict) -> tuple[str, str]:
@@ -183,7 +184,7 @@ def choice_heading(table: SensitivityTable | dict, choice: str, defaults: dict) 
 def explorer_html(table: SensitivityTable | dict) -> str:
     """The explorer as one self-contained HTML fragment (data, style and script inline)."""
     from .config import open_choices
-    from .summary import value_label
+    from .summary import value_text
 
     table = as_table(table)
     choices, views = _choices_and_views(table)
@@ -192,7 +193,7 @@ def explorer_html(table: SensitivityTable | dict) -> str:
     for i, (choice, values) in enumerate(choices.items()):
         label, default = choice_heading(table, choice, defaults)
         opts = [f'<option value="defaults">{html.escape(default)}</option>'] + [
-            f'<option value="{html.escape(v)}">{html.escape(value_label(v))}</option>' for v in values]
+            f'<option value="{html.escape(v)}">{html.escape(value_text(v))}</option>' for v in values]
         controls.append(f'<label for="explorer-choice-{i}">{label}</label>'
                         f'<select id="explorer-choice-{i}" data-choice="{html.escape(choice)}">{"".join(opts)}</select>')
     payload = script_json({"choices": choices, "views": views})

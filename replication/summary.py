@@ -3,6 +3,10 @@
 
 Pure functions over scorecard rows (:mod:`replication.scorecard`): every number in the sentences
 is read from the row's ``value``, and the wording is chosen from the numbers (no "at most 0.0").
+
+The module runs over 300 lines because it also holds the reader's names of every open choice and
+coded value (:data:`CHOICE_LABELS`, :data:`VALUE_LABELS`, :func:`choice_text`, :func:`value_text`),
+which the sentences and every table of choices share.
 """
 from __future__ import annotations
 
@@ -173,6 +177,8 @@ def robustness_caveat(rows: list[dict]) -> str:
 #: Human names of the open choices (``config.open_choices`` fields), for tables and the explorer.
 CHOICE_LABELS = {
     "coding.out_of_range": "input outside the coded range",
+    "coding.high_cm": "input coding: farthest distance (cm)",
+    "coding.n_units": "input units",
     "reach.action_offset": "reach actions: first action (cm)",
     "reach.hidden_units": "reach net: hidden units",
     "reach.temperature_floor_fraction": "reach net: temperature floor",

@@ -75,7 +75,8 @@ def test_default_text_names_each_key_when_defaults_differ():
 
     cfg = ReplicationConfig()
     text = explorer.default_text(["reach.hidden_units", "protocol.success_tolerance_cm"], cfg)
-    assert text == f"reach.hidden_units = {cfg.reach.hidden_units}, protocol.success_tolerance_cm = {cfg.protocol.success_tolerance_cm}"
+    assert text == (f"reach net: hidden units = {cfg.reach.hidden_units}, "
+                    f"success tolerance (cm) = {cfg.protocol.success_tolerance_cm}")
     assert explorer.default_text([]) == ""
 
 
@@ -103,8 +104,11 @@ def test_default_text_of_two_fields_names_both_even_when_equal():
 
     cfg = ReplicationConfig()
     text = explorer.default_text(["coding.high_cm", "training.distance_high_cm"], cfg)
-    assert text == (f"coding.high_cm = {value_label(cfg.coding.high_cm)}, "
-                    f"training.distance_high_cm = {value_label(cfg.training.distance_high_cm)}")
+    from replication.summary import choice_text
+
+    assert text == (f"{choice_text('coding.high_cm')} = {value_label(cfg.coding.high_cm)}, "
+                    f"{choice_text('training.distance_high_cm')} = {value_label(cfg.training.distance_high_cm)}")
+    assert "coding.high_cm" not in text  # the reader's names, not the keys
 
 
 def test_the_configuration_pages_caption_names_every_source_the_column_shows():

@@ -275,8 +275,9 @@ def deviations(ctx):
     moved = sensitivity.moved_verdicts(sens)
     page.table("depends", pd.DataFrame([{"claim": sens["claim_labels"][c], "default verdict": base[c],
                                          "same under every choice swept": "yes" if not moved[c] else "no",
-                                         "choices that change it": "; ".join(f"{ch} = {v} ({verdict})"
-                                                                             for ch, v, verdict in moved[c]) or "-"}
+                                         "choices that change it": "; ".join(
+                                             f"{summary.choice_text(str(ch))} = {summary.value_text(str(v))} ({verdict})"
+                                             for ch, v, verdict in moved[c]) or "-"}
                                         for c in sens["claims"]]),
                "Per claim: its default verdict, whether every swept choice keeps it, and the choices that change it",
                scroll=True)

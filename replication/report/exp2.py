@@ -74,11 +74,12 @@ def experiment2(ctx) -> Page:
 
 def _readings(f: dict, sens: dict) -> None:
     """The readings of Exp. 2's open choices that move its verdicts, and their summary."""
-    from .. import sensitivity
+    from .. import sensitivity, summary
 
     moved = sensitivity.moved_verdicts(sens)
     for cid in EXP2_CLAIMS:
-        m = [f"{c} = {v} ({verdict})" for c, v, verdict in moved[cid] if c in sensitivity.EXP2_READINGS]
+        m = [f"{summary.choice_text(c)} = {summary.value_text(str(v))} ({verdict})"
+             for c, v, verdict in moved[cid] if c in sensitivity.EXP2_READINGS]
         f["moves_" + cid] = "; ".join(m) if m else "none of the readings below"
     exp2_sens = {**sens, "rows": [r for r in sens["rows"] if r["choice"] in sensitivity.EXP2_READINGS]}
     f["readings_summary"] = sensitivity.summary_sentence(exp2_sens, claims=EXP2_CLAIMS)

@@ -13,7 +13,7 @@ def scorecard(ctx) -> Page:
     summary and the robustness design."""
     import collections
 
-    from .. import robustness, sensitivity
+    from .. import robustness, sensitivity, summary
 
     page = Page()
     f = page.facts
@@ -30,8 +30,10 @@ def scorecard(ctx) -> Page:
     f["n_readings"] = len(rob["readings"])
     f["n_pairs"] = len(rob["readings"]) // 2
     f["design_seeds"] = len(rob["seeds"])
-    f["outside_design"] = "; ".join(f"{o['choice']} = {o['value']} (moves {', '.join(o['claims moved'])})"
-                                    for o in robustness.outside_design(sens)) or "none"
+    f["outside_design"] = "; ".join(
+        f"{summary.choice_text(o['choice'])} = {summary.value_text(str(o['value']))} "
+        f"(moves {', '.join(sens['claim_labels'].get(c, c) for c in o['claims moved'])})"
+        for o in robustness.outside_design(sens)) or "none"
     page.table("scorecard", tables.scorecard_frame(rows), "Every claim: the paper's source, the reproduced value, its "
                "95 % interval, the verdict and the rule that decides it", scroll=True)
     page.table("design", tables.design_table(rob),
