@@ -534,7 +534,7 @@ def test_the_landing_pages_first_screen_states_each_robot_claims_multiverse_shar
     from replication.report.multiverse_tables import OPENING_CLAIM_WORDS
 
     rows = json.loads((ROOT / "book" / "_generated" / "scorecard.json").read_text())["rows"]
-    text = checks["book/intro"]["firstScreen"]
+    text = checks["book/intro"]["firstScreen"].replace("\u2019", "'")  # Sphinx's smart quotes
     judged = [r for r in rows if r.get("multiverse")]
     assert len(judged) >= 6, [r["id"] for r in rows]
     for r in judged:
