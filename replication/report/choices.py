@@ -279,7 +279,8 @@ def deviations(ctx):
                "(equivalent, uncertain, or not equivalent: not sampled) and the reason", scroll=True)
     page.table("runs", pd.DataFrame(_readable([{"choice": r["choice"], "value": str(r["value"]),
                                       **{sens["claim_labels"][c]: r["verdicts"][c] for c in sens["claims"]},
-                                      "Exp. 1 border (cm)": round(r["exp1_border_true_cm"], 1)} for r in sens["rows"]])),
+                                      "Exp. 1 border (cm)": "—" if r["exp1_border_true_cm"] is None
+                                      else round(r["exp1_border_true_cm"], 1)} for r in sens["rows"]])),
                "The sensitivity runs, one row per open choice and value: each claim's verdict and the Exp. 1 border (cm)",
                scroll=True)
     page.table("readings", sensitivity.readings_table(

@@ -31,12 +31,15 @@ def model(ctx) -> Page:
     f.update(design_facts(ctx.cfg))
     res, cfg = ctx.results, ctx.cfg
     b, bt = res["exp1"]["border_estimate_cm"], res["exp1"]["border_true_cm"]
-    f["border_mean"] = round(b["mean"], 2)
-    f["border_lo"] = round(b["ci95_low"], 2)
-    f["border_hi"] = round(b["ci95_high"], 2)
-    f["border_true"] = round(bt["mean"], 2)
-    f["border_true_lo"] = round(bt["ci95_low"], 2)
-    f["border_true_hi"] = round(bt["ci95_high"], 2)
+    def cm(x):  # a quick run may learn no border at all (None): said so, not a crash
+        return "none learned" if x is None else round(x, 2)
+
+    f["border_mean"] = cm(b["mean"])
+    f["border_lo"] = cm(b["ci95_low"])
+    f["border_hi"] = cm(b["ci95_high"])
+    f["border_true"] = cm(bt["mean"])
+    f["border_true_lo"] = cm(bt["ci95_low"])
+    f["border_true_hi"] = cm(bt["ci95_high"])
     f["est_pct"] = round(100 * (res["estimate_scale"] - 1), 2)
     f["n_seeds"] = len(res["meta"]["seeds"])
     f["unit_width"] = round(cfg.coding.unit_width_cm, 3)

@@ -50,6 +50,7 @@ def scorecard(ctx) -> Page:
 def multiverse_facts(mv: dict) -> dict:
     """The multiverse's numbers for the pages' prose."""
     from .. import multiverse
+    from ..figures import SPEC_CURVE_CHOICES
     from .multiverse_tables import multiverse_sentence
 
     st = mv["stability"]
@@ -69,7 +70,11 @@ def multiverse_facts(mv: dict) -> dict:
             "mv_worst_se": f"{100 * worst['mc_se']:.1f}",
             "mv_max_se": f"{100 * max(v['mc_se'] for v in st['shares'].values()):.1f}",
             "mv_uniform_p": f"{min(u['p'] for u in mv['uniformity'].values()):.2g}",
-            "mv_world_n": mv["paper_world"]["readings"]}
+            "mv_uniform_level": f"{0.05 / len(mv['uniformity']):.2g}",
+            "mv_uniform_ok": ("so none departs from uniform" if min(u["p"] for u in mv["uniformity"].values())
+                              > 0.05 / len(mv["uniformity"]) else "so at least one choice departs from uniform"),
+            "mv_world_n": mv["paper_world"]["readings"],
+            "mv_curve_choices": SPEC_CURVE_CHOICES}
 
 
 def limitations(ctx) -> Page:
