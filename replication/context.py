@@ -150,12 +150,10 @@ class Context:
         """Every robot verdict over random readings of the declared open choices
         (:mod:`replication.multiverse`; fewer readings and seeds in quick mode)."""
         from . import multiverse as mv
-        from .scorecard_rows import headline_verdicts
 
         n, s = (mv.QUICK_READINGS, mv.QUICK_SEEDS_PER_READING) if self.quick else (mv.READINGS, mv.SEEDS_PER_READING)
         return self._derived("multiverse", lambda: mv.run(
-            self.cfg, self.spec, n_readings=n, n_seeds=s, cache_dir=self.cache_dir, progress=self.progress,
-            primary=headline_verdicts(self.results)))
+            self.cfg, self.spec, n_readings=n, n_seeds=s, cache_dir=self.cache_dir, progress=self.progress))
 
     @cached_property
     def sensitivity_explorer_html(self) -> str:

@@ -39,10 +39,6 @@ def declaration_hash(decl: dict) -> str:
     return content_hash(decl)
 
 
-def declaration_hash(decl: dict) -> str:
-    return content_hash(decl)
-
-
 def record() -> dict:
     """What a results file records of the declaration: the declaration and its hash."""
     decl = declaration()

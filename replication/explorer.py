@@ -297,7 +297,7 @@ def multiverse_explorer_html(mv: dict, claim_labels: dict | None = None) -> str:
     return (f'<div id="multiverse-explorer"><style>{_MV_STYLE}</style>'
             f'<p>Showing: <span class="mv-count">{n} of {n} readings</span></p>'
             f'<table class="explorer-table"><caption>Share of each verdict over the readings that match every '
-            f'box below (in brackets: over all readings)</caption><thead><tr><th>claim</th>{head}</tr></thead>'
+            f'box below (in parentheses: over all readings)</caption><thead><tr><th>claim</th>{head}</tr></thead>'
             f'<tbody class="mv-shares">{rows}</tbody></table>'
             f'<div class="mv-controls">{"".join(controls)}</div>'
             f'<noscript><p>The explorer needs JavaScript; the same shares per choice and value are in the '

@@ -34,7 +34,6 @@ def multiverse_command(ctx, args, scheduler) -> int:
     from . import multiverse as mv
     from .outputs import output_folder
     from .reproduce import MULTIVERSE_NAMES, write_multiverse
-    from .scorecard_rows import headline_verdicts
 
     n = args.readings or (mv.QUICK_READINGS if args.quick else mv.READINGS)
     seeds = args.seeds or (mv.QUICK_SEEDS_PER_READING if args.quick else mv.SEEDS_PER_READING)
@@ -44,8 +43,7 @@ def multiverse_command(ctx, args, scheduler) -> int:
     with output_folder(args.out, MULTIVERSE_NAMES, MULTIVERSE_NAMES):
         try:
             out = mv.run(ctx.cfg, spec, n_readings=n, n_seeds=seeds, seed=seed, cache_dir=ctx.cache_dir,
-                         progress=ctx.progress, scheduler=scheduler,
-                         primary=headline_verdicts(mv.primary_results(ctx.cfg, spec, seeds, ctx.cache_dir)))
+                         progress=ctx.progress, scheduler=scheduler)
         except OSError as exc:  # the cluster could not be reached (or went away)
             if scheduler is None:
                 raise
@@ -55,7 +53,8 @@ def multiverse_command(ctx, args, scheduler) -> int:
     st = out["stability"]
     worst = max(st["shares"].items(), key=lambda kv: abs(kv[1]["difference"]) / kv[1]["mc_se"])
     print(f"shares over the first {st['half_readings']} readings vs all {st['readings']}: "
-          + ("every one within 2 Monte-Carlo SE" if st["all_within_2se"] else "NOT all within 2 Monte-Carlo SE")
+          + (f"every one within {st['z']:.2f} Monte-Carlo SE (Bonferroni)" if st["all_within"]
+             else f"NOT all within {st['z']:.2f} Monte-Carlo SE (Bonferroni)")
           + f" (largest: {worst[0]}, {100 * worst[1]['difference']:+.1f} points, SE {100 * worst[1]['mc_se']:.1f})")
     p = min(u["p"] for u in out["uniformity"].values())
     print(f"sampler uniformity (chi-square per choice): smallest p = {p:.3g} over {len(out['uniformity'])} choices")

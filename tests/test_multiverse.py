@@ -89,6 +89,18 @@ def test_the_sampler_refuses_a_bad_size(n):
         mv.sample(mv.declaration(), n)
 
 
+def test_a_multiverse_whose_every_reading_is_dropped_says_so_before_any_run(monkeypatch):
+    import sys
+
+    from replication.config import ConfigError
+
+    run_mod = sys.modules["replication.multiverse.run"]  # the module (the package exports its run())
+
+    monkeypatch.setattr(run_mod, "sample", lambda d, n, s: [{"protocol.threshold_fraction": 2.0}] * n)
+    with pytest.raises(ConfigError, match="every one of the 3 sampled readings was dropped"):
+        mv.run(ReplicationConfig(), SPEC, n_readings=3, n_seeds=2)
+
+
 def test_a_reading_the_config_rejects_is_dropped_and_counted():
     cfgs, dropped = mv.configs(ReplicationConfig(), [{"reach.hidden_units": 5},
                                                      {"protocol.threshold_fraction": 2.0}])
@@ -155,6 +167,8 @@ def test_the_logistic_model_says_when_it_cannot_be_estimated():
         v["border"] = "not replicated" if ch["b.y"] == "r" else ("replicated" if rng.random() < 0.5 else "partially")
         return v
 
+    few = _table(n=12, rule=_by_a)  # 12 readings for 4 parameters: too few to fit, said so
+    assert mv.logistic(DECL, few, "border")["status"].startswith("not estimable: 12 readings for 4 parameters")
     m = mv.logistic(DECL, _table(rule=separated), "border")
     assert "separate" in m["status"]
     r = next(v for c in m["choices"] if c["choice"] == "b.y" for v in c["values"] if v["value"] == "r")
@@ -178,13 +192,13 @@ def test_the_paper_world_counts_readings_replicating_every_claim_and_their_enric
 
 
 def test_stability_compares_the_first_half_with_the_whole_and_can_fail():
-    assert mv.stability(_table(rule=_by_a))["all_within_2se"]
+    assert mv.stability(_table(rule=_by_a))["all_within"]
     drift = _table(rule=_by_a)
     for r in drift[:150]:
         r["verdicts"]["border"] = "replicated"
     for r in drift[150:]:
         r["verdicts"]["border"] = "partially"
-    assert not mv.stability(drift)["all_within_2se"]
+    assert not mv.stability(drift)["all_within"]
 
 
 def test_scorecard_entry_carries_the_shares_intervals_and_what_decides():

@@ -17,12 +17,12 @@ from __future__ import annotations
 from .space import (DROP_RULE, SAMPLER_SEED, configs, declaration, declaration_hash, equivalence_counts, errata, sample,
                           sampled_fields)
 from .run import (CHUNK, QUICK_READINGS, QUICK_SEEDS_PER_READING, READINGS, SEEDS_PER_READING,
-                  csv_rows, key_values, primary_results, reading_spec, run)
+                  csv_rows, key_values, reading_spec, run)
 from .stats import (CLAIMS, OUTCOMES, SCHEMA, decided_by, logistic, paper_world, per_value, scorecard_entry,
                     shares, stability, summarise, uniformity, wilson)
 
 __all__ = ["CHUNK", "CLAIMS", "DROP_RULE", "OUTCOMES", "QUICK_READINGS", "QUICK_SEEDS_PER_READING", "READINGS",
            "SAMPLER_SEED", "SCHEMA", "SEEDS_PER_READING", "configs", "csv_rows", "decided_by", "declaration",
            "declaration_hash", "equivalence_counts", "errata", "key_values", "logistic", "paper_world", "per_value",
-           "primary_results", "reading_spec", "run", "sample", "sampled_fields", "scorecard_entry", "shares",
+           "reading_spec", "run", "sample", "sampled_fields", "scorecard_entry", "shares",
            "stability", "summarise", "uniformity", "wilson"]

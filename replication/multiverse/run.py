@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from ..config import ReplicationConfig, override
+from ..config import ConfigError, ReplicationConfig, override
 from .space import SAMPLER_SEED, configs, declaration, errata, sample
 from .stats import CLAIMS, summarise
 
@@ -28,13 +28,6 @@ def reading_spec(spec, n_seeds: int):
     return dataclasses.replace(spec, seeds=seeds, execute_walking=False)
 
 
-def primary_results(base_cfg: ReplicationConfig, spec, n_seeds: int, cache_dir=None) -> dict:
-    """The primary reading (the defaults) measured like every reading of the multiverse."""
-    from ..readings import run_many
-
-    return run_many([base_cfg], reading_spec(spec, n_seeds), cache_dir=cache_dir)[0]
-
-
 def key_values(results) -> dict:
     """The numbers one reading contributes to the multiverse table beside its verdicts."""
     from ..views import as_results, plain
@@ -43,13 +36,14 @@ def key_values(results) -> dict:
     far = res.distances_with_role("far")
     blocked = [float(res.at(d).exp2_blocked_reach_percent.mean) for d in far]
     before = [float(res.at(d).exp1_reach_percent.mean) for d in far]
-    succ = plain(res.exp2_walking_enabled.success_percent.mean)
-    border, body = plain(res.exp1.border_true_cm.mean), res.distance_anchor.success_border_cm
+    succ = [np.nan if v is None else float(v) for v in plain(res.exp2_walking_enabled.success_percent.mean)]
+    border = plain(res.exp1.border_true_cm.mean)
+    body = None if res.distance_anchor is None else res.distance_anchor.success_border_cm
     return {"exp1_border_true_cm": _round(border, 3), "body_border_cm": _round(body, 3),
             "border_offset_cm": _round(None if border is None or body is None else border - body, 3),
             "exp1_far_reach_percent": _round(float(np.mean(before)) if before else None, 2),
             "exp2_far_reach_percent": _round(float(np.mean(blocked)) if blocked else None, 2),
-            "walking_enabled_success_percent": _round(float(np.mean(succ)), 2)}
+            "walking_enabled_success_percent": _round(float(np.nanmean(succ)) if np.isfinite(succ).any() else None, 2)}
 
 
 def _round(x, nd):
@@ -66,13 +60,13 @@ def _reading_row(res) -> dict:
 
 
 def run(base_cfg: ReplicationConfig, spec, *, n_readings: int = READINGS, n_seeds: int = SEEDS_PER_READING,
-        seed: int = SAMPLER_SEED, cache_dir=None, progress: bool = False, scheduler=None,
-        primary: dict | None = None) -> dict:
+        seed: int = SAMPLER_SEED, cache_dir=None, progress: bool = False, scheduler=None) -> dict:
     """Sample, run and summarise the multiverse (the content of ``multiverse.json``).
 
     Every reading is :func:`replication.readings.run_many`'s (cached per reading like any run);
     readings go in chunks of :data:`CHUNK`, so a run killed midway and started again reuses the
-    finished ones.  ``primary``: the headline run's verdicts (one point of the distribution)."""
+    finished ones.  The primary reading -- the defaults, measured exactly like every reading -- is
+    the point of the distribution each claim's ``primary_verdict`` gives."""
     from ..readings import run_many
 
     decl = declaration()
@@ -80,6 +74,9 @@ def run(base_cfg: ReplicationConfig, spec, *, n_readings: int = READINGS, n_seed
     cfgs, dropped = configs(base_cfg, readings)
     rspec = reading_spec(spec, n_seeds)
     todo = [i for i, c in enumerate(cfgs) if c is not None]
+    if not todo:
+        raise ConfigError(f"every one of the {n_readings} sampled readings was dropped by the stated rule "
+                          f"({dropped[0]['reason']}): check the base configuration")
     rows: dict[int, dict] = {}
     bar = None
     if progress:
@@ -99,11 +96,12 @@ def run(base_cfg: ReplicationConfig, spec, *, n_readings: int = READINGS, n_seed
     err_runs = run_many([base_cfg, *(override(base_cfg, **{e["field"]: e["value"]}) for e in errs)], rspec,
                         cache_dir=cache_dir, scheduler=scheduler)
     table = [{"reading": i, "choices": readings[i], **rows[i]} for i in sorted(rows)]
-    out = summarise(decl, table, primary=primary)
+    defaults = _reading_row(err_runs[0])
+    out = summarise(decl, table, primary=defaults["verdicts"])
     out.update({"sampler_seed": seed, "readings_requested": n_readings, "dropped": dropped,
                 "seeds": list(rspec.seeds), "seeds_per_reading": len(rspec.seeds),
                 "fast_training": bool(rspec.fast_training),
-                "defaults_reading": _reading_row(err_runs[0]),
+                "defaults_reading": defaults,
                 "errata": [{**e, **_reading_row(r)} for e, r in zip(errs, err_runs[1:])],
                 "table": table})
     return out

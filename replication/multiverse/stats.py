@@ -14,6 +14,12 @@ SCHEMA = "reachable-by-walking-multiverse/1"
 CLAIMS = ("border", "exp1_pattern", "exp2_became_reachable", "exp2_near_space_kept",
           "exp2_walking_enabled", "training_length")
 OUTCOMES = ("replicated", "partially", "not replicated", "untestable")
+#: The logistic model is fitted only with at least this many readings per parameter (else saturated).
+MIN_READINGS_PER_PARAMETER = 5
+#: A choice "decides" a claim at this family-wise level, Bonferroni-corrected over the sampled choices.
+DECIDES_ALPHA = 0.05
+#: Enrichment among the readings that replicate every claim is shown only with at least this many.
+MIN_WORLD_READINGS = 10
 
 
 def wilson(k: int, n: int, z: float = 1.959963984540054) -> list:
@@ -83,6 +89,11 @@ def logistic(decl: dict, table: list[dict], claim: str) -> dict:
     if len(y) == 0 or y.min() == y.max():
         return {"status": "not estimable: every reading gives the same outcome", "choices": []}
     X, labels = _design(decl, table)
+    rank = int(np.linalg.matrix_rank(X))
+    if rank < X.shape[1] or len(y) < MIN_READINGS_PER_PARAMETER * X.shape[1]:
+        return {"status": f"not estimable: {len(y)} readings for {X.shape[1]} parameters (rank {rank}; the model "
+                          f"needs at least {MIN_READINGS_PER_PARAMETER} readings a parameter and full rank)",
+                "choices": []}
 
     def fit(cols):
         with warnings.catch_warnings():
@@ -119,7 +130,8 @@ def decided_by(decl: dict, table: list[dict], claim: str, model: dict, top: int 
     every value's replicated share."""
     pv = per_value(decl, table, claim)
     if model["choices"]:
-        order = [c["choice"] for c in model["choices"] if c["p"] < 0.05][:top]
+        level = DECIDES_ALPHA / len(model["choices"])  # Bonferroni over the choices tested
+        order = [c["choice"] for c in model["choices"] if c["p"] < level][:top]
     else:
         spread = {}
         for r in pv:
@@ -141,7 +153,7 @@ def paper_world(decl: dict, table: list[dict]) -> dict:
     for need in range(len(CLAIMS), 0, -1):
         counts[need] = sum(sum(r["verdicts"][c] == "replicated" for c in CLAIMS) >= need for r in table)
     enrich = []
-    if k:
+    if k >= MIN_WORLD_READINGS:
         for f in sampled_fields(decl):
             c = next(c for c in decl["choices"] if c["field"] == f)
             for val in c["retained"]:
@@ -156,20 +168,24 @@ def paper_world(decl: dict, table: list[dict]) -> dict:
 
 def stability(table: list[dict]) -> dict:
     """Per claim and verdict: the share over the first half of the readings and over all, their
-    difference and its Monte-Carlo standard error (the first half is part of the whole:
-    SE of the difference = sqrt(p(1-p)/n))."""
+    difference and its Monte-Carlo standard error (the first half is part of the whole: SE of the
+    difference = sqrt(p(1-p)/n)), each within ``z`` SE (Bonferroni over the cells, so that 18
+    true nulls pass together 95 % of the time)."""
+    from scipy import stats
+
     n = len(table)
     half = table[: n // 2]
+    cells = [(c, o) for c in CLAIMS for o in OUTCOMES[:3]]
+    z = float(stats.norm.ppf(1 - 0.025 / len(cells)))  # two-sided 5 %, Bonferroni over the cells
     out = {}
-    for c in CLAIMS:
-        for o in OUTCOMES[:3]:
-            a = sum(r["verdicts"][c] == o for r in half) / max(1, len(half))
-            b = sum(r["verdicts"][c] == o for r in table) / max(1, n)
-            se = math.sqrt(max(b * (1 - b), 1e-12) / max(1, n))
-            out[f"{c}: {o}"] = {"half": a, "all": b, "difference": a - b, "mc_se": se,
-                                "within_2se": abs(a - b) <= 2 * se + 1e-12}
-    return {"half_readings": len(half), "readings": n, "shares": out,
-            "all_within_2se": all(v["within_2se"] for v in out.values())}
+    for c, o in cells:
+        a = sum(r["verdicts"][c] == o for r in half) / max(1, len(half))
+        b = sum(r["verdicts"][c] == o for r in table) / max(1, n)
+        se = math.sqrt(max(b * (1 - b), 1e-12) / max(1, n))
+        out[f"{c}: {o}"] = {"half": a, "all": b, "difference": a - b, "mc_se": se,
+                            "within": abs(a - b) <= z * se + 1e-12}
+    return {"half_readings": len(half), "readings": n, "z": z, "shares": out,
+            "all_within": all(v["within"] for v in out.values())}
 
 
 def uniformity(decl: dict, readings: list[dict]) -> dict:

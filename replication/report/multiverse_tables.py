@@ -3,6 +3,7 @@ pages quote, and the tables of the scorecard and deviations chapters (choices an
 labels, shares in %)."""
 from __future__ import annotations
 
+from ..multiverse.stats import DECIDES_ALPHA, MIN_WORLD_READINGS
 from ..summary import _and, choice_label, verdict_counts
 
 
@@ -45,10 +46,12 @@ def decided_table(mv: dict, claim_labels: dict):
             rows.append({"claim": claim_labels.get(cid, cid), "choice": "—", "LR χ² (df)": "—", "p": "—",
                          "replicated (% of readings) at each value": model["status"]})
             continue
-        shown = [m for m in model["choices"] if m["p"] < 0.05][:4]
+        level = DECIDES_ALPHA / len(model["choices"])
+        shown = [m for m in model["choices"] if m["p"] < level][:4]
         if not shown:
             rows.append({"claim": claim_labels.get(cid, cid), "choice": "—", "LR χ² (df)": "—", "p": "—",
-                         "replicated (% of readings) at each value": "no choice at p < 0.05"})
+                         "replicated (% of readings) at each value":
+                             f"no choice at p < {level:.2g} (5 %, Bonferroni over the choices)"})
         for m in shown:
             vals = [p for (f, _v), p in per.items() if f == m["choice"]]
             rows.append({"claim": claim_labels.get(cid, cid), "choice": choice_label(m["choice"]),
@@ -66,8 +69,8 @@ def world_table(mv: dict):
     from ..summary import choice_label, value_label
 
     pw = mv["paper_world"]
-    if not pw["readings"]:
-        return pd.DataFrame([{"readings replicating every claim": 0,
+    if pw["readings"] < MIN_WORLD_READINGS:
+        return pd.DataFrame([{"readings replicating every claim": pw["readings"],
                               "readings replicating at least k claims": ", ".join(
                                   f"k = {k}: {n}" for k, n in pw["at_least"].items())}])
     top = [e for e in pw["enrichment"] if (e["enrichment"] or 0) > 1][:10]
@@ -124,12 +127,16 @@ def _counts_text(c: dict) -> str:
 
 
 def deciding_choices(mv: dict, n: int = 3) -> list[str]:
-    """The choices that decide the most claims (logistic model, p < 0.05), most claims first."""
+    """The choices that decide the most claims (``decided_by``: logistic model, Bonferroni), most
+    claims first, ties broken by the summed likelihood-ratio statistic."""
     count: dict = {}
+    lr: dict = {}
     for c in mv["claims"].values():
         for f in dict.fromkeys(d["choice"] for d in c["decided_by"]):
             count[f] = count.get(f, 0) + 1
-    return [f for f, _k in sorted(count.items(), key=lambda kv: -kv[1])][:n]
+        for m in c["logistic"]["choices"]:
+            lr[m["choice"]] = lr.get(m["choice"], 0.0) + m["lr_chi2"]
+    return [f for f in sorted(count, key=lambda f: (-count[f], -lr.get(f, 0.0)))][:n]
 
 
 def opening(robot: list[dict], infant: list[dict], mv: dict, printed: dict) -> str:
@@ -147,7 +154,7 @@ def opening(robot: list[dict], infant: list[dict], mv: dict, printed: dict) -> s
              else "all of them at once in none")
     deciders = deciding_choices(mv)
     hang = (f"**The verdicts hang on** {_and(choice_label(f) for f in deciders)} above all. " if deciders else
-            "**No single choice clearly decides** a verdict (logistic models, p < 0.05). ")
+            "**No single choice clearly decides** a verdict (logistic models, 5 %, Bonferroni). ")
     other = {"printed": "at the paper's printed distances", "border": "with the distances placed by this body's border"}
     return (
         "**The paper claims** that a robot which learns to reach, then to walk, comes to treat balls it "

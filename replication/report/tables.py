@@ -70,7 +70,7 @@ def decided_text(entry: dict | None) -> str:
         if d["replicated_share"] is not None:
             by.setdefault(d["choice"], []).append(f"{value_label(d['value'])} {100 * d['replicated_share']:.0f} %")
     if not by:
-        return "no choice moves it clearly (logistic model: no choice at p < 0.05)"
+        return "no choice moves it clearly (logistic model: none at 5 %, Bonferroni)"
     return "; ".join(f"{choice_label(c)}: {', '.join(v)}" for c, v in by.items())
 
 

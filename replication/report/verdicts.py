@@ -29,11 +29,12 @@ def scorecard(ctx) -> Page:
     f["sens_summary"] = sensitivity.summary_sentence(sens)
     mv = ctx.multiverse
     f.update(multiverse_facts(mv))
+    f["n_seeds"] = len(ctx.results["meta"]["seeds"])
     page.table("scorecard", tables.scorecard_frame(rows), "Every claim: the paper's source, the reproduced value, its "
                "95 % interval, the verdict and the rule that decides it", scroll=True)
     page.table("mv_shares", mvtables.shares_table(mv, sensitivity.CLAIM_LABELS),
                "The multiverse per claim: % of readings giving each verdict, with 95 % Wilson intervals (readings "
-               "as units), and the primary reading's verdict (the headline run)", scroll=True)
+               "as units), and the primary reading's verdict (the defaults, measured like every reading)", scroll=True)
     page.table("mv_decided", mvtables.decided_table(mv, sensitivity.CLAIM_LABELS),
                "What decides each claim: the choices of the logistic model of \"replicated\" ranked by their "
                "likelihood-ratio test, with the % of readings replicating the claim at each value", scroll=True)
@@ -51,6 +52,7 @@ def multiverse_facts(mv: dict) -> dict:
     """The multiverse's numbers for the pages' prose."""
     from .. import multiverse
     from ..figures import SPEC_CURVE_CHOICES
+    from ..multiverse.stats import DECIDES_ALPHA, MIN_WORLD_READINGS
     from .multiverse_tables import multiverse_sentence
 
     st = mv["stability"]
@@ -62,10 +64,11 @@ def multiverse_facts(mv: dict) -> dict:
             "mv_n_equivalent": counts["equivalent"], "mv_n_uncertain": counts["uncertain"],
             "mv_n_excluded": counts["not equivalent"], "mv_sentence": multiverse_sentence(mv),
             "mv_half": st["half_readings"],
-            "mv_stability": ("every share over the first half of the readings lies within two Monte-Carlo "
-                             "standard errors of the share over all of them" if st["all_within_2se"] else
-                             "not every share over the first half lies within two Monte-Carlo standard errors of "
-                             "the share over all readings"),
+            "mv_stability": (f"every share over the first half of the readings lies within {st['z']:.2f} Monte-Carlo "
+                             f"standard errors (5 %, Bonferroni over the {len(st['shares'])} shares) of the share "
+                             "over all of them" if st["all_within"] else
+                             f"not every share over the first half lies within {st['z']:.2f} Monte-Carlo standard errors "
+                             f"(5 %, Bonferroni over the {len(st['shares'])} shares) of the share over all readings"),
             "mv_worst_diff": f"{100 * abs(worst['difference']):.1f}",
             "mv_worst_se": f"{100 * worst['mc_se']:.1f}",
             "mv_max_se": f"{100 * max(v['mc_se'] for v in st['shares'].values()):.1f}",
@@ -74,7 +77,8 @@ def multiverse_facts(mv: dict) -> dict:
             "mv_uniform_ok": ("so none departs from uniform" if min(u["p"] for u in mv["uniformity"].values())
                               > 0.05 / len(mv["uniformity"]) else "so at least one choice departs from uniform"),
             "mv_world_n": mv["paper_world"]["readings"],
-            "mv_curve_choices": SPEC_CURVE_CHOICES}
+            "mv_curve_choices": SPEC_CURVE_CHOICES, "mv_world_min": MIN_WORLD_READINGS,
+            "mv_alpha_pct": f"{100 * DECIDES_ALPHA:g}"}
 
 
 def limitations(ctx) -> Page:
