@@ -212,7 +212,7 @@ class NetworkConfig:
     # often.  (A fixed floor of 0.1 is 10 % of the walking net's 0-1 scale: it never settles.)
     temperature_floor_fraction: float = _src(
         0.005, "OPEN", {"reach": (0.005, 0.02, 0.1), "walk": (0.005, 0.02, 0.1)},
-        "tau(t) reaches 0 at nu_tau: floors from nearly greedy (0.5 %) to 10 % of the reward scale",
+        "tau(t) reaches 0 at the end of its schedule: floors from nearly greedy (0.5 %) to 10 % of the reward scale",
         equivalence=EQUIVALENT)
     learning_rate0: float = _src(paper.LEARNING_RATE0, "paper §3")  # paper §3: epsilon_0 = 0.05
     learning_rate_decay_steps: int = _src(paper.DECAY_STEPS, "paper §3")  # paper §3: nu_epsilon
@@ -374,7 +374,7 @@ class TrainingConfig:
                             "the steps the ball needs, or the reach reward the walk led to")
     # OPEN: reach error in Eq. 3 as the continuous hand error in bins, or rounded to whole bins.
     reach_error: str = _src("continuous", "OPEN", REACH_ERRORS,
-                            "the hand error in bins as measured, or rounded to whole bins (Eq. 3's |k - k_t|)",
+                            "the hand error in bins as measured, or rounded to whole bins (the bin distance of Eq. 3)",
                             equivalence=EQUIVALENT)
     chunk_steps: int = _src(2_000, "implementation")  # random draws are made per seed in chunks of this many steps
 

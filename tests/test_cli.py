@@ -69,7 +69,9 @@ def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path, robot_c
     from replication.reproduce import FIGURES
 
     # a CSV beside every PNG, and the manifest lists every registered figure's two files
-    assert {n[:-4] for n in names if n.endswith(".png")} == {n[:-4] for n in names if n.endswith(".csv")} == set(FIGURES)
+    figure_csvs = {n[:-4] for n in names if n.endswith(".csv") and n != "multiverse.csv"}  # a data file, no figure
+    assert {n[:-4] for n in names if n.endswith(".png")} == figure_csvs == set(FIGURES)
+    assert {"multiverse.json", "multiverse.csv", "scorecard.json"} <= set(names)
     for n in names:
         if n != "manifest.json":
             assert (a / n).read_bytes() == (b / n).read_bytes(), n
