@@ -198,12 +198,12 @@ class Context:
         """Test distances by their position in the protocol (e.g. (1, 2, 4): near, border, far)."""
         return tuple(self.test_distance(i) for i in positions)
 
-    def variant(self, execute_walking: bool = True, **overrides) -> dict:
+    def variant(self, execute_reach_for_ball: bool = True, **overrides) -> dict:
         """Results with some config fields changed (dotted names), measured like the base run.
 
-        ``execute_walking=False``: the walking-enabled outcome from the training body, as in the
-        sensitivity rows (for pages that show no walking-enabled number; runs are then shared
-        with the sensitivity analysis by content hash).
+        ``execute_reach_for_ball=False``: the presentations' reach for the ball from the training
+        body, as in the sensitivity rows (for pages that show no Exp. 1 reach success; runs are
+        then shared with the sensitivity analysis by content hash).
         """
         import dataclasses
 
@@ -211,7 +211,7 @@ class Context:
         from .experiments import load_or_run
 
         cfg = override(self.cfg, **overrides)
-        spec = self.spec if execute_walking else dataclasses.replace(self.spec, execute_walking=False)
+        spec = self.spec if execute_reach_for_ball else dataclasses.replace(self.spec, execute_reach_for_ball=False)
         return load_or_run(cfg, spec, cache_dir=self.cache_dir, progress=self.progress)
 
     def infant_curve_on_robot_scale(self):

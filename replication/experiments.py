@@ -42,12 +42,13 @@ class RunSpec:
     robot_trials: int = 160
     presentation_jitter_cm: float = 1.0  # lateral placement jitter of the test ball (seeded)
     fast_training: bool = False  # quick mode: 10x fewer training steps (labelled in outputs)
-    # Walking enabled: execute every presentation's commands in PyBullet (True), or take their
-    # outcome from the training body (False: the sensitivity and multiverse readings, whose commands
-    # would cost minutes; the executed runs measure how well the two agree).  False also takes the
-    # presentations' reach for the ball from the training body (no page or verdict reads a
-    # reading's; ``presentations.robot_presentations``): such a run executes nothing at test.
-    execute_walking: bool = True
+    # The presentations' reach for the ball (Exp. 1's "reach succeeds", at the ball's own distance,
+    # which no table cell holds): executed fresh on the standing free robot in PyBullet (True), or
+    # read from the training body's standing row, interpolated between its targets (False: the
+    # sensitivity and multiverse readings, whose every page and verdict reads something else).
+    # The walking-enabled outcome is the walk-then-reach table's in every run (its commands are
+    # the table's cells).
+    execute_reach_for_ball: bool = True
 
     def __post_init__(self):
         if len(self.seeds) < 1:
@@ -274,7 +275,7 @@ def evaluate(cfg: ReplicationConfig, spec: RunSpec, source, robot_data, wtable, 
     pres_rng = np.random.default_rng([spec.robot_data_seed, STREAMS["presentations"]])
     if spec.body == "robot":
         pres = robot_presentations(cfg, pres_rng, spec.presentation_jitter_cm, cache_dir, progress,
-                                   source=source, execute=spec.execute_walking)
+                                   source=source, execute=spec.execute_reach_for_ball)
     else:
         pres = analytic_presentations(cfg, source, pres_rng)
     if spec.body == "robot" and cfg.body.estimate_calibration:
@@ -283,8 +284,7 @@ def evaluate(cfg: ReplicationConfig, spec: RunSpec, source, robot_data, wtable, 
     est = pres["estimate_cm"]
     dec1 = decide_to_reach(cfg, trained.reach_exp1, est, seed_rngs(seeds, "test_exp1"))
     dec2 = decide_to_reach(cfg, trained.reach_exp2, est, seed_rngs(seeds, "test_exp2"))
-    walking = walking_enabled_test(cfg, trained, source, pres, wtable if spec.execute_walking else None,
-                                   cache_dir, progress)
+    walking = walking_enabled_test(cfg, trained, source, pres, wtable)
 
     traj = trajectory(cfg, trained, est, estimate_scale(source))
     return build_results(cfg, spec, source, robot_data, trained, pres, dec1, dec2, walking, traj,

@@ -505,8 +505,8 @@ def fig_key(results: Results | dict, infant_x=None, infant_y=None, infant_label:
 
 
 def fig_walking_enabled(results: Results | dict):
-    """Walking enabled, per distance: success at both tolerances (each presentation executed in
-    the simulator), what the training body predicts, the resolution bound and the reach error
+    """Walking enabled, per distance: success at both tolerances (each command's outcome from the
+    walk-then-reach table), the resolution bound and the reach error
     (mean with CI, median and 90th percentile over seeds and trials)."""
     res = as_results(results)
     d = np.asarray(res.distances_cm)
@@ -514,13 +514,11 @@ def fig_walking_enabled(results: Results | dict):
     tol = res.success_tolerance_cm
     fig, axes = plt.subplots(2, 1, figsize=(5.4, 9.6))  # 5.4 in, text >= 10 pt: readable on a phone
     # the two success lines often coincide: the first is drawn wide underneath so both stay visible
-    _band(axes[0], d, w.success_percent, EXP2_C, f"success, error < {tol:g} cm\n(executed per presentation)",
+    _band(axes[0], d, w.success_percent, EXP2_C, f"success, error < {tol:g} cm",
           lw=5, ms=10, alpha=0.6)
     _band(axes[0], d, w.success_le_tolerance_percent, ROBOT_C, f"success, error <= {tol:g} cm", marker="s",
           ms=4)
     axes[0].set_title("success per distance", fontsize=11)
-    axes[0].plot(d, w.predicted_success_percent.mean, "x", color="k", ms=6,
-                 label="predicted by\nthe training body")
     axes[0].set_ylim(-3, 103)
     axes[0].set_ylabel("% successful walk-and-reach")
     axes[0].set_xlabel("distance (cm)")

@@ -1,6 +1,6 @@
 """Test trials: the shared test presentations (analytic or simulated), and Exp. 2 with walking
-enabled: the networks' greedy commands for each presentation, walked and reached in PyBullet at
-the presentation's own sideways offset, beside what the training body predicts for them."""
+enabled: the networks' greedy commands for each presentation and their outcome, a cell of the
+walk-then-reach table measured in PyBullet (the training body)."""
 from __future__ import annotations
 
 import dataclasses
@@ -52,17 +52,17 @@ def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir
     of the robot trials the training estimates come from: one body for the estimates).  The reach
     for the ball -- Experiment 1's "reach succeeds" -- is the reaching skill aimed at the ball's own
     centre by the robot the networks are trained on, the free NAO standing on its feet: the
-    command (0 steps, ``d`` cm ahead, at the ball's offset) executed fresh in PyBullet as the
-    walking-enabled test executes its commands (:func:`execute_presentations`), not the bolted
+    command (0 steps, ``d`` cm ahead, at the ball's offset) executed fresh in PyBullet
+    (:func:`execute_presentations`: ``d`` is no table target), not the bolted
     robot's kinematic reach (whose palm differs by up to ~0.02 cm, near the border the width of the
     success margin; ``fixed_base_hand_error_cm`` keeps it for comparison).
     Only the raw measurements are cached; ``success`` is derived after loading from the current
     ``protocol.success_tolerance_cm``.
 
-    ``execute=False`` (a reading whose walking-enabled outcome is not executed either,
-    ``RunSpec.execute_walking``; no page or verdict reads its reach for the ball) takes the reach
-    for the ball from the training body ``source`` instead: its palm table's standing row for the
-    same command, no PyBullet (labelled in ``source``).
+    ``execute=False`` (``RunSpec.execute_reach_for_ball``: the sensitivity and multiverse
+    readings, whose reach for the ball no page or verdict reads) takes the reach for the ball from
+    the training body ``source`` instead: its palm table's standing row, interpolated between its
+    targets, no PyBullet (labelled in ``source``).
     """
     d = np.asarray(cfg.protocol.distances_cm, float)
     T = cfg.protocol.trials_per_distance
@@ -92,18 +92,15 @@ def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir
 #: What produced the simulated test presentations (``results.json`` ``presentations.source``).
 PRESENTATIONS_SOURCE = ("simulated NAO: camera estimate from the robot trials' stance; the reach for the "
                         "ball by the free robot standing (the training body), executed in PyBullet")
-#: The same, for a reading that executes nothing at test (``RunSpec.execute_walking = False``).
+#: The same, for a reading that executes nothing at test (``RunSpec.execute_reach_for_ball = False``).
 PRESENTATIONS_SOURCE_PREDICTED = ("simulated NAO: camera estimate from the robot trials' stance; the reach for "
                                   "the ball as the training body predicts it (its palm table's standing row), "
                                   "not executed")
 
 
-#: Executed and predicted walking-enabled success must agree within this many percentage points
-#: at every distance (issue 21's acceptance): the training body's palm table is then a faithful
-#: stand-in for executing each presentation.  (Every presentation stands at an offset of the
-#: table's lateral grid, :func:`presentation_offsets`, so the two differ only if executing a
-#: command does not reproduce its table entry.)
-AGREEMENT_PP = 5.0
+#: Where the walking-enabled outcome comes from (``results.json`` ``exp2_walking_enabled.outcome_source``).
+OUTCOME_SOURCE = ("the walk-then-reach table: every command the networks issue is one of its cells, the free "
+                  "robot walked from its start pose and reached in PyBullet at the ball's sideways offset")
 
 #: The estimate-bias search for a distance's margin: relative biases (%) tried in each direction.
 BIAS_SEARCH_PERCENT = tuple(np.round(np.arange(0.05, 10.0001, 0.05), 4).tolist())
@@ -264,55 +261,65 @@ def estimate_bias_margin(cfg: ReplicationConfig, trained, source, estimates_cm, 
     return out
 
 
-def walking_enabled_test(cfg: ReplicationConfig, trained, source, pres: dict, walk_table: dict | None,
-                         cache_dir: Path | None = None, progress: bool = False) -> dict:
+def best_hand_error(source, d_cm, lateral_cm) -> np.ndarray:
+    """The smallest hand error (cm) any reach command of the measured body achieves after each
+    step count for a ball ``d_cm`` ahead at each sideways offset ``lateral_cm`` of its grid:
+    (n_steps, D, L), exact at the table's cells (no interpolation)."""
+    d = np.asarray(d_cm, float)
+    t = np.asarray(source.targets_cm, float)
+    tt = np.broadcast_to(t[None, :], (len(d), len(t)))
+    best = np.empty((len(source.advance_cm), len(d), len(lateral_cm)))
+    for n in range(len(source.advance_cm)):
+        for j, y in enumerate(lateral_cm):
+            best[n, :, j] = source.reach_error(tt, d[:, None], None, np.full(tt.shape, n), float(y)).min(axis=1)
+    return best
+
+
+def walking_enabled_test(cfg: ReplicationConfig, trained, source, pres: dict, walk_table: dict | None) -> dict:
     """Exp. 2 with walking enabled (§4.4): each test presentation -- the same balls (distance and
     sideways offset) and camera estimates as the walking-blocked test -- gets each seed's greedy
     walk and reach commands; the robot walks that many steps and reaches the chosen distance,
     aimed at the ball's offset.
 
-    With a ``walk_table`` (the simulated robot), every distinct command is executed fresh in
-    PyBullet (:func:`execute_presentations`): ``hand_error_cm`` and ``success`` are those
-    executed errors.  ``predicted_*`` is the training body's answer for the same commands
-    (:func:`predicted_error`: the palm table measured on its lateral grid, at whose offsets the
-    presentations stand), a separate code path; the two must agree (:data:`AGREEMENT_PP`).  Without a simulator both are the
-    training body's.  Success is derived from the errors at the run's
-    ``protocol.success_tolerance_cm``.
-    """
+    Every command the networks can issue for a test ball is a cell of the walk-then-reach table
+    (``walk_table``: the free robot walked ``n`` steps from its start pose, then reached each target
+    at each of the lateral grid's offsets, at which the test balls stand), measured in PyBullet, so
+    the outcome is read from that table (:func:`predicted_error`): executing the command again
+    gives the cell to the bit (``tests/test_walking_outcome.py``).  Without a simulator it is the
+    analytic stand-in's.  Success is derived from the errors at ``protocol.success_tolerance_cm``.
+
+    ``best_hand_error_cm`` (n_steps, D, L) is the smallest hand error any reach achieves after each
+    step count for a ball at each test distance and grid offset (:func:`best_hand_error`): where
+    the standing row is at or above the tolerance, only a step can make that presentation succeed."""
     d = np.asarray(cfg.protocol.distances_cm, float)
     tol = cfg.protocol.success_tolerance_cm
     est = np.asarray(pres["estimate_cm"], float)
     lateral = np.asarray(pres.get("lateral_cm", np.zeros_like(est)), float)
     steps, target_cm = choose_commands(cfg, trained, source, est)
-    predicted = predicted_error(source, target_cm, d[None, :, None], steps, lateral[None])
-    out = {"steps": steps, "target_cm": target_cm, "lateral_cm": lateral,
-           "predicted_hand_error_cm": predicted, "steps_needed": steps_needed(d, source),
-           "rule_percent": float(ALL_CASES_PERCENT)}
+    err = predicted_error(source, target_cm, d[None, :, None], steps, lateral[None])
+    out = {"steps": steps, "target_cm": target_cm, "lateral_cm": lateral, "hand_error_cm": err,
+           "steps_needed": steps_needed(d, source), "rule_percent": float(ALL_CASES_PERCENT)}
+    cells = np.unique(np.stack(np.broadcast_arrays(steps, target_cm, lateral[None]), axis=-1).reshape(-1, 3), axis=0)
+    out["distinct_commands"] = int(len(cells))
     if walk_table is not None:
-        ex = execute_presentations(cfg, steps, target_cm, lateral[None], cache_dir, progress)
-        out["hand_error_cm"] = hand_error_cm(ex["palm_cm"], d[None, :, None], ex["below_cm"], lateral[None])
-        out["executed_in"] = ("PyBullet: each presentation's commands walked and reached fresh at its "
-                              "own sideways offset")
-        out["executed_commands"] = ex["n_commands"]
-        out["executed_now"] = ex["n_executed"]  # not cached before (depends on the cache: not a result)
-        # the training body's lateral grid (a body without a lateral axis is on the line)
-        out["body_lateral_cm"] = [float(y) for y in getattr(source, "lateral_cm", (0.0,))]
-        out["executed_fell"] = ex["fell"]
-        out["overshoot_margin_cm"] = [overshoot_margin(ex["palm_cm"][:, i], float(d[i]), lateral[i],
-                                                       ex["below_cm"], tol, ALL_CASES_PERCENT)
-                                      for i in range(len(d))]
+        out["outcome_source"] = OUTCOME_SOURCE
+        grid = [float(y) for y in getattr(source, "lateral_cm", (0.0,))]
+        out["body_lateral_cm"] = grid
+        fell = np.asarray(walk_table["fell"], bool)
+        out["walk_fell"] = bool(np.any(fell[np.unique(np.asarray(steps, np.int64))]))
+        palm = source.palm(target_cm, steps, lateral[None])
+        out["overshoot_margin_cm"] = [overshoot_margin(palm[:, i], float(d[i]), lateral[i], source.below_cm,
+                                                       tol, ALL_CASES_PERCENT) for i in range(len(d))]
+        out["best_hand_error_cm"] = best_hand_error(source, d, grid)
     else:
-        out["hand_error_cm"] = predicted
-        out["executed_in"] = "not executed: the training body's prediction for the chosen commands"
-        out["executed_commands"] = 0
+        out["outcome_source"] = "the analytic stand-in's error model for the chosen commands (no simulator)"
         out["body_lateral_cm"] = None
-        out["executed_fell"] = False
+        out["walk_fell"] = False
         out["overshoot_margin_cm"] = [{"farther": None, "nearer": None} for _ in d]
+        out["best_hand_error_cm"] = None
     out["estimate_bias_margin_percent"] = estimate_bias_margin(cfg, trained, source, est, lateral,
                                                                ALL_CASES_PERCENT)
-    out["success"] = out["hand_error_cm"] < tol
-    out["success_le"] = out["hand_error_cm"] <= tol
-    out["predicted_success"] = predicted < tol
-    out["predicted_success_le"] = predicted <= tol
+    out["success"] = err < tol
+    out["success_le"] = err <= tol
     out["steps_correct"] = steps == out["steps_needed"][None, :, None]
     return out

@@ -1,5 +1,5 @@
 """The results file: its JSON helpers, its builder, and its loader, validated against the schema
-``replication/schemas/results.schema.json`` (``reachable-by-walking-results/2``).
+``replication/schemas/results.schema.json`` (``reachable-by-walking-results/3``).
 
 Every float is rounded to 1e-6 and NaN is written as null (JSON has no NaN); the schema says so
 and describes every key (the book's reproducing page is generated from it).
@@ -18,7 +18,7 @@ from .declaration import record as declaration_record
 from .io import json_array as _json
 from .roles import design_distance_roles
 
-SCHEMA_ID = "reachable-by-walking-results/2"
+SCHEMA_ID = "reachable-by-walking-results/3"
 SCHEMA_PATH = Path(__file__).resolve().parent / "schemas" / "results.schema.json"
 from .strictjson import strict_json_loads  # noqa: E402,F401 (the loader of everything read back)
 
@@ -186,32 +186,23 @@ def _percentiles(err: np.ndarray, q: float) -> list:
 
 
 def _walking_enabled(cfg, source, walking: dict, pct, d, resolution_bound_cm) -> dict:
-    """The ``exp2_walking_enabled`` block: executed per presentation beside the training body's
-    prediction (:func:`replication.presentations.walking_enabled_test`)."""
-    from .presentations import AGREEMENT_PP
-
-    ex, pr = walking["success"], walking["predicted_success"]
-    gap = np.abs(100.0 * ex.mean(axis=(0, 2)) - 100.0 * pr.mean(axis=(0, 2)))
+    """The ``exp2_walking_enabled`` block: each presentation's commands and their outcome, a cell
+    of the walk-then-reach table (:func:`replication.presentations.walking_enabled_test`)."""
+    ok = walking["success"]
     om = walking["overshoot_margin_cm"]
     bm = walking["estimate_bias_margin_percent"]
+    best = walking["best_hand_error_cm"]
     return {
-        "success_percent": pct(ex),
+        "success_percent": pct(ok),
         "success_le_tolerance_percent": pct(walking["success_le"]),
-        "predicted_success_percent": pct(pr),
-        "predicted_success_le_tolerance_percent": pct(walking["predicted_success_le"]),
-        "agreement": {"gap_pp": _json(gap), "tolerance_pp": AGREEMENT_PP,
-                      "agree": bool(np.all(gap <= AGREEMENT_PP))},
         "steps_correct_percent": pct(walking["steps_correct"]),
         "reach_error_cm": summary(walking["hand_error_cm"].mean(axis=-1)),
-        "predicted_reach_error_cm": summary(walking["predicted_hand_error_cm"].mean(axis=-1)),
         "reach_error_median_cm": _percentiles(walking["hand_error_cm"], 50),
         "reach_error_p90_cm": _percentiles(walking["hand_error_cm"], 90),
-        "predicted_reach_error_median_cm": _percentiles(walking["predicted_hand_error_cm"], 50),
-        "predicted_reach_error_p90_cm": _percentiles(walking["predicted_hand_error_cm"], 90),
         "max_reach_error_cm": float(np.max(walking["hand_error_cm"])),
         "hand_error_cm_per_trial": _json(walking["hand_error_cm"]),
-        "predicted_hand_error_cm_per_trial": _json(walking["predicted_hand_error_cm"]),
         "lateral_cm": _json(walking["lateral_cm"]),
+        "best_hand_error_cm": None if best is None else _json(best),
         "margin": {"rule_percent": walking["rule_percent"],
                    "overshoot_cm": {k: _json([m[k] if m[k] is not None else np.nan for m in om])
                                     for k in ("farther", "nearer")},
@@ -221,9 +212,9 @@ def _walking_enabled(cfg, source, walking: dict, pct, d, resolution_bound_cm) ->
         "steps_needed": _json(walking["steps_needed"]),
         "reach_target_cm": summary(walking["target_cm"].mean(axis=-1)),
         "resolution_bound_cm": resolution_bound_cm(cfg, source, d),
-        "executed_in": walking["executed_in"],
-        "executed_commands": int(walking["executed_commands"]),
-        "executed_fell": bool(walking["executed_fell"]),
+        "outcome_source": walking["outcome_source"],
+        "distinct_commands": int(walking["distinct_commands"]),
+        "walk_fell": bool(walking["walk_fell"]),
         "training_body_lateral_cm": walking["body_lateral_cm"],
     }
 

@@ -256,8 +256,8 @@ def near_space_kept_claim(results: Results | dict) -> dict:
 def walking_enabled_claim(results: Results | dict) -> dict:
     """§4.4: with walking enabled the robot walked, reached and grasped "in all cases", error < 1 cm.
 
-    The claim holds at a distance when >= 95 % of its trials (seeds x trials, executed in the
-    simulator) end within the tolerance.  At every distance: replicated ("in all cases"); at more
+    The claim holds at a distance when >= 95 % of its trials (seeds x trials; each command's outcome
+    its cell of the walk-then-reach table, measured in the simulator) end within the tolerance.  At every distance: replicated ("in all cases"); at more
     than half of them: partially ("in most cases"); else not replicated.  The coding's resolution
     bound (the best worst-case error over every ball an input unit covers) is reported, not used:
     it bounds the error over a whole unit, not the success at the test balls (success is 100 %

@@ -1,8 +1,8 @@
 """Sensitivity: the whole pipeline rerun with one open choice changed at a time.
 
 Every row is measured exactly like the base row: the same seeds, the same simulated body (its
-walk-then-reach measurements for the row's step length), the walking-enabled test executed in
-the simulator, and the same verdict rules (:mod:`replication.scorecard`).  The functions read a
+walk-then-reach measurements for the row's step length, from which the walking-enabled outcome
+is read), and the same verdict rules (:mod:`replication.scorecard`).  The functions read a
 run through the typed results view and a table through its view (:mod:`replication.views`); they
 accept the views or the dictionaries.
 """
@@ -87,10 +87,9 @@ def sensitivity(base_cfg, spec, sweeps=None, cache_dir=None, progress: bool = Fa
 
     sweeps = default_sweeps() if sweeps is None else sweeps
     items = [("defaults", {})] + [(lab, ov) for lab, ovs in sweeps for ov in ovs]
-    # Every row, the defaults' too, takes the walking-enabled outcome from the training body, as
-    # the multiverse does: executing every reading's commands costs minutes, and the
-    # headline run (executed) reports how far the two agree (exp2_walking_enabled.agreement).
-    swept = dataclasses.replace(spec, execute_walking=False)
+    # Every row, the defaults' too, takes the presentations' reach for the ball from the training
+    # body, as the multiverse does (no verdict reads it; executing it costs PyBullet time).
+    swept = dataclasses.replace(spec, execute_reach_for_ball=False)
     runs = run_many([override(base_cfg, **ov) for _lab, ov in items], swept, cache_dir=cache_dir,
                     progress=progress, scheduler=scheduler)
     rows = [{"choice": label, "value": "-" if not ov else _describe(ov), "overrides": ov,

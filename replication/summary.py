@@ -11,7 +11,6 @@ which the sentences and every table of choices share.
 from __future__ import annotations
 
 from .scorecard import ALL_CASES_PERCENT, DECISION_LEVEL, HALF, HIGH_RATE, LOW_RATE, MOST, PARTIAL
-from .views import Agreement, as_block
 
 
 def _pct(x) -> str:
@@ -177,7 +176,7 @@ CHOICE_LABELS = {
     "protocol.success_tolerance_cm": "success tolerance (cm)",
     "protocol.decision_temperature": "decision temperature",
     "protocol.noise_mechanism": "\"20 % random variation\"",
-    "execute_walking": "walking executed in the simulator",
+    "execute_reach_for_ball": "reach for the ball executed in the simulator",
 }
 
 #: Human names of values that are codes.
@@ -223,34 +222,46 @@ def value_label(value) -> str:
     return VALUE_LABELS.get(s, s)
 
 
-def agreement_sentence(gap_pp: float, limit_pp: float) -> str:
-    """How far the training body's predicted success is from the executed one, worded by value."""
-    if gap_pp < 0.05:
-        return (f"agrees with the executed success at every distance (the run requires them within "
-                f"{limit_pp:g} percentage points; balls stand at the table's measured offsets and "
-                f"commands are its own targets, so this checks that the table is what executing a "
-                f"command does, afresh, not how well an interpolation approximates it)")
-    return (f"differs from the executed success by at most {gap_pp:.1f} percentage points (the run "
-            f"requires at most {limit_pp:g})")
-
-
-def agreement_check_sentence(agreement: Agreement | dict, distances_cm) -> str:
-    """The executed-vs-predicted walking-enabled check (``res.exp2_walking_enabled.agreement`` of
-    the results view, or its dictionary), worded by its outcome: when it fails, the distances where
-    the gap exceeds the run's limit, by how much, and what that means for the readings that use the
-    prediction."""
-    agreement = as_block(Agreement, agreement)
-    gaps = [float(g) for g in agreement.gap_pp]
-    limit = float(agreement.tolerance_pp)
-    over = [(float(d), g) for d, g in zip(distances_cm, gaps) if g > limit]
-    if not over:
-        return agreement_sentence(max(gaps), limit)
-    where = _and(f"{d:g} cm ({g:.1f} points)" for d, g in over)
-    one = len(over) == 1
-    return (f"fails the run's check: it differs from the executed success by more than the "
-            f"{limit:g} percentage points the run allows at {where}; the readings that use the "
-            f"prediction (the sensitivity and multiverse rows) are uncertain by about that much at "
-            f"{'that distance' if one else 'those distances'}")
+def placement_sentence(distances_cm, roles, best_hand_error_cm, lateral_grid_cm, tolerance_cm: float) -> str:
+    """Where the ball's placement decides the walking-enabled outcome, worded from the smallest
+    hand error any reach achieves after each step count at each test distance and lateral offset
+    (``exp2_walking_enabled.best_hand_error_cm``, steps x distances x offsets): the border
+    distance's best standing errors at every offset and the fewest steps after which some reach
+    succeeds at every offset, then every distance and offset at which no reach succeeds standing
+    (below ``tolerance_cm``: the paper's "< 1 cm")."""
+    if best_hand_error_cm is None:
+        return "the analytic stand-in has no sideways offsets: its error model does not depend on placement"
+    d = [float(x) for x in distances_cm]
+    grid = [float(y) for y in lateral_grid_cm]
+    best = [[[float(e) for e in row] for row in per_n] for per_n in best_hand_error_cm]
+    offs = " / ".join(f"{y:+g}" for y in grid)
+    parts = []
+    for i, r in enumerate(roles):
+        if r != "border":
+            continue
+        standing = best[0][i]
+        errs = " / ".join(f"{e:.3f}" for e in standing)
+        fails = sum(e >= tolerance_cm for e in standing)
+        how = ("no reach from where the robot stands succeeds" if fails == len(standing) else
+               "a reach from where the robot stands succeeds at every offset" if fails == 0 else
+               f"a reach from where the robot stands fails at {fails} of the {len(standing)} offsets")
+        text = (f"at the border distance ({d[i]:g} cm) {how} (the best misses the ball by {errs} cm at the "
+                f"sideways offsets {offs} cm)")
+        steps = next((n for n in range(1, len(best)) if all(e < tolerance_cm for e in best[n][i])), None)
+        if fails and steps is not None:
+            where = "there" if fails == len(standing) else "at those offsets"
+            text += (f", while after {steps} step{'s' if steps > 1 else ''} some reach succeeds at every offset: "
+                     f"{where} a trial succeeds only if the walking network chooses to step")
+        parts.append(text)
+    blocked = [(d[i], [grid[j] for j, e in enumerate(row) if e >= tolerance_cm]) for i, row in enumerate(best[0])]
+    blocked = [(x, ys) for x, ys in blocked if ys]
+    if blocked:
+        where = _and(f"{x:g} cm (offset{'s' if len(ys) > 1 else ''} {', '.join(f'{y:+g}' for y in ys)} cm)"
+                     for x, ys in blocked)
+        parts.append(f"standing, no reach gets within {tolerance_cm:g} cm at {where}")
+    else:
+        parts.append(f"standing, some reach gets within {tolerance_cm:g} cm at every test distance and offset")
+    return "; ".join(parts)
 
 
 #: Exp. 2's hand error must exceed Exp. 1's by this much (cm) for a distance to be named: below

@@ -285,20 +285,8 @@ class Condition:
 
 
 @dataclass(frozen=True)
-class Agreement:
-    """Executed against predicted walking-enabled success, per distance."""
-
-    gap_pp: np.ndarray = _numbers()
-    """per distance: |mean executed - mean predicted success| (percentage points)"""
-    tolerance_pp: float = _value()
-    """the largest gap allowed (percentage points)"""
-    agree: bool = _value()
-    """every gap within tolerance_pp"""
-
-
-@dataclass(frozen=True)
 class Overshoot:
-    """The smallest shift of every executed palm along the ball line (cm) that flips a distance's status."""
+    """The smallest shift of every palm along the ball line (cm) that flips a distance's status."""
 
     farther: np.ndarray = _numbers()
     """per distance, shifting farther (cm; NaN: nothing in range flips it)"""
@@ -330,40 +318,30 @@ class Margin:
 
 @dataclass(frozen=True)
 class WalkingEnabled:
-    """Exp. 2 with walking enabled (paper §4.4): walk the chosen steps, then reach."""
+    """Exp. 2 with walking enabled (paper §4.4): walk the chosen steps, then reach; each command's
+    outcome is its cell of the walk-then-reach table (measured in PyBullet)."""
 
     success_percent: Summary = _summary(over_distance=True)
-    """% trials with hand error < tolerance, each presentation executed in the simulator"""
+    """% trials with hand error < tolerance"""
     success_le_tolerance_percent: Summary = _summary(over_distance=True)
-    """% trials with executed hand error <= tolerance"""
-    predicted_success_percent: Summary = _summary(over_distance=True)
-    """% success (< tolerance) the training body predicts for the same commands"""
-    predicted_success_le_tolerance_percent: Summary = _summary(over_distance=True)
-    """% success (<= tolerance) the training body predicts"""
-    agreement: Agreement = _block(Agreement)
-    """executed against predicted success"""
+    """% trials with hand error <= tolerance"""
     steps_correct_percent: Summary = _summary(over_distance=True)
     """% trials where the walking net chose the steps the distance needs"""
     reach_error_cm: Summary = _summary(over_distance=True)
-    """mean executed hand error (cm) per distance"""
-    predicted_reach_error_cm: Summary = _summary(over_distance=True)
-    """mean hand error (cm) the training body predicts"""
+    """mean hand error (cm) per distance"""
     reach_error_median_cm: np.ndarray = _numbers()
-    """per distance: median executed hand error (cm) over seeds and trials"""
+    """per distance: median hand error (cm) over seeds and trials"""
     reach_error_p90_cm: np.ndarray = _numbers()
-    """per distance: 90th percentile of the executed hand error (cm)"""
-    predicted_reach_error_median_cm: np.ndarray = _numbers()
-    """per distance: median predicted hand error (cm)"""
-    predicted_reach_error_p90_cm: np.ndarray = _numbers()
-    """per distance: 90th percentile of the predicted hand error (cm)"""
+    """per distance: 90th percentile of the hand error (cm)"""
     max_reach_error_cm: float = _value()
-    """largest executed hand error (cm)"""
+    """largest hand error (cm)"""
     hand_error_cm_per_trial: np.ndarray = _numbers()
-    """executed hand error (cm) per seed, distance and trial (S x D x T)"""
-    predicted_hand_error_cm_per_trial: np.ndarray = _numbers()
-    """predicted hand error (cm) per seed, distance and trial (S x D x T)"""
+    """hand error (cm) per seed, distance and trial (S x D x T)"""
     lateral_cm: np.ndarray = _numbers()
     """each presentation's sideways offset of the ball (cm), distance x trial"""
+    best_hand_error_cm: np.ndarray | None = _numbers(nullable=True)
+    """the smallest hand error (cm) any reach achieves after each step count, per test distance
+    and lateral grid offset (steps x D x L); None for the analytic stand-in"""
     margin: Margin = _block(Margin)
     """how much would flip each distance's status"""
     steps_chosen: Summary = _summary(over_distance=True)
@@ -374,12 +352,12 @@ class WalkingEnabled:
     """mean reach command (cm) per distance"""
     resolution_bound_cm: np.ndarray = _numbers()
     """per distance: the smallest worst-case error any (steps, target) policy of this coding can have"""
-    executed_in: str = _value()
-    """where the walking-enabled trials were executed"""
-    executed_commands: int = _value()
-    """distinct (steps, target, offset) commands executed in the simulator (0: no simulator)"""
-    executed_fell: bool = _value()
-    """whether any executed walk fell"""
+    outcome_source: str = _value()
+    """where the walking-enabled outcome comes from"""
+    distinct_commands: int = _value()
+    """distinct (steps, target, offset) commands the networks issued"""
+    walk_fell: bool = _value()
+    """whether any walk the networks chose fell"""
     training_body_lateral_cm: np.ndarray | None = _numbers(nullable=True)
     """the training body's lateral grid (cm); None for the analytic stand-in"""
 
@@ -488,7 +466,7 @@ class Meta:
 
 @dataclass(frozen=True)
 class Results:
-    """One run's results file (schema ``reachable-by-walking-results/2``), typed.
+    """One run's results file (schema ``reachable-by-walking-results/3``), typed.
 
     Build it with :meth:`from_dict` (a validated dictionary), :func:`load` (a file) or
     :func:`as_results` (a dictionary or a view: what the readers accept)."""

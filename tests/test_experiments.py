@@ -39,7 +39,7 @@ def test_results_file_has_every_documented_field(analytic_results):
         assert len(r[cond]["single_run_percent"]) == 5
     w = r["exp2_walking_enabled"]
     assert len(w["success_percent"]["mean"]) == 5 and "max_reach_error_cm" in w
-    for k in ("predicted_success_percent", "steps_correct_percent", "success_le_tolerance_percent"):
+    for k in ("steps_correct_percent", "success_le_tolerance_percent"):
         assert set(w[k]) == {"per_seed", "mean", "ci95_low", "ci95_high"}
     assert len(w["resolution_bound_cm"]) == 5
     assert r["trajectory"]["exp2_steps"][0] == 0

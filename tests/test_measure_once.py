@@ -2,7 +2,7 @@
 (the book's chapters share one cache on disk the same way), each simulated measurement -- a
 walk-then-reach row, an executed command, the robot trials, the presentations' camera -- is
 computed once and read from the cache after (:data:`replication.cache.ROBOT_MEASURED` counts
-them), and a reading that executes nothing at test (``RunSpec.execute_walking = False``: the
+them), and a reading that executes nothing at test (``RunSpec.execute_reach_for_ball = False``: the
 sensitivity and multiverse readings) reaches for no ball in PyBullet.
 
 PyBullet's reaches and the presentations' camera are replaced by fakes (the trace is what is
@@ -46,7 +46,7 @@ def test_a_robot_measurement_is_made_once_and_a_prediction_reading_reaches_for_n
     monkeypatch.setattr(presentations, "measure_presentations", _fake_presentations)
     monkeypatch.setattr(cache, "ROBOT_MEASURED", type(cache.ROBOT_MEASURED)())
     cfg, spec = ReplicationConfig(), run_spec(n_seeds=2, quick=True)
-    predicted = dataclasses.replace(spec, execute_walking=False)
+    predicted = dataclasses.replace(spec, execute_reach_for_ball=False)
 
     def executed_commands():
         return {k for k in cache.ROBOT_MEASURED if k[0] == "walk-reach-command"}
@@ -67,6 +67,9 @@ def test_a_robot_measurement_is_made_once_and_a_prediction_reading_reaches_for_n
     printed = run(override(cfg, **{"protocol.distance_anchor": "printed"}), spec, cache_dir=cache_dir)
     assert printed["distances_cm"] != first["distances_cm"] and len(reached) > n_first
     assert max(cache.ROBOT_MEASURED.values()) == 1
+    # the walking-enabled commands are the table's cells: the only commands executed at test are
+    # the presentations' standing reaches for the ball (no walk is executed again)
+    assert all(n == 0 for w, n, _c in reached if w == "walking-enabled presentations")
     for what in {w for w, _n, _c in reached}:
         mine = [(n, c) for w, n, c in reached if w == what]
         assert len(mine) == len(set(mine)), f"{what}: a command reached twice"

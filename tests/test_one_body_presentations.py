@@ -81,8 +81,8 @@ def test_the_training_body_predicts_the_reach_for_the_ball(cache_dir):
 @pytest.mark.parametrize("reach_for_ball_percent", [0.0, 100.0])
 def test_no_verdict_reads_the_reach_for_the_ball(reach_for_ball_percent):
     """The Exp. 1 and walking-blocked verdicts read the networks' reach decisions, the walking-
-    enabled one the executed commands (on the training body's robot, checked against its table in
-    test_agreement); none reads the presentations' reach for the ball (the one outcome the bolted
+    enabled one the chosen commands' cells of the walk-then-reach table (checked against executing
+    them afresh in test_walking_outcome); none reads the presentations' reach for the ball (the one outcome the bolted
     robot gave before): the verdicts are the same whatever it says, and without it."""
     from replication import scorecard as sc
     from test_scorecard import _res

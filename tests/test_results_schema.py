@@ -38,7 +38,7 @@ def test_results_validate_and_a_wrong_key_fails(res, tmp_path):
 
 def test_key_table_documents_every_top_level_key(res):
     keys = {r["key"] for r in results.key_table()}
-    assert set(res) <= keys and "exp2_walking_enabled.predicted_success_percent" in keys
+    assert set(res) <= keys and "exp2_walking_enabled.best_hand_error_cm" in keys
     assert all(r["description"] for r in results.key_table())
 
 

@@ -69,9 +69,6 @@ def test_untestable_says_why():
 
 
 def test_sentences_chosen_by_value_never_say_zero_point_zero():
-    assert "0.0" not in summary.agreement_sentence(0.0, 5)
-    assert "agrees" in summary.agreement_sentence(0.0, 5)
-    assert "at most 2.5 percentage points" in summary.agreement_sentence(2.5, 5)
     text = summary.steps_sentence([13, 15, 21, 23, 26], [100, 100, 100, 0.0, 100])
     assert "never at 23 cm" in text and "0.0" not in text and "always at 13, 15, 21 and 26 cm" in text
     assert "every (seed, trial) cell" in summary.steps_sentence([13, 15], [100, 100])
@@ -85,12 +82,25 @@ def test_every_open_choice_has_a_human_label():
     assert summary.value_label(True) == "yes" and summary.value_label("as_printed") == "as printed"
 
 
-def test_the_agreement_check_is_worded_by_its_outcome():
-    ok = {"gap_pp": [0.0, 2.5, 1.0], "tolerance_pp": 5.0, "agree": True}
-    assert "at most 2.5 percentage points" in summary.agreement_check_sentence(ok, [14.84, 22.84, 24.84])
-    bad = {"gap_pp": [0.0, 9.5, 1.0], "tolerance_pp": 5.0, "agree": False}
-    text = summary.agreement_check_sentence(bad, [14.84, 22.84, 24.84])
-    assert text.startswith("fails the run's check") and "22.84 cm (9.5 points)" in text
-    assert "14.84" not in text and "that distance" in text
+def test_the_placement_sentence_names_where_no_command_succeeds():
+    d, roles, grid = [14.84, 22.84, 24.84], ["near", "border", "far"], [-1.0, 0.0, 1.0]
+    standing = [[0.2, 0.1, 0.2], [1.032, 1.0005, 1.02], [2.5, 2.4, 2.5]]
+    one_step = [[0.2, 0.1, 0.2], [0.33, 0.32, 0.32], [0.9, 0.9, 1.1]]
+    two_steps = [[0.2, 0.1, 0.2], [0.33, 0.32, 0.32], [0.3, 0.3, 0.3]]
+    text = summary.placement_sentence(d, roles, [standing, one_step, two_steps], grid, 1.0)
+    assert text.startswith("at the border distance (22.84 cm) no reach from where the robot stands succeeds")
+    assert "1.032 / 1.000 / 1.020 cm at the sideways offsets -1 / +0 / +1 cm" in text
+    assert "after 1 step some reach succeeds at every offset: there a trial succeeds only if" in text
+    assert "standing, no reach gets within 1 cm at 22.84 cm (offsets -1, +0, +1 cm) and 24.84 cm" in text
+    assert "14.84 cm (" not in text
+    # some offsets fail standing: counted; a step is needed where one helps
+    part = summary.placement_sentence(d, roles, [[[0.1] * 3, [1.0, 0.5, 0.5], [0.1] * 3], [[0.1] * 3] * 3], grid, 1.0)
+    assert "fails at 1 of the 3 offsets" in part and "22.84 cm (offset -1 cm)" in part  # 1.0 is no success
+    assert "at those offsets a trial succeeds only if the walking network chooses to step" in part
+    # every presentation winnable standing: said so, no step sentence
+    ok = summary.placement_sentence(d, roles, [[[0.1] * 3] * 3, [[0.1] * 3] * 3], grid, 1.0)
+    assert "succeeds at every offset (the best" in ok and "step" not in ok.split(";")[0].split("(")[1]
+    assert ok.endswith("some reach gets within 1 cm at every test distance and offset")
+    assert "no sideways offsets" in summary.placement_sentence(d, roles, None, [], 1.0)
 
 

@@ -63,8 +63,8 @@ def test_a_key_the_view_does_not_read_or_a_missing_one_is_an_error_naming_it(pat
     with pytest.raises(views.ViewError, match="exp1.border_new_cm"):
         views.Results.from_dict(grown)
     short = json.loads(json.dumps(raw))
-    del short["exp2_walking_enabled"]["agreement"]["gap_pp"]
-    with pytest.raises(views.ViewError, match="exp2_walking_enabled.agreement.gap_pp: missing"):
+    del short["exp2_walking_enabled"]["margin"]["rule_percent"]
+    with pytest.raises(views.ViewError, match="exp2_walking_enabled.margin.rule_percent: missing"):
         views.Results.from_dict(short)
     fragment = views.as_results({"distances_cm": [13.0, 26.0], "exp1": {"reach_percent": {"mean": [90.0, None]}}})
     assert fragment.partial and fragment.meta is None and np.isnan(fragment.exp1.reach_percent.at(26).mean)

@@ -91,8 +91,8 @@ def test_predicted_error_uses_the_offset_for_a_measured_body():
 
 
 @pytest.mark.slow
-def test_moving_a_presentation_sideways_changes_its_executed_outcome(cache_dir):
-    """The executed walking-enabled trial is simulated at the presentation's own offset: the same
+def test_moving_a_presentation_sideways_changes_its_outcome():
+    """The walking-enabled trial's outcome is the table's cell at the presentation's own offset: the same
     command for a ball moved 1 cm sideways ends elsewhere, so a ball placed between the two
     trials' success borders is hit on the line and missed beside it (or the other way round)."""
     target, lateral = 23.0, (0.0, 1.0)
@@ -114,19 +114,18 @@ def test_moving_a_presentation_sideways_changes_its_executed_outcome(cache_dir):
 
     def run(lat):
         pres = {"estimate_cm": np.array([[d, d]]), "lateral_cm": np.array([lat])}
-        return presentations.walking_enabled_test(cfg, nets, source, pres, table, cache_dir)
+        return presentations.walking_enabled_test(cfg, nets, source, pres, table)
 
     moved = run([0.0, 1.0])  # the second presentation moved 1 cm sideways
     same = run([0.0, 0.0])
-    assert moved["executed_commands"] == 2 and same["executed_commands"] == 1
-    assert moved["executed_now"] == 2 and same["executed_now"] == 0  # each command cached on its own
+    assert moved["distinct_commands"] == 2 and same["distinct_commands"] == 1
     assert moved["target_cm"][0, 0, 1] == target and moved["steps"][0, 0, 1] == 0
     e_on, e_side = moved["hand_error_cm"][0, 0]
     assert e_on == pytest.approx(same["hand_error_cm"][0, 0, 1])
     assert abs(e_side - e_on) > 1e-3
     assert moved["success"][0, 0, 0] != moved["success"][0, 0, 1]
     assert bool(same["success"][0, 0, 0]) == bool(same["success"][0, 0, 1])
-    # the executed error is the fresh simulation's at that offset, not the table's interpolation
+    # the error is the fresh simulation's at that offset (the table's cell), not an interpolation
     fresh = command_outcomes.hand_error_cm(palm[1], d, ex["ball_below_shoulder_cm"], 1.0)
     assert e_side == pytest.approx(float(fresh), abs=1e-9)
     # success is derived from the errors at the run's tolerance

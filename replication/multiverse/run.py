@@ -25,7 +25,7 @@ def reading_spec(spec, n_seeds: int):
     import dataclasses
 
     seeds = tuple(spec.seeds[:n_seeds]) if len(spec.seeds) >= n_seeds else tuple(range(n_seeds))
-    return dataclasses.replace(spec, seeds=seeds, execute_walking=False)
+    return dataclasses.replace(spec, seeds=seeds, execute_reach_for_ball=False)
 
 
 def key_values(results) -> dict:

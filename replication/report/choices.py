@@ -125,6 +125,11 @@ CHOICES: tuple[Choice, ...] = (
     Choice("Training body", "'real data collected with the use of our robot'",
            "every reach command (13-74 cm) executed after 0-3 steps in the simulator; palm measured",
            "train on what the test body does (one body)", "robot, Exp. 2"),
+    Choice("Walking-enabled outcome", "the robot walked, reached and grasped the ball",
+           "each chosen command's cell of the walk-then-reach table (the free robot, measured in the simulator)",
+           "every command the networks can issue for a test ball is a cell of the table, and executing it again "
+           "reproduces the cell to the bit (tested), so executing it again would check nothing; a ball between "
+           "the table's sideways offsets is not tested", "Exp. 2"),
     Choice("ε(t) at t = 0", "⌈0⌉ = 0", "steps count from 1", "ε(1) = ε₀", "model"),
     Choice("'decreases exponentially'", "formulas are linear / harmonic", "formulas as printed",
            "the formulas are explicit", "model"),
@@ -265,8 +270,6 @@ def deviations(ctx):
 
     page = Page(figures=("fig-sensitivity",))
     sens = ctx.sensitivity
-    page.facts["sens_agree"] = summary.agreement_check_sentence(ctx.results['exp2_walking_enabled']['agreement'],
-                                                                ctx.results['distances_cm'])
     page.table("deviations", deviations_table(ctx),
                "Every place this replication had to choose: what the paper says, the default and where the alternative is shown")
     page.table("open_choices", _open_choices_table(),

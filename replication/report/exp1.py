@@ -48,7 +48,7 @@ def experiment1(ctx) -> Page:
 
     f["mv_pattern"] = claim_share_text(ctx.multiverse, "exp1_pattern")
     f["mv_border"] = claim_share_text(ctx.multiverse, "border")
-    printed = ctx.variant(execute_walking=False, **{"reach.reward_reading": "as_printed"})
+    printed = ctx.variant(execute_reach_for_ball=False, **{"reach.reward_reading": "as_printed"})
     f["v_pattern_printed"] = scorecard.exp1_pattern_claim(printed)["verdict"]
     pb = scorecard.border_claim(printed)
     f["v_border_printed"] = pb["verdict"]

@@ -38,7 +38,7 @@ def experiment2(ctx) -> Page:
     f["setup_d"] = g_list(ctx.setup_distances((2, 3, 4)))
     w = res["exp2_walking_enabled"]
     tol = res["success_tolerance_cm"]
-    f["walk_exec"] = w["executed_in"]
+    f["walk_exec"] = w["outcome_source"]
     f["tol"] = f"{tol:g}"
     holds = rows["exp2_walking_enabled"]["value"]["distances where it holds"]
     bound = np.array(w["resolution_bound_cm"])
@@ -49,8 +49,6 @@ def experiment2(ctx) -> Page:
     f["bound_over_ok"] = ", ".join(f"{x:g} cm" for x, b in zip(d, bound) if b >= tol and x in holds) or "none of them"
     f["steps_sentence"] = summary.steps_sentence(d, np.array(w["steps_correct_percent"]["mean"]))
     f["hand_error_sources"] = summary.hand_error_sources_sentence(res)
-    pred_gap = np.max(np.abs(np.array(w["success_percent"]["mean"]) - np.array(w["predicted_success_percent"]["mean"])))
-    f["pred_gap"] = round(float(pred_gap), 1)
 
     body = res["meta"]["body"]
     here = next(r for r in margins.cached_reach_margins(ctx.cache_dir, tolerance_cm=cfg.protocol.success_tolerance_cm)
@@ -89,18 +87,19 @@ def _readings(f: dict, sens: dict) -> None:
 
 
 def _enabled(f: dict, page: Page, res: dict) -> None:
-    """Walking enabled: the executed commands, the margins and the per-distance tables."""
+    """Walking enabled: the chosen commands, the margins and the per-distance tables."""
     import pandas as pd
 
     from .. import summary
     from .tables import per_distance_table
 
     w, d = res["exp2_walking_enabled"], res["distances_cm"]
+    tol = res["success_tolerance_cm"]
     grid = w["training_body_lateral_cm"]
-    f["n_exec"] = w["executed_commands"]
+    f["n_exec"] = w["distinct_commands"]
     f["lat_grid"] = g_list(grid) if grid else "none: no simulator"
-    f["agree_pp"] = f"{w['agreement']['tolerance_pp']:g}"
-    f["agreement_sentence"] = summary.agreement_check_sentence(w['agreement'], d)
+    f["placement_sentence"] = summary.placement_sentence(d, res["distance_roles"], w["best_hand_error_cm"],
+                                                         grid or [], res["success_tolerance_cm"])
     m = w["margin"]
     flip = [(x, min(v for v in (a, b) if v is not None)) for x, a, b in
             zip(d, m["overshoot_cm"]["farther"], m["overshoot_cm"]["nearer"]) if a is not None or b is not None]
@@ -119,15 +118,14 @@ def _enabled(f: dict, page: Page, res: dict) -> None:
         "steps needed": [int(x) for x in w["steps_needed"]],
         "steps chosen (mean)": np.round(w["steps_chosen"]["mean"], 2),
         "steps correct (%)": np.round(w["steps_correct_percent"]["mean"], 1),
-        "success < 1 cm (%)": np.round(w["success_percent"]["mean"], 1),
-        "success <= 1 cm (%)": np.round(w["success_le_tolerance_percent"]["mean"], 1),
-        "predicted success (%)": np.round(w["predicted_success_percent"]["mean"], 1),
+        f"success < {tol:g} cm (%)": np.round(w["success_percent"]["mean"], 1),
+        f"success <= {tol:g} cm (%)": np.round(w["success_le_tolerance_percent"]["mean"], 1),
         "reach error, mean (cm)": np.round(w["reach_error_cm"]["mean"], 3),
         "median (cm)": np.round(w["reach_error_median_cm"], 3),
         "90th percentile (cm)": np.round(w["reach_error_p90_cm"], 3),
         "resolution bound (cm)": np.round(w["resolution_bound_cm"], 2)}),
-        "Walking enabled, per distance: steps needed and chosen, success (%) at both tolerances, predicted success "
-        "(%), reach error (cm) and the resolution bound (cm)")
+        "Walking enabled, per distance: steps needed and chosen, success (%) at both tolerances, reach error (cm) "
+        "and the resolution bound (cm)")
     page.table("margins", pd.DataFrame({
         "distance (cm)": d,
         "overshoot that flips it (cm)": m["overshoot_cm"]["farther"],

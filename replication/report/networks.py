@@ -96,7 +96,7 @@ def _walk_learns(page: Page, ctx) -> None:
         for nu in (printed_nu, constant_nu):
             ov = {"walk.reward_reading": reading, "walk.learning_rate_decay_steps": nu}
             is_default = reading == cfg.walk.reward_reading and nu == cfg.walk.learning_rate_decay_steps
-            r = ctx.results if is_default else ctx.variant(execute_walking=False, **ov)
+            r = ctx.results if is_default else ctx.variant(execute_reach_for_ball=False, **ov)
             hit = r["training"]["exp2_walk_hit"]["mean"][-1]
             rows.append({"reading": reading, "nu": nu, "hit": hit, "learns": sensitivity.walk_net_learns(r)})
     walk = pd.DataFrame(rows)

@@ -86,7 +86,6 @@ def limitations(ctx) -> Page:
     scorecard's finding ("distances where it holds"), not re-decided here."""
     import collections
 
-    from .. import summary
     from ..scorecard import ALL_CASES_PERCENT, CLAIMS, walking_enabled_claim
 
     page = Page()
@@ -101,7 +100,6 @@ def limitations(ctx) -> Page:
     f["n_robot_untestable"] = len(robot_rows) - len(decided)
     f["n_robot_replicated"] = counts.get("replicated", 0)
     f["mv_sentence"] = mvtables.multiverse_sentence(ctx.multiverse)
-    f["agreement_check"] = summary.agreement_check_sentence(res["exp2_walking_enabled"]["agreement"], res["distances_cm"])
     f["n_untestable"] = sum(1 for r in rows if r["verdict"] == "untestable" and r["id"] not in CLAIMS)
     w = res["exp2_walking_enabled"]
     f["res_bound_min"] = round(min(w["resolution_bound_cm"]), 2)
