@@ -33,18 +33,41 @@ def context() -> Context:
     return Context.from_env(progress=False)
 
 
-def _table_html(df, caption: str | None = None) -> str:
+def _table_html(df, caption: str | None = None, cards: bool = False) -> str:
     import html
 
     import pandas as pd
 
     plain = isinstance(df.index, pd.RangeIndex)
     # a missing value is a blank cell (never "NaN" or "None")
-    body = df.to_html(index=not plain, border=0, classes="dataframe", float_format=_number, na_rep="")
+    body = df.to_html(index=not plain, border=0, classes="dataframe cards" if cards else "dataframe",
+                      float_format=_number, na_rep="")
+    if cards:
+        body = card_labels(body, [str(c) for c in df.columns], index=not plain)
     if caption:
         head, rest = body.split(">", 1)
         body = f"{head}><caption>{html.escape(caption)}</caption>{rest}"
     return '<div style="overflow-x:auto">' + _code_spans(body) + "</div>"
+
+
+def card_labels(table_html: str, columns: list[str], index: bool = False) -> str:
+    """``table_html`` (pandas' ``to_html`` of a one-level header) with each body cell labelled by
+    its column (``data-label``), which ``_static/book.css`` shows above the cell when a narrow
+    screen turns each row into a card; the cells keep their text, so the data are the table's."""
+    import html
+    import re
+
+    labels = ([""] if index else []) + columns
+    head, sep, rest = table_html.partition("<tbody>")
+    if not sep:
+        return table_html
+
+    def row(m):
+        cells = iter(labels)
+        return re.sub(r"<(td|th)(?=[ >])", lambda c: f'<{c.group(1)} data-label="{html.escape(next(cells, ""), quote=True)}"',
+                      m.group(0))
+
+    return head + sep + re.sub(r"<tr>.*?</tr>", row, rest, flags=re.S)
 
 
 def _code_spans(escaped_html: str) -> str:
@@ -77,10 +100,11 @@ _number = _format.number
 p_text = _format.p_text
 
 
-def table(df, caption: str):
+def table(df, caption: str, cards: bool = False):
     """A table with a caption (every table in the book has one: the browser checks fail on a
     table without), no 0..n-1 index, booleans as yes/no, missing values blank (:func:`cell`),
-    text in backticks as code, and its own scroll box when wide."""
+    text in backticks as code, and its own scroll box when wide (``cards``: on a narrow screen
+    each row a card instead, :func:`card_labels`)."""
     from IPython.display import HTML
 
     if not caption or not caption.strip():
@@ -91,7 +115,7 @@ def table(df, caption: str):
             df[c] = df[c].map({True: "yes", False: "no"})
         elif df[c].dtype == object:
             df[c] = df[c].map(cell)
-    return HTML(_table_html(df, caption))
+    return HTML(_table_html(df, caption, cards=cards))
 
 
 def glue_figure(fig_id: str, fig=None):
@@ -178,7 +202,9 @@ def show(tab):
         raise ValueError(f"table {tab.caption[:60]!r}: " + "; ".join(problems))
     if tab.precision is not None:
         return labelled(tab.frame, tab.caption, tab.precision, preview=tab.preview)
-    return scroll_table(tab.frame, tab.caption) if tab.scroll else table(tab.frame, tab.caption)
+    if tab.scroll:
+        return scroll_table(tab.frame, tab.caption)
+    return table(tab.frame, tab.caption, cards=getattr(tab, "cards", False))
 
 
 def figure_download(fig_id: str):

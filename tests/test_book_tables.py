@@ -31,6 +31,19 @@ def test_backticked_text_is_code_and_still_escaped():
     assert "<b>" not in html and "&lt;b&gt;" in html
 
 
+def test_a_card_table_labels_every_cell_by_its_column_and_keeps_the_text():
+    df = pd.DataFrame({"claim (paper section)": ["border <21 cm> & more", "b"], 'say "x"': ["R", None]})
+    plain = book.table(df, "c").data
+    html = book.table(df, "c", cards=True).data
+    assert 'dataframe cards"' in html and "cards" not in plain
+    assert html.count('data-label="claim (paper section)"') == 2 and html.count('data-label="say &quot;x&quot;"') == 2
+    assert "border &lt;21 cm&gt; &amp; more" in html and "<script" not in html
+    # the same cells, only labelled
+    import re
+    strip = lambda h: re.sub(r' data-label="[^"]*"', "", h).replace("dataframe cards", "dataframe")
+    assert strip(html) == plain
+
+
 def test_config_table_has_no_python_literals():
     html = book.table(book.config_table(), "c").data
     assert "<td>True</td>" not in html and "<td>False</td>" not in html and "<td>None</td>" not in html

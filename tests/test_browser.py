@@ -125,7 +125,16 @@ f.onload = async () => {
     .slice(0, 10).map(e => e.tagName + "." + e.className + ": " + (e.textContent || "").trim().slice(0, 40));
   const cued = [...col.querySelectorAll(".scroll-cue")].map(e => ({
       hint: w.getComputedStyle(e, "::before").content, top: e.getBoundingClientRect().top}));
-  const out = {imgs, uncued, cued, mathSrc, mathOut, mathjax: !!(w.MathJax && w.MathJax.version), wide, figimgs,
+  // a table that turns into cards on a narrow screen: its layout and its cells' labels
+  const cards = [...col.querySelectorAll("table.cards")].map(t => {
+      const box = t.parentElement, tds = [...t.querySelectorAll("tbody td")];
+      return {display: w.getComputedStyle(t.querySelector("tbody tr")).display,
+        overflows: box.scrollWidth > box.clientWidth + 1, height: t.getBoundingClientRect().height,
+        rows: t.querySelectorAll("tbody tr").length,
+        unlabelled: tds.filter(c => !c.dataset.label).length,
+        shownLabels: tds.filter(c => (w.getComputedStyle(c, "::before").content || "").replace(/^"|"$/g, "") === c.dataset.label).length,
+        cells: tds.length}; });
+  const out = {imgs, uncued, cued, cards, mathSrc, mathOut, mathjax: !!(w.MathJax && w.MathJax.version), wide, figimgs,
     captions, firstTableTop, firstScreen, explorer, mvExplorer, downloads, uncaptioned, badAlt, clipped, uncited,
     duplicateIds: (() => { const seen = {}, dup = new Set();
       d.querySelectorAll("[id]").forEach(e => { if (seen[e.id]) dup.add(e.id); seen[e.id] = 1; });
@@ -613,13 +622,18 @@ def test_every_table_wider_than_its_box_carries_a_scroll_cue(checks, page):
     assert not checks[page]["uncued"], f"{page}: wide tables without a scroll cue: {checks[page]['uncued']}"
 
 
-def test_on_a_phone_the_verdict_table_shows_its_scroll_cue(checks):
-    """390 px (a phone): the landing page's verdict table is wider than the screen, and the reader
-    is told so above it (the hint of scrollcue.js and book.css)."""
-    phone = checks["book/intro@phone"]
+def test_on_a_phone_the_verdict_table_is_a_card_per_claim(checks):
+    """390 px (a phone): the landing page's verdict table becomes one card per claim, every cell
+    under its column's name, and fits the screen (no sideways scrolling hides a column); at 1,280 px
+    it is the table.  Any table still wider than a phone carries the scroll cue."""
+    phone, desk = checks["book/intro@phone"], checks["book/intro"]
     assert not phone["uncued"], phone["uncued"]
-    assert phone["cued"], "no table on the landing page is marked as wider than a phone's screen"
     assert all("scroll sideways" in c["hint"] for c in phone["cued"]), phone["cued"]
+    (card,) = phone["cards"]
+    assert card["display"] == "block" and not card["overflows"], card
+    assert card["rows"] >= 6 and card["unlabelled"] == 0 and card["shownLabels"] == card["cells"], card
+    (table,) = desk["cards"]
+    assert table["display"] == "table-row" and table["rows"] == card["rows"], table
 
 
 def test_every_chapter_is_downloadable_as_a_notebook():

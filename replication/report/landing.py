@@ -27,7 +27,7 @@ def intro(ctx) -> Page:
     page.text("opening", tables.opening(ctx))
     page.table("verdicts", tables.landing_verdicts(ctx), "The paper's robot and model claims: the share of the "
                "multiverse's readings giving each verdict and the choices that decide it, then the primary reading's "
-               "verdict under each placement of the test distances and what it finds")
+               "verdict under each placement of the test distances and what it finds", cards=True)
     page.table("robot_claims", pd.DataFrame(paper.ROBOT_CLAIMS).assign(id=lambda t: "`" + t["id"] + "`")
                .rename(columns={"id": "key in results"})
                [["claim", "section", "key in results"]], "The paper's robot and model claims (section of the paper)")

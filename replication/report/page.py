@@ -19,6 +19,9 @@ class Table:
     #: a data file's own rows, as written (its column names and values are the data: the label
     #: check of :mod:`replication.labelcheck` leaves them alone)
     preview: bool = False
+    #: on a narrow screen each row becomes a card (every cell under its column's name): for a
+    #: table of a few long rows that would otherwise scroll sideways on a phone
+    cards: bool = False
 
 
 @dataclass(frozen=True)
@@ -38,10 +41,10 @@ class Page:
     figures: tuple[str, ...] = ()
 
     def table(self, name: str, frame, caption: str, scroll: bool = False, precision: int | None = None,
-              preview: bool = False) -> None:
+              preview: bool = False, cards: bool = False) -> None:
         if not caption or not caption.strip():
             raise ValueError(f"report table {name!r}: give it a caption (what it shows, with units)")
-        self.tables[name] = Table(frame, caption, scroll, precision, preview)
+        self.tables[name] = Table(frame, caption, scroll, precision, preview, cards)
 
     def text(self, name: str, markdown: str) -> None:
         self.tables[name] = Text(markdown)
