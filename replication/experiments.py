@@ -266,18 +266,24 @@ def run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = None, *, ca
     return evaluate(cfg, spec, source, robot_data, wtable, trained, cache_dir=cache_dir, progress=progress)
 
 
+def test_presentations(cfg: ReplicationConfig, spec: RunSpec, source, cache_dir=None, progress: bool = False):
+    """``cfg`` at the distances the robot is tested at (:func:`at_test_distances`) and the test
+    presentations there (seeded by ``spec.robot_data_seed``; the simulated robot's are measured in
+    PyBullet and cached)."""
+    cfg = at_test_distances(cfg, source)
+    pres_rng = np.random.default_rng([spec.robot_data_seed, STREAMS["presentations"]])
+    if spec.body == "robot":
+        return cfg, robot_presentations(cfg, pres_rng, spec.presentation_jitter_cm, cache_dir, progress,
+                                        source=source, execute=spec.execute_reach_for_ball)
+    return cfg, analytic_presentations(cfg, source, pres_rng)
+
+
 def evaluate(cfg: ReplicationConfig, spec: RunSpec, source, robot_data, wtable, trained: Trained, *,
              cache_dir=None, progress: bool = False) -> dict:
     """Test trained networks under ``cfg``'s protocol and build the results dictionary."""
     given = cfg
-    cfg = at_test_distances(cfg, source)
+    cfg, pres = test_presentations(cfg, spec, source, cache_dir, progress)
     seeds = list(spec.seeds)
-    pres_rng = np.random.default_rng([spec.robot_data_seed, STREAMS["presentations"]])
-    if spec.body == "robot":
-        pres = robot_presentations(cfg, pres_rng, spec.presentation_jitter_cm, cache_dir, progress,
-                                   source=source, execute=spec.execute_reach_for_ball)
-    else:
-        pres = analytic_presentations(cfg, source, pres_rng)
     if spec.body == "robot" and cfg.body.estimate_calibration:
         # The same miscalibration at test as in training (one body).
         pres = {**pres, "estimate_cm": pres["estimate_cm"] * (1.0 + cfg.body.estimate_calibration)}

@@ -58,12 +58,14 @@ def _work_units(cfgs, spec: RunSpec, n_units: int) -> list[list[int]]:
 
 
 def run_many(cfgs, spec: RunSpec | None = None, *, cache_dir=None, progress: bool = False,
-             scheduler=None) -> list[dict]:
+             scheduler=None, workers: int | None = None) -> list[dict]:
     """Results for every config (one reading each), each cached exactly as :func:`load_or_run`
-    caches it.  Readings not cached are computed in one batched training per shape, here, or --
-    with ``scheduler`` (a dask.distributed address such as ``tcp://127.0.0.1:8786``, or a
-    ``distributed.Client``) -- on a cluster's workers.  A reading's results are the same whichever
-    way, and whatever else is computed beside it (seeded per seed and purpose; tested)."""
+    caches it.  Readings not cached are computed in batched trainings per shape, here -- split
+    over up to ``workers`` processes (default: the machine's cores, at most 2;
+    :func:`_run_here`) -- or, with ``scheduler`` (a dask.distributed address such as
+    ``tcp://127.0.0.1:8786``, or a ``distributed.Client``), on a cluster's workers.  A reading's
+    results are the same whichever way, and whatever else is computed beside it (seeded per seed
+    and purpose; tested)."""
     from .cache import cached_json_many
 
     spec = spec or RunSpec()
@@ -72,10 +74,53 @@ def run_many(cfgs, spec: RunSpec | None = None, *, cache_dir=None, progress: boo
     def compute(missing):
         todo = [cfgs[i] for i in missing]
         if scheduler is None:
-            return _run_batch(todo, spec, cache_dir, progress)
+            return _run_here(todo, spec, cache_dir, progress, workers)
         return _run_on_cluster(todo, spec, cache_dir, scheduler, progress)
 
     return cached_json_many("results", [[c.to_dict(), asdict(spec)] for c in cfgs], compute, cache_dir)
+
+
+def _warm_sources(cfgs, spec: RunSpec, cache_dir, progress: bool) -> None:
+    """Make, here and once, every robot measurement the readings need (the robot trials, the
+    walk-then-reach tables, the test presentations at each reading's distances), so that processes
+    sharing ``cache_dir`` only read them: none is made twice, or by two processes at once."""
+    from .experiments import test_presentations
+
+    if spec.body != "robot":
+        return
+    seen = set()
+    for c in cfgs:
+        c = quick_config(c) if spec.fast_training else c
+        # what the body and the presentations depend on (a config's sections are frozen dataclasses)
+        key = (repr(c.body), repr(c.protocol), tuple(c.walk.action_values().tolist()),
+               tuple(c.reach.action_values().tolist()))
+        if key not in seen:
+            seen.add(key)
+            source, _data, _table = build_source(c, spec, cache_dir, progress)
+            test_presentations(c, spec, source, cache_dir, progress)
+
+
+def _run_here(cfgs, spec: RunSpec, cache_dir=None, progress: bool = False, workers: int | None = None) -> list[dict]:
+    """:func:`_run_batch` in this machine's processes: the readings split into work units of one
+    training group and body (:func:`_work_units`), spread over up to ``workers`` processes
+    (:func:`replication.robot.command_outcomes.run_in_processes`: one process inside a daemonic
+    one); the results are those of one batch (a reading does not depend on what trains beside it)."""
+    from .robot.command_outcomes import default_workers, run_in_processes
+
+    n = default_workers(workers)
+    units = _work_units(cfgs, spec, n) if n > 1 and len(cfgs) > 1 else []
+    if len(units) <= 1:
+        return _run_batch(cfgs, spec, cache_dir, progress)
+    _warm_sources(cfgs, spec, cache_dir, progress)
+    # Largest units first: the processes finish close together.
+    units = sorted(units, key=len, reverse=True)
+    done = run_in_processes(_run_batch, [([cfgs[i] for i in u], spec, cache_dir, False) for u in units],
+                            n, progress, "readings")
+    out: list = [None] * len(cfgs)
+    for u, res in zip(units, done):
+        for i, r in zip(u, res):
+            out[i] = r
+    return out
 
 
 def _run_on_cluster(cfgs, spec: RunSpec, cache_dir, scheduler, progress: bool = False) -> list[dict]:

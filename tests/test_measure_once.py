@@ -96,3 +96,26 @@ def test_the_training_bodys_reach_for_the_ball_is_its_standing_row(cache_dir, mo
     assert pres["success"].all() and pres["source"] == presentations.PRESENTATIONS_SOURCE_PREDICTED
     with pytest.raises(ValueError, match="training body"):
         presentations.robot_presentations(cfg, np.random.default_rng(0), 1.0, cache_dir, execute=False)
+
+
+def test_readings_split_over_processes_measure_everything_first_in_the_parent(cache_dir, monkeypatch):
+    """``run_many`` split over processes measures every robot measurement its readings need in
+    the parent before it forks (``readings._warm_sources``): the children only read the cache, so
+    no measurement is made twice or by two processes at once.  Checked in one process: after the
+    warm-up, the readings' runs measure nothing."""
+    from replication import readings
+    from replication.multiverse.run import reading_spec
+
+    monkeypatch.setattr(command_outcomes, "_walk_then_reach_job", _fake_job)
+    monkeypatch.setattr(presentations, "measure_presentations", _fake_presentations)
+    monkeypatch.setattr(cache, "ROBOT_MEASURED", type(cache.ROBOT_MEASURED)())
+    spec = reading_spec(run_spec(n_seeds=2, quick=True), 2)
+    base = ReplicationConfig()
+    cfgs = [base, override(base, **{"protocol.success_tolerance_cm": 0.75}),
+            override(base, **{"body.step_length_cm": 5.0}), override(base, **{"protocol.distance_anchor": "printed"})]
+    readings._warm_sources(cfgs, spec, cache_dir, False)
+    warmed = dict(cache.ROBOT_MEASURED)
+    kinds = {k[0] for k in warmed}
+    assert {"walk-then-reach-row", "presentations"} <= kinds and max(warmed.values()) == 1
+    readings._run_batch(cfgs, spec, cache_dir)
+    assert dict(cache.ROBOT_MEASURED) == warmed  # the readings measured nothing more

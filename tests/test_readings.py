@@ -37,6 +37,24 @@ def test_run_many_reads_and_writes_the_same_cache_entries_as_one_run(tmp_path):
     assert cached_json("k", ["b"], lambda: pytest.fail("recomputed"), tmp_path) == {"v": 2}
 
 
+def test_readings_split_over_processes_give_the_results_of_one_process(tmp_path, monkeypatch):
+    """``run_many`` splits the readings into work units over the machine's processes; the
+    results are one process's, byte for byte."""
+    from replication import readings
+
+    one = run_many(_cfgs(), SPEC, cache_dir=tmp_path / "one", workers=1)
+    units = []
+    real = readings._work_units
+    monkeypatch.setattr(readings, "_work_units", lambda *a: units.extend(real(*a)) or units)
+    two = run_many(_cfgs(), SPEC, cache_dir=tmp_path / "two", workers=2)
+    assert len(units) >= 2  # the split happened
+    assert all(_same(a, b) for a, b in zip(one, two))
+    # the cached entries are the same files
+    for kind_dir in (tmp_path / "one" / "results",):
+        for f in kind_dir.glob("*.json"):
+            assert f.read_bytes() == (tmp_path / "two" / "results" / f.name).read_bytes()
+
+
 @pytest.mark.slow
 def test_a_dask_cluster_gives_the_results_of_the_process(tmp_path):
     distributed = pytest.importorskip("distributed")
