@@ -210,17 +210,15 @@ def _sweep_locked(ctx, args, grid, scheduler) -> int:
     import json
 
     from .io import atomic_write_bytes, atomic_write_json, atomic_write_text
+    from .multiverse_command import on_scheduler
     from .outputs import render_png
     from .sensitivity import sensitivity
 
-    try:
-        table = sensitivity(ctx.cfg, ctx.spec, [("sweep", grid)], cache_dir=ctx.cache_dir,
-                            progress=ctx.progress, scheduler=scheduler)
-    except OSError as exc:  # the cluster could not be reached (or went away)
-        if scheduler is None:
-            raise
-        print(f"error: --scheduler {scheduler}: {exc}", file=sys.stderr)
-        return 2
+    table, status = on_scheduler(scheduler, lambda: sensitivity(
+        ctx.cfg, ctx.spec, [("sweep", grid)], cache_dir=ctx.cache_dir, progress=ctx.progress,
+        scheduler=scheduler))
+    if status:
+        return status
     rows = table["rows"]
     flat = [{"variant": r["value"], **{f"verdict: {c}": r["verdicts"][c] for c in table["claims"]},
              "exp1_border_true_cm": r["exp1_border_true_cm"],

@@ -28,6 +28,19 @@ def sampler_seed_arg(text: str) -> int:
 
 
 
+def on_scheduler(scheduler, work):
+    """``(work(), None)``; or, when a dask cluster was given (``--scheduler``) and ``work`` raises an
+    OSError (the cluster could not be reached, or went away), ``(None, 2)`` after one line naming the
+    address.  Without a scheduler an OSError is not the cluster's and propagates."""
+    try:
+        return work(), None
+    except OSError as exc:
+        if scheduler is None:
+            raise
+        print(f"error: --scheduler {scheduler}: {exc}", file=sys.stderr)
+        return None, 2
+
+
 def multiverse_command(ctx, args, scheduler) -> int:
     import dataclasses
 
@@ -41,14 +54,11 @@ def multiverse_command(ctx, args, scheduler) -> int:
     seed = mv.SAMPLER_SEED if args.sampler_seed is None else args.sampler_seed
     print(f"multiverse: {n:,} readings x {seeds} seeds, sampler seed {seed}", file=sys.stderr)
     with output_folder(args.out, MULTIVERSE_NAMES, MULTIVERSE_NAMES):
-        try:
-            out = mv.run(ctx.cfg, spec, n_readings=n, n_seeds=seeds, seed=seed, cache_dir=ctx.cache_dir,
-                         progress=ctx.progress, scheduler=scheduler)
-        except OSError as exc:  # the cluster could not be reached (or went away)
-            if scheduler is None:
-                raise
-            print(f"error: --scheduler {scheduler}: {exc}", file=sys.stderr)
-            return 2
+        out, status = on_scheduler(scheduler, lambda: mv.run(
+            ctx.cfg, spec, n_readings=n, n_seeds=seeds, seed=seed, cache_dir=ctx.cache_dir,
+            progress=ctx.progress, scheduler=scheduler))
+        if status:
+            return status
         write_multiverse(args.out, out)
     st = out["stability"]
     worst = max(st["shares"].items(), key=lambda kv: abs(kv[1]["difference"]) / kv[1]["mc_se"])

@@ -118,3 +118,17 @@ def test_a_second_run_on_a_locked_folder_refuses(tmp_path):
         fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         r = _run(["figure", "fig-reward", "--out", str(tmp_path), "--no-progress"])
     assert r.returncode == 2 and "another" in r.stderr
+
+
+def test_an_unreachable_scheduler_is_one_line_and_status_2_and_without_one_an_oserror_propagates(capsys):
+    """The one handler ``sweep`` and ``multiverse`` share (:func:`replication.multiverse_command.on_scheduler`)."""
+    from replication.multiverse_command import on_scheduler
+
+    def lost():
+        raise ConnectionRefusedError("connection refused")
+
+    assert on_scheduler("tcp://127.0.0.1:8786", lambda: 7) == (7, None)
+    assert on_scheduler("tcp://127.0.0.1:8786", lost) == (None, 2)
+    assert capsys.readouterr().err == "error: --scheduler tcp://127.0.0.1:8786: connection refused\n"
+    with pytest.raises(ConnectionRefusedError):
+        on_scheduler(None, lost)
