@@ -1,4 +1,4 @@
-"""Throughput of Exp. 1 training: the plain per-step loop (tests/oracle.py), the numpy trainer
+"""Throughput of Exp. 1 training: the plain per-step loop (replication/model/oracle.py), the numpy trainer
 (engine "numpy") and the compiled kernel (engine "fast"), at 20, 100 and 2,000 rows (seeds).
 
 Prints seed*steps per second for each, the ratio fast/numpy at 100 rows, and the wall time of
@@ -15,21 +15,14 @@ Usage: .venv/bin/python benchmarks/bench_training.py [--rows 20 100 2000] [--ste
 """
 import argparse
 import os
-import sys
 import time
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests"))
-
-from oracle import plain_loop_exp1  # noqa: E402
-
-from replication.config import ReplicationConfig  # noqa: E402
-from replication.rng import seed_rngs  # noqa: E402
-from replication.model.network import QNetwork  # noqa: E402
-from replication.model.training import train  # noqa: E402
-from replication.model.bodies import AnalyticBody  # noqa: E402
+from replication.config import ReplicationConfig
+from replication.rng import seed_rngs
+from replication.model.network import QNetwork
+from replication.model.oracle import plain_loop_exp1
+from replication.model.training import train
+from replication.model.bodies import AnalyticBody
 
 
 def timed_train(cfg, src, rows, steps, engine, repeat=1):

@@ -1,11 +1,9 @@
 import os
 import sys
-from pathlib import Path
 
 import pytest
 
 os.environ.setdefault("MPLBACKEND", "Agg")
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # the oracle module
 
 
 @pytest.fixture(scope="session")

@@ -9,7 +9,7 @@ from replication.model.network import QNetwork
 from replication.model.training import train
 from replication.model.bodies import AnalyticBody, steps_needed
 
-from oracle import plain_loop_exp1
+from replication.model.oracle import plain_loop_exp1
 
 CFG = override(ReplicationConfig(), **{"training.chunk_steps": 500})
 SRC = AnalyticBody(CFG.body)

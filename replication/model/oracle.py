@@ -1,13 +1,14 @@
-"""A deliberately plain, per-step implementation of Exp. 1 training: the tests' oracle and the
-benchmarks' reference.  It shares no code with ``replication.model.training`` except the
-encoder, the reward function and the trial source."""
+"""A deliberately plain, per-step implementation of Exp. 1 training (Eqs. 1-5, one step at a time):
+the tests' oracle and the benchmarks' reference, not used by the pipeline.  It shares no code with
+:mod:`replication.model.training` except the encoder, the reward function, the trial source and
+the number of random draws per step."""
 import numpy as np
 from scipy.special import expit
 
-from replication.rng import seed_rngs
-from replication.model.encoding import encode
-from replication.model.reward import reward
-from replication.model.training import _N_DRAWS
+from ..rng import seed_rngs
+from .encoding import encode
+from .reward import reward
+from .training import _N_DRAWS
 
 
 def plain_loop_exp1(cfg, src, seed, steps):
