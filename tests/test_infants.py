@@ -100,10 +100,21 @@ def test_user_supplied_data_replace_the_reconstruction_everywhere(tmp_path, monk
 
 
 def test_models_report_their_fit_status():
+    """A model's ``converged`` is its fit's: True with a table on the reconstruction (whose fits
+    converge), False with no table and a note when the ages separate the responses (every
+    12-month-old far reach attempted, no 9-month-old one), where the log-odds diverge."""
     s1 = stats.study1(data.load_study(1))
     for fit in (s1["gee"], s1["mixed"]):
-        assert fit.table is not None and isinstance(fit.converged, bool)
+        assert fit.converged is True and fit.table is not None
         assert set(fit.table.columns) == {"term", "estimate", "ci_low", "ci_high", "p"}
+    far = stats._frame(data.load_study(1)).query("far == 1").copy()
+    far["reached"] = (far["age_group"] == "12m").astype(int)
+    rhs = "C(age_group, Treatment('9m')) + C(distance_cm)"
+    separated = (stats.gee_table(far, "reached ~ " + rhs, "GEE", separation_by="age_group"),
+                 stats.ml_mixed_logit(far, rhs, "mixed", separation_by="age_group"))
+    for fit in separated:
+        assert fit.converged is False and fit.table is None, fit.name
+        assert any("separation" in n for n in fit.notes), fit.notes
 
 
 def test_power_rises_with_effect_size_and_is_alpha_at_no_effect():
