@@ -100,6 +100,34 @@ def test_camera_miscalibration_applies_to_training_and_test_alike():
     data = {"trials": {"true_cm": list(np.linspace(13, 142, 10)), "estimate_cm": list(np.linspace(13, 142, 10))}}
     table = {"targets_cm": [13.0, 14.0], "palm_rel_initial_shoulder_cm": [[[13, 0, -3], [14, 0, -3]]],
              "ball_below_shoulder_cm": 3.0, "advance_cm": [0.0]}
-    assert measured_body(data, table, 1.0, 0.03).estimate_ratio == pytest.approx(1.03)
+    uncalibrated = measured_body(data, table, 1.0, 0.0)
+    body = measured_body(data, table, 1.0, 0.03)
+    assert body.estimate_ratio == pytest.approx(1.03 * uncalibrated.estimate_ratio)  # training
+    # Test: the robot's test estimates reach the networks times the same 1.03 (the presentations
+    # and the decisions are stood in for; the run stops at the first decision).
+    import types
+
+    from replication import experiments
+
+    est = np.array([[13.0, 14.0], [20.0, 21.0]])
+    seen = []
+
+    class Stop(Exception):
+        pass
+
+    def decide(cfg, reach, estimates, rngs):
+        seen.append(np.array(estimates))
+        raise Stop
+
+    source = types.SimpleNamespace(success_border_cm=21.0)
+    for calibration in (0.0, 0.03):
+        cfg = override(ReplicationConfig(), **{"body.estimate_calibration": calibration})
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(experiments, "robot_presentations", lambda *a, **k: {"estimate_cm": est.copy()})
+            mp.setattr(experiments, "decide_to_reach", decide)
+            with pytest.raises(Stop):
+                experiments.evaluate(cfg, RunSpec(body="robot"), source, None, None,
+                                     types.SimpleNamespace(reach_exp1=None))
+    assert np.array_equal(seen[0], est) and np.allclose(seen[1], 1.03 * est, rtol=1e-15)
     with pytest.raises(Exception, match="estimate_calibration"):
         override(ReplicationConfig(), **{"body.estimate_calibration": 0.7})
