@@ -106,11 +106,14 @@ def test_the_sensitivity_rows_view_reads_every_headline_number(path):
         views.as_table({"claims": [], "rows": [{"choice": "defaults", "extra": 1}]})
 
 
-def test_the_readers_give_what_the_dictionary_code_gave_before_the_view(golden_dir):
+@pytest.mark.parametrize("entry", ["view", "dictionary"])
+def test_the_readers_give_what_the_dictionary_code_gave_before_the_view(golden_dir, entry):
     """The scorecard rows, the headline and the variant row of a results file, read through the
     view, equal what the dictionary-reading code of commit d8f85ec (before ``views``) computed from
     the same file (``tests/data/views_golden``: both files written then).  This can fail: a view
-    field read from the wrong key (a swapped interval, a wrong condition) changes a row."""
+    field read from the wrong key (a swapped interval, a wrong condition) changes a row.  Each reader
+    is given the view and, as the book's callers may, the results dictionary: both entry points are
+    compared with the old code's outputs, not with each other."""
     import json
 
     from replication import scorecard, sensitivity
@@ -120,7 +123,8 @@ def test_the_readers_give_what_the_dictionary_code_gave_before_the_view(golden_d
     def plain(o):
         return json.loads(json.dumps(o, default=lambda x: x.tolist() if hasattr(x, "tolist") else str(x)))
 
-    view = views.load(golden_dir / "results.json")
+    path = golden_dir / "results.json"
+    view = views.load(path) if entry == "view" else results.load_results(path)
     rows = plain(scorecard.scorecard(view))
     # The border rule changed after the golden was written (it compares with this body's measured
     # border, the 21 cm as the printed reading: CHANGELOG, rule history); its own table-driven tests
@@ -133,15 +137,19 @@ def test_the_readers_give_what_the_dictionary_code_gave_before_the_view(golden_d
     assert plain(sensitivity.variant_row(view)) == golden["variant_row"]
 
 
-def test_the_readers_accept_the_view_or_the_dictionary(path):
-    """Every reader takes a view or the results dictionary (it builds the view from the latter)
-    and gives the same: the two entry points stay interchangeable."""
-    from replication import figures, scorecard, sensitivity
+def test_a_figure_drawn_from_the_dictionary_plots_the_dictionarys_numbers(path):
+    """A figure given the results dictionary plots that dictionary's numbers (read here by key,
+    without the view), and draws the same picture from the view."""
+    from replication import figures
     from replication.reproduce import render_png
 
     raw, view = results.load_results(path), views.load(path)
-    assert scorecard.scorecard(view) == scorecard.scorecard(raw)
-    assert sensitivity.headline(view) == sensitivity.headline(raw)
-    assert sensitivity.variant_row(view) == sensitivity.variant_row(raw)
-    for draw in (figures.fig4b, figures.fig_walking_enabled, figures.fig_learning_curves):
-        assert render_png(draw(view)) == render_png(draw(raw)), draw.__name__
+    fig = figures.fig4b(raw)
+    lines = {ln.get_label(): ln for ln in fig.axes[0].get_lines()}
+    expected = {"Exp. 1: before walking": raw["exp1"]["reach_percent"]["mean"],
+                "Exp. 2: after walking, walking blocked": raw["exp2_walking_blocked"]["reach_percent"]["mean"],
+                "Exp. 2, one 10-trial run": raw["exp2_walking_blocked"]["single_run_percent"]}
+    for label, y in expected.items():
+        assert list(lines[label].get_xdata()) == raw["distances_cm"], label
+        assert list(lines[label].get_ydata()) == y, label
+    assert render_png(fig) == render_png(figures.fig4b(view))
