@@ -166,8 +166,10 @@ class Context:
     def multiverse_explorer_html(self) -> str:
         """The multiverse explorer (:func:`replication.explorer.multiverse_explorer_html`)."""
         from .explorer import multiverse_explorer_html
+        from .sensitivity import claim_labels
 
-        return self._derived("multiverse-explorer", lambda: multiverse_explorer_html(self.multiverse))
+        labels = claim_labels(self.cfg.protocol.success_tolerance_cm)
+        return self._derived("multiverse-explorer", lambda: multiverse_explorer_html(self.multiverse, labels))
 
     @property
     def infants_real(self) -> bool:

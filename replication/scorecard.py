@@ -113,6 +113,10 @@ def _modal_border_unit(res: Results):
 #: about 21 cm), or, as the printed reading, the paper's 21 cm itself.
 BORDER_REFERENCES = ("body", "printed")
 
+#: The border row's value key for the printed reading's share of seeds (read back by the model
+#: chapter; the key is the reader's text, built from the paper's border).
+PRINTED_SHARE_KEY = f"printed reading: share of seeds near {PAPER_BORDER_CM:g} cm"
+
 
 def body_border_cm(results: Results | dict) -> float | None:
     """This body's measured success border (cm ahead of the shoulder), None if the results lack it."""
@@ -156,11 +160,11 @@ def border_claim(results: Results | dict, unit_width_cm: float | None = None, re
     printed_share = _border_share(lo, hi, PAPER_BORDER_CM, u)
     value = {"modal border unit (true cm)": modal, "share of seeds near the reference": share,
              "reference border (cm)": ref, "body border (cm)": body, "input unit (true cm)": u,
-             "printed reading: share of seeds near 21 cm": printed_share,
+             PRINTED_SHARE_KEY: printed_share,
              "printed reading: verdict": _border_verdict(printed_share)}
     span = _accepted_span(res, u, ref)
     accepts = f" (under this coding: units spanning {span[0]:.1f}-{span[1]:.1f} cm)" if span else ""
-    what = f"this body's measured border, {ref:.2f} cm" if reference == "body" else "the paper's 21 cm"
+    what = f"this body's measured border, {ref:.2f} cm" if reference == "body" else f"the paper's {PAPER_BORDER_CM:g} cm"
     return _row("border", value, None, _border_verdict(share),
                 f"per seed, the border unit's centre lies within one input unit ({u:.2f} cm as a true "
                 f"distance) of {what}{accepts}, in >= {100 * MOST:g} % of seeds: replicated; >= {100 * HALF:g} %: "
@@ -402,7 +406,9 @@ def borders(results: Results | dict, robot_data: dict, margins_row: dict, paper_
 
     ``margins_row`` is the ball height's row of :func:`replication.robot.margins.reach_margins`;
     ``paper_border_cm`` is the paper's stated value (a claim, not a result);
-    ``infant_boundary_cm`` the reconstruction's assumed infant border (an OPEN parameter).
+    ``infant_boundary_cm`` the reconstruction's assumed infant border (an OPEN parameter). The
+    success borders are named with the run's success tolerance (``success_tolerance_cm``), which
+    ``margins_row`` must have been measured with.
     Keys: ``paper``, ``arm_palm``, ``arm_success`` (fixed base, kinematic best pose, by bisection),
     ``training_success`` (the training body's measured reach commands), ``exp1_true``,
     ``exp1_resolution``, ``exp2_blocked``, ``infants``.
@@ -413,6 +419,10 @@ def borders(results: Results | dict, robot_data: dict, margins_row: dict, paper_
     hi_range = res.meta.config["coding"]["high_cm"]  # a fragment may carry this key alone
     e1_mean, e2_mean = _learned(e1.border_true_cm.mean), _learned(e2.border_true_cm.mean)
     body = res.meta.body
+    tol = res.success_tolerance_cm
+    if tol is None:
+        raise ValueError("borders: the results lack success_tolerance_cm (the success borders are "
+                         "named with it); pass a results file or a fragment that has it")
 
     def row(what, value, measures, source):
         return {"border": what, "value (cm)": value, "what it measures": measures, "source": source}
@@ -422,17 +432,17 @@ def borders(results: Results | dict, robot_data: dict, margins_row: dict, paper_
                      "paper §3, §4.2 (a claim, not a result)"),
         "arm_palm": row("arm: farthest palm along the ball line", round(float(robot_data["reach_border_cm"]), 2),
                         "how far ahead of the shoulder the palm gets (geometry)", "simulated NAO, border probes"),
-        "arm_success": row("arm: success border, fixed base (1 cm rule)",
+        "arm_success": row(f"arm: success border, fixed base ({tol:g} cm rule)",
                            round(float(margins_row["success_border_cm"]), 2),
-                           "farthest ball at Exp. 1's height the best arm pose reaches within 1 cm "
+                           f"farthest ball at Exp. 1's height the best arm pose reaches within {tol:g} cm "
                            "(kinematic reach, bisection to 0.01 cm)",
                            "simulated NAO, `robot.margins.reach_margins` (robot chapter)"),
     }
     if body is not None and body.success_border_cm is not None:
         out["training_success"] = row(
-            "training body: success border (1 cm rule)", round(float(body.success_border_cm), 2),
+            f"training body: success border ({tol:g} cm rule)", round(float(body.success_border_cm), 2),
             "farthest ball, standing, that one of the measured reach commands the networks can issue "
-            "hits within 1 cm (0.01 cm grid); the border the training reward and the steps needed use",
+            f"hits within {tol:g} cm (0.01 cm grid); the border the training reward and the steps needed use",
             "simulated NAO's walk-then-reach table, results.json `meta.body.success_border_cm`")
     out.update({
         "exp1_true": row("Exp. 1: learned border, true distance (mean of seeds)",

@@ -8,14 +8,29 @@ accept the views or the dictionaries.
 """
 from __future__ import annotations
 
+from .paper import INPUT_RANGE_CM, INPUT_UNITS, REACH_ACTION_CM, REACH_ACTIONS, TRAINING_STEPS, WALKING_REACH_ERROR_CM
 from .scorecard import CLAIMS, verdicts
 from .views import Results, SensitivityTable, as_results, as_table, plain
 
-CLAIM_LABELS = {"border": "border at the body's reach", "exp1_pattern": "Exp. 1 near/far",
-                "exp2_became_reachable": "far became reachable",
-                "exp2_near_space_kept": "near space kept",
-                "exp2_walking_enabled": "walk+reach < 1 cm", "training_length": "needs ~50k steps"}
+
+def claim_labels(tolerance_cm: float = WALKING_REACH_ERROR_CM) -> dict:
+    """Claim id -> short label, the walking-enabled claim's under the run's success tolerance
+    (``protocol.success_tolerance_cm``, cm; default the paper's)."""
+    return {"border": "border at the body's reach", "exp1_pattern": "Exp. 1 near/far",
+            "exp2_became_reachable": "far became reachable",
+            "exp2_near_space_kept": "near space kept",
+            "exp2_walking_enabled": f"walk+reach < {tolerance_cm:g} cm",
+            "training_length": f"needs ~{TRAINING_STEPS / 1000:g}k steps"}
+
+
+#: The short labels under the paper's success tolerance (a run's: :func:`claim_labels`).
+CLAIM_LABELS = claim_labels()
 assert set(CLAIM_LABELS) <= set(CLAIMS)
+
+#: The input coding whose units are as wide as the reach outputs (the paper's units from its
+#: nearest distance, each one reach action wide), and the joint sweep's name for it.
+ACTION_WIDE_UNITS_HIGH_CM = INPUT_RANGE_CM[0] + INPUT_UNITS * REACH_ACTION_CM
+ACTION_WIDE_UNITS = f"input units {REACH_ACTION_CM:g} cm ({INPUT_RANGE_CM[0]:g}-{ACTION_WIDE_UNITS_HIGH_CM:g} cm)"
 
 
 #: Sweeps that change several fields together, each with its reason (the one-field sweeps come
@@ -25,8 +40,8 @@ JOINT_SWEEPS = [
      [{"reach.hidden_units": h, "walk.hidden_units": h} for h in (5, 50)]),
     ("temperature floor (both nets)", "both networks equally greedy at the end",
      [{"reach.temperature_floor_fraction": f, "walk.temperature_floor_fraction": f} for f in (0.02, 0.1)]),
-    ("input units 1 cm (13-75 cm)", "Eq. 1's 62 inputs at the 1 cm of the 62 reach outputs",
-     [{"coding.high_cm": 75.0, "training.distance_high_cm": 75.0}]),
+    (ACTION_WIDE_UNITS, f"Eq. 1's {INPUT_UNITS} inputs at the {REACH_ACTION_CM:g} cm of the {REACH_ACTIONS} reach outputs",
+     [{"coding.high_cm": ACTION_WIDE_UNITS_HIGH_CM, "training.distance_high_cm": ACTION_WIDE_UNITS_HIGH_CM}]),
     ("walk.learning_rate_decay_steps", "beyond the paper's 200: the walk net's rate as the reach net's",
      [{"walk.learning_rate_decay_steps": 50_000}]),
 ]
@@ -94,7 +109,8 @@ def sensitivity(base_cfg, spec, sweeps=None, cache_dir=None, progress: bool = Fa
                     progress=progress, scheduler=scheduler)
     rows = [{"choice": label, "value": "-" if not ov else _describe(ov), "overrides": ov,
              "verdicts": verdicts(res), **headline(res)} for (label, ov), res in zip(items, runs)]
-    return {"claims": list(CLAIM_LABELS), "claim_labels": CLAIM_LABELS, "rows": rows}
+    labels = claim_labels(base_cfg.protocol.success_tolerance_cm)
+    return {"claims": list(labels), "claim_labels": labels, "rows": rows}
 
 
 def moved_verdicts(table: SensitivityTable | dict) -> dict:
@@ -126,7 +142,7 @@ EXP2_READINGS = ("defaults", "body.estimate_calibration", "training.exp2_reach_i
                  "training.exp2_distance_high_cm", "training.exp2_reach_from_exp1",
                  "training.exp2_restart_reach_schedule", "training.walk_reward",
                  "temperature floor (both nets)", "walk.learning_rate_decay_steps", "walk.hidden_units",
-                 "input units 1 cm (13-75 cm)")
+                 ACTION_WIDE_UNITS)
 
 
 #: The verdict columns of :func:`readings_table`: (column, claim id).
@@ -138,9 +154,12 @@ def _mean(values, decimals: int) -> float:
     return round(float(sum(values) / len(values)), decimals)
 
 
-def readings_table(table: SensitivityTable | dict, choices=EXP2_READINGS, label=lambda c, v: f"{c}: {v}"):
+def readings_table(table: SensitivityTable | dict, *, tolerance_cm: float, choices=EXP2_READINGS,
+                   label=lambda c, v: f"{c}: {v}"):
     """The Exp. 2 readings table: one row per reading, measured exactly like the defaults;
-    ``label(choice, value)`` names a reading (default: as the sensitivity rows store it)."""
+    ``tolerance_cm`` is the success tolerance the rows were measured under (the base config's
+    ``protocol.success_tolerance_cm``: the headers name it); ``label(choice, value)`` names a
+    reading (default: as the sensitivity rows store it)."""
     import pandas as pd
 
     rows = []
@@ -149,8 +168,8 @@ def readings_table(table: SensitivityTable | dict, choices=EXP2_READINGS, label=
             continue
         rows.append({"reading": r.choice if r.is_defaults else label(r.choice, r.value),
                      **{f"blocked {d} cm (%)": round(v, 1) for d, v in r.exp2_reach_percent.items()},
-                     "enabled success < 1 cm (% mean)": _mean(r.walking_enabled_success_percent, 1),
-                     "enabled success <= 1 cm (% mean)": _mean(r.walking_enabled_success_le_percent, 1),
+                     f"enabled success < {tolerance_cm:g} cm (% mean)": _mean(r.walking_enabled_success_percent, 1),
+                     f"enabled success <= {tolerance_cm:g} cm (% mean)": _mean(r.walking_enabled_success_le_percent, 1),
                      "mean error (cm)": _mean(r.walking_enabled_error_cm, 2),
                      "steps correct (% mean)": _mean(r.steps_correct_percent, 1),
                      **{column: r.verdicts[claim] for column, claim in READINGS_VERDICTS}})

@@ -10,6 +10,7 @@ which the sentences and every table of choices share.
 """
 from __future__ import annotations
 
+from .roles import PAPER_BORDER_CM
 from .scorecard import ALL_CASES_PERCENT, DECISION_LEVEL, HALF, HIGH_RATE, LOW_RATE, MOST, PARTIAL
 
 
@@ -42,7 +43,7 @@ def _border(v, verdict):
         f"the most common border unit spans {unit[0]:.1f}–{unit[1]:.1f} cm (true distance)"
     ref = (f"this body's measured border ({v['reference border (cm)']:.2f} cm)"
            if v.get("body border (cm)") is not None and v["reference border (cm)"] == v["body border (cm)"]
-           else "the paper's 21 cm")
+           else f"the paper's {PAPER_BORDER_CM:g} cm")
     s = (f"{where}; {share:.0%} of seeds put it within one input unit ({v['input unit (true cm)']:.2f} cm) "
          f"of {ref}")
     if verdict == PARTIAL:

@@ -220,3 +220,60 @@ def test_the_label_check_catches_fractions_under_percent_and_raw_names():
     assert table_problems(good, "Study 1 at 30 cm (9-month-olds); data/infants/claims.json") == []
     assert raw_names("s1_12m_more and reach.hidden_units; `code_id`, study1_reconstructed_not_authors_data.csv, "
                      "Fig. 4a, e.g. a, ca1a8c6948d40063, non-walker") == ["reach.hidden_units", "s1_12m_more"]
+
+
+#: A success tolerance typed as a literal: "< 1 cm", "<= 1 cm", "within 1 cm", "less than 1 cm", "(1 cm rule)",
+#: "reward of a 1 cm reach".
+TYPED_TOLERANCE = r"(<|<=|≤|within|than|of a) 1 cm|1 cm rule"
+
+
+def _strings(path):
+    """Every string constant of a module but its docstrings, the literal parts of its f-strings included."""
+    import ast
+
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    docs = {id(n.body[0].value) for n in ast.walk(tree)
+            if isinstance(n, (ast.Module, ast.ClassDef, ast.FunctionDef)) and n.body
+            and isinstance(n.body[0], ast.Expr) and isinstance(n.body[0].value, ast.Constant)}
+    return [n.value for n in ast.walk(tree)
+            if isinstance(n, ast.Constant) and isinstance(n.value, str) and id(n) not in docs]
+
+
+def test_no_report_types_the_success_tolerance_or_the_papers_border():
+    """The chapters' tables and labels name the run's tolerance (``protocol.success_tolerance_cm``)
+    and the paper's border (``replication.paper``) from where they are kept, never as typed text."""
+    import re
+    from pathlib import Path
+
+    pkg = Path(report.__file__).resolve().parent.parent
+    files = sorted((pkg / "report").glob("*.py")) + [pkg / "sensitivity.py", pkg / "scorecard.py", pkg / "summary.py"]
+    typed = [(f.name, s) for f in files for s in _strings(f)
+             if re.search(TYPED_TOLERANCE, s) or re.search(r"(~|≈ ?|paper's )21 cm|near 21 cm", s)]
+    assert typed == []
+
+
+def test_a_variant_tolerance_is_the_one_every_report_table_names():
+    """On a variant with ``protocol.success_tolerance_cm = 0.75`` the deviations table, the readings
+    table and the claims' short labels name 0.75 cm; a "1 cm" left is the paper's own words (its
+    column), the sideways jitter or the sweep of input units as wide as the reach outputs."""
+    import re
+
+    from replication import sensitivity
+
+    cfg = override(ReplicationConfig(), **{"protocol.success_tolerance_cm": 0.75})
+    t = deviations.deviations_table(_Ctx(cfg)).set_index("choice")
+    assert t.loc["Decision rule", "default here"] == "max-Q > reward of a 0.75 cm reach"
+    assert t.loc["Success tolerance", "default here"].startswith("< 0.75 cm")
+    one_cm = [(ch, col) for ch, row in t.iterrows() for col, v in row.items() if re.search(r"(?<![\d.])1 cm", str(v))]
+    assert {ch for ch, col in one_cm if col != "what the paper says"} == {"Ball's sideways position", "Input units"}
+
+    labels = sensitivity.claim_labels(0.75)
+    assert labels["exp2_walking_enabled"] == "walk+reach < 0.75 cm" and not any("1 cm" in v for v in labels.values())
+    row = {"choice": "defaults", "value": "-", "overrides": {}, "verdicts": {c: "replicated" for c in labels},
+           "exp1_border_true_cm": 22.0, "exp2_reach_percent": {"13": 90.0}, "walking_enabled_success_percent": [100.0],
+           "walking_enabled_success_le_percent": [100.0], "walking_enabled_error_cm": [0.2],
+           "steps_correct_percent": [100.0], "exp1_reach_percent": [90.0]}
+    table = sensitivity.readings_table({"claims": list(labels), "claim_labels": labels, "rows": [row]}, tolerance_cm=0.75)
+    headers = " | ".join(table.columns)
+    assert "enabled success < 0.75 cm" in headers and "enabled success <= 0.75 cm" in headers
+    assert not re.search(r"(?<![\d.])1 cm", headers)

@@ -16,7 +16,9 @@ from typing import Callable, Union
 
 import numpy as np
 
+from .. import paper
 from ..config import ReplicationConfig
+from ..sensitivity import ACTION_WIDE_UNITS_HIGH_CM
 
 Default = Union[str, Callable[..., str]]
 
@@ -58,8 +60,9 @@ def _floor(ctx) -> str:
 
 
 def _units(ctx) -> str:
-    c = ctx.cfg.coding
-    return f"{c.n_units} over {c.low_cm:g}–{c.high_cm:g} cm ({(c.high_cm - c.low_cm) / c.n_units:.2f} cm each) vs 62 outputs of 1 cm"
+    c, r = ctx.cfg.coding, ctx.cfg.reach
+    return (f"{c.n_units} over {c.low_cm:g}–{c.high_cm:g} cm ({(c.high_cm - c.low_cm) / c.n_units:.2f} cm each) "
+            f"vs {r.n_actions} outputs of {r.action_bin:g} cm")
 
 
 def _anchor(ctx) -> str:
@@ -133,14 +136,16 @@ CHOICES: tuple[Choice, ...] = (
     Choice("ε(t) at t = 0", "⌈0⌉ = 0", "steps count from 1", "ε(1) = ε₀", "model"),
     Choice("'decreases exponentially'", "formulas are linear / harmonic", "formulas as printed",
            "the formulas are explicit", "model"),
-    Choice("Input units", _units, "as printed", "1 cm units (13-75 cm) swept", "model, Exp. 2, scorecard"),
+    Choice("Input units", _units, "as printed", f"{paper.REACH_ACTION_CM:g} cm units ({paper.INPUT_RANGE_CM[0]:g}-{ACTION_WIDE_UNITS_HIGH_CM:g} cm) swept",
+           "model, Exp. 2, scorecard"),
     Choice("Estimates outside 13-142 cm", "not said; 13 cm is a test distance at the edge",
            _key("coding.out_of_range"), "counted in the results file", "model", ("coding.out_of_range",)),
-    Choice("Reach action range", "62 actions, 1 cm bins, offset unstated", "13-74 cm",
+    Choice("Reach action range", f"{paper.REACH_ACTIONS} actions, {paper.REACH_ACTION_CM:g} cm bins, offset unstated", "13-74 cm",
            "starts where the input starts", "model", ("reach.action_offset", "walk.action_offset")),
     Choice("Training distances", "not said", "uniform over the input range", "40 cm swept", "scorecard",
            ("training.distance_low_cm", "training.distance_high_cm")),
-    Choice("Decision rule", "Q-values distinguish reachable from not; no rule", "max-Q > reward of a 1 cm reach",
+    Choice("Decision rule", "Q-values distinguish reachable from not; no rule",
+           lambda ctx: f"max-Q > reward of a {ctx.cfg.protocol.success_tolerance_cm:g} cm reach",
            "set by the reward scale and the success criterion; swept", "Exp. 1, scorecard",
            ("protocol.decision_rule", "protocol.threshold_fraction", "protocol.decision_temperature")),
     Choice("20 % random variation", "mechanism not said", "fair coin on 20 % of trials", "'flip' and 'none' swept",
@@ -160,7 +165,7 @@ CHOICES: tuple[Choice, ...] = (
     Choice("Test distances", "13, 15, 21, 23, 26 cm, chosen 'to reflect [the robot's] size'", _anchor,
            "the paper's design (offsets from its border) on this body; the printed numbers on the landing page "
            "and in the multiverse", "Exp. 1, intro, scorecard", ("protocol.distance_anchor",)),
-    Choice("Success tolerance", "'the error of the reaching distance was less than 1 cm'",
+    Choice("Success tolerance", f"'the error of the reaching distance was less than {paper.WALKING_REACH_ERROR_CM:g} cm'",
            lambda ctx: f"< {ctx.cfg.protocol.success_tolerance_cm:g} cm (also sets the steps a ball needs)",
            "0.75 and 1.25 cm swept and in the multiverse", "Exp. 2, scorecard",
            ("protocol.success_tolerance_cm",), "task definition"),
@@ -189,7 +194,7 @@ CHOICES: tuple[Choice, ...] = (
     Choice("Walking", "NAO built-in LIPM walk", "quasi-static step-to gait", "stable in simulation; achieved step measured",
            "robot", status="substitute"),
     Choice("Distance reference point", "not said", "shoulder joint, horizontally",
-           "reproduces the ~21 cm border from the published arm", "robot", status="OPEN"),
+           f"reproduces the ~{paper.BORDER_CM:g} cm border from the published arm", "robot", status="OPEN"),
     Choice("Infant data", "unpublished", "reconstructed (labelled everywhere)",
            "drop-in real data via REPLICATION_INFANT_DATA", "infants, statistics"),
     Choice("Far distances (infants)", "not defined", "47, 60, 70 cm", "beyond the assumed 42 cm border (claims.json)",
@@ -287,7 +292,7 @@ def deviations(ctx):
                "The sensitivity runs, one row per open choice and value: each claim's verdict and the Exp. 1 border (cm)",
                scroll=True)
     page.table("readings", sensitivity.readings_table(
-        sens, label=lambda c, v: f"{summary.choice_text(c)}: {summary.value_text(v)}"),
+        sens, tolerance_cm=ctx.cfg.protocol.success_tolerance_cm, label=lambda c, v: f"{summary.choice_text(c)}: {summary.value_text(v)}"),
                "Every reading of the open choices: Exp. 1 border (cm), Exp. 2 reach rates (%) and walking-enabled outcomes",
                scroll=True)
     page.table("moves", pd.DataFrame(_readable(moves_per_choice(sens))),

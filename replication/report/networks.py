@@ -67,7 +67,7 @@ def model(ctx) -> Page:
 def border_compared(results) -> dict:
     """What the scorecard's border claim compares (:func:`replication.scorecard.border_claim`),
     as facts: the seeds' modal border unit (true cm), the input unit, its rule's share of seeds."""
-    from ..scorecard import border_claim
+    from ..scorecard import PRINTED_SHARE_KEY, border_claim
 
     row = border_claim(results)
     v = row["value"]
@@ -76,7 +76,7 @@ def border_compared(results) -> dict:
             "border_unit_width": f"{v['input unit (true cm)']:.2f}",
             "border_unit_share": f"{100 * v['share of seeds near the reference']:.0f}",
             "border_reference": f"{v['reference border (cm)']:.2f}",
-            "border_unit_share_21": f"{100 * v['printed reading: share of seeds near 21 cm']:.0f}"}
+            "border_unit_share_21": f"{100 * v[PRINTED_SHARE_KEY]:.0f}"}
 
 
 def _walk_learns(page: Page, ctx) -> None:

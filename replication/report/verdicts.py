@@ -32,17 +32,18 @@ def scorecard(ctx) -> Page:
     f["n_seeds"] = len(ctx.results["meta"]["seeds"])
     page.table("scorecard", tables.scorecard_frame(rows), "Every claim: the paper's source, the reproduced value, its "
                "95 % interval, the verdict and the rule that decides it", scroll=True)
-    page.table("mv_shares", mvtables.shares_table(mv, sensitivity.CLAIM_LABELS),
+    labels = sensitivity.claim_labels(ctx.cfg.protocol.success_tolerance_cm)
+    page.table("mv_shares", mvtables.shares_table(mv, labels),
                "The multiverse per claim: % of readings giving each verdict, with 95 % Wilson intervals (readings "
                "as units), and the primary reading's verdict (the defaults, measured like every reading)", scroll=True)
-    page.table("mv_decided", mvtables.decided_table(mv, sensitivity.CLAIM_LABELS),
+    page.table("mv_decided", mvtables.decided_table(mv, labels),
                "What decides each claim: the choices of the logistic model of \"replicated\" ranked by their "
                "likelihood-ratio test, with the % of readings replicating the claim at each value", scroll=True)
     page.table("mv_world", mvtables.world_table(mv),
                "The paper's world: readings in which every claim replicates at once, and the choice values "
                "over-represented among them (enrichment = their share there / their share in all readings)",
                scroll=True)
-    page.table("mv_errata", mvtables.errata_table(mv, sensitivity.CLAIM_LABELS),
+    page.table("mv_errata", mvtables.errata_table(mv, labels),
                "Beside the multiverse: the primary reading with each value the paper itself rules out "
                "(not sampled), and the primary reading itself, measured like every reading", scroll=True)
     return page
