@@ -190,6 +190,7 @@ def test_the_pdf_conversion_prints_a_single_page_build(tmp_path):
         single_page(tmp_path / "nothing")
 
 
+@pytest.mark.slow  # seconds: outside the fast loop, still in CI
 def test_a_figure_with_clipped_text_fails_the_strict_build(tmp_path):
     """book.glue_figure runs the layout check (replication.figcheck) on every figure the book shows."""
     cell = ("import matplotlib\nmatplotlib.use('Agg')\nimport matplotlib.pyplot as plt\n"

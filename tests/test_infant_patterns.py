@@ -102,6 +102,7 @@ def test_null_tables_by_pattern_have_the_infant_simulations_distribution(monkeyp
             assert sps.ks_2samp(np.round(ti[fi], 8), np.round(tp[fp], 8)).pvalue > 0.001 / k
 
 
+@pytest.mark.slow  # seconds: outside the fast loop, still in CI
 def test_calibrated_p_values_agree_between_the_paths(monkeypatch):
     """Seeded data sets: the calibrated mean, change and group tests give the same p either way
     within Monte-Carlo error (the table's own SE, both tables)."""
@@ -130,6 +131,7 @@ def test_the_mean_interval_by_pattern_agrees(monkeypatch):
     assert np.abs(np.asarray(lo_hi) - np.asarray(lo_hi_p)).max() <= 2.0, (lo_hi, lo_hi_p)
 
 
+@pytest.mark.slow  # seconds: outside the fast loop, still in CI
 def test_every_claim_on_the_shipped_study_2_agrees_between_the_paths(monkeypatch):
     """The shipped Study 2 file analysed both ways: the same verdicts and estimates, p-values
     within Monte-Carlo error."""

@@ -161,6 +161,7 @@ def _trace_package_calls_under_robot(fn):
     return seen
 
 
+@pytest.mark.slow  # seconds: outside the fast loop, still in CI
 def test_the_robot_measurements_run_no_package_code_outside_their_code_version(monkeypatch):
     """Every measurement cached under a robot kind, on small inputs, in this process: the package
     functions they run outside ``replication/robot/`` are exactly those hashed into the robot's code

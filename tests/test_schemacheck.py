@@ -40,6 +40,7 @@ def test_a_valid_results_file_passes_both(res):
     results.validate(res)
 
 
+@pytest.mark.slow  # seconds: outside the fast loop, still in CI
 def test_corrupted_results_get_the_same_verdict_as_jsonschema(res):
     """Each copy has one leaf or container replaced by a value of another kind, one key removed,
     or one key added, at random places (seeded); both checkers must agree on every copy, and
