@@ -219,3 +219,35 @@ def test_a_module_without_a_layer_is_named(tmp_path):
     root = _plant(tmp_path, {"newthing.py": "from . import config\n", "config.py": ""})
     with pytest.raises(KeyError, match="replication.newthing has no layer"):
         [layer_of(m) for m in graph(imports(root))]
+
+
+def _architecture_map() -> list[tuple[str, set[str]]]:
+    """ARCHITECTURE.md's layers in order, each with the modules its list items name (backticked
+    names before the dash; ``x/`` is the subpackage ``x``, ``replication`` the package)."""
+    import re
+
+    text = (PACKAGE.parent / "ARCHITECTURE.md").read_text(encoding="utf-8")
+    layers: list[tuple[str, set[str]]] = []
+    for line in text.splitlines():
+        m = re.match(r"## \d+\. (.+)", line)
+        if m:
+            layers.append((m.group(1).strip(), set()))
+        elif line.startswith("- ") and layers:
+            names = re.findall(r"`([^`]+)`", line.split(" — ")[0])
+            layers[-1][1].update("replication" if n == "replication" else "replication." + n.rstrip("/")
+                                 for n in names)
+    return layers
+
+
+def test_the_architecture_map_names_every_layer_and_module_as_the_layer_test_does():
+    """ARCHITECTURE.md (the newcomer's map) and :data:`LAYERS` (what this test enforces) agree:
+    the same layers in the same order, each naming the same modules, and every module of the
+    package is in one."""
+    mapped = _architecture_map()
+    assert [name for name, _ in mapped] == [name for name, _ in LAYERS]
+    for (name, mods), (_, enforced) in zip(mapped, LAYERS):
+        assert mods == set(enforced), (name, sorted(mods ^ set(enforced)))
+    named = set().union(*(m for _, m in mapped))
+    top = {module_name(p, PACKAGE) for p in PACKAGE.glob("*.py")} | {
+        "replication." + p.name for p in PACKAGE.iterdir() if (p / "__init__.py").exists()}
+    assert top <= named, sorted(top - named)
