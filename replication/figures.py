@@ -24,6 +24,12 @@ from .views import Condition, Results, SensitivityTable, Summary, as_condition, 
 # text no smaller than 9 pt at the displayed size, and the colour-blind-safe Okabe-Ito palette.
 OKABE_ITO = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000")
 MIN_FONT_PT = 9
+#: Figures laid out for a phone (``phone=True`` in the registry) are this wide, with text of at
+#: least :data:`PHONE_FONT_PT`: a phone shows a figure about 327 CSS px wide, where 10 pt of a
+#: 5.4 in figure is 8.4 px (``replication.figcheck`` fails text under 8 px).  Side-by-side panels
+#: are stacked instead, and long labels wrapped (their words unchanged: the data file reads them).
+PHONE_WIDTH_IN = 5.4
+PHONE_FONT_PT = 10
 plt.rcParams.update({"figure.dpi": 100, "savefig.dpi": 200, "font.size": 11, "axes.titlesize": 11,
                      "axes.labelsize": 11, "xtick.labelsize": 10, "ytick.labelsize": 10,
                      "legend.fontsize": 10, "axes.spines.top": False, "axes.spines.right": False,
@@ -165,19 +171,18 @@ def fig_power(pw: dict):
     """Power of the primary test (permutation, per-infant far-reach rates) against the true
     difference, at the designs' real group sizes."""
     c = pw["curve"]
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    fig, ax = plt.subplots(figsize=(PHONE_WIDTH_IN, 4.8))
     for key, colour in (("Study 1, 8 vs 8", ROBOT_C), ("Study 2, 8 vs 16", EXP2_C)):
         ax.plot(c["diff_pp"], c[key], marker="o", color=colour, label=key)
     ax.axhline(0.8, color="k", lw=0.8, ls="--", label="80 % power")
     ax.axhline(0.05, color="grey", lw=0.8, ls=":", label="alpha = 0.05")
     ax.axvline(20, color="grey", lw=0.8, ls="-.", label="smallest effect of interest")
-    ax.set_xlabel("true difference in far-reach rate (percentage points)")
+    ax.set_xlabel("true difference in far-reach rate\n(percentage points)")
     ax.set_ylabel("power of the permutation test")
     ax.set_ylim(0, 1)
-    ax.set_title(f"base rate {c['base_rate']:g}, infant SD {c['infant_sd']:g}; {c['n_sims']} simulated "
-                 "studies per point", fontsize=10)
-    ax.legend(frameon=False, fontsize=10, loc="lower right", bbox_to_anchor=(1.0, 0.1))  # the empty corner: off the curves and lines
-    fig.tight_layout()
+    ax.set_title(_title_lines(f"base rate {c['base_rate']:g}, infant SD {c['infant_sd']:g}; {c['n_sims']} simulated "
+                              "studies per point", 44), fontsize=PHONE_FONT_PT)
+    _legend_below(fig, ax, ncol=2)  # below the axes: inside, it would cover a curve or a line
     return fig
 
 
@@ -187,15 +192,14 @@ def fig_reward_readings(cfg: ReplicationConfig | None = None):
     from .model.reward import reward
 
     d = np.arange(0, 9)
-    fig, axes = plt.subplots(1, 2, figsize=(7.5, 3.0))
+    fig, axes = plt.subplots(1, 2, figsize=(PHONE_WIDTH_IN, 3.6), sharey=True)
     for ax, rho in zip(axes, (4.0, 0.0)):
         for reading, ls in (("as_printed", "-"), ("as_described", "--"), ("exact_hit", ":")):
             ax.plot(d, reward(d, rho, reading), ls, marker="o", label=reading)
         ax.set_title(f"rho = {rho:g}")
         ax.set_xlabel("|k - k_t| (bins)")
-        ax.set_ylabel("reward")
-    axes[0].legend(frameon=False)
-    fig.tight_layout()
+    axes[0].set_ylabel("reward")
+    _legend_below(fig, axes, ncol=3)
     return fig
 
 
@@ -204,7 +208,7 @@ def fig_learning_curves(results: Results | dict):
     res = as_results(results)
     tr = res.training
     x = np.asarray(tr.exp1_steps)
-    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
+    fig, axes = plt.subplots(2, 1, figsize=(PHONE_WIDTH_IN, 6.8))  # stacked: readable on a phone
     _band(axes[0], x, tr.exp1_reward, ROBOT_C, "reward per step", marker="")
     axes[0].set_xlabel("training step")
     axes[0].set_ylabel("mean reward (Eq. 3)")
@@ -228,8 +232,8 @@ def fig_learning_curves(results: Results | dict):
     for ax in axes:
         ax.set_xlim(0, max(float(x[-1]), float(bx[-1])) * 1.02)
         ax.xaxis.set_major_formatter(thousands)
-    fig.suptitle(f"Exp. 1 training: {res.n_seeds} seeds, mean and 95 % CI (t interval over seeds)",
-                 fontsize=10)
+    fig.suptitle(_title_lines(f"Exp. 1 training: {res.n_seeds} seeds, mean and 95 % CI (t interval over seeds)",
+                              48), fontsize=PHONE_FONT_PT)
     fig.tight_layout()
     return fig
 
@@ -245,7 +249,7 @@ def fig_q_map(cfg: ReplicationConfig, condition: Condition | dict, threshold: fl
     mq = np.asarray(cond.max_q_per_seed, float)
     c = unit_centres(cfg.coding)
     a = cfg.reach.action_values()
-    fig, axes = plt.subplots(1, 2, figsize=(8, 4.6))
+    fig, axes = plt.subplots(2, 1, figsize=(PHONE_WIDTH_IN, 8.4))  # stacked: readable on a phone
     im = axes[0].imshow(q.T, origin="lower", aspect="auto", cmap="viridis",
                         extent=(cfg.coding.low_cm, cfg.coding.high_cm, a[0] - 0.5, a[-1] + 0.5))
     fig.colorbar(im, ax=axes[0], label="Q (predicted reward)")
@@ -264,9 +268,8 @@ def fig_q_map(cfg: ReplicationConfig, condition: Condition | dict, threshold: fl
     axes[1].set_xlim(cfg.coding.low_cm, min(60, cfg.coding.high_cm))
     axes[1].set_xlabel("depth estimate (cm)")
     axes[1].set_ylabel("max_k Q")
-    # below the panel: inside, its entries would cover the border's band or the curve
-    axes[1].legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.2))
-    fig.tight_layout()
+    # below the panels: inside, its entries would cover the border's band or the curve
+    _legend_below(fig, axes[1], ncol=2)
     return fig
 
 
@@ -296,7 +299,11 @@ def fig_robot_views(distances_cm=(13, 15, 21, 23, 26)):
     from .robot.sim import World
 
     n = len(distances_cm)
-    fig, axes = plt.subplots(2, n, figsize=(min(8.0, 2.2 * n), 4.4))
+    # one row per distance (outside view | own camera): readable on a phone; the axes are made
+    # in the order of the former 2 x n grid (all outside views, then all camera views)
+    fig = plt.figure(figsize=(PHONE_WIDTH_IN, 2.75 * n))
+    grid = fig.add_gridspec(n, 2)
+    axes = np.array([[fig.add_subplot(grid[i, col]) for i in range(n)] for col in range(2)])
     size = 320
     with World(fixed_base=True) as w:
         sh = w.shoulder_position("L")
@@ -311,7 +318,8 @@ def fig_robot_views(distances_cm=(13, 15, 21, 23, 26)):
             axes[0, i].axvline(sx, color="k", ls="--", lw=0.8)
             axes[0, i].annotate("", xy=(bx, by), xytext=(sx, by),
                                 arrowprops=dict(arrowstyle="<->", color="k", lw=1, shrinkA=0, shrinkB=0))
-            axes[0, i].text((sx + bx) / 2, by + 0.09 * size, f"{d:g} cm", ha="center", va="top", fontsize=9,
+            axes[0, i].text((sx + bx) / 2, by + 0.09 * size, f"{d:g} cm", ha="center", va="top",
+                            fontsize=PHONE_FONT_PT,
                             bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.85))
             axes[0, i].set_xlim(0, size)
             axes[0, i].set_ylim(size, 0)
@@ -322,7 +330,7 @@ def fig_robot_views(distances_cm=(13, 15, 21, 23, 26)):
             for ax in axes[:, i]:
                 ax.set_xticks([])
                 ax.set_yticks([])
-    axes[0, 0].text(sx + 4, 0.06 * size, "shoulder", ha="left", va="top", fontsize=8)
+    axes[0, 0].text(sx + 4, 0.06 * size, "shoulder", ha="left", va="top", fontsize=PHONE_FONT_PT)
     fig.tight_layout()
     return fig
 
@@ -331,7 +339,7 @@ def fig_depth_error(robot_data: dict):
     t = robot_data["trials"]
     d = np.asarray(t["true_cm"])
     e = np.asarray(t["estimate_cm"])
-    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
+    fig, axes = plt.subplots(2, 1, figsize=(PHONE_WIDTH_IN, 6.4))  # stacked: readable on a phone
     axes[0].plot(d, e, ".", ms=4, gid="one trial")
     axes[0].plot([13, 142], [13, 142], "k--", lw=0.8, gid="estimate = true distance")
     axes[0].set_xlabel("true distance (cm)")
@@ -354,7 +362,7 @@ def fig_reach_envelope(robot_data: dict):
     d = np.asarray(t["true_cm"])[sel]
     err = np.asarray(t["hand_error_cm"], float)[sel]
     ahead = np.asarray(t["palm_ahead_cm"], float)[sel]
-    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
+    fig, axes = plt.subplots(2, 1, figsize=(PHONE_WIDTH_IN, 6.8))  # stacked: readable on a phone
     axes[0].plot(d, err, "o", ms=3, gid="one reach")
     tol = robot_data["success_tolerance_cm"]
     axes[0].axhline(tol, color="k", ls="--", lw=0.8, label=f"success: error < {tol:g} cm")
@@ -402,7 +410,12 @@ def fig_walking_strip(n_steps: int = 2, frames: int | None = None, step_length_c
             torso = np.asarray(w.link_position("torso"), float)
             shots[k] = (w.external_image(**view), torso, external_pixel(w, torso, **view)[0])
 
-    fig, axes = plt.subplots(1, len(at), figsize=(min(8.0, 1.6 * len(at)), 3.0))
+    cols = min(3, len(at))  # rows of three panels: readable on a phone
+    rows = -(-len(at) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(PHONE_WIDTH_IN, 2.7 * rows), squeeze=False)
+    for ax in axes.flat[len(at):]:
+        fig.delaxes(ax)
+    axes = axes.flat[:len(at)]
     with World(fixed_base=False) as w:
         walk_mod.settle_standing(w)
         walk_mod.walk(w, n_steps, _step_m(step_length_cm), on_phase=snap)
@@ -414,7 +427,7 @@ def fig_walking_strip(n_steps: int = 2, frames: int | None = None, step_length_c
         if abs(px - px0) >= 2:  # a line under the other would be hidden
             ax.axvline(px0, color="k", ls="--", lw=0.8)
         ax.axvline(px, color="tab:orange", lw=1.2)
-        ax.set_title(f"{name}\ntorso +{100 * (torso[0] - x0):.1f} cm", fontsize=9)
+        ax.set_title(f"{name}\ntorso +{100 * (torso[0] - x0):.1f} cm", fontsize=PHONE_FONT_PT)
         ax.set_xticks([])
         ax.set_yticks([])
     fig.tight_layout()
@@ -547,7 +560,10 @@ def fig_trajectory(results: Results | dict, study2: dict):
     tr = res.trajectory
     x = np.asarray(tr.exp2_steps, float)
     d = res.distances_cm
-    fig, axes = plt.subplots(1, 3, figsize=(8, 4.6), gridspec_kw={"width_ratios": [1.3, 1, 0.95]})
+    # the rates across the top, the border and the infants beneath: readable on a phone
+    fig = plt.figure(figsize=(PHONE_WIDTH_IN, 8.2))
+    grid = fig.add_gridspec(2, 2, width_ratios=[1.15, 1], height_ratios=[1, 1.05])
+    axes = [fig.add_subplot(grid[0, :]), fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])]
     m, (lo, hi) = np.array(tr.reach_percent.mean, float), (np.array(c, float) for c in tr.reach_percent.ci)
     roles = res.distance_roles or ()  # as recorded
     shown = [j for j, r in enumerate(roles) if r in ("border", "far")] or list(range(len(d)))[-3:]
@@ -561,7 +577,7 @@ def fig_trajectory(results: Results | dict, study2: dict):
     axes[0].set_ylabel("% reach attempts (walking blocked)")
     axes[0].set_ylim(-3, 103)
     # below the panel: inside, it would cover the curves and their bands
-    axes[0].legend(frameon=False, fontsize=10, loc="upper center", bbox_to_anchor=(0.5, -0.24), ncol=3,
+    axes[0].legend(frameon=False, fontsize=PHONE_FONT_PT, loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=3,
                    handlelength=1.2, columnspacing=0.8)
     b = tr.border_true_cm
     axes[1].plot(x, b.mean, "o-", ms=3, color=ROBOT_C, gid="border, mean over seeds")
@@ -576,7 +592,7 @@ def fig_trajectory(results: Results | dict, study2: dict):
     axes[2].bar(range(len(groups)), vals, color=("#d9d9d9", "#a6a6a6", "#6e6e6e")[:len(groups)],
                 gid="infants' far-reach rate")
     names = {"non_walker": "non-\nwalkers", "walker_with_help": "with\nhelp", "independent_walker": "indep.\nwalkers"}
-    axes[2].set_xticks(range(len(groups)), [names[g] for g in groups], fontsize=9)
+    axes[2].set_xticks(range(len(groups)), [names[g] for g in groups], fontsize=PHONE_FONT_PT)
     axes[2].set_ylabel("% far reaches (infants)")
     axes[2].set_ylim(0, 100)
     if is_reconstructed(study2["provenance"]):
@@ -591,22 +607,14 @@ CLAIM_SHORT = {"border": "border\nat reach", "exp1_pattern": "Exp. 1\nnear/\nfar
                "exp2_walking_enabled": "walking\nenabled", "training_length": "training\nlength"}
 
 
+#: How many characters a line of the verdict grid's row labels holds (longer labels wrap).
+SENSITIVITY_LABEL_CHARS = 32
+
+
 def fig_sensitivity(table: SensitivityTable | dict):
     """Verdicts (rows: open choices and their values, in words; columns: claims, short labels,
     horizontal) as a coloured grid with the verdict written in each cell."""
     from .summary import choice_label, value_label
-
-    t = as_table(table)
-    claims = list(t.claims)
-    rows = t.rows
-    colour = {"replicated": 2, "partially": 1, "not replicated": 0, "untestable": 3}
-    grid = np.array([[colour.get(r.verdicts[c], 3) for c in claims] for r in rows], float)
-    fig, ax = plt.subplots(figsize=(7.7, 0.36 * len(rows) + 1.6))  # 7.7 in: shown at full size
-    cmap = matplotlib.colors.ListedColormap([OKABE_ITO[1], OKABE_ITO[6], OKABE_ITO[2], "#dddddd"])
-    ax.imshow(grid, cmap=cmap, vmin=0, vmax=3, aspect="auto", gid="verdict")
-    # named for the figure's data file (replication.figdata), not drawn: the ticks say what they are
-    ax.set_xlabel("claim", visible=False)
-    ax.set_ylabel("open choice: value", visible=False)
 
     def row_label(r):
         if r.value in ("-", None) or r.choice in ("defaults", "default"):
@@ -617,16 +625,32 @@ def fig_sensitivity(table: SensitivityTable | dict):
         name = name if len(name) <= 34 else name[:33] + "…"  # the value is cut only past 24 characters
         return f"{name}: {value if len(value) <= 24 else value[:23] + '…'}"
 
-    ax.set_yticks(range(len(rows)), [row_label(r) for r in rows], fontsize=9)
-    ax.set_xticks(range(len(claims)), [CLAIM_SHORT.get(c, t.claim_labels[c][:14]) for c in claims],
-                  fontsize=9)
+    t = as_table(table)
+    claims = list(t.claims)
+    rows = t.rows
+    colour = {"replicated": 2, "partially": 1, "not replicated": 0, "untestable": 3}
+    grid = np.array([[colour.get(r.verdicts[c], 3) for c in claims] for r in rows], float)
+    # readable on a phone: row labels wrapped to short lines (their words unchanged), every row as
+    # tall as the longest label, the claims' labels on one line each, turned upright
+    labels = [_title_lines(row_label(r), SENSITIVITY_LABEL_CHARS) for r in rows]
+    lines = max([lab.count("\n") + 1 for lab in labels] + [1])
+    fig, ax = plt.subplots(figsize=(PHONE_WIDTH_IN, (0.2 * lines + 0.06) * len(rows) + 1.7))
+    cmap = matplotlib.colors.ListedColormap([OKABE_ITO[1], OKABE_ITO[6], OKABE_ITO[2], "#dddddd"])
+    ax.imshow(grid, cmap=cmap, vmin=0, vmax=3, aspect="auto", gid="verdict")
+    # named for the figure's data file (replication.figdata), not drawn: the ticks say what they are
+    ax.set_xlabel("claim", visible=False)
+    ax.set_ylabel("open choice: value", visible=False)
+
+    ax.set_yticks(range(len(rows)), labels, fontsize=PHONE_FONT_PT)
+    ax.set_xticks(range(len(claims)), [CLAIM_SHORT.get(c, t.claim_labels[c][:14]).replace("\n", " ")
+                                       for c in claims], fontsize=PHONE_FONT_PT, rotation=90)
     ax.xaxis.tick_top()
     ax.tick_params(length=0)
     for i in range(len(rows)):
         for j in range(len(claims)):
             v = rows[i].verdicts[claims[j]]
             ax.text(j, i, {"replicated": "yes", "partially": "part", "not replicated": "no"}.get(v, "n/a"),
-                    ha="center", va="center", fontsize=9)
+                    ha="center", va="center", fontsize=PHONE_FONT_PT)
     for i in range(1, len(rows)):
         if rows[i].choice != rows[i - 1].choice:
             ax.axhline(i - 0.5, color="white", lw=2, gid="_separator")
@@ -648,7 +672,7 @@ def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None, step_length_
     from .robot.sim import World
 
     n = len(distances_cm)
-    fig, axes = plt.subplots(1, n, figsize=(min(8.0, 2.8 * n), 3.2))
+    fig, axes = plt.subplots(1, n, figsize=(PHONE_WIDTH_IN, 2.6))
     axes = np.atleast_1d(axes)
     for i, d in enumerate(distances_cm):
         with World(fixed_base=walk_steps is None) as w:
@@ -659,13 +683,13 @@ def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None, step_length_
             title = f"{d} cm"
             if walk_steps is not None and walk_steps[i]:
                 wr = walk_mod.walk(w, walk_steps[i], _step_m(step_length_cm))
-                title += f", {walk_steps[i]} step{'s' if walk_steps[i] != 1 else ''} ({wr.advance_cm:.1f} cm)"
+                title += f",\n{walk_steps[i]} step{'s' if walk_steps[i] != 1 else ''} ({wr.advance_cm:.1f} cm)"
             ball = w.ball_point(d, shoulder=sh0)
             r = reach_mod.reach(w, ball)
             img = w.external_image(sh0 + np.array([0.1, 0, -0.12]), distance=0.7, yaw=0, pitch=-10,
                                    width=320, height=280)
             axes[i].imshow(img)
-            axes[i].set_title(f"{title}\nerror {r.hand_error_cm:.2f} cm", fontsize=10)
+            axes[i].set_title(f"{title}\nerror {r.hand_error_cm:.2f} cm", fontsize=PHONE_FONT_PT)
             axes[i].set_xticks([])
             axes[i].set_yticks([])
     fig.tight_layout()
@@ -685,7 +709,7 @@ def fig_far_input_drift(results: Results | dict):
     cfg = res.config
     x = unit_centres(cfg.coding) / res.estimate_scale
     lo, hi = cfg.training.exp2_distance_low_cm, cfg.training.exp2_distance_high_cm
-    fig, ax = plt.subplots(figsize=(7.4, 3.6))
+    fig, ax = plt.subplots(figsize=(PHONE_WIDTH_IN, 4.8))
     for cond, color, label in ((res.exp1, ROBOT_C, f"Exp. 1 (trained 13-{cfg.training.distance_high_cm:g} cm)"),
                                (res.exp2_walking_blocked, EXP2_C, f"Exp. 2 (trained {lo:g}-{hi:g} cm)")):
         mq = np.asarray(cond.max_q_per_seed, float)
@@ -696,8 +720,7 @@ def fig_far_input_drift(results: Results | dict):
     ax.axhline(res.reach_threshold, color="k", ls="--", lw=0.8, label="decision threshold")
     ax.set_xlabel("true distance of the input unit's centre (cm)")
     ax.set_ylabel("max_k Q")
-    ax.legend(frameon=False, fontsize=9, loc="upper right")
-    fig.tight_layout()
+    _legend_below(fig, ax)  # below the axes: a phone-sized legend inside would cover the curves
     return fig
 
 
@@ -709,7 +732,8 @@ def fig_multiverse_shares(mv: dict):
     """Per claim, the share of the multiverse's readings giving each verdict (stacked bars, with the
     replicated share's 95 % interval), and the primary reading's verdict marked beside each bar."""
     claims = list(mv["claims"])
-    fig, ax = plt.subplots(figsize=(7.7, 0.62 * len(claims) + 1.5))
+    shares = []  # (text, left, width) of each share written in its segment
+    fig, ax = plt.subplots(figsize=(PHONE_WIDTH_IN, 0.62 * len(claims) + 1.9))
     y = np.arange(len(claims))[::-1]
     left = np.zeros(len(claims))
     for o in ("replicated", "partially", "not replicated", "untestable"):
@@ -718,24 +742,30 @@ def fig_multiverse_shares(mv: dict):
             continue
         ax.barh(y, w, left=left, color=VERDICT_COLOURS[o], edgecolor="white", label=o, height=0.62)
         for yi, li, wi in zip(y, left, w):
-            if wi >= 9:
-                ax.text(li + wi / 2, yi, f"{wi:.0f} %", ha="center", va="center", fontsize=9)
+            if wi > 0:
+                shares.append((ax.text(li + wi / 2, yi, f"{wi:.0f} %", ha="center", va="center",
+                                       fontsize=PHONE_FONT_PT), li, wi))
         left = left + w
     for yi, c in zip(y, claims):
         lo, hi = mv["claims"][c]["shares"]["by_verdict"]["replicated"]["ci95"]
         ax.plot([100 * lo, 100 * hi], [yi + 0.38, yi + 0.38], color="black", lw=1.5)
         prim = mv["claims"][c].get("primary_verdict")
         if prim:
-            ax.text(101.5, yi, f"primary: {prim}", va="center", fontsize=9)
-    ax.set_yticks(y, [CLAIM_SHORT.get(c, c).replace("\n", " ") for c in claims], fontsize=9)
+            ax.text(102, yi, f"primary:\n{prim}", va="center", fontsize=PHONE_FONT_PT)
+    ax.set_yticks(y, [CLAIM_SHORT.get(c, c) for c in claims], fontsize=PHONE_FONT_PT)
     ax.set_xlim(0, 100)
-    ax.set_xlabel("% of the multiverse's readings", fontsize=9)
-    ax.tick_params(labelsize=9)
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16 - 0.02 * len(claims) / 6), ncol=4, fontsize=9,
-              frameon=False)
+    ax.set_xlabel("% of the multiverse's readings", fontsize=PHONE_FONT_PT)
+    ax.tick_params(labelsize=PHONE_FONT_PT)
     for side in ("top", "right"):
         ax.spines[side].set_visible(False)
-    fig.subplots_adjust(left=0.2, right=0.78, top=0.97, bottom=0.28)
+    _legend_below(fig, ax, ncol=3)  # tight: the primary verdicts beside the bars stay inside
+    # a share is written in its segment only where its text fits (every share is a bar's width,
+    # and in the figure's data file)
+    renderer = fig.canvas.get_renderer()
+    for text, li, wi in shares:
+        seg = ax.transData.transform([(li, 0), (li + wi, 0)])[:, 0]
+        if text.get_window_extent(renderer).width > (seg[1] - seg[0]) - 4:
+            text.remove()
     return fig
 
 
@@ -769,26 +799,28 @@ def fig_spec_curve(mv: dict, claim: str, value_key: str, value_label: str):
     fields = spec_curve_choices(mv, claim)
     decl = {c["field"]: c for c in mv["declaration"]["choices"]}
     rows = [(f, v) for f in fields for v in decl[f]["retained"]]
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.7, 3.2 + 0.24 * len(rows)), sharex=True,
-                                      gridspec_kw={"height_ratios": [2.2, 0.24 * len(rows)]})
+    # each choice's row labelled on two lines (the choice, then its value): readable on a phone
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(PHONE_WIDTH_IN, 3.4 + 0.5 * len(rows)), sharex=True,
+                                      gridspec_kw={"height_ratios": [2.4, 0.5 * len(rows)]})
     x = np.arange(len(table))
     col = [VERDICT_COLOURS[r["verdicts"][claim]] for r in table]
     top.scatter(x, [r["values"][value_key] for r in table], c=col, s=8)
-    top.set_ylabel(value_label, fontsize=9)
-    top.tick_params(labelsize=9)
+    top.set_ylabel(value_label, fontsize=PHONE_FONT_PT)
+    top.tick_params(labelsize=PHONE_FONT_PT)
     from matplotlib.lines import Line2D
 
     handles = [Line2D([], [], marker="o", ls="", color=cl, label=o) for o, cl in VERDICT_COLOURS.items()
                if any(r["verdicts"][claim] == o for r in table)]
-    top.legend(handles=handles, fontsize=9, loc="lower left", bbox_to_anchor=(0.0, 1.02), frameon=False, ncol=4,
-               borderaxespad=0)
+    top.legend(handles=handles, fontsize=PHONE_FONT_PT, loc="lower left", bbox_to_anchor=(0.0, 1.02), frameon=False,
+               ncol=2, borderaxespad=0)
     for i, (f, v) in enumerate(rows):
         xs = [j for j, r in enumerate(table) if r["choices"][f] == v]
         bottom.scatter(xs, [i] * len(xs), s=1.5, color="#333333", marker="s")
-    bottom.set_yticks(range(len(rows)), [f"{choice_label(f)[:30]}: {vlabel(v)[:16]}" for f, v in rows], fontsize=9)
+    bottom.set_yticks(range(len(rows)), [f"{choice_label(f)[:30]}:\n{vlabel(v)[:16]}" for f, v in rows],
+                      fontsize=PHONE_FONT_PT)
     bottom.set_ylim(len(rows) - 0.5, -0.5)
-    bottom.set_xlabel("readings, sorted by the value above", fontsize=9)
-    bottom.tick_params(axis="x", labelsize=9)
+    bottom.set_xlabel("readings, sorted by the value above", fontsize=PHONE_FONT_PT)
+    bottom.tick_params(axis="x", labelsize=PHONE_FONT_PT)
     for i in range(1, len(rows)):
         if rows[i][0] != rows[i - 1][0]:
             bottom.axhline(i - 0.5, color="#bbbbbb", lw=0.6)
