@@ -219,6 +219,49 @@ def test_text_too_small_on_a_phone_is_reported():
     _close(fig)
 
 
+#: Registered figures not laid out for a phone, each with the reason (none today: every figure,
+#: the verdict grids and the specification curves included, reads at a phone's width).
+NOT_FOR_PHONES: dict[str, str] = {}
+
+
+def test_every_registered_figure_is_laid_out_for_phones_but_an_explicit_few():
+    """Every figure of the registry is flagged ``phone=True`` (so the book's build and the registry
+    test check it at a phone's width), except those named, with a reason, in NOT_FOR_PHONES."""
+    unflagged = {fid for fid, f in FIGURES.items() if not f.phone}
+    assert unflagged == set(NOT_FOR_PHONES), (
+        f"not laid out for phones: {sorted(unflagged - set(NOT_FOR_PHONES))} (lay them out in "
+        f"replication/figures.py and flag them, or name them in NOT_FOR_PHONES with the reason); "
+        f"flagged though listed: {sorted(set(NOT_FOR_PHONES) - unflagged)}")
+    assert all(reason.strip() for reason in NOT_FOR_PHONES.values())
+
+
+def test_a_verdict_grid_as_long_as_the_full_runs_reads_on_a_phone():
+    """The sensitivity grid of a full run (dozens of rows, labels up to 60 characters) passes the
+    phone check, not only the quick run's few rows; its data file keeps each label's words."""
+    import csv
+    import io
+
+    from replication import figdata
+
+    claims = ["border", "exp1_pattern", "exp2_became_reachable", "exp2_near_space_kept", "exp2_walking_enabled",
+              "training_length"]
+    verdicts = ["replicated", "partially", "not replicated", "untestable"]
+    choices = [("defaults", "-"), ("reach.hidden_units", 5), ("reach.temperature_floor_fraction", 0.02),
+               ("walk.reward_reading", "as_described"), ("training.exp2_distance_high_cm", 142.0),
+               ("protocol.decision_rule", "softmax_reach_vs_rest"), ("protocol.noise_mechanism", "flip"),
+               ("input units 1 cm (13-75 cm)", "coding.high_cm=75.0, training.distance_high_cm=75.0")]
+    rows = [{"choice": c, "value": v, "overrides": {},
+             "verdicts": {k: verdicts[(i + j + r) % 4] for j, k in enumerate(claims)}}
+            for r in range(5) for i, (c, v) in enumerate(choices)]
+    table = {"claims": claims, "claim_labels": {c: c for c in claims}, "rows": rows}
+    fig = figures.fig_sensitivity(table)
+    problems = figcheck.layout_problems(fig, figcheck.PHONE_FIGURE_PX)
+    labels = {r["open choice: value"] for r in csv.DictReader(io.StringIO(figdata.figure_csv(fig).decode()))}
+    _close(fig)
+    assert problems == [], problems
+    assert {"reach net: hidden units: 5", "input units 1 cm (13-75 cm)"} <= labels, labels  # unwrapped
+
+
 def test_the_figures_a_reader_named_are_laid_out_for_phones():
     """The key figure, paper Figs. 1, 4a and 4b, Study 1's curves and the walking-enabled figure
     (the one whose legends were 6 px on a phone) are checked at a phone's width."""
