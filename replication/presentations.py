@@ -1,6 +1,9 @@
 """Test trials: the shared test presentations (analytic or simulated), and Exp. 2 with walking
 enabled: the networks' greedy commands for each presentation and their outcome, a cell of the
-walk-then-reach table measured in PyBullet (the training body)."""
+walk-then-reach table measured in PyBullet (the training body).
+
+Over 300 lines because the walking-enabled test's two margins (the palm shift and the estimate
+bias that flip a distance's status) sit beside it: they recompute its commands."""
 from __future__ import annotations
 
 import dataclasses
@@ -154,8 +157,8 @@ def execute_presentations(cfg: ReplicationConfig, steps, target_cm, lateral_cm, 
     """Walk and reach each distinct ``(steps, target, lateral offset)`` command in PyBullet
     (:func:`replication.robot.command_outcomes.execute_commands`), deduplicated over seeds and
     trials.  Each command's raw palm is cached on its own (by content hash of the step length and
-    the command), so runs that share presentations -- other seeds, the sensitivity readings --
-    execute only the commands not seen before; the misses run together, grouped by step count
+    the command), so runs that share presentations (other seeds, other readings that execute
+    their reach for the ball) execute only the commands not seen before; the misses run together, grouped by step count
     (the results do not depend on the grouping: a test checks it).  Returns the palm per command
     (S, D, T, 3) relative to the shoulder before walking, the ball height, the number of distinct
     commands and how many of them were executed now."""
@@ -183,7 +186,7 @@ def execute_presentations(cfg: ReplicationConfig, steps, target_cm, lateral_cm, 
     palms = palms[np.asarray(inv).ravel()].reshape(*shape, 3)
     below = {float(v["ball_below_shoulder_cm"]) for v in found}
     if len(below) != 1:
-        raise ValueError(f"cached walking-enabled commands disagree on the ball height: {sorted(below)} cm")
+        raise ValueError(f"cached executed commands disagree on the ball height: {sorted(below)} cm")
     return {"palm_cm": palms, "below_cm": below.pop(), "n_commands": len(cmds), "n_executed": len(missing),
             "fell": any(v["fell"] for v in found)}
 
@@ -304,6 +307,14 @@ def walking_enabled_test(cfg: ReplicationConfig, trained, source, pres: dict, wa
     if walk_table is not None:
         out["outcome_source"] = OUTCOME_SOURCE
         grid = [float(y) for y in getattr(source, "lateral_cm", (0.0,))]
+        # The outcome is a table cell only if the command is one: a measured target, a grid offset.
+        off_table = ~np.isin(target_cm, np.asarray(source.targets_cm, float))
+        off_grid = ~np.isin(lateral, grid)
+        if off_table.any() or off_grid.any():
+            raise ValueError("walking-enabled commands outside the walk-then-reach table (reach targets "
+                             f"{sorted(set(np.asarray(target_cm)[off_table].tolist()))[:5]}, offsets "
+                             f"{sorted(set(lateral[off_grid].tolist()))[:5]} cm): measure the table for the "
+                             "networks' reach actions and the presentations' lateral grid")
         out["body_lateral_cm"] = grid
         fell = np.asarray(walk_table["fell"], bool)
         out["walk_fell"] = bool(np.any(fell[np.unique(np.asarray(steps, np.int64))]))
@@ -321,5 +332,7 @@ def walking_enabled_test(cfg: ReplicationConfig, trained, source, pres: dict, wa
                                                                ALL_CASES_PERCENT)
     out["success"] = err < tol
     out["success_le"] = err <= tol
-    out["steps_correct"] = steps == out["steps_needed"][None, :, None]
+    # Correct is what the ball needs where it stands (its sideways offset too), as the walking
+    # network's training reward counts it; ``steps_needed`` is the need of a ball on the line.
+    out["steps_correct"] = steps == steps_needed(d[:, None], source, lateral)[None]
     return out

@@ -103,8 +103,9 @@ def _warm_sources(cfgs, spec: RunSpec, cache_dir, progress: bool) -> None:
 def _run_here(cfgs, spec: RunSpec, cache_dir=None, progress: bool = False, workers: int | None = None) -> list[dict]:
     """:func:`_run_batch` in this machine's processes: the readings split into work units of one
     training group and body (:func:`_work_units`), spread over up to ``workers`` processes
-    (:func:`replication.robot.command_outcomes.run_in_processes`: one process inside a daemonic
-    one); the results are those of one batch (a reading does not depend on what trains beside it)."""
+    (:func:`replication.robot.command_outcomes.run_in_processes`; one process inside a dask worker
+    or a pool's worker); the results are those of one batch (a reading does not depend on what
+    trains beside it)."""
     from .robot.command_outcomes import default_workers, run_in_processes
 
     n = default_workers(workers)

@@ -241,7 +241,7 @@ def placement_sentence(distances_cm, roles, best_hand_error_cm, lateral_grid_cm,
         if r != "border":
             continue
         standing = best[0][i]
-        errs = " / ".join(f"{e:.3f}" for e in standing)
+        errs = " / ".join(f"{e:.4f}" for e in standing)
         fails = sum(e >= tolerance_cm for e in standing)
         how = ("no reach from where the robot stands succeeds" if fails == len(standing) else
                "a reach from where the robot stands succeeds at every offset" if fails == 0 else
@@ -319,16 +319,19 @@ def hand_error_sources_sentence(results: dict) -> str:
 
 
 def steps_sentence(distances, steps_correct_percent) -> str:
-    """Where the walking network picks the number of steps a distance needs, worded by value:
-    names the distances where it does not, and says "never" for 0 %."""
+    """Where the walking network picks the number of steps each ball needs where it stands (its
+    sideways offset too), worded by value: names the distances where it does not, and says
+    "never" for 0 %."""
     pairs = [(d, float(p)) for d, p in zip(distances, steps_correct_percent) if p is not None]
     short = [(d, p) for d, p in pairs if p < 99.95]
     if not short:
-        return "The walking network picks the number of steps each test distance needs in every (seed, trial) cell."
+        return ("The walking network picks the number of steps each test ball needs, where it stands, in every "
+                "(seed, trial) cell.")
     def one(d, p):
         return (f"never at {d:g} cm" if p < 0.05 else f"in {_pct(p)} of cells at {d:g} cm")
     full = [d for d, p in pairs if p >= 99.95]
-    text = "The walking network picks the number of steps a distance needs " + "; ".join(one(d, p) for d, p in short)
+    text = ("The walking network picks the number of steps the ball needs, where it stands, "
+            + "; ".join(one(d, p) for d, p in short))
     if full:
         text += f", and always at {_cm_list(full)} cm"
     return text + "."

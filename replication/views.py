@@ -326,7 +326,7 @@ class WalkingEnabled:
     success_le_tolerance_percent: Summary = _summary(over_distance=True)
     """% trials with hand error <= tolerance"""
     steps_correct_percent: Summary = _summary(over_distance=True)
-    """% trials where the walking net chose the steps the distance needs"""
+    """% trials where the walking net chose the steps the ball needs where it stands"""
     reach_error_cm: Summary = _summary(over_distance=True)
     """mean hand error (cm) per distance"""
     reach_error_median_cm: np.ndarray = _numbers()
@@ -347,7 +347,8 @@ class WalkingEnabled:
     steps_chosen: Summary = _summary(over_distance=True)
     """mean steps chosen per distance"""
     steps_needed: np.ndarray = _numbers()
-    """steps each test distance needs (the fewest that bring it within the success border)"""
+    """steps each test distance needs for a ball on the line (the fewest after which some reach
+    succeeds); ``steps_correct_percent`` counts the need at each ball's own offset"""
     reach_target_cm: Summary = _summary(over_distance=True)
     """mean reach command (cm) per distance"""
     resolution_bound_cm: np.ndarray = _numbers()
@@ -635,7 +636,7 @@ def as_results(results) -> Results:
 
 
 def as_block(cls, block):
-    """A block of the view (``cls``: :class:`Condition`, :class:`Agreement`, ...) from itself or
+    """A block of the view (``cls``: :class:`Condition`, :class:`Margin`, ...) from itself or
     from that block's dictionary (read strictly: every key)."""
     return block if isinstance(block, cls) else _build(cls, block, cls.__name__, False, None)
 

@@ -45,6 +45,10 @@ def test_a_robot_measurement_is_made_once_and_a_prediction_reading_reaches_for_n
     monkeypatch.setattr(command_outcomes, "_run_jobs", run_jobs)
     monkeypatch.setattr(presentations, "measure_presentations", _fake_presentations)
     monkeypatch.setattr(cache, "ROBOT_MEASURED", type(cache.ROBOT_MEASURED)())
+    executed = []  # the step count of every command executed at test, whatever it is labelled
+    real_palms = presentations.command_palms
+    monkeypatch.setattr(presentations, "command_palms", lambda step, cmds, progress=False: (
+        executed.extend(int(n) for n, _t, _y in cmds) or real_palms(step, cmds, progress)))
     cfg, spec = ReplicationConfig(), run_spec(n_seeds=2, quick=True)
     predicted = dataclasses.replace(spec, execute_reach_for_ball=False)
 
@@ -69,7 +73,7 @@ def test_a_robot_measurement_is_made_once_and_a_prediction_reading_reaches_for_n
     assert max(cache.ROBOT_MEASURED.values()) == 1
     # the walking-enabled commands are the table's cells: the only commands executed at test are
     # the presentations' standing reaches for the ball (no walk is executed again)
-    assert all(n == 0 for w, n, _c in reached if w == "walking-enabled presentations")
+    assert executed and all(n == 0 for n in executed)
     for what in {w for w, _n, _c in reached}:
         mine = [(n, c) for w, n, c in reached if w == what]
         assert len(mine) == len(set(mine)), f"{what}: a command reached twice"

@@ -74,7 +74,7 @@ def test_the_training_body_predicts_the_reach_for_the_ball(cache_dir):
     np.testing.assert_allclose(pres["hand_error_cm"], predicted, rtol=0, atol=0.005)
     assert np.array_equal(pres["success"], predicted < TOL)
     assert np.all(pres["success"][0]) and np.any(np.abs(pres["hand_error_cm"][1] - TOL) < 0.05)  # the knife edge
-    # and the fixed-base reach it replaced is a different body, by more than the agreement allows
+    # and the fixed-base reach it replaced is a different body, by more than the 0.005 cm above
     assert np.max(np.abs(pres["fixed_base_hand_error_cm"] - predicted)) > 0.005
 
 

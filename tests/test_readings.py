@@ -82,3 +82,17 @@ def test_results_record_where_the_distances_came_from(tmp_path):
     assert r[0]["distances_cm"] == [round(border + d - 21.0, 2) for d in (13, 15, 21, 23, 26)]
     assert r[1]["distances_cm"] == [13.0, 15.0, 21.0, 23.0, 26.0]
     assert r[0]["meta"]["config"]["protocol"]["distances_cm"] == [13.0, 15.0, 21.0, 23.0, 26.0]
+
+
+def _workers_seen(_):
+    from replication.robot.command_outcomes import default_workers
+
+    return default_workers()
+
+
+def test_a_pool_worker_runs_its_own_work_in_one_process():
+    """No pool inside a pool's worker: more processes than cores would compete for them."""
+    from replication.robot.command_outcomes import default_workers, run_in_processes
+
+    assert run_in_processes(_workers_seen, [(0,), (1,)], workers=2) == [1, 1]
+    assert default_workers(2) == 2  # the parent is no worker

@@ -138,7 +138,7 @@ def test_every_report_function_runs_on_a_small_run(robot_cache, monkeypatch):
     ctx = Context(n_seeds=2, cache_dir=robot_cache)
     for name in CHAPTER_REPORTS:
         page = getattr(report, name)(ctx)
-        assert page.facts or page.tables, name  # a page of tables only (deviations) has no facts
+        assert page.facts or (name == "deviations" and page.tables), name  # deviations: tables only
         assert all(isinstance(v, (str, int, float)) for v in page.facts.values()), name
         assert all(getattr(t, "caption", "x").strip() for t in page.tables.values()), name
         assert set(page.figures) <= set(FIGURES), name

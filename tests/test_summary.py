@@ -89,7 +89,7 @@ def test_the_placement_sentence_names_where_no_command_succeeds():
     two_steps = [[0.2, 0.1, 0.2], [0.33, 0.32, 0.32], [0.3, 0.3, 0.3]]
     text = summary.placement_sentence(d, roles, [standing, one_step, two_steps], grid, 1.0)
     assert text.startswith("at the border distance (22.84 cm) no reach from where the robot stands succeeds")
-    assert "1.032 / 1.000 / 1.020 cm at the sideways offsets -1 / +0 / +1 cm" in text
+    assert "1.0320 / 1.0005 / 1.0200 cm at the sideways offsets -1 / +0 / +1 cm" in text
     assert "after 1 step some reach succeeds at every offset: there a trial succeeds only if" in text
     assert "standing, no reach gets within 1 cm at 22.84 cm (offsets -1, +0, +1 cm) and 24.84 cm" in text
     assert "14.84 cm (" not in text

@@ -115,7 +115,7 @@ def _enabled(f: dict, page: Page, res: dict) -> None:
                              "seeds × trials) beside Exp. 1")
     page.table("enabled", pd.DataFrame({
         "distance (cm)": d,
-        "steps needed": [int(x) for x in w["steps_needed"]],
+        "steps needed (ball on the line)": [int(x) for x in w["steps_needed"]],
         "steps chosen (mean)": np.round(w["steps_chosen"]["mean"], 2),
         "steps correct (%)": np.round(w["steps_correct_percent"]["mean"], 1),
         f"success < {tol:g} cm (%)": np.round(w["success_percent"]["mean"], 1),

@@ -16,9 +16,9 @@ offset) is then geometry (palm to ball centre).  Training and test balls stand a
 offsets (:func:`replication.model.bodies.offsets_on_grid`), so no palm is ever interpolated
 between them.  That table is the training body (:class:`replication.model.bodies.MeasuredBody`).
 
-:func:`execute_commands` is the walking-enabled test as executed: the (steps, target, offset)
-commands the networks chose for the test presentations, each walked and reached in PyBullet at the
-presentation's own offset (not interpolated).  Both are pure measurements (no random draws),
+:func:`execute_commands` executes given (steps, target, offset) commands afresh in PyBullet
+(the test presentations' standing reach for the ball at the ball's own distance, which no table
+cell holds; a table cell's command reproduces the cell).  Both are pure measurements (no random draws),
 cached by content hash by their callers.
 """
 from __future__ import annotations
@@ -93,14 +93,26 @@ def _walk_then_reach_job(n: int, step_length_cm: float, commands: list) -> dict:
             "palms": palms}
 
 
+#: Set in the processes :func:`run_in_processes` starts: their own work runs in one process (no
+#: pool inside a pool's worker, which would put more processes than cores to work).
+CHILD_ENV = "REPLICATION_POOL_CHILD"
+
+
+def _mark_child() -> None:
+    import os
+
+    os.environ[CHILD_ENV] = "1"
+
+
 def default_workers(workers: int | None = None) -> int:
-    """How many processes the robot's measurements use: ``workers``, or the machine's cores (at
-    most 2); 1 inside a daemonic process (e.g. a dask worker), which may not have children."""
+    """How many processes the robot's measurements and the readings use: ``workers``, or the
+    machine's cores (at most 2); 1 inside a daemonic process (e.g. a dask worker), which may not
+    have children, and inside a worker of :func:`run_in_processes`."""
     import multiprocessing as mp
     import os
 
     workers = min(2, os.cpu_count() or 1) if workers is None else workers
-    return 1 if mp.current_process().daemon else workers
+    return 1 if mp.current_process().daemon or os.environ.get(CHILD_ENV) == "1" else workers
 
 
 def run_in_processes(fn, calls: list, workers: int | None = None, progress: bool = False, desc: str = "") -> list:
@@ -126,7 +138,7 @@ def run_in_processes(fn, calls: list, workers: int | None = None, progress: bool
         # fork, not spawn: spawn re-runs the caller's __main__, which breaks plain scripts that
         # call the pipeline without an `if __name__ == "__main__"` guard.
         ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_mark_child) as ex:
             futs = {ex.submit(fn, *args): i for i, args in enumerate(calls)}
             for f in as_completed(futs):
                 done[futs[f]] = f.result()
@@ -236,7 +248,7 @@ def execute_commands(step_length_cm: float, commands, progress: bool = False,
     for n, items in sorted(by_n.items()):
         for j, part in enumerate(_halves(items)):
             jobs.append(((n, j), n, [(t, y) for _i, t, y in part]))
-    done = _run_jobs(jobs, step_length_cm, workers, progress, "walking-enabled presentations")
+    done = _run_jobs(jobs, step_length_cm, workers, progress, "executed commands")
     palms: list = [None] * len(cmds)
     for n, items in by_n.items():
         flat_idx = [i for part in _halves(items) for i, _t, _y in part]
