@@ -2,8 +2,8 @@
 enabled: the networks' greedy commands for each presentation and their outcome, a cell of the
 walk-then-reach table measured in PyBullet (the training body).
 
-Over 300 lines because the walking-enabled test's two margins (the palm shift and the estimate
-bias that flip a distance's status) sit beside it: they recompute its commands."""
+The module runs over 300 lines because the walking-enabled test's two margins (the palm shift
+and the estimate bias that flip a distance's status) sit beside it: they recompute its commands."""
 from __future__ import annotations
 
 import dataclasses
