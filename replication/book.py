@@ -57,9 +57,10 @@ def card_labels(table_html: str, columns: list[str], index: bool = False) -> str
     import html
     import re
 
-    labels = ([""] if index else []) + columns
+    # a label is plain text: backticks (code in a cell) are dropped, not turned into tags
+    labels = ([""] if index else []) + [c.replace("`", "") for c in columns]
     head, sep, rest = table_html.partition("<tbody>")
-    if not sep:
+    if not sep or "rowspan" in rest:  # a spanning index cell would shift the labels: leave the table
         return table_html
 
     def row(m):

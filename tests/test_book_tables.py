@@ -42,6 +42,9 @@ def test_a_card_table_labels_every_cell_by_its_column_and_keeps_the_text():
     import re
     strip = lambda h: re.sub(r' data-label="[^"]*"', "", h).replace("dataframe cards", "dataframe")
     assert strip(html) == plain
+    # a backticked column name labels its cells as plain text, never as a tag
+    coded = book.table(pd.DataFrame({"key `x`": [1]}), "c", cards=True).data
+    assert 'data-label="key x"' in coded and "<code>x</code></th>" in coded
 
 
 def test_config_table_has_no_python_literals():

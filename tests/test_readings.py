@@ -50,9 +50,10 @@ def test_readings_split_over_processes_give_the_results_of_one_process(tmp_path,
     assert len(units) >= 2  # the split happened
     assert all(_same(a, b) for a, b in zip(one, two))
     # the cached entries are the same files
-    for kind_dir in (tmp_path / "one" / "results",):
-        for f in kind_dir.glob("*.json"):
-            assert f.read_bytes() == (tmp_path / "two" / "results" / f.name).read_bytes()
+    names = sorted(f.name for f in (tmp_path / "one" / "results").glob("*.json"))
+    assert names and names == sorted(f.name for f in (tmp_path / "two" / "results").glob("*.json"))
+    for n in names:
+        assert (tmp_path / "one" / "results" / n).read_bytes() == (tmp_path / "two" / "results" / n).read_bytes()
 
 
 @pytest.mark.slow

@@ -107,3 +107,23 @@ def test_the_best_hand_error_is_the_smallest_over_every_measured_command():
             assert best[i, j] == pytest.approx(min(cells), abs=1e-12)
     # the palms follow the ball sideways: a ball 1 cm past the farthest target misses by 1 cm
     assert best[2].tolist() == pytest.approx([1.0, 1.0, 1.0])
+
+
+def test_the_best_hand_error_keeps_each_step_count_and_offset_apart():
+    """Two step counts (the second walks 4 cm) and palms that follow the ball sideways only part
+    of the way: a wrong step row or a wrong offset column changes the answer."""
+    grid = np.array([-1.0, 0.0, 1.0])
+    targets = np.array([20.0, 21.0])
+    palm = np.array([[[[t + 4.0 * n, 0.8 * y, -BELOW] for y in grid] for t in targets] for n in range(2)])
+    est = np.linspace(13, 40, 8)
+    body = MeasuredBody(est, est, targets, palm, BELOW, np.array([0.0, 4.0]), lateral_cm=grid, lateral_jitter_cm=1.0)
+    d = np.array([21.0, 24.5])
+    best = presentations.best_hand_error(body, d, grid.tolist())
+    assert best.shape == (2, 2, 3)
+    for n in range(2):
+        for i, x in enumerate(d):
+            for j, y in enumerate(grid):
+                want = min(float(np.linalg.norm(palm[n, k, j] - [x, y, -BELOW])) for k in range(2))
+                assert best[n, i, j] == pytest.approx(want, abs=1e-12), (n, x, y)
+    assert best[0, 0].tolist() == pytest.approx([0.2, 0.0, 0.2])  # standing, the offset's miss
+    assert best[1, 1, 1] == pytest.approx(0.5)  # after the walk the palms stand at 24 and 25 cm
