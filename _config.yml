@@ -66,8 +66,8 @@ sphinx:
       - sphinx-mathjax-offline
       - sphinx.ext.autodoc
       - sphinx.ext.viewcode
-      # the book's own: chapters as .ipynb downloads, BibTeX, figure alt texts (replication/sphinx_ext.py)
-      - replication.sphinx_ext
+      # the book's own: chapters as .ipynb downloads, BibTeX, figure alt texts (replication/publish/sphinx_ext.py)
+      - replication.publish.sphinx_ext
     autodoc_typehints: none
     autodoc_member_order: bysource
     # Docstrings cite helpers by short name (:class:`RobotTrialSource`); those are not all on the

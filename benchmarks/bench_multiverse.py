@@ -1,5 +1,5 @@
 """Seconds per reading of the multiverse: the book's first N sampled readings, run exactly as
-``replication.multiverse.run`` runs them (batched, in chunks), timed as a whole and split into
+``replication.study.multiverse.run`` runs them (batched, in chunks), timed as a whole and split into
 training and testing.
 
 The simulated robot's measurements are read from ``--robot-cache`` (a ``.cache`` folder of a
@@ -21,10 +21,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from replication import experiments, multiverse as mv  # noqa: E402
-from replication.cache import ROBOT_KINDS  # noqa: E402
-from replication.config import ReplicationConfig  # noqa: E402
-from replication.experiments import run_spec  # noqa: E402
+from replication.study import experiments, multiverse as mv  # noqa: E402
+from replication.core.cache import ROBOT_KINDS  # noqa: E402
+from replication.core.config import ReplicationConfig  # noqa: E402
+from replication.study.experiments import run_spec  # noqa: E402
 
 
 def main() -> None:
@@ -55,7 +55,7 @@ def main() -> None:
                     timers[name] += time.perf_counter() - t
             return g
 
-        import replication.readings as readings
+        import replication.study.readings as readings
 
         readings.train_both_batch = timed("training", train)
         readings.evaluate = timed("testing", test)

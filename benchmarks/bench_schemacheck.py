@@ -1,5 +1,5 @@
 """CPU time of checking results files against their schema: ``jsonschema`` alone vs the compiled
-exact check that :func:`replication.results.validate` asks first (:mod:`replication.schemacheck`).
+exact check that :func:`replication.study.results.validate` asks first (:mod:`replication.core.schemacheck`).
 
 Every cache hit of a results file is checked, and a book chapter that loads the sensitivity sweep
 (38 readings) and the robustness design (64) checks 100 of them in its own kernel.  Reads the
@@ -16,8 +16,8 @@ from pathlib import Path
 
 def documents(paths):
     if not paths:
-        from replication.config import ReplicationConfig, override
-        from replication.experiments import RunSpec, run
+        from replication.core.config import ReplicationConfig, override
+        from replication.study.experiments import RunSpec, run
         import tempfile
 
         cfg = override(ReplicationConfig(), **{"training.reach_steps": 1000, "training.exp2_steps": 1000,
@@ -35,8 +35,8 @@ def documents(paths):
 def main(argv):
     import jsonschema
 
-    from replication import results
-    from replication.schemacheck import compile_check
+    from replication.study import results
+    from replication.core.schemacheck import compile_check
 
     docs = documents(argv)
     check = compile_check(results.schema())

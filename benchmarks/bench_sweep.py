@@ -1,7 +1,7 @@
 """Wall time of training a sweep's readings: batched (all readings as rows of one kernel run per
 shape) vs one training run per reading.
 
-The readings are the defaults plus every override of ``replication.sensitivity.default_sweeps()``
+The readings are the defaults plus every override of ``replication.study.sensitivity.default_sweeps()``
 on the analytic body (the simulated robot's tables would first need PyBullet); readings whose
 training is the same (they differ only in the test protocol) are trained once, as the pipeline's
 memo does.  Each reading trains Exp. 1 and then Exp. 2 as ``experiments._train_both`` does.
@@ -18,12 +18,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from replication.config import ReplicationConfig, override  # noqa: E402
-from replication.experiments import _train_both, quick_config, train_both_batch, training_key  # noqa: E402
+from replication.core.config import ReplicationConfig, override  # noqa: E402
+from replication.study.experiments import _train_both, quick_config, train_both_batch, training_key  # noqa: E402
 from replication.model.bodies import AnalyticBody  # noqa: E402
 from replication.model.training import TrainingJob, batch_groups  # noqa: E402
 from replication.model.network import QNetwork  # noqa: E402
-from replication.sensitivity import default_sweeps  # noqa: E402
+from replication.study.sensitivity import default_sweeps  # noqa: E402
 
 
 def readings(quick: bool, seeds) -> list:
@@ -43,7 +43,7 @@ def readings(quick: bool, seeds) -> list:
 
 def n_shapes(items) -> int:
     """How many kernel batches the readings' Exp. 1 runs make (groups of equal array shapes)."""
-    from replication.rng import seed_rngs
+    from replication.core.rng import seed_rngs
 
     jobs = [TrainingJob(cfg, src, QNetwork.initialise(cfg.reach, cfg.coding.n_units, seed_rngs(seeds, "reach_init")),
                         seed_rngs(seeds, "exp1"), cfg.training.reach_steps,

@@ -17,8 +17,8 @@ import argparse
 import os
 import time
 
-from replication.config import ReplicationConfig
-from replication.rng import seed_rngs
+from replication.core.config import ReplicationConfig
+from replication.core.rng import seed_rngs
 from replication.model.network import QNetwork
 from replication.model.oracle import plain_loop_exp1
 from replication.model.training import train

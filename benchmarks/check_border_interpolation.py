@@ -19,7 +19,7 @@ import argparse
 
 import numpy as np
 
-from replication.config import ReplicationConfig
+from replication.core.config import ReplicationConfig
 from replication.robot import command_outcomes
 
 

@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from replication.config import ReplicationConfig
+from replication.core.config import ReplicationConfig
 from replication.robot import command_outcomes
 
 

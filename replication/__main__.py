@@ -5,7 +5,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .settings import DEFAULT_SEEDS, QUICK_ROBOT_TRIALS, QUICK_SEEDS
+from .core.settings import DEFAULT_SEEDS, QUICK_ROBOT_TRIALS, QUICK_SEEDS
 
 
 SWEEP_CONFIRM_RUNS = 500  # a larger sweep needs --yes (it is told its size first)
@@ -14,8 +14,8 @@ SWEEP_NAMES = ("sweep.csv", "sweep.json", "sweep.png")
 
 
 def _parser() -> argparse.ArgumentParser:
-    from .multiverse_command import readings_arg, sampler_seed_arg
-    from .reproduce import FIGURES
+    from .publish.multiverse_command import readings_arg, sampler_seed_arg
+    from .publish.reproduce import FIGURES
 
     ids = "\n".join(f"  {k:22s} {v[0]}" for k, v in FIGURES.items())
     p = argparse.ArgumentParser(
@@ -97,7 +97,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _positive(text: str) -> int:
-    from .settings import SettingsError, parse_seeds
+    from .core.settings import SettingsError, parse_seeds
 
     try:
         return parse_seeds(text)
@@ -119,7 +119,7 @@ def main(argv=None) -> int:
               file=sys.stderr)
         return 2
     except Exception as exc:  # noqa: BLE001 - the package's own user errors, named here
-        from .errors import user_error
+        from .core.errors import user_error
 
         msg = user_error(exc)
         if msg is None:
@@ -130,8 +130,8 @@ def main(argv=None) -> int:
 
 def _main(argv=None) -> int:
     args = _parser().parse_args(argv)
-    from .context import Context
-    from .reproduce import FIGURES, reproduce
+    from .publish.context import Context
+    from .publish.reproduce import FIGURES, reproduce
 
     if args.command == "list":
         for k, v in FIGURES.items():
@@ -139,8 +139,8 @@ def _main(argv=None) -> int:
         return 0
     if args.command == "infants":
         return _infants(args)
-    from .overrides import build_config, config_rows
-    from .settings import cache_dir_from_env, infant_data_from_env, writable_dir
+    from .core.overrides import build_config, config_rows
+    from .core.settings import cache_dir_from_env, infant_data_from_env, writable_dir
 
     # every setting is checked before anything is computed (errors: exit 2, see main)
     cfg = build_config(args.config, args.set if args.command != "sweep" else ())
@@ -155,7 +155,7 @@ def _main(argv=None) -> int:
     if args.command == "sweep":
         return _sweep(ctx, args)
     if args.command == "multiverse":
-        from .multiverse_command import multiverse_command
+        from .publish.multiverse_command import multiverse_command
 
         return multiverse_command(ctx, args, _scheduler(args.scheduler))
     if args.command == "reproduce":
@@ -188,9 +188,9 @@ def _check_infant_data(path, both: bool) -> None:
 
 
 def _sweep(ctx, args) -> int:
-    from .overrides import sweep_grid, sweep_size
-    from .outputs import output_folder
-    from .settings import SettingsError
+    from .core.overrides import sweep_grid, sweep_size
+    from .publish.outputs import output_folder
+    from .core.settings import SettingsError
 
     grid = sweep_grid(args.set, base=ctx.cfg)  # every combination validated before any run
     size = sweep_size(grid, ctx.cfg, len(ctx.spec.seeds))
@@ -209,10 +209,10 @@ def _sweep_locked(ctx, args, grid, scheduler) -> int:
     import io
     import json
 
-    from .io import atomic_write_bytes, atomic_write_json, atomic_write_text
-    from .multiverse_command import on_scheduler
-    from .outputs import render_png
-    from .sensitivity import sensitivity
+    from .core.io import atomic_write_bytes, atomic_write_json, atomic_write_text
+    from .publish.multiverse_command import on_scheduler
+    from .publish.outputs import render_png
+    from .study.sensitivity import sensitivity
 
     table, status = on_scheduler(scheduler, lambda: sensitivity(
         ctx.cfg, ctx.spec, [("sweep", grid)], cache_dir=ctx.cache_dir, progress=ctx.progress,
@@ -231,7 +231,7 @@ def _sweep_locked(ctx, args, grid, scheduler) -> int:
     atomic_write_json(args.out / "sweep.json", {"grid": grid, "base_config": ctx.cfg.to_dict(),
                                                 "seeds": list(ctx.spec.seeds), "quick": ctx.quick,
                                                 "rows": json.loads(json.dumps(rows, default=str))})
-    from .figures import fig_sensitivity
+    from .publish.figures import fig_sensitivity
 
     atomic_write_bytes(args.out / "sweep.png", render_png(fig_sensitivity(table)))
     print(f"wrote {args.out / 'sweep.csv'}, sweep.json, sweep.png ({len(rows)} rows incl. the base)")
@@ -242,7 +242,7 @@ def _scheduler(address):
     """``--scheduler``: a dask.distributed address, checked (scheme and port) before any work."""
     if address is None:
         return None
-    from .settings import SettingsError
+    from .core.settings import SettingsError
 
     import re
 
@@ -288,7 +288,7 @@ def _infants(args) -> int:
                          indent=2, allow_nan=False))
         return 0
 
-    from .formatting import value_text
+    from .core.formatting import value_text
 
     def num(v, fmt):
         return value_text(v, fmt, none="-", pair=" ", sep=", ")

@@ -11,8 +11,8 @@ def tiny_run(tmp_path_factory):
     """One short real pipeline run (2 seeds, the analytic body, 1,000-step training) for the tests
     of the results file's schema, its compiled check and its typed view: trained once a session.
     Tests get their own deep copy (fixture ``res`` in each module) and may change it."""
-    from replication.config import ReplicationConfig, override
-    from replication.experiments import RunSpec, run
+    from replication.core.config import ReplicationConfig, override
+    from replication.study.experiments import RunSpec, run
 
     tiny = override(ReplicationConfig(), **{"training.reach_steps": 1000, "training.exp2_steps": 1000,
                                             "reach.temperature_decay_steps": 1000,
@@ -35,7 +35,7 @@ def robot_cache(tmp_path_factory):
 
     With ``REPLICATION_SHARE_ROBOT_CACHE=DIR`` (``TEST_SERIAL=1 tools/test.sh``: the book's cache,
     built next), the session's robot measurements are copied there at the end: each entry keyed by this
-    checkout's robot code version, never over an existing one (:func:`replication.cache.share_robot_entries`).
+    checkout's robot code version, never over an existing one (:func:`replication.core.cache.share_robot_entries`).
     So only real measurements may go in here: a test that fakes or corrupts one uses ``cache_dir``.
 
     With ``REPLICATION_ROBOT_CACHE_FROM=DIR`` (``tools/test.sh``: the book's cache, holding the
@@ -46,13 +46,13 @@ def robot_cache(tmp_path_factory):
     d = tmp_path_factory.mktemp("robot-cache")
     source = os.environ.get("REPLICATION_ROBOT_CACHE_FROM")
     if source:
-        from replication.cache import share_robot_entries
+        from replication.core.cache import share_robot_entries
 
         share_robot_entries(source, d, kinds={"walk-then-reach-row"})
     yield d
     target = os.environ.get("REPLICATION_SHARE_ROBOT_CACHE")
     if target:
-        from replication.cache import share_robot_entries
+        from replication.core.cache import share_robot_entries
 
         share_robot_entries(d, target)
 

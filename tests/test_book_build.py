@@ -87,7 +87,7 @@ def test_the_extensions_are_jupyter_books_defaults_without_thebe():
     defaults = get_default_sphinx_config()["extensions"]
     assert "sphinx_thebe" in defaults, "jupyter-book no longer loads sphinx_thebe by default: simplify _config.yml"
     assert [e for e in defaults if e != "sphinx_thebe"] == listed[:len(defaults) - 1]
-    assert {"sphinxcontrib.bibtex", "replication.sphinx_ext"} <= set(listed)
+    assert {"sphinxcontrib.bibtex", "replication.publish.sphinx_ext"} <= set(listed)
     final, _ = get_final_config(user_yaml=ROOT / "_config.yml", cli_config={"latex_individualpages": False},
                                 sourcedir=ROOT)
     # jupyter-book appends its LaTeX helpers after the list; it adds nothing else
@@ -166,7 +166,7 @@ def test_lab_extra_lock_is_hashed_and_pins_the_books_versions():
 @pytest.mark.slow
 @pytest.mark.browser
 def test_the_pdf_conversion_prints_a_single_page_build(tmp_path):
-    from replication.pdf import html_to_pdf, single_page
+    from replication.publish.pdf import html_to_pdf, single_page
 
     (tmp_path / "b").mkdir()
     book = _mini_book(tmp_path / "b", "print('PDF check', 6 * 7)")
@@ -192,9 +192,9 @@ def test_the_pdf_conversion_prints_a_single_page_build(tmp_path):
 
 @pytest.mark.slow  # seconds: outside the fast loop, still in CI
 def test_a_figure_with_clipped_text_fails_the_strict_build(tmp_path):
-    """book.glue_figure runs the layout check (replication.figcheck) on every figure the book shows."""
+    """book.glue_figure runs the layout check (replication.publish.figcheck) on every figure the book shows."""
     cell = ("import matplotlib\nmatplotlib.use('Agg')\nimport matplotlib.pyplot as plt\n"
-            "from replication import book\n"
+            "from replication.publish import book\n"
             "fig, ax = plt.subplots(figsize=(2, 1.5))\n"
             "ax.set_title('a planted title far too long for a two-inch figure')\n"
             "book.glue_figure('fig4a', fig)")
@@ -207,7 +207,7 @@ def test_a_figure_with_clipped_text_fails_the_strict_build(tmp_path):
 def test_tables_are_numbered_through_the_book_like_figures():
     from types import SimpleNamespace
 
-    from replication.sphinx_ext import _toc_order, number_tables
+    from replication.publish.sphinx_ext import _toc_order, number_tables
 
     html, nxt = number_tables('<table><caption>A</caption></table><table class="x"><caption class="c">B</caption>', 4)
     assert nxt == 6 and 'Table 4 </span>A' in html and '<caption class="c"><span class="caption-number">Table 5 ' in html
@@ -224,7 +224,7 @@ def test_sphinx_tables_and_html_tables_share_one_numbering(tmp_path):
     (tmp_path / "conf.py").write_text(
         "numfig = True\n"
         "def setup(app):\n"
-        "    from replication import sphinx_ext as s\n"
+        "    from replication.publish import sphinx_ext as s\n"
         "    app.connect('env-get-updated', s._assign_table_numbers, priority=900)\n"
         "    app.connect('doctree-resolved', s._on_doctree_resolved)\n")
     (tmp_path / "index.rst").write_text(

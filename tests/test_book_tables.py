@@ -1,13 +1,13 @@
-"""The chapters' table and wording helpers (replication.book) and the explorer's select labels:
+"""The chapters' table and wording helpers (replication.publish.book) and the explorer's select labels:
 booleans as yes/no, missing values blank, backticked text as code, bounds worded by value."""
 import math
 
 import numpy as np
 import pandas as pd
 
-from replication import book, explorer
-from replication.sensitivity import CLAIM_LABELS
-from replication.summary import value_label
+from replication.publish import book, explorer
+from replication.study.sensitivity import CLAIM_LABELS
+from replication.publish.summary import value_label
 
 
 def test_cell_yes_no_blank_and_numbers_untouched():
@@ -71,7 +71,7 @@ def _table():
 
 
 def test_select_label_names_the_config_key_or_nothing_and_the_default_value():
-    from replication.config import ReplicationConfig
+    from replication.core.config import ReplicationConfig
 
     cfg = ReplicationConfig()
     t = _table()
@@ -87,7 +87,7 @@ def test_select_label_names_the_config_key_or_nothing_and_the_default_value():
 
 
 def test_default_text_names_each_key_when_defaults_differ():
-    from replication.config import ReplicationConfig
+    from replication.core.config import ReplicationConfig
 
     cfg = ReplicationConfig()
     text = explorer.default_text(["reach.hidden_units", "protocol.success_tolerance_cm"], cfg)
@@ -107,11 +107,11 @@ def test_labelled_table_shows_missing_blank_and_booleans_as_words():
 
 
 def test_default_text_of_two_fields_names_both_even_when_equal():
-    from replication.config import ReplicationConfig
+    from replication.core.config import ReplicationConfig
 
     cfg = ReplicationConfig()
     text = explorer.default_text(["coding.high_cm", "training.distance_high_cm"], cfg)
-    from replication.summary import choice_text
+    from replication.publish.summary import choice_text
 
     assert text == (f"{choice_text('coding.high_cm')} = {value_label(cfg.coding.high_cm)}, "
                     f"{choice_text('training.distance_high_cm')} = {value_label(cfg.training.distance_high_cm)}")
@@ -124,8 +124,8 @@ def test_the_configuration_pages_caption_names_every_source_the_column_shows():
     import re
     from pathlib import Path
 
-    from replication.config import ReplicationConfig
-    from replication.overrides import config_rows
+    from replication.core.config import ReplicationConfig
+    from replication.core.overrides import config_rows
 
     page = (Path(__file__).resolve().parent.parent / "book" / "configuration.md").read_text(encoding="utf-8")
     caption = re.search(r"book\.table\(book\.config_table\(\),\s*(.*?)\)\n", page, re.S).group(1)

@@ -177,7 +177,7 @@ def _planted_png() -> bytes:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from replication.outputs import render_png
+    from replication.publish.outputs import render_png
 
     fig, ax = plt.subplots(figsize=(3, 2))
     ax.plot([0, 1], [0, 1])
@@ -417,10 +417,10 @@ class _Reader(HTMLParser):
 
 def label_problems(page_html: str) -> list[str]:
     """A built page's dishonest labels: a "(%)" column of fractions, a raw id or config key outside
-    code (:mod:`replication.labelcheck`, the check every report table passes at build)."""
+    code (:mod:`replication.publish.labelcheck`, the check every report table passes at build)."""
     import pandas as pd
 
-    from replication.labelcheck import fraction_columns, raw_names
+    from replication.publish.labelcheck import fraction_columns, raw_names
 
     r = _Reader()
     r.feed(page_html)
@@ -452,7 +452,7 @@ def test_the_label_check_catches_a_planted_fraction_column_and_raw_names():
 
 
 @pytest.mark.parametrize("page", [p for p in PAGES if Path(p).name not in __import__(
-    "replication.labelcheck", fromlist=["NAME_PAGES"]).NAME_PAGES])
+    "replication.publish.labelcheck", fromlist=["NAME_PAGES"]).NAME_PAGES])
 def test_no_page_shows_fractions_under_percent_or_raw_names(page):
     problems = label_problems((HTML / f"{page}.html").read_text(encoding="utf-8"))
     assert not problems, f"{page}: {sorted(set(problems))[:15]}"
@@ -540,7 +540,7 @@ def test_the_landing_pages_first_screen_states_each_robot_claims_multiverse_shar
     the multiverse, as this build's scorecard.json records it."""
     import json
 
-    from replication.report.multiverse_tables import OPENING_CLAIM_WORDS
+    from replication.publish.report.multiverse_tables import OPENING_CLAIM_WORDS
 
     rows = json.loads((ROOT / "book" / "_generated" / "scorecard.json").read_text())["rows"]
     text = checks["book/intro"]["firstScreen"].replace("\u2019", "'")  # Sphinx's smart quotes

@@ -5,9 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from replication import cache
-from replication.config import ReplicationConfig, override
-from replication.presentations import robot_presentations
+from replication.core import cache
+from replication.core.config import ReplicationConfig, override
+from replication.study.presentations import robot_presentations
 
 
 def test_changing_the_tolerance_gives_a_fresh_answer_from_the_same_raw_measurements(cache_dir):
@@ -62,7 +62,7 @@ def test_derived_values_follow_the_infant_data_and_the_libraries(tmp_path, monke
     """A value derived from the runs or the infant data is keyed by every infant data file's bytes
     (a lab's file, an edit of it, the package's claims.json) and the libraries' versions; a value
     JSON cannot hold is returned uncached."""
-    from replication import context, outputs
+    from replication.publish import context, outputs
     from replication.infants.data import ENV_VAR
 
     def inputs():

@@ -116,7 +116,7 @@ def _params(pending):
 def test_no_chapter_code_cell_is_longer_than_the_limit(path):
     long = [len(c) for c in code_cells(path.read_text(encoding="utf-8")) if len(c) > MAX_CELL_LINES]
     assert not long, (f"{path.name}: code cells of {long} lines (limit {MAX_CELL_LINES}): move the logic into "
-                      "the chapter's report function (replication/report/)")
+                      "the chapter's report function (replication/publish/report/)")
 
 
 @pytest.mark.parametrize("path", _params(PENDING_PROSE), ids=lambda p: p.name)
@@ -136,7 +136,7 @@ def test_the_checks_catch_a_long_cell_and_a_typed_number():
 
 
 def _name_params():
-    from replication.labelcheck import NAME_PAGES
+    from replication.publish.labelcheck import NAME_PAGES
 
     return [p for p in CHAPTERS if p.stem not in NAME_PAGES]
 
@@ -145,8 +145,8 @@ def _name_params():
 def test_no_raw_id_or_config_key_in_a_chapters_prose(path):
     """A reader reads words: a snake_case id or a dotted config key in prose goes in backticks
     (code) or becomes the reader's name for it.  The pages about names (commands, configuration,
-    results keys, API) are exempt (:data:`replication.labelcheck.NAME_PAGES`)."""
-    from replication.labelcheck import raw_names
+    results keys, API) are exempt (:data:`replication.publish.labelcheck.NAME_PAGES`)."""
+    from replication.publish.labelcheck import raw_names
 
     found = []
     for line in prose(path.read_text(encoding="utf-8")).splitlines():

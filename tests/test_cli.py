@@ -46,7 +46,7 @@ def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path, robot_c
 
     from conftest import USER_FILES
 
-    from replication.cache import ROBOT_KINDS, share_robot_entries
+    from replication.core.cache import ROBOT_KINDS, share_robot_entries
 
     a, ra = quick_reproduction
     assert ra.returncode == 0, ra.stderr[-2000:]
@@ -66,7 +66,7 @@ def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path, robot_c
     names = sorted(p.name for p in a.iterdir() if p.name not in USER_FILES)
     assert names == sorted(p.name for p in b.iterdir())
     assert {"results.json", "manifest.json", "fig1.png", "fig4a.png", "fig4b.png"} <= set(names)
-    from replication.reproduce import FIGURES
+    from replication.publish.reproduce import FIGURES
 
     # a CSV beside every PNG, and the manifest lists every registered figure's two files
     figure_csvs = {n[:-4] for n in names if n.endswith(".csv") and n != "multiverse.csv"}  # a data file, no figure
@@ -85,7 +85,7 @@ def test_reproduce_quick_is_byte_identical_and_skips_unchanged(tmp_path, robot_c
 
 
 def test_atomic_write_leaves_no_partial_file(tmp_path):
-    from replication.io import atomic_write_bytes
+    from replication.core.io import atomic_write_bytes
 
     target = tmp_path / "x.bin"
     atomic_write_bytes(target, b"old")
@@ -93,7 +93,7 @@ def test_atomic_write_leaves_no_partial_file(tmp_path):
     class Boom(bytes):
         pass
 
-    import replication.io as io_mod
+    import replication.core.io as io_mod
 
     real = io_mod.os.replace
 
@@ -118,7 +118,7 @@ def test_one_figure_by_id(tmp_path):
 
 
 def test_list_names_every_figure():
-    from replication.reproduce import FIGURES
+    from replication.publish.reproduce import FIGURES
 
     r = _run(["list"])
     assert r.returncode == 0
@@ -126,7 +126,7 @@ def test_list_names_every_figure():
 
 
 def test_cite_figure_names_version_commit_command_seeds_and_sha():
-    from replication.citation import cite_figure, git_commit
+    from replication.publish.citation import cite_figure, git_commit
 
     entry = {"sha256": "ab" * 32, "command": "python -m replication figure fig4a", "seeds": list(range(20)),
              "quick": False}

@@ -1,6 +1,6 @@
 import pytest
 
-from replication.config import ConfigError, ReplicationConfig, override
+from replication.core.config import ConfigError, ReplicationConfig, override
 
 
 def test_defaults_are_the_papers_values():
@@ -18,7 +18,7 @@ def test_defaults_are_the_papers_values():
 
 
 def test_default_threshold_is_reward_of_a_1cm_reach():
-    from replication.protocol import reach_threshold
+    from replication.study.protocol import reach_threshold
 
     assert reach_threshold(ReplicationConfig()) == pytest.approx((4 - 1) ** 2)
 
@@ -54,7 +54,7 @@ def test_unknown_fields_are_errors_not_typos():
 def test_every_config_field_names_the_source_of_its_default():
     import dataclasses
 
-    from replication.config import ReplicationConfig
+    from replication.core.config import ReplicationConfig
 
     cfg = ReplicationConfig()
     for sec in dataclasses.fields(cfg):

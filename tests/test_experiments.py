@@ -4,11 +4,11 @@ import json
 import numpy as np
 import pytest
 
-from replication.config import ReplicationConfig, override
-from replication.experiments import RunSpec, run
-from replication.protocol import decide_to_reach
-from replication.results import mean_ci
-from replication.rng import seed_rngs
+from replication.core.config import ReplicationConfig, override
+from replication.study.experiments import RunSpec, run
+from replication.study.protocol import decide_to_reach
+from replication.study.results import mean_ci
+from replication.core.rng import seed_rngs
 from replication.model.network import QNetwork
 
 FAST = override(ReplicationConfig(), **{"training.reach_steps": 3000, "training.exp2_steps": 2000,
@@ -107,7 +107,7 @@ def test_camera_miscalibration_applies_to_training_and_test_alike():
     # and the decisions are stood in for; the run stops at the first decision).
     import types
 
-    from replication import experiments
+    from replication.study import experiments
 
     est = np.array([[13.0, 14.0], [20.0, 21.0]])
     seen = []

@@ -8,8 +8,8 @@ import sys
 
 import pytest
 
-from replication import settings
-from replication.io import atomic_write_bytes
+from replication.core import settings
+from replication.core.io import atomic_write_bytes
 
 PY = [sys.executable, "-m", "replication"]
 
@@ -44,7 +44,7 @@ def test_seeds_from_the_environment_are_checked_like_the_option(monkeypatch, tex
 
 
 def test_quick_with_seeds_honours_both():
-    from replication.context import Context
+    from replication.publish.context import Context
 
     assert len(Context(n_seeds=7, quick=True).spec.seeds) == 7
     assert len(Context(quick=True).spec.seeds) == 5 and len(Context().spec.seeds) == 20
@@ -77,7 +77,7 @@ def test_bad_out_folders_fail_before_any_computation(tmp_path, setup, needle):
 def test_bad_environment_fails_before_any_computation(tmp_path, var, value, needle):
     r = _run(["results", "--out", str(tmp_path / "o")], **{var: value}) if var != "REPLICATION_QUICK" else None
     if r is None:
-        from replication.context import Context
+        from replication.publish.context import Context
 
         os.environ[var] = value
         try:
@@ -121,8 +121,8 @@ def test_a_second_run_on_a_locked_folder_refuses(tmp_path):
 
 
 def test_an_unreachable_scheduler_is_one_line_and_status_2_and_without_one_an_oserror_propagates(capsys):
-    """The one handler ``sweep`` and ``multiverse`` share (:func:`replication.multiverse_command.on_scheduler`)."""
-    from replication.multiverse_command import on_scheduler
+    """The one handler ``sweep`` and ``multiverse`` share (:func:`replication.publish.multiverse_command.on_scheduler`)."""
+    from replication.publish.multiverse_command import on_scheduler
 
     def lost():
         raise ConnectionRefusedError("connection refused")

@@ -1,5 +1,5 @@
 """Every registered figure is citable and rerunnable: its data as CSV (read from the drawn figure
-by replication.figdata), written beside its PNG by reproduce, listed in the manifest, and placed
+by replication.publish.figdata), written beside its PNG by reproduce, listed in the manifest, and placed
 on a book page with its downloads and cite sentence (registry = manifest = pages)."""
 import csv
 import io
@@ -15,8 +15,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from replication import figdata, figures  # noqa: E402
-from replication.reproduce import FIGURES, OUTPUT_NAMES  # noqa: E402
+from replication.publish import figdata, figures  # noqa: E402
+from replication.publish.reproduce import FIGURES, OUTPUT_NAMES  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -100,8 +100,8 @@ def test_the_csv_bytes_are_stable():
 
 
 def _fake_ctx():
-    from replication.config import ReplicationConfig
-    from replication.experiments import RunSpec
+    from replication.core.config import ReplicationConfig
+    from replication.study.experiments import RunSpec
 
     return SimpleNamespace(key=lambda: "fake-run", spec=RunSpec(seeds=(0, 1)), quick=True, progress=False,
                            cfg=ReplicationConfig())
@@ -116,7 +116,7 @@ def _tiny_figure(value):
 
 
 def test_reproduce_writes_a_csv_beside_every_png_and_the_manifest_lists_every_figure(tmp_path, monkeypatch):
-    from replication import reproduce as rep
+    from replication.publish import reproduce as rep
 
     fake = {fid: rep.Figure(f.title, lambda c, k=k: _tiny_figure(float(k))) for k, (fid, f) in enumerate(FIGURES.items())}
     monkeypatch.setattr(rep, "FIGURES", fake)
@@ -139,7 +139,7 @@ def test_reproduce_writes_a_csv_beside_every_png_and_the_manifest_lists_every_fi
 
 
 def test_a_missing_csv_is_written_again_without_touching_its_png(tmp_path, monkeypatch):
-    from replication import reproduce as rep
+    from replication.publish import reproduce as rep
 
     monkeypatch.setattr(rep, "FIGURES", {"fig-reward": rep.Figure("t", lambda c: _tiny_figure(3.0))})
     rep.reproduce(tmp_path, _fake_ctx(), with_results=False)
@@ -173,7 +173,7 @@ def test_every_page_figure_is_glued_by_its_page():
     """A {glue:figure} needs its figure glued: by a chapter's report (``Page(figures=...)``) or a
     ``book.glue_figure`` cell on the page."""
     glued = set()
-    for src in (ROOT / "replication" / "report").glob("*.py"):
+    for src in (ROOT / "replication" / "publish" / "report").glob("*.py"):
         for group in re.findall(r"Page\(figures=\(([^)]*)\)", src.read_text(encoding="utf-8")):
             glued |= set(re.findall(r'"([\w-]+)"', group))
     for name, text in _book_pages().items():
@@ -199,7 +199,7 @@ def test_the_built_books_manifest_lists_every_figure_with_its_csv():
 def test_a_readable_notebook_shows_each_glued_figure_and_value():
     import nbformat
 
-    from replication.sphinx_ext import readable_notebook
+    from replication.publish.sphinx_ext import readable_notebook
 
     nb = nbformat.v4.new_notebook()
     nb.cells = [nbformat.v4.new_code_cell("book.glue_page(page)"),

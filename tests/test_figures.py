@@ -1,4 +1,4 @@
-"""The figure layout check (replication.figcheck) catches planted defects, passes the book's
+"""The figure layout check (replication.publish.figcheck) catches planted defects, passes the book's
 figures, and the figures' words and alt texts come from the registry."""
 import matplotlib
 
@@ -6,8 +6,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pytest  # noqa: E402
 
-from replication import figcheck, figures  # noqa: E402
-from replication.reproduce import FIGURES  # noqa: E402
+from replication.publish import figcheck, figures  # noqa: E402
+from replication.publish.reproduce import FIGURES  # noqa: E402
 
 
 def _close(fig):
@@ -74,7 +74,7 @@ def test_a_long_provenance_subtitle_is_wrapped_inside_the_canvas():
 
 
 def test_every_registered_figure_has_alt_text_from_its_description():
-    from replication.book import alt_text
+    from replication.publish.book import alt_text
 
     for fid, (desc, _fn) in FIGURES.items():
         alt = alt_text(fid)
@@ -87,7 +87,7 @@ def test_every_registered_figure_passes_the_layout_check(robot_cache, monkeypatc
     cache, passes the check -- touching tick labels and legends over data included, and the
     figures laid out for phones no text under 8 px there (the book's build runs the same check on
     the full run's figures)."""
-    from replication.context import Context
+    from replication.publish.context import Context
 
     monkeypatch.setenv("REPLICATION_CACHE", str(robot_cache))
     monkeypatch.setenv("REPLICATION_QUICK", "1")
@@ -230,7 +230,7 @@ def test_every_registered_figure_is_laid_out_for_phones_but_an_explicit_few():
     unflagged = {fid for fid, f in FIGURES.items() if not f.phone}
     assert unflagged == set(NOT_FOR_PHONES), (
         f"not laid out for phones: {sorted(unflagged - set(NOT_FOR_PHONES))} (lay them out in "
-        f"replication/figures.py and flag them, or name them in NOT_FOR_PHONES with the reason); "
+        f"replication/publish/figures.py and flag them, or name them in NOT_FOR_PHONES with the reason); "
         f"flagged though listed: {sorted(set(NOT_FOR_PHONES) - unflagged)}")
     assert all(reason.strip() for reason in NOT_FOR_PHONES.values())
 
@@ -241,7 +241,7 @@ def test_a_verdict_grid_as_long_as_the_full_runs_reads_on_a_phone():
     import csv
     import io
 
-    from replication import figdata
+    from replication.publish import figdata
 
     claims = ["border", "exp1_pattern", "exp2_became_reachable", "exp2_near_space_kept", "exp2_walking_enabled",
               "training_length"]
@@ -288,9 +288,9 @@ def test_the_key_figure_reads_on_a_phone_with_its_legend_off_the_data():
 
 def test_fig1_is_an_illustration_on_reconstructed_data_and_re_drawn_only_from_a_labs_file():
     """Title (the figure) and caption (the page) by the data: never "re-drawn" on reconstructed data."""
-    from replication.figures import fig1_title
+    from replication.publish.figures import fig1_title
     from replication.infants import data
-    from replication.report.landing import fig1_caption
+    from replication.publish.report.landing import fig1_caption
 
     for text in (fig1_title(data.RECONSTRUCTED_LABEL), fig1_caption(data.RECONSTRUCTED_LABEL)):
         assert "llustration on reconstructed data" in text and "re-drawn" not in text
@@ -300,8 +300,8 @@ def test_fig1_is_an_illustration_on_reconstructed_data_and_re_drawn_only_from_a_
 
 
 def test_fig1_with_its_long_title_passes_the_layout_check():
-    from replication.figcheck import check_layout
-    from replication.figures import fig1_far_reach_by_walking_group
+    from replication.publish.figcheck import check_layout
+    from replication.publish.figures import fig1_far_reach_by_walking_group
     from replication.infants import analyses
 
     fig = fig1_far_reach_by_walking_group(analyses.study_summary(2))

@@ -1,7 +1,7 @@
-"""The one value formatter (:func:`replication.formatting.value_text`): each kind of value."""
+"""The one value formatter (:func:`replication.core.formatting.value_text`): each kind of value."""
 import numpy as np
 
-from replication.formatting import significant, value_text
+from replication.core.formatting import significant, value_text
 
 
 def test_numbers_by_default_four_significant_digits_and_integers_as_written():
@@ -31,7 +31,7 @@ def test_booleans_and_text():
 def test_the_infant_tables_bracketed_form_is_the_one_formatter_with_brackets():
     """report.format.value_text (the infant claims' table) is formatting.value_text with brackets
     and a dash for a missing end: the forms the statistics page has always shown."""
-    from replication.report.format import value_text as infant_cell
+    from replication.publish.report.format import value_text as infant_cell
 
     assert infant_cell([60.71, 83.73]) == "[60.7, 83.7]"
     assert infant_cell([None, 1.5]) == "[—, 1.5]"

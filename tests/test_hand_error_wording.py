@@ -1,6 +1,6 @@
 """The pages say why Exp. 1 and Exp. 2 report different hand errors for the same near balls
 (``summary.hand_error_sources_sentence``): both branches, worded from the results."""
-from replication import summary
+from replication.publish import summary
 
 
 def _results(exp1_err, target, err2, steps):

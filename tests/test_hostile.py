@@ -47,8 +47,8 @@ def world(tmp_path, monkeypatch):
     def tripwire(*a, **k):
         raise AssertionError("work started although the input should have been refused")
 
-    for target in ("replication.experiments.load_or_run", "replication.readings.run_many",
-                   "replication.reproduce.render_png"):
+    for target in ("replication.study.experiments.load_or_run", "replication.study.readings.run_many",
+                   "replication.publish.reproduce.render_png"):
         monkeypatch.setattr(target, tripwire)
     monkeypatch.setattr(cli, "_sweep_locked", tripwire)
     return tmp_path
@@ -204,7 +204,7 @@ def test_user_files_in_out_survive_figure_and_only_own_leftovers_go(world, monke
 @pytest.mark.parametrize("manifest", [b"[1, 2]", b'{"outputs": []}', b"\xff\xfe", b'{"outputs": {}, "outputs": {}}',
                                       b"[" * 100_000])
 def test_a_hostile_manifest_is_ignored_with_a_warning(tmp_path, capsys, manifest):
-    from replication.outputs import read_manifest
+    from replication.publish.outputs import read_manifest
 
     (tmp_path / "manifest.json").write_bytes(manifest)
     assert read_manifest(tmp_path / "manifest.json") == {}
@@ -223,9 +223,9 @@ def test_sweep_keeps_user_files_takes_the_lock_and_writes_its_own(world, monkeyp
     monkeypatch.setenv("REPLICATION_CACHE", str(world / "cache"))
     row = {"value": "-", "verdicts": {"border": "replicated"}, "exp1_border_true_cm": 21.0,
            "exp2_reach_percent": {"13": 90.0}}
-    monkeypatch.setattr("replication.sensitivity.sensitivity",
+    monkeypatch.setattr("replication.study.sensitivity.sensitivity",
                         lambda *a, **k: {"claims": ["border"], "rows": [row, {**row, "value": "H=5"}]})
-    monkeypatch.setattr("replication.figures.fig_sensitivity", lambda table: plt.figure(figsize=(1, 1)))
+    monkeypatch.setattr("replication.publish.figures.fig_sensitivity", lambda table: plt.figure(figsize=(1, 1)))
     assert cli.main(["sweep", "--quick", "--set", "reach.hidden_units=5", "--out", str(out), "--no-progress"]) == 0
     assert (out / ".draft.tmp").read_text() == "draft" and (out / "notes.txt").read_text() == "notes"
     assert not (out / ".sweep.csv.ab12.tmp").exists()
@@ -242,14 +242,14 @@ def test_ctrl_c_exits_130_with_one_line(world, monkeypatch, capsys):
     def interrupted(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr("replication.reproduce.reproduce", interrupted)
+    monkeypatch.setattr("replication.publish.reproduce.reproduce", interrupted)
     assert cli.main(["results", "--quick", "--out", str(world / "o")]) == 130
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "interrupted" in err
 
 
 def test_a_full_disk_names_the_folder_and_the_space(world, monkeypatch, capsys):
-    import replication.io as rio
+    import replication.core.io as rio
 
     def full(fd):
         raise OSError(errno.ENOSPC, "No space left on device")
@@ -272,7 +272,7 @@ def test_a_full_disk_names_the_folder_and_the_space(world, monkeypatch, capsys):
     ('{"schema": NaN}', "NaN"), ('{"schema": Infinity}', "Infinity"), ('{"a": 1, "a": 2}', "duplicate key"),
     ("[" * 100_000 + "]" * 100_000, "nested deeper"), ("[1]", "not a JSON object")])
 def test_load_results_trusts_nothing(tmp_path, text, needle):
-    from replication.results import ResultsError, load_results
+    from replication.study.results import ResultsError, load_results
 
     p = tmp_path / "r.json"
     p.write_text(text)
@@ -281,7 +281,7 @@ def test_load_results_trusts_nothing(tmp_path, text, needle):
 
 
 def test_rates_are_typed_0_to_100():
-    from replication.results import ResultsError, schema, validate
+    from replication.study.results import ResultsError, schema, validate
     import jsonschema
 
     s = schema()
@@ -295,7 +295,7 @@ def test_rates_are_typed_0_to_100():
 
 
 def test_cache_entries_that_are_not_regular_files_or_break_the_schema_are_recomputed(tmp_path):
-    from replication.cache import CacheWarning, _checksum, _entry_path, cached_json
+    from replication.core.cache import CacheWarning, _checksum, _entry_path, cached_json
 
     calls = []
     path, parts = _entry_path("demo", ["k"], tmp_path)
@@ -326,8 +326,8 @@ def test_markup_from_data_and_config_is_escaped_in_the_html():
 
     import pandas as pd
 
-    from replication.book import labelled
-    from replication.explorer import script_json
+    from replication.publish.book import labelled
+    from replication.publish.explorer import script_json
 
     evil = "<img src=x onerror=alert(1)>"
     html = labelled(pd.DataFrame({"infant_id": [evil], "<b>col</b>": [1.0]}),

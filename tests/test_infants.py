@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from replication.infants import data, power, reconstruct, stats
-from replication.io import sha256_file
+from replication.core.io import sha256_file
 
 HEADER = "infant_id,study,age_group,walking_group,distance_cm,trial_index,reached,contact,leaned"
 
@@ -93,7 +93,7 @@ def test_user_supplied_data_replace_the_reconstruction_everywhere(tmp_path, monk
     s2 = stats.study2(d2)
     assert s2["provenance"].startswith("User-supplied")
     assert s2["per_infant_comparison"]["n_a"] == 5
-    from replication import figures
+    from replication.publish import figures
 
     fig = figures.fig1_far_reach_by_walking_group(s2)
     assert "User-supplied" in fig.axes[0].get_title()

@@ -30,12 +30,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from replication.config import ReplicationConfig, override
+from replication.core.config import ReplicationConfig, override
 from replication.model.bodies import AnalyticBody, MeasuredBody
 from replication.model.network import QNetwork
 from replication.model.training import (TrainingJob, batch_groups, fast_engine_refuses, train,
                                         train_batch)
-from replication.rng import seed_rngs
+from replication.core.rng import seed_rngs
 
 BASE = override(ReplicationConfig(), **{"training.chunk_steps": 100,
                                         "reach.temperature_decay_steps": 1500,
@@ -326,7 +326,7 @@ def test_lateral_jitter_trains_alike_in_both_engines_and_in_a_batch(walk, varian
 
 
 def test_train_both_batch_equals_train_both_reading_by_reading():
-    from replication.experiments import _train_both, quick_config, train_both_batch
+    from replication.study.experiments import _train_both, quick_config, train_both_batch
 
     small = override(quick_config(ReplicationConfig()), **{"training.reach_steps": 600, "training.exp2_steps": 400,
                                                            "training.chunk_steps": 250})

@@ -1,25 +1,10 @@
 """The package's layers point only down, and its imports form no cycle -- imports inside functions
 included (an import hidden in a function is still a dependency; ``test_every_module_imports_alone``
-cannot see it).
-
-The layers, lowest first (a module may import its own layer and the layers below it, never above):
-
-0. foundation: the paper's facts and the config (``paper``, ``roles``, ``config``, ``overrides``,
-   ``declaration``: the open choices' values and classes) and the
-   utilities everything uses (``io``, ``settings``, ``rng``, ``cache``, ``formatting``);
-1. model: ``model/`` (Eqs. 1-5, the analytic and measured bodies, training);
-2. robot: ``robot/`` (the simulated NAO, its command outcomes and training data);
-3. protocol: ``protocol`` (test rules, borders) and ``presentations`` (the test trials);
-4. experiments: ``experiments`` (the pipeline), ``readings`` (many runs at once), ``results``
-   (the record the pipeline writes: it sits beside the pipeline, not above it, because the
-   pipeline builds it), ``views`` (that record typed, as every reader above uses it) and
-   ``infants/`` (the infant studies' analyses);
-5. verdicts and sensitivity: ``scorecard``, ``scorecard_rows`` (the scorecard assembled), ``sensitivity``,
-   ``multiverse``;
-6. outputs: ``figures``, ``figdata`` (a figure's data read back as CSV), ``context``, ``reproduce``, ``outputs`` (the output folder: lock, leftovers,
-   checksums, manifest), ``citation``, ``explorer``, ``pdf``;
-7. chapter reports: ``report/`` (one function per chapter: the facts, tables and figures it shows);
-8. command line and book: ``__main__``, ``book``.
+cannot see it).  The folders are the layers (``ARCHITECTURE.md`` is the map; a test keeps the two
+equal): ``core/``, the domains ``model/``, ``robot/`` and ``infants/``, then ``study/`` and
+``publish/``, each of those two split into the layers :data:`LAYERS` lists, lowest first.  A
+module may import its own layer and the layers below it, never above; the package root holds no
+module but ``__init__`` and ``__main__``.
 
 Imports inside functions are allowed for the standard library and, of third-party modules, only
 for the heavy ones in :data:`LAZY_THIRD_PARTY` (their import costs seconds or needs a display).
@@ -35,26 +20,29 @@ import pytest
 PACKAGE = Path(__file__).resolve().parent.parent / "replication"
 
 LAYERS = (
-    ("foundation", ("replication", "replication.roles", "replication.config", "replication.overrides",
-                    "replication.io", "replication.settings", "replication.rng", "replication.cache",
-                    "replication.errors", "replication.lazy", "replication.strictjson",
-                    "replication.schemacheck", "replication.formatting", "replication.paper",
-                    "replication.declaration")),
+    ("core", ("replication", "replication.core")),
     ("model", ("replication.model",)),
     ("robot", ("replication.robot",)),
-    ("protocol", ("replication.protocol", "replication.presentations")),
-    ("experiments", ("replication.experiments", "replication.readings", "replication.results",
-                     "replication.views", "replication.infants")),
-    ("verdicts and sensitivity", ("replication.scorecard", "replication.scorecard_rows", "replication.sensitivity",
-                                  "replication.multiverse")),
-    ("outputs", ("replication.figures", "replication.context", "replication.reproduce", "replication.outputs",
-                 "replication.citation",
-                 "replication.explorer", "replication.pdf", "replication.figcheck", "replication.labelcheck", "replication.figdata",
-                 "replication.summary")),
-    ("chapter reports", ("replication.report",)),
-    ("command line and book", ("replication.__main__", "replication.multiverse_command", "replication.book",
-                               "replication.sphinx_ext")),
+    ("infants", ("replication.infants",)),
+    ("study: protocol", ("replication.study", "replication.study.protocol", "replication.study.presentations")),
+    ("study: experiments", ("replication.study.experiments", "replication.study.readings",
+                            "replication.study.results", "replication.study.views")),
+    ("study: verdicts and sensitivity", ("replication.study.scorecard", "replication.study.scorecard_rows",
+                                         "replication.study.sensitivity", "replication.study.multiverse")),
+    ("publish: outputs", ("replication.publish", "replication.publish.figures", "replication.publish.figcheck",
+                          "replication.publish.figdata", "replication.publish.labelcheck",
+                          "replication.publish.summary", "replication.publish.context",
+                          "replication.publish.reproduce", "replication.publish.outputs",
+                          "replication.publish.citation", "replication.publish.explorer",
+                          "replication.publish.pdf")),
+    ("publish: chapter reports", ("replication.publish.report",)),
+    ("publish: command line and book", ("replication.__main__", "replication.publish.multiverse_command",
+                                        "replication.publish.book", "replication.publish.sphinx_ext")),
 )
+
+#: The folders split into several layers: their own ``__init__`` sits in one layer, and a module
+#: inside them has a layer only where :data:`LAYERS` names it (a new module there must be placed).
+SPLIT_FOLDERS = frozenset({"replication", "replication.study", "replication.publish"})
 
 #: Third-party modules that may be imported inside a function (to keep ``import replication.x``
 #: and the command line's start light); any other third-party import belongs at the module's top.
@@ -71,7 +59,7 @@ def module_name(path: Path, root: Path) -> str:
 def imports(root: Path = PACKAGE) -> list[tuple[str, str, int, bool]]:
     """Every import statement of the package under ``root``: ``(module, imported, line, in_function)``.
     ``imported`` is a module of the package when the import names one (``from . import figures``),
-    else the named module (``from .config import X`` -> ``replication.config``; third-party and
+    else the named module (``from .config import X`` -> ``replication.core.config``; third-party and
     standard-library names as written)."""
     files = {module_name(p, root): p for p in sorted(root.rglob("*.py"))}
     out = []
@@ -97,14 +85,17 @@ def imports(root: Path = PACKAGE) -> list[tuple[str, str, int, bool]]:
 
 
 def layer_of(mod: str) -> int:
-    """The layer of a package module: the longest matching prefix in :data:`LAYERS`."""
+    """The layer of a package module: the longest matching prefix in :data:`LAYERS` (a folder of
+    :data:`SPLIT_FOLDERS` matches only itself, its ``__init__``)."""
     best, best_len = None, -1
     for i, (_, prefixes) in enumerate(LAYERS):
         for p in prefixes:
-            if (mod == p or mod.startswith(p + ".")) and len(p) > best_len and (p != "replication" or mod == p):
+            hit = mod == p or (mod.startswith(p + ".") and p not in SPLIT_FOLDERS)
+            if hit and len(p) > best_len:
                 best, best_len = i, len(p)
     if best is None:
-        raise KeyError(f"module {mod} has no layer: add it to LAYERS in {Path(__file__).name}")
+        raise KeyError(f"module {mod} has no layer: add it to LAYERS in {Path(__file__).name} "
+                       "and to ARCHITECTURE.md")
     return best
 
 
@@ -166,8 +157,13 @@ def lazy_third_party(edges) -> list[str]:
                    and name.split(".")[0] not in LAZY_THIRD_PARTY})
 
 
+def modules(root: Path = PACKAGE) -> list[str]:
+    """Every module of the package under ``root``, whether or not it imports anything."""
+    return [module_name(p, root) for p in sorted(root.rglob("*.py"))]
+
+
 def test_every_module_has_a_layer():
-    for mod in graph(imports()):
+    for mod in modules():
         layer_of(mod)
 
 
@@ -192,13 +188,14 @@ def _plant(tmp_path, files: dict[str, str]) -> Path:
 
 
 def test_a_planted_upward_import_inside_a_function_fails(tmp_path):
-    root = _plant(tmp_path, {"config.py": "def f():\n    from .figures import fig\n    return fig\n",
-                             "figures.py": "from .config import f\n", "model/__init__.py": "",
-                             "model/training.py": "from ..config import f\n"})
+    root = _plant(tmp_path, {"core/__init__.py": "", "publish/__init__.py": "",
+                             "core/config.py": "def f():\n    from ..publish.figures import fig\n    return fig\n",
+                             "publish/figures.py": "from ..core.config import f\n", "model/__init__.py": "",
+                             "model/training.py": "from ..core.config import f\n"})
     edges = imports(root)
-    assert upward_edges(edges) == ["replication.config:2 -> replication.figures (foundation imports outputs, "
+    assert upward_edges(edges) == ["replication.core.config:2 -> replication.publish.figures (core imports publish: outputs, "
                                    "inside a function)"]
-    assert cycles(graph(edges)) == [["replication.config", "replication.figures"]]
+    assert cycles(graph(edges)) == [["replication.core.config", "replication.publish.figures"]]
 
 
 def test_a_planted_cycle_within_a_layer_fails(tmp_path):
@@ -210,20 +207,29 @@ def test_a_planted_cycle_within_a_layer_fails(tmp_path):
 
 
 def test_a_light_third_party_import_inside_a_function_fails(tmp_path):
-    root = _plant(tmp_path, {"io.py": "import json\n\ndef f():\n    import numpy as np\n    import re\n"
+    root = _plant(tmp_path, {"core/__init__.py": "", "core/io.py": "import json\n\ndef f():\n    import numpy as np\n    import re\n"
                                       "    import matplotlib\n"})
-    assert lazy_third_party(imports(root)) == ["replication.io:4 imports numpy inside a function"]
+    assert lazy_third_party(imports(root)) == ["replication.core.io:4 imports numpy inside a function"]
 
 
 def test_a_module_without_a_layer_is_named(tmp_path):
-    root = _plant(tmp_path, {"newthing.py": "from . import config\n", "config.py": ""})
+    root = _plant(tmp_path, {"newthing.py": "from .core import config\n", "core/__init__.py": "",
+                             "core/config.py": ""})
     with pytest.raises(KeyError, match="replication.newthing has no layer"):
-        [layer_of(m) for m in graph(imports(root))]
+        [layer_of(m) for m in modules(root)]
+    root = _plant(tmp_path / "b", {"study/__init__.py": "", "study/newthing.py": "", "core/__init__.py": ""})
+    with pytest.raises(KeyError, match="replication.study.newthing has no layer"):
+        [layer_of(m) for m in modules(root)]
+
+
+def test_the_package_root_holds_no_module_but_its_init_and_main():
+    assert sorted(p.name for p in PACKAGE.glob("*.py")) == ["__init__.py", "__main__.py"]
 
 
 def _architecture_map() -> list[tuple[str, set[str]]]:
     """ARCHITECTURE.md's layers in order, each with the modules its list items name (backticked
-    names before the dash; ``x/`` is the subpackage ``x``, ``replication`` the package)."""
+    names before the dash, as paths: ``study/protocol`` is ``replication.study.protocol``, a folder
+    ``x/`` its package, ``replication`` the package itself)."""
     import re
 
     text = (PACKAGE.parent / "ARCHITECTURE.md").read_text(encoding="utf-8")
@@ -234,7 +240,7 @@ def _architecture_map() -> list[tuple[str, set[str]]]:
             layers.append((m.group(1).strip(), set()))
         elif line.startswith("- ") and layers:
             names = re.findall(r"`([^`]+)`", line.split(" — ")[0])
-            layers[-1][1].update("replication" if n == "replication" else "replication." + n.rstrip("/")
+            layers[-1][1].update("replication" if n == "replication" else "replication." + n.rstrip("/").replace("/", ".")
                                  for n in names)
     return layers
 

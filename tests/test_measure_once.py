@@ -1,7 +1,7 @@
 """A robot measurement is made once: however many runs and readings ask for it in one process
 (the book's chapters share one cache on disk the same way), each simulated measurement -- a
 walk-then-reach row, an executed command, the robot trials, the presentations' camera -- is
-computed once and read from the cache after (:data:`replication.cache.ROBOT_MEASURED` counts
+computed once and read from the cache after (:data:`replication.core.cache.ROBOT_MEASURED` counts
 them), and a reading that executes nothing at test (``RunSpec.execute_reach_for_ball = False``: the
 sensitivity and multiverse readings) reaches for no ball in PyBullet.
 
@@ -12,9 +12,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from replication import cache, presentations
-from replication.config import ReplicationConfig, override
-from replication.experiments import run, run_spec
+from replication.core import cache
+
+from replication.study import presentations
+from replication.core.config import ReplicationConfig, override
+from replication.study.experiments import run, run_spec
 from replication.robot import command_outcomes
 
 pytestmark = pytest.mark.slow  # the robot trials run in PyBullet
@@ -107,8 +109,8 @@ def test_readings_split_over_processes_measure_everything_first_in_the_parent(ca
     the parent before it forks (``readings._warm_sources``): the children only read the cache, so
     no measurement is made twice or by two processes at once.  Checked in one process: after the
     warm-up, the readings' runs measure nothing."""
-    from replication import readings
-    from replication.multiverse.run import reading_spec
+    from replication.study import readings
+    from replication.study.multiverse.run import reading_spec
 
     monkeypatch.setattr(command_outcomes, "_walk_then_reach_job", _fake_job)
     monkeypatch.setattr(presentations, "measure_presentations", _fake_presentations)

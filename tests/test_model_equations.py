@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from replication.config import ReplicationConfig, override
+from replication.core.config import ReplicationConfig, override
 from replication.model import encoding, policy
 from replication.model.network import QNetwork
 from replication.model.reward import reward

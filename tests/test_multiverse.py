@@ -6,16 +6,16 @@ import math
 import numpy as np
 import pytest
 
-from replication import multiverse as mv
-from replication.config import ReplicationConfig, open_choices
-from replication.experiments import RunSpec, load_or_run
+from replication.study import multiverse as mv
+from replication.core.config import ReplicationConfig, open_choices
+from replication.study.experiments import RunSpec, load_or_run
 
 SPEC = RunSpec(seeds=(0, 1, 2), body="analytic", fast_training=True)
 
 
 # --- the declaration ---------------------------------------------------------------------------
 def test_the_declaration_comes_from_the_config_metadata_and_reads_no_verdict(monkeypatch):
-    from replication import readings, scorecard
+    from replication.study import readings, scorecard
 
     def boom(*_a, **_k):
         raise AssertionError("the declaration read a result or a verdict")
@@ -44,7 +44,7 @@ def test_the_not_equivalent_values_are_the_erratum_readings_with_their_reasons()
 
 
 def test_a_default_declared_not_equivalent_is_refused(monkeypatch):
-    from replication import config
+    from replication.core import config
 
     real = config.open_choices
 
@@ -55,7 +55,7 @@ def test_a_default_declared_not_equivalent_is_refused(monkeypatch):
                 c["excluded"] = {**c["excluded"], "coin": "x"}
         return out
 
-    from replication import declaration
+    from replication.core import declaration
 
     monkeypatch.setattr(declaration, "open_choices", patched)
     with pytest.raises(config.ConfigError, match="protocol.noise_mechanism: the default 'coin'"):
@@ -92,9 +92,9 @@ def test_the_sampler_refuses_a_bad_size(n):
 def test_a_multiverse_whose_every_reading_is_dropped_says_so_before_any_run(monkeypatch):
     import sys
 
-    from replication.config import ConfigError
+    from replication.core.config import ConfigError
 
-    run_mod = sys.modules["replication.multiverse.run"]  # the module (the package exports its run())
+    run_mod = sys.modules["replication.study.multiverse.run"]  # the module (the package exports its run())
 
     monkeypatch.setattr(run_mod, "sample", lambda d, n, s: [{"protocol.threshold_fraction": 2.0}] * n)
     with pytest.raises(ConfigError, match="every one of the 3 sampled readings was dropped"):
@@ -214,7 +214,7 @@ def test_scorecard_entry_carries_the_shares_intervals_and_what_decides():
 
 
 def test_the_opening_leads_with_the_multiverse_then_the_primary_reading_under_both_placements():
-    from replication.report.multiverse_tables import multiverse_sentence, opening
+    from replication.publish.report.multiverse_tables import multiverse_sentence, opening
 
     decl = mv.declaration()
     table = _table(rule=_by_a)
@@ -248,8 +248,8 @@ def small(tmp_path_factory):
 
 
 def test_a_reading_inside_the_multiverse_equals_that_reading_run_alone(small, tmp_path):
-    from replication.config import override
-    from replication.scorecard import verdicts
+    from replication.core.config import override
+    from replication.study.scorecard import verdicts
 
     out, _cache = small
     json.dumps(out, allow_nan=False)  # the whole record is strict JSON
@@ -275,7 +275,7 @@ def test_the_multiverse_reports_its_declaration_sampler_and_errata(small):
 
 
 def test_a_rerun_reuses_every_finished_reading(small, monkeypatch):
-    from replication import experiments
+    from replication.study import experiments
 
     out, cache = small
 
@@ -283,7 +283,7 @@ def test_a_rerun_reuses_every_finished_reading(small, monkeypatch):
         raise AssertionError("a finished reading was trained again")
 
     monkeypatch.setattr(experiments, "train_both_batch", no_training)
-    import replication.readings as readings
+    import replication.study.readings as readings
 
     monkeypatch.setattr(readings, "train_both_batch", no_training)
     again = mv.run(ReplicationConfig(), SPEC, n_readings=6, n_seeds=3, cache_dir=cache)
@@ -315,7 +315,7 @@ def _intact(cache):
     """Every cache entry parses and its checksum matches (the cache's own lookup, no warning)."""
     import warnings
 
-    from replication.cache import CacheWarning, _lookup, _MISSING
+    from replication.core.cache import CacheWarning, _lookup, _MISSING
 
     n = 0
     with warnings.catch_warnings():

@@ -9,8 +9,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from replication import presentations
-from replication.config import ReplicationConfig
+from replication.study import presentations
+from replication.core.config import ReplicationConfig
 from replication.robot import command_outcomes
 from replication.robot import training_data as trials
 
@@ -84,7 +84,7 @@ def test_no_verdict_reads_the_reach_for_the_ball(reach_for_ball_percent):
     enabled one the chosen commands' cells of the walk-then-reach table (checked against executing
     them afresh in test_walking_outcome); none reads the presentations' reach for the ball (the one outcome the bolted
     robot gave before): the verdicts are the same whatever it says, and without it."""
-    from replication import scorecard as sc
+    from replication.study import scorecard as sc
     from test_scorecard import _res
 
     base = _res()

@@ -4,12 +4,12 @@
 import numpy as np
 import pytest
 
-from replication.config import InputCoding, ReplicationConfig
+from replication.core.config import InputCoding, ReplicationConfig
 from replication.model.encoding import EncodingError, encode, unit_centres, unit_edges
 from replication.model.policy import sample_actions, softmax_probabilities
 from replication.model.reward import REWARD_READINGS, reward
-from replication.protocol import border_from_max_q, reach_threshold
-from replication.roles import distance_roles
+from replication.study.protocol import border_from_max_q, reach_threshold
+from replication.core.roles import distance_roles
 
 N_CASES = 200
 

@@ -4,10 +4,10 @@ import json
 
 import pytest
 
-from replication.cache import cached_json, cached_json_many
-from replication.config import ConfigError, ReplicationConfig, override
-from replication.experiments import RunSpec, run
-from replication.readings import run_many
+from replication.core.cache import cached_json, cached_json_many
+from replication.core.config import ConfigError, ReplicationConfig, override
+from replication.study.experiments import RunSpec, run
+from replication.study.readings import run_many
 
 SPEC = RunSpec(seeds=(0, 1, 2), body="analytic", fast_training=True)
 READINGS = [{"protocol.distance_anchor": "border"}, {"protocol.distance_anchor": "printed"}, {"reach.hidden_units": 5},
@@ -40,7 +40,7 @@ def test_run_many_reads_and_writes_the_same_cache_entries_as_one_run(tmp_path):
 def test_readings_split_over_processes_give_the_results_of_one_process(tmp_path, monkeypatch):
     """``run_many`` splits the readings into work units over the machine's processes; the
     results are one process's, byte for byte."""
-    from replication import readings
+    from replication.study import readings
 
     one = run_many(_cfgs(), SPEC, cache_dir=tmp_path / "one", workers=1)
     units = []

@@ -1,4 +1,4 @@
-"""The chapters' report functions (:mod:`replication.report`): the deviations table covers every
+"""The chapters' report functions (:mod:`replication.publish.report`): the deviations table covers every
 open choice, the small rules the chapters used to hold have a test per branch, and every report
 function runs on a small run (``slow``)."""
 from __future__ import annotations
@@ -7,10 +7,10 @@ import dataclasses
 
 import pytest
 
-from replication import report
-from replication.config import ReplicationConfig, override
-from replication.report import choices as deviations, common, format as fmt, networks as model, tables
-from replication.report.page import Page
+from replication.publish import report
+from replication.core.config import ReplicationConfig, override
+from replication.publish.report import choices as deviations, common, format as fmt, networks as model, tables
+from replication.publish.report.page import Page
 
 
 def test_every_config_field_the_paper_leaves_open_has_a_deviations_row():
@@ -39,7 +39,7 @@ class _Ctx:
     trials)."""
 
     def __init__(self, cfg, distances=(13.0, 15.0, 21.0, 23.0, 26.0)):
-        from replication.experiments import RunSpec
+        from replication.study.experiments import RunSpec
 
         self.cfg = cfg
         self.spec = RunSpec()
@@ -129,10 +129,10 @@ def test_every_report_function_runs_on_a_small_run(robot_cache, monkeypatch):
 
     if os.environ.get("REPLICATION_REPORTS_RUN_BY_BOOK") == "1":
         pytest.skip("the strict book build beside this run calls every report function on the full run")
-    from replication.context import Context
-    from replication.reproduce import FIGURES
+    from replication.publish.context import Context
+    from replication.publish.reproduce import FIGURES
 
-    from replication.labelcheck import raw_names, table_problems
+    from replication.publish.labelcheck import raw_names, table_problems
 
     monkeypatch.setenv("REPLICATION_CACHE", str(robot_cache))
     ctx = Context(n_seeds=2, cache_dir=robot_cache)
@@ -153,7 +153,7 @@ def test_every_report_function_runs_on_a_small_run(robot_cache, monkeypatch):
 
 
 def test_the_robot_chapters_shared_choices_come_from_the_deviations_registry():
-    from replication.report import nao
+    from replication.publish.report import nao
 
     ctx = _Ctx(ReplicationConfig())
     rows = nao.modelling_choices(ctx)
@@ -176,7 +176,7 @@ def _claim_rows(evidence: bool):
 def test_the_statistics_claims_table_gives_verdicts_only_on_a_labs_data(evidence):
     """Reconstructed data: the column, its cells, the caption and the note say pipeline check, never
     a bare verdict; a lab's file: the rule's verdict, and no pipeline-check wording."""
-    from replication.report import infant_tests
+    from replication.publish.report import infant_tests
 
     rows = _claim_rows(evidence)
     frame, caption = infant_tests.claims_table(rows, {"s1_12m_more": ("12-month-olds reach more", "P 3")},
@@ -195,7 +195,7 @@ def test_the_statistics_claims_table_gives_verdicts_only_on_a_labs_data(evidence
 
 @pytest.mark.parametrize("evidence", [False, True])
 def test_scorecard_infant_rows_keep_the_rule_outcome_as_a_pipeline_verdict(evidence):
-    from replication import scorecard
+    from replication.study import scorecard
 
     rows = _claim_rows(evidence)
     sc = scorecard.infant_rows(rows, {"s1_12m_more": ("12-month-olds reach more", "P 3")}, real=evidence)[0]
@@ -207,7 +207,7 @@ def test_scorecard_infant_rows_keep_the_rule_outcome_as_a_pipeline_verdict(evide
 def test_the_label_check_catches_fractions_under_percent_and_raw_names():
     import pandas as pd
 
-    from replication.labelcheck import raw_names, table_problems
+    from replication.publish.labelcheck import raw_names, table_problems
 
     bad = pd.DataFrame({"Reach probability (%)": [0.917, 0.5], "steps chosen correctly (%)": [0.864, 0.2],
                         "group": ["walker_with_help", "non-walkers"], "flag": ["False", "yes"]})
@@ -241,12 +241,12 @@ def _strings(path):
 
 def test_no_report_types_the_success_tolerance_or_the_papers_border():
     """The chapters' tables and labels name the run's tolerance (``protocol.success_tolerance_cm``)
-    and the paper's border (``replication.paper``) from where they are kept, never as typed text."""
+    and the paper's border (``replication.core.paper``) from where they are kept, never as typed text."""
     import re
     from pathlib import Path
 
     pkg = Path(report.__file__).resolve().parent.parent
-    files = sorted((pkg / "report").glob("*.py")) + [pkg / "sensitivity.py", pkg / "scorecard.py", pkg / "summary.py"]
+    files = sorted((pkg / "report").glob("*.py")) + [pkg.parent / "study" / "sensitivity.py", pkg.parent / "study" / "scorecard.py", pkg / "summary.py"]
     typed = [(f.name, s) for f in files for s in _strings(f)
              if re.search(TYPED_TOLERANCE, s) or re.search(r"(~|≈ ?|paper's )21 cm|near 21 cm", s)]
     assert typed == []
@@ -258,7 +258,7 @@ def test_a_variant_tolerance_is_the_one_every_report_table_names():
     column), the sideways jitter or the sweep of input units as wide as the reach outputs."""
     import re
 
-    from replication import sensitivity
+    from replication.study import sensitivity
 
     cfg = override(ReplicationConfig(), **{"protocol.success_tolerance_cm": 0.75})
     t = deviations.deviations_table(_Ctx(cfg)).set_index("choice")

@@ -10,7 +10,7 @@ import sys
 import pytest
 
 import replication
-from replication import results
+from replication.study import results
 
 @pytest.fixture(scope="module")
 def res(tiny_run):
@@ -67,11 +67,11 @@ def test_figures_text_is_at_least_9_pt_at_the_displayed_size(res):
     """The book's content column is ~7.7 in wide (740 px at 96 dpi): a wider figure is scaled down."""
     import matplotlib.text
 
-    from replication import figures
+    from replication.publish import figures
 
     table = {"claims": ["border"], "claim_labels": {"border": "border"},
              "rows": [{"choice": "defaults", "value": "-", "verdicts": {"border": "replicated"}}]}
-    from replication import explorer
+    from replication.publish import explorer
 
     row = {"exp1_reach_percent": [90.0, 80.0, 70.0, 60.0, 10.0],
            "exp2_reach_percent": {"13": 90.0, "15": 85.0, "21": 90.0, "23": 90.0, "26": 90.0}}
@@ -85,7 +85,7 @@ def test_figures_text_is_at_least_9_pt_at_the_displayed_size(res):
 
 
 def test_the_explorer_has_a_select_box_per_choice_and_a_view_per_row():
-    from replication import explorer
+    from replication.publish import explorer
 
     def row(choice, value, verdict, exp1):
         return {"choice": choice, "value": value, "verdicts": {"border": verdict, "exp1_pattern": "partially"},

@@ -6,7 +6,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from replication.config import ReplicationConfig
+from replication.core.config import ReplicationConfig
 from replication.robot import body, command_outcomes, perception, reach, walk
 from replication.robot import training_data as trials
 from replication.robot.sim import World

@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from replication import cache, io
-from replication.config import ReplicationConfig, override
+from replication.core import cache, io
+from replication.core.config import ReplicationConfig, override
 
-PKG = Path(cache.__file__).resolve().parent
+PKG = Path(cache.__file__).resolve().parents[1]  # the package: cache is in core/
 
 
 def _copy_package(tmp_path) -> Path:
@@ -30,9 +30,9 @@ def test_robot_code_version_follows_the_robot_code_and_nothing_else(tmp_path):
     v0 = cache.robot_code_version(root)
     assert v0 == cache.robot_code_version(PKG)
     # Not run by a measurement: a figure, the trainer, the io module's other functions.
-    _append(root / "figures.py", "\n# an edit\n")
+    _append(root / "publish" / "figures.py", "\n# an edit\n")
     _append(root / "model" / "training.py", "\nX_EDIT = 1\n")
-    io_py = root / "io.py"
+    io_py = root / "core" / "io.py"
     io_py.write_text(io_py.read_text().replace('"""A stable hash of JSON-serialisable parts',
                                                '"""An edited docstring: a stable hash of JSON parts'))
     assert cache.robot_code_version(root) == v0
@@ -74,7 +74,7 @@ def test_the_settings_a_measurement_reads_are_its_key_parts(cache_dir, monkeypat
     step count, targets, lateral jitter; the robot data config and seed; the presentations'
     distances and offsets) and reused when nothing it reads changes."""
     from replication.robot import command_outcomes, training_data
-    from replication.presentations import robot_presentations
+    from replication.study.presentations import robot_presentations
 
     runs = []
 
@@ -115,7 +115,7 @@ def test_the_settings_a_measurement_reads_are_its_key_parts(cache_dir, monkeypat
         measured.append((tuple(d), tuple(map(tuple, lat))))
         return {k: [[1.0] * len(lat[0])] * len(d) for k in ("estimate_cm", "hand_error_cm", "palm_ahead_cm")}
 
-    from replication import presentations
+    from replication.study import presentations
 
     monkeypatch.setattr(presentations, "measure_presentations", fake_presentations)
     # the reach for the ball (the standing robot's command, cached per command on its own)
@@ -165,7 +165,7 @@ def _trace_package_calls_under_robot(fn):
 def test_the_robot_measurements_run_no_package_code_outside_their_code_version(monkeypatch):
     """Every measurement cached under a robot kind, on small inputs, in this process: the package
     functions they run outside ``replication/robot/`` are exactly those hashed into the robot's code
-    version (:data:`replication.cache.ROBOT_EXTERNAL_FUNCTIONS`)."""
+    version (:data:`replication.core.cache.ROBOT_EXTERNAL_FUNCTIONS`)."""
     from replication.robot import command_outcomes, margins, training_data
 
     monkeypatch.setattr(os, "cpu_count", lambda: 1)  # one process: the tracer sees every call

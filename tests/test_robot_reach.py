@@ -7,7 +7,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from replication.config import ReplicationConfig
+from replication.core.config import ReplicationConfig
 from replication.robot import arm, body, reach
 from replication.robot.sim import BALL_BELOW_SHOULDER, World
 

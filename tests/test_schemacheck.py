@@ -1,4 +1,4 @@
-"""The fast schema check (replication.schemacheck) says "valid" exactly when jsonschema does: on a
+"""The fast schema check (replication.core.schemacheck) says "valid" exactly when jsonschema does: on a
 real results file, on hundreds of corrupted copies of it, and on small schemas that exercise each
 compiled keyword's edge cases; a keyword it does not compile is refused, never guessed."""
 import copy
@@ -7,8 +7,8 @@ import jsonschema
 import numpy as np
 import pytest
 
-from replication import results
-from replication.schemacheck import TYPES, Unsupported, _samples, compile_check
+from replication.study import results
+from replication.core.schemacheck import TYPES, Unsupported, _samples, compile_check
 
 @pytest.fixture(scope="module")
 def res(tiny_run):

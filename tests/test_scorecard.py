@@ -5,9 +5,9 @@ import re
 import numpy as np
 import pytest
 
-from replication import results as rs
-from replication import roles
-from replication import scorecard as sc
+from replication.study import results as rs
+from replication.core import roles
+from replication.study import scorecard as sc
 
 D = [13.0, 15.0, 21.0, 23.0, 26.0]
 CODING = {"low_cm": 13.0, "high_cm": 142.0, "n_units": 62, "out_of_range": "edge"}  # unit 2.0806 cm
@@ -52,7 +52,7 @@ def test_roles_come_from_the_offset_to_the_border_distance(d, border, expect):
 
 
 def test_results_carry_the_design_roles_of_the_runs_protocol():
-    from replication.config import ReplicationConfig, override
+    from replication.core.config import ReplicationConfig, override
 
     assert roles.design_distance_roles(ReplicationConfig()) == ["near", "near", "border", "far", "far"]
     moved = override(ReplicationConfig(), **{"protocol.distances_cm": (14.7, 16.7, 22.7, 24.7, 27.7)})
@@ -292,7 +292,7 @@ def test_rows_carry_id_claim_value_ci_verdict_rule():
 
 
 def test_sensitivity_helpers_are_rules_with_both_branches():
-    from replication import sensitivity
+    from replication.study import sensitivity
 
     table = {"claims": ["border"], "rows": [{"choice": "defaults", "value": "-", "verdicts": {"border": "replicated"}},
                                             {"choice": "H", "value": 5, "verdicts": {"border": "replicated"}},
@@ -303,7 +303,7 @@ def test_sensitivity_helpers_are_rules_with_both_branches():
 
 
 def test_the_border_table_lists_every_border_with_its_source():
-    from replication.scorecard import border_table
+    from replication.study.scorecard import border_table
 
     res = {"exp1": {"border_true_cm": {"mean": 22.7},
                     "border_at_resolution": {"low_true_cm": [21.3, 21.3, None], "high_true_cm": [23.4, 23.4, None],
@@ -321,7 +321,7 @@ def test_the_border_table_lists_every_border_with_its_source():
 
 
 def test_each_page_reads_its_border_by_name_and_the_two_success_borders_are_told_apart():
-    from replication.scorecard import borders
+    from replication.study.scorecard import borders
 
     res = {"exp1": {"border_true_cm": {"mean": 22.7},
                     "border_at_resolution": {"low_true_cm": [21.3], "high_true_cm": [23.4], "unit_index": [4]}},
@@ -346,7 +346,7 @@ def test_each_page_reads_its_border_by_name_and_the_two_success_borders_are_told
 def test_a_border_no_seed_learned_is_shown_as_none_learned_not_a_crash():
     """Short or quick training may learn no border (null in the results file): the border figures
     say so instead of raising (the chapters failed in quick mode)."""
-    from replication.scorecard import NO_BORDER, borders
+    from replication.study.scorecard import NO_BORDER, borders
 
     res = {"exp1": {"border_true_cm": {"mean": None},
                     "border_at_resolution": {"low_true_cm": [None], "high_true_cm": [None], "unit_index": [-1]}},
@@ -359,7 +359,7 @@ def test_a_border_no_seed_learned_is_shown_as_none_learned_not_a_crash():
 
 
 def test_the_sensitivity_summary_sentence_is_worded_by_value():
-    from replication.sensitivity import border_range_sentence, summary_sentence
+    from replication.study.sensitivity import border_range_sentence, summary_sentence
 
     def table(*verdicts, borders=None):
         rows = [{"choice": "defaults" if i == 0 else "H", "value": "-" if i == 0 else i,

@@ -1,7 +1,7 @@
-"""The scorecard in words (replication.summary): each claim's sentence carries its numbers with
+"""The scorecard in words (replication.publish.summary): each claim's sentence carries its numbers with
 units, a "partially" names the part that held, and the wording follows the numbers."""
-from replication import summary
-from replication.scorecard import CLAIMS
+from replication.publish import summary
+from replication.study.scorecard import CLAIMS
 
 
 def _row(cid, value, verdict, ci95=None):
@@ -75,7 +75,7 @@ def test_sentences_chosen_by_value_never_say_zero_point_zero():
 
 
 def test_every_open_choice_has_a_human_label():
-    from replication.config import open_choices
+    from replication.core.config import open_choices
 
     for c in open_choices():
         assert summary.choice_label(c["field"]) != c["field"], c["field"]

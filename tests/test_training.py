@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from replication.config import ReplicationConfig, override
-from replication.protocol import border_of_reachable_space
-from replication.rng import seed_rngs
+from replication.core.config import ReplicationConfig, override
+from replication.study.protocol import border_of_reachable_space
+from replication.core.rng import seed_rngs
 from replication.model.network import QNetwork
 from replication.model.training import train
 from replication.model.bodies import AnalyticBody, steps_needed

@@ -6,8 +6,8 @@ import sys
 
 import pytest
 
-from replication.config import ConfigError
-from replication.overrides import build_config, parse_sets, sweep_grid
+from replication.core.config import ConfigError
+from replication.core.overrides import build_config, parse_sets, sweep_grid
 
 pytestmark = pytest.mark.slow  # subprocess or simulator tests: outside the fast loop (pytest -m "not slow")
 

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from replication import results, views
+from replication.study import results, views
 
 
 
@@ -98,7 +98,7 @@ def test_the_view_is_read_only(path):
 
 
 def test_the_sensitivity_rows_view_reads_every_headline_number(path):
-    from replication.sensitivity import headline
+    from replication.study.sensitivity import headline
 
     row_fields = {f.name for f in dataclasses.fields(views.SensitivityRow)}
     assert set(headline(views.load(path))) == row_fields - {"choice", "value", "overrides", "verdicts"}
@@ -116,7 +116,7 @@ def test_the_readers_give_what_the_dictionary_code_gave_before_the_view(golden_d
     compared with the old code's outputs, not with each other."""
     import json
 
-    from replication import scorecard, sensitivity
+    from replication.study import scorecard, sensitivity
 
     golden = json.loads((golden_dir / "golden.json").read_text())
 
@@ -140,8 +140,8 @@ def test_the_readers_give_what_the_dictionary_code_gave_before_the_view(golden_d
 def test_a_figure_drawn_from_the_dictionary_plots_the_dictionarys_numbers(path):
     """A figure given the results dictionary plots that dictionary's numbers (read here by key,
     without the view), and draws the same picture from the view."""
-    from replication import figures
-    from replication.reproduce import render_png
+    from replication.publish import figures
+    from replication.publish.reproduce import render_png
 
     raw, view = results.load_results(path), views.load(path)
     fig = figures.fig4b(raw)

@@ -6,8 +6,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from replication import presentations
-from replication.config import ReplicationConfig
+from replication.study import presentations
+from replication.core.config import ReplicationConfig
 from replication.robot import command_outcomes
 from replication.robot import training_data as trials
 

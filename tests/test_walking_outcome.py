@@ -5,8 +5,8 @@ success is decided by thousandths of a centimetre."""
 import numpy as np
 import pytest
 
-from replication import presentations
-from replication.config import ReplicationConfig
+from replication.study import presentations
+from replication.core.config import ReplicationConfig
 from replication.model.bodies import MeasuredBody, offsets_on_grid
 from replication.model.steps import lateral_offsets
 from replication.robot import command_outcomes

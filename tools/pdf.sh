@@ -9,4 +9,4 @@ bash tools/ensure-chromium.sh >/dev/null
 export PYTHONHASHSEED=0 MPLBACKEND=Agg
 rm -rf _build/singlehtml
 .venv/bin/jupyter-book build . --builder singlehtml -n -W --keep-going
-.venv/bin/python -m replication.pdf _build/singlehtml _build/pdf/reachable-by-walking.pdf
+.venv/bin/python -m replication.publish.pdf _build/singlehtml _build/pdf/reachable-by-walking.pdf

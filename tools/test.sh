@@ -8,7 +8,7 @@
 # once, the one measurement both need: the free robot's walk-then-reach table (minutes of
 # PyBullet), into the book's cache; pytest's session robot cache starts from its rows (sound
 # entries keyed by this checkout's robot code version, copied as if computed:
-# replication.cache.share_robot_entries).  TEST_SERIAL=1 runs the parts one after another.
+# replication.core.cache.share_robot_entries).  TEST_SERIAL=1 runs the parts one after another.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup-env.sh
@@ -22,8 +22,8 @@ export REPLICATION_REPORTS_RUN_BY_BOOK=1
 
 echo "== 0/3 the free robot's walk-then-reach tables, one per declared step length (read by pytest and the book)"
 REPLICATION_CACHE="$cache" .venv/bin/python -c '
-from replication.config import ReplicationConfig, override, plausible_values
-from replication.experiments import RunSpec, walk_table
+from replication.core.config import ReplicationConfig, override, plausible_values
+from replication.study.experiments import RunSpec, walk_table
 for step in plausible_values("body", "step_length_cm"):  # the sensitivity rows and the multiverse need each
     walk_table(override(ReplicationConfig(), **{"body.step_length_cm": step}),
                lateral_jitter_cm=RunSpec().presentation_jitter_cm)'

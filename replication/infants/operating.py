@@ -141,9 +141,9 @@ def size_report(rng: np.random.Generator, n_sims: int = 2000) -> str:
 def book_tables(quick: bool = False, cache_dir=None) -> dict:
     """The statistics chapter's size table and operating characteristics, small enough to compute
     at build time (the benchmark runs the size table with 2,000 data sets per null), cached by
-    content hash (:func:`replication.cache.cached_json`).  The numbers of data sets are returned
+    content hash (:func:`replication.core.cache.cached_json`).  The numbers of data sets are returned
     with the rows, so the page states them."""
-    from ..cache import cached_json
+    from ..core.cache import cached_json
 
     n_size, n_oc, n_cov = (100, 60, 60) if quick else (BOOK_N_SIZE, BOOK_N_OC, BOOK_N_COV)
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..io import atomic_write_text
+from ..core.io import atomic_write_text
 from .data import DATA_DIR, package_descriptor
 
 DESCRIPTOR = DATA_DIR / "datapackage.json"

@@ -22,8 +22,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..io import atomic_write_text, sha256_file
-from ..paper import INFANTS_PER_GROUP
+from ..core.io import atomic_write_text, sha256_file
+from ..core.paper import INFANTS_PER_GROUP
 from .data import DATA_DIR, RECONSTRUCTED_LABEL, reconstructed_path, unreachable_beyond_cm
 
 

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.special import ndtri
 
-from ..config import BodyStandIn
+from ..core.config import BodyStandIn
 
 
 def _normal(u: np.ndarray) -> np.ndarray:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..config import InputCoding
+from ..core.config import InputCoding
 
 
 class EncodingError(ValueError):

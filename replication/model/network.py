@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import expit  # the logistic sigmoid, overflow-safe
 
-from ..config import NetworkConfig
+from ..core.config import NetworkConfig
 
 
 @dataclass

@@ -5,7 +5,7 @@ the number of random draws per step."""
 import numpy as np
 from scipy.special import expit
 
-from ..rng import seed_rngs
+from ..core.rng import seed_rngs
 from .encoding import encode
 from .reward import reward
 from .training import _N_DRAWS

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ..config import NetworkConfig
+from ..core.config import NetworkConfig
 
 
 def temperature(t: int, net: NetworkConfig) -> float:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..config import REWARD_READINGS
+from ..core.config import REWARD_READINGS
 
 
 def reward(error_bins, radius: float, reading: str) -> np.ndarray:

@@ -31,7 +31,7 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from ..config import InputCoding, NetworkConfig, ReplicationConfig
+from ..core.config import InputCoding, NetworkConfig, ReplicationConfig
 from .encoding import encode, outside_range
 from .network import QNetwork
 from .policy import learning_rate, sample_actions, temperature

@@ -75,7 +75,7 @@ def cap_effects(distances_cm=CAP_CHECK_DISTANCES_CM) -> list[dict]:
 
 def cached_cap_effects(cache_dir=None) -> list[dict]:
     """:func:`cap_effects` at :data:`CAP_CHECK_DISTANCES_CM`, cached on disk."""
-    from ..cache import cached_json
+    from ..core.cache import cached_json
 
     return cached_json("actuator-caps", [list(CAP_CHECK_DISTANCES_CM), RAISED_CAPS, SETTLED_CM],
                        cap_effects, cache_dir)

@@ -368,7 +368,7 @@ def urdf_text() -> str:
 
 def write_urdf(directory: Path) -> Path:
     """Write the URDF into ``directory`` (atomically) and return its path."""
-    from ..io import atomic_write_text
+    from ..core.io import atomic_write_text
 
     path = Path(directory) / "nao_h25.urdf"
     atomic_write_text(path, urdf_text())

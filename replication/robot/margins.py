@@ -100,7 +100,7 @@ def reach_margins(below_cm=BALL_HEIGHTS_CM, at_cm: float = 23.0, *, tolerance_cm
 def cached_reach_margins(cache_dir=None, *, tolerance_cm: float) -> list[dict]:
     """:func:`reach_margins` at :data:`BALL_HEIGHTS_CM` and the run's ``tolerance_cm``, computed
     once and cached on disk (the robot and Experiment 1 chapters share it)."""
-    from ..cache import cached_json
+    from ..core.cache import cached_json
 
     tol = float(tolerance_cm)
     return cached_json("reach-margins", [list(BALL_HEIGHTS_CM), tol],
@@ -110,7 +110,7 @@ def cached_reach_margins(cache_dir=None, *, tolerance_cm: float) -> list[dict]:
 def cached_reach_paths(cache_dir=None, *, tolerance_cm: float) -> list[dict]:
     """:func:`compare_reach_paths` on the check grid, cached on disk (errors only), with
     ``same_success`` derived at the run's ``tolerance_cm`` after loading."""
-    from ..cache import cached_json
+    from ..core.cache import cached_json
 
     rows = cached_json("reach-paths", [list(PATH_CHECK_DISTANCES_CM), list(PATH_CHECK_LATERAL_CM)],
                        compare_reach_paths, cache_dir)

@@ -152,6 +152,6 @@ def gaze_check(distances_cm=GAZE_CHECK_DISTANCES_CM) -> list[dict]:
 
 def cached_gaze_check(cache_dir=None) -> list[dict]:
     """:func:`gaze_check` at :data:`GAZE_CHECK_DISTANCES_CM`, cached on disk."""
-    from ..cache import cached_json
+    from ..core.cache import cached_json
 
     return cached_json("gaze-check", [list(GAZE_CHECK_DISTANCES_CM)], gaze_check, cache_dir)

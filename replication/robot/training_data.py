@@ -9,9 +9,9 @@ networks can issue at every sideways offset of the presentations' lateral grid
 (:mod:`.command_outcomes`); :func:`measured_body` joins the two into the body the networks are
 trained on.
 
-Results are cached (:func:`replication.cache.cached_json`) under a content hash of everything
+Results are cached (:func:`replication.core.cache.cached_json`) under a content hash of everything
 that determines them (the data config, the seed, the robot's code:
-:func:`replication.cache.robot_code_version`).  The cache holds errors only; success depends on
+:func:`replication.core.cache.robot_code_version`).  The cache holds errors only; success depends on
 the run's ``protocol.success_tolerance_cm`` and is derived after loading (:func:`with_success`),
 so a tolerance variant never reads another tolerance's successes.
 """
@@ -175,7 +175,7 @@ def load_or_collect(cfg: RobotDataConfig, seed: int, cache_dir: Path | None = No
                     progress: bool = False, *, success_tolerance_cm: float) -> dict:
     """The robot data for ``(cfg, seed)``: from the cache if its content hash matches, else
     simulated; success derived at ``success_tolerance_cm`` after loading (:func:`with_success`)."""
-    from ..cache import cached_json
+    from ..core.cache import cached_json
 
     def compute():
         data = collect(cfg, np.random.default_rng(seed), progress=progress)
@@ -195,7 +195,7 @@ def walk_then_reach(step_length_cm: float, n_steps_max: int, targets_cm, cache_d
     Cached row by row (one entry per step count, :func:`walk_then_reach_row_key`), the rows not
     cached measured together: tables that differ only in the step length share their standing row,
     and a table with more step counts reuses the rows of one with fewer."""
-    from ..cache import cached_json_many
+    from ..core.cache import cached_json_many
 
     if n_steps_max < 0:
         raise ValueError(f"n_steps_max = {n_steps_max}: give a step count >= 0")

@@ -1,0 +1,1 @@
+"""The paper's facts, the configuration and the utilities every layer uses."""

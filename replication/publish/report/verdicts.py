@@ -1,0 +1,118 @@
+"""The scorecard chapter (``book/scorecard.md``) and the limitations chapter
+(``book/limitations.md``): the verdict counts, the sensitivity and multiverse summaries, and how
+far each kind of conclusion reaches."""
+from __future__ import annotations
+
+from . import multiverse_tables as mvtables
+from . import tables
+from .page import Page
+from .common import design_facts
+
+
+def scorecard(ctx) -> Page:
+    """Facts and tables of the scorecard chapter: the counts of each verdict, the sensitivity
+    summary and the multiverse (its shares, what decides each claim, the paper's world, the
+    erratum readings beside it, and its checks)."""
+    import collections
+
+    from ...study import sensitivity
+
+    page = Page(figures=("fig-multiverse", "fig-spec-curve", "fig-spec-curve-border"))
+    f = page.facts
+    f.update(design_facts(ctx.cfg))
+    rows = ctx.scorecard_rows
+    counts = collections.Counter(r["verdict"] for r in rows)
+    for v in ("replicated", "partially", "not replicated", "untestable"):
+        f[f"n_{v.replace(' ', '_')}"] = int(counts.get(v, 0))
+    f["n_claims"] = len(rows)
+    sens = ctx.sensitivity
+    f["sens_summary"] = sensitivity.summary_sentence(sens)
+    mv = ctx.multiverse
+    f.update(multiverse_facts(mv))
+    f["n_seeds"] = len(ctx.results["meta"]["seeds"])
+    page.table("scorecard", tables.scorecard_frame(rows), "Every claim: the paper's source, the reproduced value, its "
+               "95 % interval, the verdict and the rule that decides it", scroll=True)
+    labels = sensitivity.claim_labels(ctx.cfg.protocol.success_tolerance_cm)
+    page.table("mv_shares", mvtables.shares_table(mv, labels),
+               "The multiverse per claim: % of readings giving each verdict, with 95 % Wilson intervals (readings "
+               "as units), and the primary reading's verdict (the defaults, measured like every reading)", scroll=True)
+    page.table("mv_decided", mvtables.decided_table(mv, labels),
+               "What decides each claim: the choices of the logistic model of \"replicated\" ranked by their "
+               "likelihood-ratio test, with the % of readings replicating the claim at each value", scroll=True)
+    page.table("mv_world", mvtables.world_table(mv),
+               "The paper's world: readings in which every claim replicates at once, and the choice values "
+               "over-represented among them (enrichment = their share there / their share in all readings)",
+               scroll=True)
+    page.table("mv_errata", mvtables.errata_table(mv, labels),
+               "Beside the multiverse: the primary reading with each value the paper itself rules out "
+               "(not sampled), and the primary reading itself, measured like every reading", scroll=True)
+    return page
+
+
+def multiverse_facts(mv: dict) -> dict:
+    """The multiverse's numbers for the pages' prose."""
+    from ...study import multiverse
+    from ..figures import SPEC_CURVE_CHOICES
+    from ...study.multiverse.stats import DECIDES_ALPHA, MIN_WORLD_READINGS
+    from .multiverse_tables import multiverse_sentence
+
+    st = mv["stability"]
+    counts = multiverse.equivalence_counts(mv["declaration"])
+    worst = max(st["shares"].values(), key=lambda v: abs(v["difference"]) / max(v["mc_se"], 1e-12))
+    return {"mv_readings": len(mv["table"]), "mv_choices": len(mv["sampled_fields"]),
+            "mv_seeds": mv["seeds_per_reading"], "mv_dropped": len(mv["dropped"]),
+            "mv_sampler_seed": mv["sampler_seed"], "mv_hash": mv["declaration_hash"][:12],
+            "mv_n_equivalent": counts["equivalent"], "mv_n_uncertain": counts["uncertain"],
+            "mv_n_excluded": counts["not equivalent"], "mv_sentence": multiverse_sentence(mv),
+            "mv_half": st["half_readings"],
+            "mv_stability": (f"every share over the first half of the readings lies within {st['z']:.2f} Monte-Carlo "
+                             f"standard errors (5 %, Bonferroni over the {len(st['shares'])} shares) of the share "
+                             "over all of them" if st["all_within"] else
+                             f"not every share over the first half lies within {st['z']:.2f} Monte-Carlo standard errors "
+                             f"(5 %, Bonferroni over the {len(st['shares'])} shares) of the share over all readings"),
+            "mv_worst_diff": f"{100 * abs(worst['difference']):.1f}",
+            "mv_worst_se": f"{100 * worst['mc_se']:.1f}",
+            "mv_max_se": f"{100 * max(v['mc_se'] for v in st['shares'].values()):.1f}",
+            "mv_uniform_p": f"{min(u['p'] for u in mv['uniformity'].values()):.2g}",
+            "mv_uniform_level": f"{0.05 / len(mv['uniformity']):.2g}",
+            "mv_uniform_ok": ("so none departs from uniform" if min(u["p"] for u in mv["uniformity"].values())
+                              > 0.05 / len(mv["uniformity"]) else "so at least one choice departs from uniform"),
+            "mv_world_n": mv["paper_world"]["readings"],
+            "mv_curve_choices": SPEC_CURVE_CHOICES, "mv_world_min": MIN_WORLD_READINGS,
+            "mv_alpha_pct": f"{100 * DECIDES_ALPHA:g}"}
+
+
+def limitations(ctx) -> Page:
+    """Facts of the limitations chapter.  Where success holds despite the resolution bound is the
+    scorecard's finding ("distances where it holds"), not re-decided here."""
+    import collections
+
+    from ...study.scorecard import ALL_CASES_PERCENT, CLAIMS, walking_enabled_claim
+
+    page = Page()
+    f = page.facts
+    f.update(design_facts(ctx.cfg))
+    res = ctx.results
+    rows = ctx.scorecard_rows
+    robot_rows = [r for r in rows if r["id"] in CLAIMS]
+    counts = collections.Counter(r["verdict"] for r in robot_rows)
+    decided = [r for r in robot_rows if r["verdict"] != "untestable"]
+    f["n_robot_claims"] = len(decided)
+    f["n_robot_untestable"] = len(robot_rows) - len(decided)
+    f["n_robot_replicated"] = counts.get("replicated", 0)
+    f["mv_sentence"] = mvtables.multiverse_sentence(ctx.multiverse)
+    f["n_untestable"] = sum(1 for r in rows if r["verdict"] == "untestable" and r["id"] not in CLAIMS)
+    w = res["exp2_walking_enabled"]
+    f["res_bound_min"] = round(min(w["resolution_bound_cm"]), 2)
+    f["res_bound_max"] = round(max(w["resolution_bound_cm"]), 2)
+    holds = walking_enabled_claim(res)["value"]["distances where it holds"]
+    ok = [f"{x:g} cm" for x, b in zip(res["distances_cm"], w["resolution_bound_cm"])
+          if b >= res["success_tolerance_cm"] and x in holds]
+    f["bound_not_success"] = (f"success is at least {ALL_CASES_PERCENT:g} % at {', '.join(ok)}, "
+                              "although their bounds exceed the tolerance" if ok else
+                              "on this run no distance whose bound exceeds the tolerance happens to succeed in all cases")
+    f["n_seeds"] = len(res["meta"]["seeds"])
+    c = ctx.cfg.coding
+    f["n_units"] = c.n_units
+    f["unit_cm"] = round((c.high_cm - c.low_cm) / c.n_units, 2)
+    return page

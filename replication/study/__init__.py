@@ -1,0 +1,1 @@
+"""The study: test protocol, the experiments' pipeline, results, verdicts and sensitivity."""
