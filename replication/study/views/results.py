@@ -1,228 +1,18 @@
-"""The results file with a type: a frozen view built once from the validated JSON.
-
-:func:`replication.study.results.load_results` reads and validates ``results.json`` against the schema
-(``replication/study/schemas/results.schema.json``); :meth:`Results.from_dict` turns that dictionary
-into frozen dataclasses whose attributes carry the schema's key names, each with a docstring
-saying what it is.  The readers (scorecard, sensitivity, figures, explorer) use the attributes,
-never raw key strings::
-
-    res = views.load("results.json")
-    res.exp1.reach_percent.at(22.84).mean       # Exp. 1 % reach attempts at 22.84 cm (pooled)
-    res.exp1.reach_percent.at(22.84).ci         # its 95 % interval (low, high)
-    res.exp2_walking_blocked.border_true_cm.per_seed
-    res.distances_cm, res.reach_threshold, res.roles
-
-Numbers over seeds or distances are read-only numpy arrays, JSON ``null`` read as NaN (the file
-writes NaN as null); :meth:`Results.to_dict` gives the file's dictionary back key for key (a test
-round-trips a real results file and checks the view's keys against the schema's).  The view
-only reads: :mod:`replication.study.results` builds and serialises the file.
-
-A dictionary without the ``schema`` key is read as a *fragment* (the tests' hand-made results,
-a chapter's partial record): its absent keys are ``None`` instead of an error
-(:func:`as_results`).  The sensitivity table (:func:`replication.study.sensitivity.sensitivity`) and
-(the multiverse's record is plain JSON: :mod:`replication.study.multiverse`)
-(:class:`SensitivityTable`, :class:`RobustnessDesign`).
-
-The module is over 300 lines because it holds one small frozen dataclass per block of the
-schema, each field with its docstring (the record is read in one place), and the reader that
-builds them all from the field declarations.
+"""The results file typed: one frozen dataclass per block of ``results.schema.json``, each field
+with its docstring (the record is read in one place), and :class:`Results`, the whole record.
+It is over 300 lines because the schema has that many blocks.
 """
 from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Mapping
+from typing import Mapping
 
 import numpy as np
 
-from ..core.io import nan_to_none
-from ..core.roles import DISTANCE_ROLES, distance_roles
-
-
-class ViewError(ValueError):
-    """A results dictionary the view cannot read (the message names the key and the fix)."""
-
-
-# --- how a field is read -----------------------------------------------------------------------
-def _numbers(optional: bool = False, nullable: bool = False):
-    """A number or a (nested) list of numbers: a read-only numpy array (null -> NaN; ints stay
-    ints, booleans booleans); ``nullable``: a null in place of the whole array stays None."""
-    return field(metadata={"kind": "numbers", "optional": optional, "nullable": nullable})
-
-
-def _value(optional: bool = False):
-    """A JSON scalar or list of strings, kept as read (lists as tuples)."""
-    return field(metadata={"kind": "value", "optional": optional})
-
-
-def _raw(optional: bool = False):
-    """A JSON object the schema leaves open, kept as read (read only by convention)."""
-    return field(metadata={"kind": "raw", "optional": optional})
-
-
-def _summary(over_distance: bool = False):
-    return field(metadata={"kind": "summary", "over_distance": over_distance})
-
-
-def _block(cls):
-    return field(metadata={"kind": "block", "cls": cls})
-
-
-def _array(v) -> np.ndarray:
-    if isinstance(v, np.ndarray):
-        a = v.copy()
-    else:
-        flat = _flatten(v) if isinstance(v, list) else [v]
-        if flat and all(isinstance(x, bool) for x in flat):
-            a = np.asarray(v, bool)
-        elif flat and all(isinstance(x, int) and not isinstance(x, bool) for x in flat):
-            a = np.asarray(v, int)
-        else:
-            a = np.asarray(v, float)  # None -> NaN
-    a.flags.writeable = False
-    return a
-
-
-def _flatten(v) -> list:
-    out = []
-    for x in v:
-        out += _flatten(x) if isinstance(x, list) else [x]
-    return out
-
-
-def plain(a):
-    """An array (or scalar) of the view as the file writes it: Python numbers, NaN as None."""
-    if isinstance(a, np.ndarray):
-        return nan_to_none(a.tolist())
-    if isinstance(a, np.generic):
-        return nan_to_none(a.item())
-    return nan_to_none(a)
-
-
-def _build(cls, d, where: str, partial: bool, distances):
-    if not isinstance(d, Mapping):
-        raise ViewError(f"key {where or '(top level)'}: expected an object, got {type(d).__name__}")
-    names = {f.name for f in dataclasses.fields(cls) if "kind" in f.metadata}
-    unknown = sorted(set(d) - names)
-    if unknown:
-        raise ViewError(f"key {where + '.' if where else ''}{unknown[0]}: not read by replication.study.views."
-                        f"{cls.__name__}; add the field there (the schema has grown)")
-    kw = {}
-    for f in dataclasses.fields(cls):
-        if "kind" not in f.metadata:
-            continue
-        path = f"{where}.{f.name}" if where else f.name
-        if f.name not in d:
-            if partial or f.metadata.get("optional"):
-                kw[f.name] = None
-                continue
-            raise ViewError(f"key {path}: missing (a results file of this schema has it; load the file "
-                            "with replication.study.results.load_results, which validates it)")
-        v, kind = d[f.name], f.metadata["kind"]
-        if kind == "numbers":
-            kw[f.name] = None if v is None and f.metadata["nullable"] else _array(v)
-        elif kind == "value":
-            kw[f.name] = tuple(v) if isinstance(v, list) else v
-        elif kind == "raw":
-            kw[f.name] = v
-        elif kind == "summary":
-            kw[f.name] = Summary.from_dict(v, path, partial, distances if f.metadata["over_distance"] else None)
-        else:
-            kw[f.name] = _build(f.metadata["cls"], v, path, partial, distances)
-    return cls(**kw)
-
-
-def _dump(obj) -> dict:
-    out = {}
-    for f in dataclasses.fields(obj):
-        if "kind" not in f.metadata:
-            continue
-        v = getattr(obj, f.name)
-        if v is None and f.metadata.get("optional"):
-            continue
-        kind = f.metadata["kind"]
-        if kind == "numbers":
-            out[f.name] = plain(v)
-        elif kind == "value":
-            out[f.name] = list(v) if isinstance(v, tuple) else v
-        elif kind == "raw":
-            out[f.name] = v
-        else:
-            out[f.name] = None if v is None else _dump(v)
-    return out
-
-
-def key_paths(cls, prefix: str = "") -> dict[str, bool]:
-    """Every key the view reads, dotted, with whether the file must have it (summaries: their four
-    keys) -- compared with the schema's keys by a test."""
-    out = {}
-    for f in dataclasses.fields(cls):
-        if "kind" not in f.metadata:
-            continue
-        path = f"{prefix}{f.name}"
-        out[path] = not f.metadata.get("optional")
-        if f.metadata["kind"] == "summary":
-            out.update({f"{path}.{k}": True for k in Summary.KEYS})
-        elif f.metadata["kind"] == "block":
-            out.update(key_paths(f.metadata["cls"], path + "."))
-    return out
-
-
-# --- the summaries ------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Summary:
-    """Per-seed values with their mean and 95 % interval (the schema's ``summary`` and
-    ``percent_summary``).  Over distances, the last axis follows ``distances_cm``; :meth:`at`
-    takes one distance."""
-
-    per_seed: np.ndarray | None = _numbers()
-    """the value of each seed (first axis: ``meta.seeds``)"""
-    mean: np.ndarray | None = _numbers()
-    """the mean over seeds (for a percentage of trials: the pooled % over seeds x trials)"""
-    ci95_low: np.ndarray | None = _numbers()
-    """lower end of the 95 % interval (t over seeds; for a percentage, the clustered Wilson interval)"""
-    ci95_high: np.ndarray | None = _numbers()
-    """upper end of that interval"""
-    distances_cm: tuple | None = field(default=None, repr=False, compare=False)
-    """the test distances along the last axis (None: not a per-distance summary)"""
-
-    KEYS = ("per_seed", "mean", "ci95_low", "ci95_high")
-
-    @classmethod
-    def from_dict(cls, d, where: str = "", partial: bool = False, distances=None) -> "Summary":
-        s = _build(cls, d, where, partial, None)
-        return dataclasses.replace(s, distances_cm=distances) if distances is not None else s
-
-    @property
-    def ci(self) -> tuple:
-        """The 95 % interval as (low, high)."""
-        return self.ci95_low, self.ci95_high
-
-    def at(self, distance_cm: float) -> "Summary":
-        """This summary at one test distance (cm): the same four fields, the distance axis taken."""
-        if self.distances_cm is None:
-            raise ViewError("this summary is not per distance: .at(distance) needs one over distances_cm")
-        j = _index(self.distances_cm, distance_cm)
-        return Summary(*(None if a is None else _ro(a[..., j]) for a in (self.per_seed, self.mean,
-                                                                        self.ci95_low, self.ci95_high)))
-
-    def to_dict(self) -> dict:
-        return _dump(self)
-
-
-def _ro(a):
-    a = np.array(a)
-    a.flags.writeable = False
-    return a
-
-
-def _index(distances, distance_cm: float) -> int:
-    for j, d in enumerate(distances):
-        if abs(float(d) - float(distance_cm)) <= 1e-6:
-            return j
-    raise ViewError(f"no test distance {distance_cm:g} cm: the run tested "
-                    f"{', '.join(f'{float(d):g}' for d in distances)} cm")
+from ...core.roles import DISTANCE_ROLES, distance_roles
+from ._read import Summary, ViewError, _block, _build, _dump, _index, _numbers, _raw, _summary, _value
 
 
 # --- the blocks ---------------------------------------------------------------------------------
@@ -552,7 +342,7 @@ class Results:
     def coding(self):
         """The run's input coding (Eq. 1) as an :class:`~replication.core.config.InputCoding`, from
         ``meta.config.coding``; None when the record has none (a fragment)."""
-        from ..core.config import InputCoding
+        from ...core.config import InputCoding
 
         cfg = (self.meta.config if self.meta is not None else None) or {}
         c = cfg.get("coding") or {}
@@ -605,7 +395,7 @@ class AtDistance:
 def config_from_dict(d: Mapping):
     """A :class:`~replication.core.config.ReplicationConfig` from its ``to_dict()`` (lists as tuples);
     errors name the section."""
-    from ..core.config import ReplicationConfig
+    from ...core.config import ReplicationConfig
 
     default = ReplicationConfig()
     sections = {f.name for f in dataclasses.fields(ReplicationConfig)}
@@ -620,7 +410,7 @@ def config_from_dict(d: Mapping):
 
 def load(path) -> Results:
     """The typed view of a results file (read and validated by :func:`replication.study.results.load_results`)."""
-    from .results import load_results
+    from ..results import load_results
 
     return Results.from_dict(load_results(path))
 
@@ -645,84 +435,4 @@ def as_condition(condition) -> Condition:
     """A :class:`Condition` from ``res.exp1`` / ``res.exp2_walking_blocked`` or that block's dictionary."""
     return as_block(Condition, condition)
 
-
-# --- the sensitivity table ------------------------------------------------------------------------
-@dataclass(frozen=True)
-class SensitivityRow:
-    """One rerun of the pipeline with one open choice changed (:func:`replication.study.sensitivity.sensitivity`)."""
-
-    choice: str = _value()
-    """the open choice (a config field, or a joint sweep's name); ``defaults`` for the base row"""
-    value: Any = _value()
-    """its value in this row, as text (``-`` for the defaults)"""
-    overrides: Mapping = _raw()
-    """the dotted config fields this rerun sets, with their values"""
-    verdicts: Mapping = _raw()
-    """claim id -> verdict (the scorecard's rules)"""
-    exp1_border_true_cm: float | None = _value()
-    """the Exp. 1 border, true distance, mean over seeds (cm; None: no border)"""
-    exp2_reach_percent: Mapping = _raw()
-    """distance label ("13") -> Exp. 2 (walking blocked) % reach attempts"""
-    walking_enabled_success_percent: tuple = _value()
-    """per distance: walking-enabled success (< tolerance), %"""
-    walking_enabled_success_le_percent: tuple = _value()
-    """per distance: walking-enabled success (<= tolerance), %"""
-    walking_enabled_error_cm: tuple = _value()
-    """per distance: mean walking-enabled hand error (cm)"""
-    steps_correct_percent: tuple = _value()
-    """per distance: % trials with the steps the distance needs"""
-    exp1_reach_percent: tuple = _value()
-    """per distance: Exp. 1 % reach attempts"""
-
-    @property
-    def is_defaults(self) -> bool:
-        """the base row: every choice at its default"""
-        return self.choice == "defaults"
-
-    @property
-    def distances_cm(self) -> list[float]:
-        """the test distances, from the row's Exp. 2 labels"""
-        return [float(k) for k in self.exp2_reach_percent]
-
-
-@dataclass(frozen=True)
-class SensitivityTable:
-    """The sensitivity runs: the defaults' row first, then one row per changed choice."""
-
-    claims: tuple = _value()
-    """the claim ids the table judges"""
-    claim_labels: Mapping = _raw()
-    """claim id -> short label"""
-    rows: tuple = field(default=(), metadata={"kind": "rows"})
-    """the rows (:class:`SensitivityRow`), the defaults' first"""
-
-    @classmethod
-    def from_dict(cls, d: Mapping) -> "SensitivityTable":
-        rows = tuple(as_row(r) for r in d["rows"])
-        return cls(claims=tuple(d.get("claims", ())), claim_labels=d.get("claim_labels"), rows=rows)
-
-    @property
-    def defaults(self) -> SensitivityRow:
-        """the base row"""
-        return self.rows[0]
-
-    @property
-    def changes(self) -> tuple:
-        """every row but the defaults'"""
-        return self.rows[1:]
-
-    def moved(self, row: SensitivityRow, claims=None) -> list[str]:
-        """The claims (of ``claims``, default every claim) whose verdict in ``row`` differs from the defaults'."""
-        base = self.defaults.verdicts
-        return [c for c in (self.claims if claims is None else claims) if row.verdicts[c] != base[c]]
-
-
-def as_row(row) -> SensitivityRow:
-    """A :class:`SensitivityRow` from a table row's dictionary (or the view itself)."""
-    return row if isinstance(row, SensitivityRow) else _build(SensitivityRow, row, "rows[]", True, None)
-
-
-def as_table(table) -> SensitivityTable:
-    """A :class:`SensitivityTable` from the table's dictionary (or the view itself)."""
-    return table if isinstance(table, SensitivityTable) else SensitivityTable.from_dict(table)
 
