@@ -105,3 +105,19 @@ def test_training_and_test_estimates_come_from_one_camera():
     t = data["trials"]
     pres = trials.measure_presentations(t["true_cm"], [[y] for y in t["lateral_cm"]])
     np.testing.assert_allclose(np.array(pres["estimate_cm"])[:, 0], t["estimate_cm"], rtol=0, atol=1e-9)
+
+
+def test_a_presentation_whose_robot_fell_is_an_error_not_a_reach(tmp_path):
+    """A cached command whose robot fell has a palm, but no reach: reading it must fail, naming it."""
+    from replication.core.cache import cached_json
+
+    cfg = ReplicationConfig()
+    step_cm = float(cfg.body.step_length_cm)
+    for fell, lateral in ((False, 0.0), (True, 1.0)):
+        value = {"palm_rel_initial_shoulder_cm": [20.0, lateral, -5.0], "ball_below_shoulder_cm": 5.0, "fell": fell}
+        cached_json("walk-reach-command", [step_cm, [0, 20.0, lateral]], lambda v=value: v, tmp_path)
+    ok = presentations.execute_presentations(cfg, np.zeros(1, np.int64), np.full(1, 20.0), np.zeros(1), tmp_path)
+    assert ok["palm_cm"].tolist() == [[20.0, 0.0, -5.0]] and ok["below_cm"] == 5.0
+    with pytest.raises(ValueError, match=r"fell executing 1 presentation command.*\[0, 20.0, 1.0\]"):
+        presentations.execute_presentations(cfg, np.zeros(2, np.int64), np.full(2, 20.0), np.array([0.0, 1.0]),
+                                            tmp_path)

@@ -160,8 +160,8 @@ def execute_presentations(cfg: ReplicationConfig, steps, target_cm, lateral_cm, 
     the command), so runs that share presentations (other seeds, other readings that execute
     their reach for the ball) execute only the commands not seen before; the misses run together, grouped by step count
     (the results do not depend on the grouping: a test checks it).  Returns the palm per command
-    (S, D, T, 3) relative to the shoulder before walking, the ball height, the number of distinct
-    commands and how many of them were executed now."""
+    (S, D, T, 3) relative to the shoulder before walking and the ball height.  A command whose
+    robot fell is an error: its palm is no reach."""
     shape = np.shape(steps)
     lat = np.broadcast_to(lateral_cm, shape)
     keys = np.stack([np.asarray(steps, float), np.asarray(target_cm, float), lat], axis=-1).reshape(-1, 3)
@@ -182,13 +182,17 @@ def execute_presentations(cfg: ReplicationConfig, steps, target_cm, lateral_cm, 
         ran = command_palms(step_cm, [cmds[i] for i in missing], progress)
         for i, value in zip(missing, ran):
             found[i] = cached_json(kind, [step_cm, cmds[i]], lambda v=value: v, cache_dir)
+    fell = [cmds[i] for i, v in enumerate(found) if v["fell"]]
+    if fell:
+        raise ValueError(f"the simulated robot fell executing {len(fell)} presentation command(s), first "
+                         f"[steps, target cm, lateral cm] = {fell[0]}: its palm is no reach; check the body "
+                         "and step length (body.step_length_cm)")
     palms = np.array([v["palm_rel_initial_shoulder_cm"] for v in found], float)
     palms = palms[np.asarray(inv).ravel()].reshape(*shape, 3)
     below = {float(v["ball_below_shoulder_cm"]) for v in found}
     if len(below) != 1:
         raise ValueError(f"cached executed commands disagree on the ball height: {sorted(below)} cm")
-    return {"palm_cm": palms, "below_cm": below.pop(), "n_commands": len(cmds), "n_executed": len(missing),
-            "fell": any(v["fell"] for v in found)}
+    return {"palm_cm": palms, "below_cm": below.pop()}
 
 
 def _rule_status(success: np.ndarray, rule_percent: float) -> bool:
