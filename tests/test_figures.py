@@ -290,7 +290,7 @@ def test_fig1_is_an_illustration_on_reconstructed_data_and_re_drawn_only_from_a_
     """Title (the figure) and caption (the page) by the data: never "re-drawn" on reconstructed data."""
     from replication.publish.figures import fig1_title
     from replication.infants import data
-    from replication.publish.report.landing import fig1_caption
+    from replication.publish.report.infants import fig1_caption
 
     for text in (fig1_title(data.RECONSTRUCTED_LABEL), fig1_caption(data.RECONSTRUCTED_LABEL)):
         assert "llustration on reconstructed data" in text and "re-drawn" not in text

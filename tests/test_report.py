@@ -9,7 +9,7 @@ import pytest
 
 from replication.publish import report
 from replication.core.config import ReplicationConfig, override
-from replication.publish.report import choices as deviations, common, format as fmt, networks as model, tables
+from replication.publish.report import common, deviations, format as fmt, model, tables
 from replication.publish.report.page import Page
 
 
@@ -112,8 +112,7 @@ def test_per_distance_table_rounds_the_summary():
     assert list(t.columns) == ["distance (cm)", "mean", "95 % CI low", "95 % CI high"] and t["mean"][0] == 90.12
 
 
-CHAPTER_REPORTS = ("robot", "experiment1", "experiment2", "model", "statistics", "deviations", "scorecard", "limitations",
-                   "intro", "infants", "glossary")
+CHAPTER_REPORTS = report.CHAPTERS
 
 
 @pytest.mark.slow
@@ -137,7 +136,7 @@ def test_every_report_function_runs_on_a_small_run(robot_cache, monkeypatch):
     monkeypatch.setenv("REPLICATION_CACHE", str(robot_cache))
     ctx = Context(n_seeds=2, cache_dir=robot_cache)
     for name in CHAPTER_REPORTS:
-        page = getattr(report, name)(ctx)
+        page = getattr(report, name).page(ctx)
         assert page.facts or (name == "deviations" and page.tables), name  # deviations: tables only
         assert all(isinstance(v, (str, int, float)) for v in page.facts.values()), name
         assert all(getattr(t, "caption", "x").strip() for t in page.tables.values()), name
@@ -153,10 +152,10 @@ def test_every_report_function_runs_on_a_small_run(robot_cache, monkeypatch):
 
 
 def test_the_robot_chapters_shared_choices_come_from_the_deviations_registry():
-    from replication.publish.report import nao
+    from replication.publish.report import robot
 
     ctx = _Ctx(ReplicationConfig())
-    rows = nao.modelling_choices(ctx)
+    rows = robot.modelling_choices(ctx)
     shared = [c for c in deviations.CHOICES if c.status]
     assert {"Ball height", "Step length", "Reaching controller", "Walking"} <= {c.choice for c in shared}
     for c in shared:
@@ -176,12 +175,12 @@ def _claim_rows(evidence: bool):
 def test_the_statistics_claims_table_gives_verdicts_only_on_a_labs_data(evidence):
     """Reconstructed data: the column, its cells, the caption and the note say pipeline check, never
     a bare verdict; a lab's file: the rule's verdict, and no pipeline-check wording."""
-    from replication.publish.report import infant_tests
+    from replication.publish.report import statistics
 
     rows = _claim_rows(evidence)
-    frame, caption = infant_tests.claims_table(rows, {"s1_12m_more": ("12-month-olds reach more", "P 3")},
+    frame, caption = statistics.claims_table(rows, {"s1_12m_more": ("12-month-olds reach more", "P 3")},
                                                "User-supplied data: lab.csv")
-    note = infant_tests.verdict_note(rows)
+    note = statistics.verdict_note(rows)
     shown = " ".join([caption, note, *map(str, frame.columns), *map(str, frame.iloc[0])])
     if evidence:
         assert "verdict" in frame.columns and frame["verdict"].iloc[0] == "replicated"
@@ -277,3 +276,15 @@ def test_a_variant_tolerance_is_the_one_every_report_table_names():
     headers = " | ".join(table.columns)
     assert "enabled success < 0.75 cm" in headers and "enabled success <= 0.75 cm" in headers
     assert not re.search(r"(?<![\d.])1 cm", headers)
+
+
+def test_every_chapter_calls_the_report_module_named_after_it():
+    """Each chapter's first cell calls ``report.<chapter>.page``, a module of that name with ``page(ctx)``."""
+    import re
+    from pathlib import Path
+
+    book = Path(__file__).resolve().parent.parent / "book"
+    called = {m.group(1): md.stem for md in book.glob("*.md")
+              for m in re.finditer(r"report\.(\w+)\.page\(book\.context\(\)\)", md.read_text(encoding="utf-8"))}
+    assert called == {c: c for c in report.CHAPTERS}
+    assert all(callable(getattr(report, c).page) for c in report.CHAPTERS)

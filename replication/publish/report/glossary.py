@@ -6,7 +6,7 @@ from __future__ import annotations
 from .page import Page
 
 
-def glossary(ctx) -> Page:
+def page(ctx) -> Page:
     """Facts of the glossary page (the context's config; the scorecard's thresholds)."""
     from ...study import scorecard
     from ...core.paper import BORDER_CM

@@ -15,7 +15,7 @@ def _unit(row) -> str:
     return "none" if u is None else f"{u[0]:.1f}-{u[1]:.1f}"
 
 
-def experiment1(ctx) -> Page:
+def page(ctx) -> Page:
     """Facts and tables of the Experiment 1 chapter (the as-printed reading and the other distance
     anchor are run as variants of the context)."""
     import pandas as pd

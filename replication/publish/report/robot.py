@@ -13,9 +13,9 @@ from .format import at_most
 def modelling_choices(ctx) -> list[tuple[str, str, str]]:
     """Every modelling choice of the simulated robot: (choice, basis, status) -- the body model's
     own, then those it shares with the deviations table, drawn from that table's registry
-    (:func:`replication.publish.report.choices.robot_rows`) so that each is written once."""
+    (:func:`replication.publish.report.deviations.robot_rows`) so that each is written once."""
     from ...robot.body import MASS_SOURCE, ROBOT_VERSION
-    from .choices import robot_rows
+    from .deviations import robot_rows
 
     return [
         ("Link lengths, masses, arm/head limits, cameras", "Aldebaran documentation", "published"),
@@ -38,7 +38,7 @@ def _verdict(row, d):
     return "reached" if d < row["success_border_cm"] else "missed"
 
 
-def robot(ctx) -> Page:
+def page(ctx) -> Page:
     """Facts and tables of the robot chapter, all measured in the simulator as the page is built."""
     import pandas as pd
 

@@ -18,7 +18,7 @@ def change_word(gap: float) -> str:
     return "barely changes" if abs(gap) < BARELY_CHANGES else ("raises" if gap > 0 else "lowers")
 
 
-def model(ctx) -> Page:
+def page(ctx) -> Page:
     """Facts and tables of the model chapter."""
     import pandas as pd
 

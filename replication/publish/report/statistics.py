@@ -75,7 +75,7 @@ def verdict_note(rows: list[dict]) -> str:
             "scorecard marks every infant claim untestable. Only a lab's own file gets verdicts.")
 
 
-def statistics(ctx) -> Page:
+def page(ctx) -> Page:
     """Facts and tables of the statistics chapter (data tables carry the data's provenance)."""
     import inspect
 

@@ -265,7 +265,7 @@ def _readable(rows: list[dict]) -> list[dict]:
     return [{**r, "choice": choice_text(str(r["choice"])), "value": value_text(str(r["value"]))} for r in rows]
 
 
-def deviations(ctx):
+def page(ctx):
     """The deviations chapter: the deviations table, the open choices, and the sensitivity runs
     (their verdicts, the readings, which verdicts each choice moves and what each claim depends on)."""
     import pandas as pd

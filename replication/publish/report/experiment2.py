@@ -11,7 +11,7 @@ from .format import g_list
 EXP2_CLAIMS = ("exp2_became_reachable", "exp2_near_space_kept", "exp2_walking_enabled")
 
 
-def experiment2(ctx) -> Page:
+def page(ctx) -> Page:
     """Facts and tables of the Experiment 2 chapter.  Which distances meet the paper's criterion
     is the scorecard's finding (its "distances where it holds"), never re-decided here."""
     from ...study import scorecard
