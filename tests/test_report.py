@@ -288,3 +288,61 @@ def test_every_chapter_calls_the_report_module_named_after_it():
               for m in re.finditer(r"report\.(\w+)\.page\(book\.context\(\)\)", md.read_text(encoding="utf-8"))}
     assert called == {c: c for c in report.CHAPTERS}
     assert all(callable(getattr(report, c).page) for c in report.CHAPTERS)
+
+
+def test_the_border_table_lists_every_border_with_its_source():
+    from replication.publish.report.tables import border_rows
+
+    res = {"exp1": {"border_true_cm": {"mean": 22.7},
+                    "border_at_resolution": {"low_true_cm": [21.3, 21.3, None], "high_true_cm": [23.4, 23.4, None],
+                                             "unit_index": [4, 4, -1]}},
+           "exp2_walking_blocked": {"border_true_cm": {"mean": 140.0}},
+           "meta": {"config": {"coding": {"high_cm": 142.0}}, "body": {"success_border_cm": 22.84}},
+           "success_tolerance_cm": 1.0}
+    res["exp1"]["border_at_resolution"]["low_true_cm"][2] = float("nan")
+    res["exp1"]["border_at_resolution"]["high_true_cm"][2] = float("nan")
+    rows = list(border_rows(res, {"reach_border_cm": 21.9}, {"success_border_cm": 22.69}, 21.0, 42.0).values())
+    values = [r["value (cm)"] for r in rows]
+    assert values == ["≈ 21", 21.9, 22.69, 22.84, 22.7, "21.30–23.40", 140.0, "42"]
+    assert "everything is reachable" in rows[6]["what it measures"]
+    assert "claim, not a result" in rows[0]["source"] and "OPEN" in rows[7]["source"]
+
+
+def test_each_page_reads_its_border_by_name_and_the_two_success_borders_are_told_apart():
+    import re
+
+    from replication.publish.report.tables import border_rows as borders
+
+    res = {"exp1": {"border_true_cm": {"mean": 22.7},
+                    "border_at_resolution": {"low_true_cm": [21.3], "high_true_cm": [23.4], "unit_index": [4]}},
+           "exp2_walking_blocked": {"border_true_cm": {"mean": 30.0}},
+           "meta": {"config": {"coding": {"high_cm": 142.0}}, "body": {"success_border_cm": 22.84}},
+           "success_tolerance_cm": 1.0}
+    b = borders(res, {"reach_border_cm": 21.9}, {"success_border_cm": 22.69}, 21.0, 42.0)
+    assert b["arm_success"]["value (cm)"] == 22.69 and b["training_success"]["value (cm)"] == 22.84
+    assert "kinematic" in b["arm_success"]["what it measures"]
+    assert "measured reach commands" in b["training_success"]["what it measures"]
+    assert b["arm_success"]["border"] != b["training_success"]["border"]
+    # The success borders are named with the run's tolerance (a variant's 0.75 cm, not the paper's 1 cm).
+    assert "(1 cm rule)" in b["arm_success"]["border"] and "within 1 cm" in b["training_success"]["what it measures"]
+    b = borders({**res, "success_tolerance_cm": 0.75}, {"reach_border_cm": 21.9}, {"success_border_cm": 22.69}, 21.0, 42.0)
+    assert [r for r in b.values() if re.search(r"(?<![\d.])1 cm", str(r))] == []
+    assert "(0.75 cm rule)" in b["arm_success"]["border"] and "within 0.75 cm" in b["training_success"]["what it measures"]
+    with pytest.raises(ValueError, match="success_tolerance_cm"):
+        borders({k: v for k, v in res.items() if k != "success_tolerance_cm"}, {"reach_border_cm": 21.9},
+                {"success_border_cm": 22.69}, 21.0, 42.0)
+
+
+def test_a_border_no_seed_learned_is_shown_as_none_learned_not_a_crash():
+    """Short or quick training may learn no border (null in the results file): the border figures
+    say so instead of raising (the chapters failed in quick mode)."""
+    from replication.publish.report.tables import NO_BORDER, border_rows as borders
+
+    res = {"exp1": {"border_true_cm": {"mean": None},
+                    "border_at_resolution": {"low_true_cm": [None], "high_true_cm": [None], "unit_index": [-1]}},
+           "exp2_walking_blocked": {"border_true_cm": {"mean": None}},
+           "meta": {"config": {"coding": {"high_cm": 142.0}}, "body": {"success_border_cm": 22.84}},
+           "success_tolerance_cm": 1.0}
+    b = borders(res, {"reach_border_cm": 21.9}, {"success_border_cm": 22.69}, 21.0, 42.0)
+    assert b["exp1_true"]["value (cm)"] == NO_BORDER and b["exp2_blocked"]["value (cm)"] == NO_BORDER
+    assert "everything is reachable" not in b["exp2_blocked"]["what it measures"]

@@ -97,7 +97,7 @@ def _accepted_span(res: Results, u: float, reference_cm: float):
     return (float(e[:-1][ok].min()), float(e[1:][ok].max())) if ok.any() else None
 
 
-def _modal_border_unit(res: Results):
+def modal_border_unit(res: Results):
     """The seeds' modal border unit as a true-distance span [low, high] (cm), None without one;
     and each seed's lower and upper edge (NaN: no border)."""
     b = res.exp1.border_at_resolution
@@ -150,7 +150,7 @@ def border_claim(results: Results | dict, unit_width_cm: float | None = None, re
         raise ValueError(f"reference = {reference!r}: use one of {', '.join(BORDER_REFERENCES)}")
     res = as_results(results)
     u = input_unit_cm(res) if unit_width_cm is None else float(unit_width_cm)
-    modal, lo, hi = _modal_border_unit(res)
+    modal, lo, hi = modal_border_unit(res)
     body = body_border_cm(res)
     if reference == "body" and body is None:
         return _row("border", None, None, UNTESTABLE, "untestable: the results do not record this body's "
@@ -386,84 +386,3 @@ def _no_nan(x):
     if isinstance(x, float) and not math.isfinite(x):
         return None
     return x
-
-
-#: A border no seed learned (max-Q never crosses the threshold: short or quick training).
-NO_BORDER = "none learned"
-
-
-def _learned(mean) -> float | None:
-    """A mean learned border (cm), or None when the seeds learned none (null in the results file)."""
-    v = plain(mean)
-    return None if v is None or not np.isfinite(float(v)) else float(v)
-
-
-def borders(results: Results | dict, robot_data: dict, margins_row: dict, paper_border_cm: float,
-            infant_boundary_cm: float) -> dict[str, dict]:
-    """Every border figure the book shows, keyed by name, each with what it measures and where it
-    comes from -- the one source every page reads a border from, so that 21.7, 21.9, 22.7, 22.8
-    and 137.6 cm are not mistaken for one number.
-
-    ``margins_row`` is the ball height's row of :func:`replication.robot.margins.reach_margins`;
-    ``paper_border_cm`` is the paper's stated value (a claim, not a result);
-    ``infant_boundary_cm`` the reconstruction's assumed infant border (an OPEN parameter). The
-    success borders are named with the run's success tolerance (``success_tolerance_cm``), which
-    ``margins_row`` must have been measured with.
-    Keys: ``paper``, ``arm_palm``, ``arm_success`` (fixed base, kinematic best pose, by bisection),
-    ``training_success`` (the training body's measured reach commands), ``exp1_true``,
-    ``exp1_resolution``, ``exp2_blocked``, ``infants``.
-    """
-    res = as_results(results)
-    e1, e2 = res.exp1, res.exp2_walking_blocked
-    modal = _modal_border_unit(res)[0]  # as the scorecard shows it
-    hi_range = res.meta.config["coding"]["high_cm"]  # a fragment may carry this key alone
-    e1_mean, e2_mean = _learned(e1.border_true_cm.mean), _learned(e2.border_true_cm.mean)
-    body = res.meta.body
-    tol = res.success_tolerance_cm
-    if tol is None:
-        raise ValueError("borders: the results lack success_tolerance_cm (the success borders are "
-                         "named with it); pass a results file or a fragment that has it")
-
-    def row(what, value, measures, source):
-        return {"border": what, "value (cm)": value, "what it measures": measures, "source": source}
-
-    out = {
-        "paper": row("paper: border of reachable space", f"≈ {paper_border_cm:g}", "the paper's statement",
-                     "paper §3, §4.2 (a claim, not a result)"),
-        "arm_palm": row("arm: farthest palm along the ball line", round(float(robot_data["reach_border_cm"]), 2),
-                        "how far ahead of the shoulder the palm gets (geometry)", "simulated NAO, border probes"),
-        "arm_success": row(f"arm: success border, fixed base ({tol:g} cm rule)",
-                           round(float(margins_row["success_border_cm"]), 2),
-                           f"farthest ball at Exp. 1's height the best arm pose reaches within {tol:g} cm "
-                           "(kinematic reach, bisection to 0.01 cm)",
-                           "simulated NAO, `robot.margins.reach_margins` (robot chapter)"),
-    }
-    if body is not None and body.success_border_cm is not None:
-        out["training_success"] = row(
-            f"training body: success border ({tol:g} cm rule)", round(float(body.success_border_cm), 2),
-            "farthest ball, standing, that one of the measured reach commands the networks can issue "
-            f"hits within {tol:g} cm (0.01 cm grid); the border the training reward and the steps needed use",
-            "simulated NAO's walk-then-reach table, results.json `meta.body.success_border_cm`")
-    out.update({
-        "exp1_true": row("Exp. 1: learned border, true distance (mean of seeds)",
-                         NO_BORDER if e1_mean is None else round(e1_mean, 2),
-                         "where max-Q crosses the threshold, interpolated", "model, results.json `exp1.border_true_cm`"),
-        "exp1_resolution": row("Exp. 1: learned border at the model's resolution",
-                               f"{modal[0]:.2f}–{modal[1]:.2f}" if modal else "—",
-                               "the farthest input unit predicted reachable (its receptive field), the seeds' modal unit",
-                               "model, `exp1.border_at_resolution` (the scorecard's rule)"),
-        "exp2_blocked": row("Exp. 2 (walking blocked): learned border", NO_BORDER if e2_mean is None else round(e2_mean, 2),
-                            "as for Exp. 1" + (f"; at the range's end ({hi_range:g} cm): everything is reachable"
-                                               if e2_mean is not None and e2_mean >= 0.95 * hi_range else ""),
-                            "model, `exp2_walking_blocked.border_true_cm`"),
-        "infants": row("infants: assumed reachable border", f"{infant_boundary_cm:g}",
-                       "the reconstruction's border for a seated infant (leaning allowed)",
-                       "OPEN parameter of the reconstruction (not the authors' data)"),
-    })
-    return out
-
-
-def border_table(results: Results | dict, robot_data: dict, margins_row: dict, paper_border_cm: float,
-                 infant_boundary_cm: float) -> list[dict]:
-    """The rows of :func:`borders`, in order: the book's table of every border figure."""
-    return list(borders(results, robot_data, margins_row, paper_border_cm, infant_boundary_cm).values())

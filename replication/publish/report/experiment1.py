@@ -7,6 +7,7 @@ import numpy as np
 from .page import Page
 from .common import design_facts
 from .format import g_list
+from . import tables
 from .tables import per_distance_table
 
 
@@ -23,7 +24,6 @@ def page(ctx) -> Page:
     from ...study import protocol, scorecard
     from .. import summary
     from ...infants.reconstruct import ReconstructionParams
-    from ...robot import margins, sim
 
     page = Page(figures=("fig-reach-setup", "fig4a"))
     f = page.facts
@@ -67,9 +67,7 @@ def page(ctx) -> Page:
     p4, b4 = pl[("printed", 4)], pl[("border", 4)]
     f["d4_printed"] = f"{p4['tested at (cm)']:g}"
     f["d4_past"] = f"{p4['past the success border (cm)']:.2f}"
-    m = next(r for r in margins.cached_reach_margins(ctx.cache_dir, tolerance_cm=cfg.protocol.success_tolerance_cm)
-             if r["ball_below_shoulder_cm"] == 100 * sim.BALL_BELOW_SHOULDER)
-    borders = scorecard.borders(res, ctx.robot_data, m, scorecard.PAPER_BORDER_CM, ReconstructionParams().boundary_cm)
+    borders = tables.borders(ctx)
     f["succ_border"] = borders["training_success"]["value (cm)"]
     f["d4_unit_text"] = (f" and inside the border's own input unit ({p4['input unit (true cm)']} cm)"
                          if p4["in the border's unit"] else f", in the input unit {p4['input unit (true cm)']} cm")

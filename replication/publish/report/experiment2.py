@@ -6,6 +6,7 @@ import numpy as np
 
 from .page import Page
 from .common import design_facts
+from . import tables
 from .format import g_list
 
 EXP2_CLAIMS = ("exp2_became_reachable", "exp2_near_space_kept", "exp2_walking_enabled")
@@ -16,9 +17,7 @@ def page(ctx) -> Page:
     is the scorecard's finding (its "distances where it holds"), never re-decided here."""
     from ...study import scorecard
     from .. import summary
-    from ...infants.reconstruct import ReconstructionParams
     from ...study.presentations import BIAS_SEARCH_PERCENT
-    from ...robot import margins, sim
 
     page = Page(figures=("fig-walk-reach-setup", "fig4b", "fig-qmap-exp2", "fig-walking-enabled", "fig-trajectory",
                          "fig-far-drift"))
@@ -52,9 +51,7 @@ def page(ctx) -> Page:
     f["hand_error_sources"] = summary.hand_error_sources_sentence(res)
 
     body = res["meta"]["body"]
-    here = next(r for r in margins.cached_reach_margins(ctx.cache_dir, tolerance_cm=cfg.protocol.success_tolerance_cm)
-                if r["ball_below_shoulder_cm"] == 100 * sim.BALL_BELOW_SHOULDER)
-    borders = scorecard.borders(res, ctx.robot_data, here, scorecard.PAPER_BORDER_CM, ReconstructionParams().boundary_cm)
+    borders = tables.borders(ctx)
     f["success_border"] = borders["training_success"]["value (cm)"]
     f["arm_border"] = borders["arm_success"]["value (cm)"]
     f["b1"] = borders["exp1_true"]["value (cm)"]

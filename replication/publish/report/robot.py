@@ -7,6 +7,7 @@ import numpy as np
 from ...core.roles import PAPER_DISTANCES_CM
 from .page import Page
 from .common import design_facts
+from . import tables
 from .format import at_most
 
 
@@ -42,8 +43,6 @@ def page(ctx) -> Page:
     """Facts and tables of the robot chapter, all measured in the simulator as the page is built."""
     import pandas as pd
 
-    from ...study import scorecard
-    from ...infants.reconstruct import ReconstructionParams
     from ...robot import actuators, body, crosscheck, margins, perception, reach, sim
 
     page = Page(figures=("fig-robot-views", "fig-depth", "fig-envelope", "fig-walk"))
@@ -84,8 +83,8 @@ def page(ctx) -> Page:
     f["actuators"] = body.actuator_summary().replace(" N m", " N·m").replace("-", "–")
     f["command_speed"] = body.COMMAND_SPEED_RAD_S
     f["reach_s"] = reach.REACH_SECONDS
-    here = next(r for r in margin_rows if r["ball_below_shoulder_cm"] == 100 * sim.BALL_BELOW_SHOULDER)
-    borders = scorecard.borders(ctx.results, rd, here, scorecard.PAPER_BORDER_CM, ReconstructionParams().boundary_cm)
+    here = tables.ball_height_margins(ctx)
+    borders = tables.borders(ctx)
     f["success_border"] = borders["arm_success"]["value (cm)"]
     f["training_border"] = borders["training_success"]["value (cm)"]
     f["err23_robot"] = round(here["robot_error_cm"], 2)

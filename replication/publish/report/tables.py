@@ -1,6 +1,8 @@
 """Table builders several chapters' report functions share."""
 from __future__ import annotations
 
+import numpy as np
+
 from ...core.formatting import value_text
 
 
@@ -157,3 +159,102 @@ def claims_table(claims, studies=None):
              "id": f"`{c['id']}`"}  # the claim's key in claims.json and the results: code
             for c in claims if studies is None or c["study"] in studies]
     return pd.DataFrame(rows)
+
+
+#: A border no seed learned (max-Q never crosses the threshold: short or quick training).
+NO_BORDER = "none learned"
+
+
+def _learned(mean) -> float | None:
+    """A mean learned border (cm), or None when the seeds learned none (null in the results file)."""
+    from ...study.views import plain
+
+    v = plain(mean)
+    return None if v is None or not np.isfinite(float(v)) else float(v)
+
+
+def border_rows(results, robot_data: dict, margins_row: dict, paper_border_cm: float,
+            infant_boundary_cm: float) -> dict[str, dict]:
+    """Every border figure the book shows, keyed by name, each with what it measures and where it
+    comes from -- the one source every page reads a border from, so that 21.7, 21.9, 22.7, 22.8
+    and 137.6 cm are not mistaken for one number.
+
+    ``margins_row`` is the ball height's row of :func:`replication.robot.margins.reach_margins`;
+    ``paper_border_cm`` is the paper's stated value (a claim, not a result);
+    ``infant_boundary_cm`` the reconstruction's assumed infant border (an OPEN parameter). The
+    success borders are named with the run's success tolerance (``success_tolerance_cm``), which
+    ``margins_row`` must have been measured with.
+    Keys: ``paper``, ``arm_palm``, ``arm_success`` (fixed base, kinematic best pose, by bisection),
+    ``training_success`` (the training body's measured reach commands), ``exp1_true``,
+    ``exp1_resolution``, ``exp2_blocked``, ``infants``.
+    """
+    from ...study.scorecard import modal_border_unit
+    from ...study.views import as_results
+
+    res = as_results(results)
+    e1, e2 = res.exp1, res.exp2_walking_blocked
+    modal = modal_border_unit(res)[0]  # as the scorecard shows it
+    hi_range = res.meta.config["coding"]["high_cm"]  # a fragment may carry this key alone
+    e1_mean, e2_mean = _learned(e1.border_true_cm.mean), _learned(e2.border_true_cm.mean)
+    body = res.meta.body
+    tol = res.success_tolerance_cm
+    if tol is None:
+        raise ValueError("borders: the results lack success_tolerance_cm (the success borders are "
+                         "named with it); pass a results file or a fragment that has it")
+
+    def row(what, value, measures, source):
+        return {"border": what, "value (cm)": value, "what it measures": measures, "source": source}
+
+    out = {
+        "paper": row("paper: border of reachable space", f"≈ {paper_border_cm:g}", "the paper's statement",
+                     "paper §3, §4.2 (a claim, not a result)"),
+        "arm_palm": row("arm: farthest palm along the ball line", round(float(robot_data["reach_border_cm"]), 2),
+                        "how far ahead of the shoulder the palm gets (geometry)", "simulated NAO, border probes"),
+        "arm_success": row(f"arm: success border, fixed base ({tol:g} cm rule)",
+                           round(float(margins_row["success_border_cm"]), 2),
+                           f"farthest ball at Exp. 1's height the best arm pose reaches within {tol:g} cm "
+                           "(kinematic reach, bisection to 0.01 cm)",
+                           "simulated NAO, `robot.margins.reach_margins` (robot chapter)"),
+    }
+    if body is not None and body.success_border_cm is not None:
+        out["training_success"] = row(
+            f"training body: success border ({tol:g} cm rule)", round(float(body.success_border_cm), 2),
+            "farthest ball, standing, that one of the measured reach commands the networks can issue "
+            f"hits within {tol:g} cm (0.01 cm grid); the border the training reward and the steps needed use",
+            "simulated NAO's walk-then-reach table, results.json `meta.body.success_border_cm`")
+    out.update({
+        "exp1_true": row("Exp. 1: learned border, true distance (mean of seeds)",
+                         NO_BORDER if e1_mean is None else round(e1_mean, 2),
+                         "where max-Q crosses the threshold, interpolated", "model, results.json `exp1.border_true_cm`"),
+        "exp1_resolution": row("Exp. 1: learned border at the model's resolution",
+                               f"{modal[0]:.2f}–{modal[1]:.2f}" if modal else "—",
+                               "the farthest input unit predicted reachable (its receptive field), the seeds' modal unit",
+                               "model, `exp1.border_at_resolution` (the scorecard's rule)"),
+        "exp2_blocked": row("Exp. 2 (walking blocked): learned border", NO_BORDER if e2_mean is None else round(e2_mean, 2),
+                            "as for Exp. 1" + (f"; at the range's end ({hi_range:g} cm): everything is reachable"
+                                               if e2_mean is not None and e2_mean >= 0.95 * hi_range else ""),
+                            "model, `exp2_walking_blocked.border_true_cm`"),
+        "infants": row("infants: assumed reachable border", f"{infant_boundary_cm:g}",
+                       "the reconstruction's border for a seated infant (leaning allowed)",
+                       "OPEN parameter of the reconstruction (not the authors' data)"),
+    })
+    return out
+
+
+def ball_height_margins(ctx) -> dict:
+    """The reach margins' row at Exp. 1's ball height (:func:`replication.robot.margins.cached_reach_margins`
+    at the run's success tolerance): the arm's success border there and the best pose's error."""
+    from ...robot import margins, sim
+
+    return next(r for r in margins.cached_reach_margins(ctx.cache_dir, tolerance_cm=ctx.cfg.protocol.success_tolerance_cm)
+                if r["ball_below_shoulder_cm"] == 100 * sim.BALL_BELOW_SHOULDER)
+
+
+def borders(ctx) -> dict[str, dict]:
+    """Every border figure of this run (:func:`border_rows`): the robot's border probes, the
+    margins at Exp. 1's ball height, the paper's border and the reconstruction's infant border."""
+    from ...core.roles import PAPER_BORDER_CM
+    from ...infants.reconstruct import ReconstructionParams
+
+    return border_rows(ctx.results, ctx.robot_data, ball_height_margins(ctx), PAPER_BORDER_CM,
+                       ReconstructionParams().boundary_cm)
