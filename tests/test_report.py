@@ -11,6 +11,7 @@ from replication.publish import report
 from replication.core.config import ReplicationConfig, override
 from replication.publish.report import common, deviations, format as fmt, model, tables
 from replication.publish.report.page import Page
+from replication.study.views import Results, ViewError
 
 
 def test_every_config_field_the_paper_leaves_open_has_a_deviations_row():
@@ -44,6 +45,7 @@ class _Ctx:
         self.cfg = cfg
         self.spec = RunSpec()
         self.results = {"distances_cm": list(distances)}
+        self.results_view = Results.from_dict(self.results, partial=True)  # a fragment, read through the view
         self.robot_data = {"trials": {"true_cm": [20.0, 40.0], "estimate_cm": [20.2, 40.4]}}
 
 
@@ -346,3 +348,28 @@ def test_a_border_no_seed_learned_is_shown_as_none_learned_not_a_crash():
     b = borders(res, {"reach_border_cm": 21.9}, {"success_border_cm": 22.69}, 21.0, 42.0)
     assert b["exp1_true"]["value (cm)"] == NO_BORDER and b["exp2_blocked"]["value (cm)"] == NO_BORDER
     assert "everything is reachable" not in b["exp2_blocked"]["what it measures"]
+
+
+def test_the_reports_read_a_results_fragment_through_the_view():
+    """A report's table and sentence build from a fragment (absent keys None) read through the view,
+    the same from the dictionary and from its view; a block the fragment lacks is no silent None."""
+    from replication.publish import summary
+
+    frag = {"distances_cm": [13.0, 26.0],
+            "exp1": {"reach_percent": {"mean": [90.123, 10.0], "ci95_low": [80.0, 5.0], "ci95_high": [95.0, 20.0]}},
+            "presentations": {"hand_error_cm_reaching_for_ball": [[0.2, 0.4], [3.0, 5.0]],
+                              "success_reaching_for_ball_percent": [100.0, 0.0]},
+            "exp2_walking_enabled": {"reach_target_cm": {"mean": [14.0, 26.0]}, "reach_error_cm": {"mean": [0.7, 0.1]},
+                                     "steps_chosen": {"mean": [0.0, 1.0]}},
+            "meta": {"config": ReplicationConfig().to_dict()}}  # 62 units over 13-142 cm, reach commands 1 cm apart
+    view = Results.from_dict(frag, partial=True)
+    t = tables.per_distance_table(view, "exp1")
+    assert t.equals(tables.per_distance_table(frag, "exp1")) and list(t["mean"]) == [90.12, 10.0]
+    text = summary.hand_error_sources_sentence(view)
+    assert text == summary.hand_error_sources_sentence(frag)
+    assert "At 13 cm, where the robot does not walk" in text and "2.08 cm wide" in text
+    with pytest.raises(AttributeError):
+        tables.per_distance_table(view, "exp1_walking")  # a mistyped block
+    with pytest.raises(ViewError):
+        Results.from_dict({**frag, "exp1": {"reach_percents": {}}}, partial=True)  # a mistyped key
+

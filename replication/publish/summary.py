@@ -11,6 +11,7 @@ which the sentences and every table of choices share.
 from __future__ import annotations
 
 from ..core.roles import PAPER_BORDER_CM
+from ..study.views import as_results, plain
 from ..study.scorecard import ALL_CASES_PERCENT, DECISION_LEVEL, HALF, HIGH_RATE, LOW_RATE, MOST, PARTIAL
 
 
@@ -273,7 +274,7 @@ HIGHER_ERROR_CM = 0.005
 SETTLE_FLOOR_CM = 0.01
 
 
-def hand_error_sources_sentence(results: dict) -> str:
+def hand_error_sources_sentence(results) -> str:
     """Why Exp. 1 and Exp. 2 (walking enabled) report different hand errors for the same balls,
     worded from ``results``: Exp. 1's (``presentations.hand_error_cm_reaching_for_ball``) is the
     reaching skill aimed at the ball's own centre -- the network only decides whether to reach --
@@ -287,22 +288,22 @@ def hand_error_sources_sentence(results: dict) -> str:
     word a mix of targets as one), and
     how far the executed palm ends from the command's target (at least :data:`SETTLE_FLOOR_CM`, the
     precision the sentence gives)."""
-    d = [float(x) for x in results["distances_cm"]]
-    exp1 = [float(sum(row) / len(row)) for row in results["presentations"]["hand_error_cm_reaching_for_ball"]]
-    exp1_ok = [float(p) == 100.0 for p in results["presentations"]["success_reaching_for_ball_percent"]]
-    w = results["exp2_walking_enabled"]
-    target = [float(t) for t in w["reach_target_cm"]["mean"]]
-    per_seed = w["reach_target_cm"].get("per_seed")
+    res = as_results(results)
+    d = [float(x) for x in res.distances_cm]
+    exp1 = [float(sum(row) / len(row)) for row in plain(res.presentations.hand_error_cm_reaching_for_ball)]
+    exp1_ok = [float(p) == 100.0 for p in plain(res.presentations.success_reaching_for_ball_percent)]
+    w = res.exp2_walking_enabled
+    target = [float(t) for t in plain(w.reach_target_cm.mean)]
+    per_seed = plain(w.reach_target_cm.per_seed)
     one_target = ([True] * len(d) if per_seed is None else
                   [max(col) - min(col) < 1e-9 for col in zip(*[[float(t) for t in row] for row in per_seed])])
-    err2 = [float(e) for e in w["reach_error_cm"]["mean"]]
-    steps = [float(n) for n in w["steps_chosen"]["mean"]]
-    cfg = results["meta"]["config"]
-    c = cfg["coding"]
-    unit = (float(c["high_cm"]) - float(c["low_cm"])) / int(c["n_units"])
+    err2 = [float(e) for e in plain(w.reach_error_cm.mean)]
+    steps = [float(n) for n in plain(w.steps_chosen.mean)]
+    c = res.coding
+    unit = (float(c.high_cm) - float(c.low_cm)) / int(c.n_units)
     base = ("Experiment 1's hand error is the reaching skill's, aimed at the ball's own centre (the "
             "network decides only whether to reach); with walking enabled the reach network also "
-            f"chooses where to reach, from reach commands {float(cfg['reach']['action_bin']):g} cm "
+            f"chooses where to reach, from reach commands {float(res.meta.config['reach']['action_bin']):g} cm "
             f"apart, one command for all balls whose estimates share an input unit ({unit:.2f} cm wide)")
     rows = [(x, e1, t, e2) for x, e1, t, e2, n, ok, same in zip(d, exp1, target, err2, steps, exp1_ok, one_target)
             if n == 0.0 and ok and same and e2 >= e1 + HIGHER_ERROR_CM]

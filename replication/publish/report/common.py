@@ -3,7 +3,7 @@ trials and noise, from :mod:`replication.core.roles` and the config's paper defa
 uses them, formatted once."""
 from __future__ import annotations
 
-from ...core.roles import PAPER_BORDER_CM, PAPER_DISTANCES_CM
+from ...core.roles import PAPER_BORDER_CM, PAPER_DISTANCES_CM, distance_roles
 
 
 def _minus(x: float) -> str:
@@ -11,13 +11,15 @@ def _minus(x: float) -> str:
 
 
 def design_facts(cfg) -> dict:
-    """``paper_d`` ("13, 15, 21, 23 and 26"), ``paper_near`` / ``paper_far`` ("23 and 26"),
+    """``paper_d`` ("13, 15, 21, 23 and 26"), ``paper_near`` / ``paper_far`` ("23 and 26", by the roles of
+    :func:`replication.core.roles.distance_roles`, as a run's distances get theirs),
     ``paper_border``, ``paper_offsets`` ("−8/−6/0/+2/+5", from the border), ``tol`` (the success
     tolerance, cm), ``noise`` (%), ``trials_per_distance``, ``reach_steps`` (Exp. 1's length)
     and ``step_counts`` ("0–3", the walk net's actions)."""
     d = [f"{x:g}" for x in PAPER_DISTANCES_CM]
-    near = [f"{x:g}" for x in PAPER_DISTANCES_CM if x < PAPER_BORDER_CM]
-    far = [f"{x:g}" for x in PAPER_DISTANCES_CM if x > PAPER_BORDER_CM]
+    roles = distance_roles(PAPER_DISTANCES_CM)  # the one rule that gives a distance its role
+    near = [f"{x:g}" for x, r in zip(PAPER_DISTANCES_CM, roles) if r == "near"]
+    far = [f"{x:g}" for x, r in zip(PAPER_DISTANCES_CM, roles) if r == "far"]
     return {"paper_d": ", ".join(d[:-1]) + " and " + d[-1],
             "paper_near": " and ".join(near), "paper_far": " and ".join(far),
             "paper_border": f"{PAPER_BORDER_CM:g}",

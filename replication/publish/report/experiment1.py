@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...study.views import as_results, plain
 from .page import Page
 from .common import design_facts
 from .format import g_list
@@ -28,12 +29,12 @@ def page(ctx) -> Page:
     page = Page(figures=("fig-reach-setup", "fig4a"))
     f = page.facts
     f.update(design_facts(ctx.cfg))
-    res, cfg = ctx.results, ctx.cfg
-    e1 = res["exp1"]
-    f["n_seeds"] = len(res["meta"]["seeds"])
-    f["threshold"] = res["reach_threshold"]
+    res, cfg = ctx.results_view, ctx.cfg
+    e1 = res.exp1
+    f["n_seeds"] = res.n_seeds
+    f["threshold"] = res.reach_threshold
     f["noise"] = int(100 * cfg.protocol.noise_fraction)
-    f["single_seed"] = e1["single_run_seed"]
+    f["single_seed"] = e1.single_run_seed
     f["hand_error_sources"] = summary.hand_error_sources_sentence(res)
     pattern, border = scorecard.exp1_pattern_claim(res), scorecard.border_claim(res)
     f["v_pattern"] = pattern["verdict"]
@@ -55,10 +56,10 @@ def page(ctx) -> Page:
     f["v_border_printed"] = pb["verdict"]
     f["border_printed"] = _unit(pb)
     other = "printed" if cfg.protocol.distance_anchor == "border" else "border"
-    anchor_runs = {cfg.protocol.distance_anchor: res, other: ctx.variant(**{"protocol.distance_anchor": other})}
-    roles, d = res["distance_roles"], res["distances_cm"]
-    f["near_d"] = g_list([x for x, r in zip(d, roles) if r == "near"], " and ")
-    f["far_d"] = g_list([x for x, r in zip(d, roles) if r == "far"], " and ")
+    anchor_runs = {cfg.protocol.distance_anchor: ctx.results, other: ctx.variant(**{"protocol.distance_anchor": other})}
+    d = res.distances_cm
+    f["near_d"] = g_list(res.distances_with_role("near"), " and ")
+    f["far_d"] = g_list(res.distances_with_role("far"), " and ")
     f["all_d"] = g_list(d)
     f["anchor"] = cfg.protocol.distance_anchor
     f["setup_d"] = g_list(ctx.setup_distances((1, 2, 4)))
@@ -81,14 +82,14 @@ def page(ctx) -> Page:
     page.table("borders", pd.DataFrame(list(borders.values())),
                "Every border of reachable space in this book: what each measures, and its value (cm)", scroll=True)
     t = per_distance_table(res, "exp1")
-    t["single run (%)"] = e1["single_run_percent"]
-    t["decision before noise (%)"] = np.round(e1["intended_reach_percent"]["mean"], 1)
-    t["hand error when reaching (cm)"] = np.round(np.mean(res["presentations"]["hand_error_cm_reaching_for_ball"], axis=1), 3)
-    t["reach succeeds (%)"] = res["presentations"]["success_reaching_for_ball_percent"]
+    t["single run (%)"] = plain(e1.single_run_percent)
+    t["decision before noise (%)"] = np.round(e1.intended_reach_percent.mean, 1)
+    t["hand error when reaching (cm)"] = np.round(np.mean(res.presentations.hand_error_cm_reaching_for_ball, axis=1), 3)
+    t["reach succeeds (%)"] = plain(res.presentations.success_reaching_for_ball_percent)
     page.table("per_distance", t, "Exp. 1 per distance: reach attempts (%, mean and 95 % interval over seeds × trials), "
                                   "the single run, the decision before noise, hand error (cm) and success")
     page.table("printed", pd.DataFrame({"distance (cm)": d,
-                                        "default reading (%)": np.round(e1["reach_percent"]["mean"], 1),
-                                        "Eq. 3 as printed (%)": np.round(printed["exp1"]["reach_percent"]["mean"], 1)}),
+                                        "default reading (%)": np.round(e1.reach_percent.mean, 1),
+                                        "Eq. 3 as printed (%)": np.round(as_results(printed).exp1.reach_percent.mean, 1)}),
                "Exp. 1 reach attempts (%, mean of seeds) under the default and the as-printed reading of Eq. (3)")
     return page

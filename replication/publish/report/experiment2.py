@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...study.views import plain
 from .page import Page
 from .common import design_facts
 from . import tables
@@ -22,7 +23,7 @@ def page(ctx) -> Page:
     page = Page(figures=("fig-walk-reach-setup", "fig4b", "fig-qmap-exp2", "fig-walking-enabled", "fig-trajectory",
                          "fig-far-drift"))
     f = page.facts
-    res, cfg = ctx.results, ctx.cfg
+    res, cfg = ctx.results_view, ctx.cfg
     rows = {r["id"]: r for r in scorecard.robot_rows(res)}
     from .multiverse_tables import claim_share_text
 
@@ -30,27 +31,26 @@ def page(ctx) -> Page:
         f["v_" + cid] = rows[cid]["verdict"]
         f["rule_" + cid] = rows[cid]["rule"]
         f["mv_" + cid] = claim_share_text(ctx.multiverse, cid)
-    roles = res["distance_roles"]
-    d = res["distances_cm"]
-    f["near_d"] = g_list([x for x, r in zip(d, roles) if r == "near"], " and ")
-    f["far_d"] = g_list([x for x, r in zip(d, roles) if r == "far"], " and ")
+    d = res.distances_cm
+    f["near_d"] = g_list(res.distances_with_role("near"), " and ")
+    f["far_d"] = g_list(res.distances_with_role("far"), " and ")
     f["all_d"] = g_list(d)
     f["setup_d"] = g_list(ctx.setup_distances((2, 3, 4)))
-    w = res["exp2_walking_enabled"]
-    tol = res["success_tolerance_cm"]
-    f["walk_exec"] = w["outcome_source"]
+    w = res.exp2_walking_enabled
+    tol = res.success_tolerance_cm
+    f["walk_exec"] = w.outcome_source
     f["tol"] = f"{tol:g}"
     holds = rows["exp2_walking_enabled"]["value"]["distances where it holds"]
-    bound = np.array(w["resolution_bound_cm"])
+    bound = np.array(plain(w.resolution_bound_cm))
     f["enabled_ok"] = g_list(holds)
     f["enabled_fail"] = g_list([x for x in d if x not in holds])
     f["bound_over"] = ", ".join(f"{x:g} cm ({b:.2f} cm)" for x, b in zip(d, bound) if b >= tol) or "none"
     f["all_cases"] = f"{scorecard.ALL_CASES_PERCENT:g}"
     f["bound_over_ok"] = ", ".join(f"{x:g} cm" for x, b in zip(d, bound) if b >= tol and x in holds) or "none of them"
-    f["steps_sentence"] = summary.steps_sentence(d, np.array(w["steps_correct_percent"]["mean"]))
+    f["steps_sentence"] = summary.steps_sentence(d, np.array(plain(w.steps_correct_percent.mean)))
     f["hand_error_sources"] = summary.hand_error_sources_sentence(res)
 
-    body = res["meta"]["body"]
+    body = res.meta.body
     borders = tables.borders(ctx)
     f["success_border"] = borders["training_success"]["value (cm)"]
     f["arm_border"] = borders["arm_success"]["value (cm)"]
@@ -59,7 +59,7 @@ def page(ctx) -> Page:
     f["floor_pct"] = f"{100 * cfg.walk.temperature_floor_fraction:g}"
     acts = cfg.reach.action_values()
     f["reach_cmds"] = f"{len(acts)} reach targets ({acts[0]:g}–{acts[-1]:g} cm"
-    f["step_adv"] = ", ".join(f"{0.0 if abs(a) < 0.005 else a:.2f}" for a in body["step_advance_cm"])
+    f["step_adv"] = ", ".join(f"{0.0 if abs(a) < 0.005 else a:.2f}" for a in plain(body.step_advance_cm))
     f["printed_sizes"] = (f"{cfg.coding.n_units} inputs over {cfg.coding.low_cm:g}–{cfg.coding.high_cm:g} cm, "
                           f"{cfg.reach.n_actions} and {cfg.walk.n_actions} actions")
     f.update({k: v for k, v in design_facts(cfg).items() if k in ("step_counts", "trials_per_distance")})
@@ -67,7 +67,7 @@ def page(ctx) -> Page:
     f["unit_width"] = f"{cfg.coding.unit_width_cm:.1f}"
     _readings(f, ctx.sensitivity)
     _enabled(f, page, res)
-    _drift(f, res, cfg)
+    _drift(f, ctx.results, cfg)
     return page
 
 
@@ -85,52 +85,53 @@ def _readings(f: dict, sens: dict) -> None:
     f["readings_summary"] = sensitivity.summary_sentence(exp2_sens, claims=EXP2_CLAIMS)
 
 
-def _enabled(f: dict, page: Page, res: dict) -> None:
+def _enabled(f: dict, page: Page, res) -> None:
     """Walking enabled: the chosen commands, the margins and the per-distance tables."""
     import pandas as pd
 
     from .. import summary
     from .tables import per_distance_table
 
-    w, d = res["exp2_walking_enabled"], res["distances_cm"]
-    tol = res["success_tolerance_cm"]
-    grid = w["training_body_lateral_cm"]
-    f["n_exec"] = w["distinct_commands"]
+    w, d = res.exp2_walking_enabled, res.distances_cm
+    tol = res.success_tolerance_cm
+    grid = plain(w.training_body_lateral_cm)
+    f["n_exec"] = w.distinct_commands
     f["lat_grid"] = g_list(grid) if grid else "none: no simulator"
-    f["placement_sentence"] = summary.placement_sentence(d, res["distance_roles"], w["best_hand_error_cm"],
-                                                         grid or [], res["success_tolerance_cm"])
-    m = w["margin"]
+    f["placement_sentence"] = summary.placement_sentence(d, res.roles, plain(w.best_hand_error_cm),
+                                                         grid or [], tol)
+    m = w.margin
+    over, bias = m.overshoot_cm, m.estimate_bias_percent
     flip = [(x, min(v for v in (a, b) if v is not None)) for x, a, b in
-            zip(d, m["overshoot_cm"]["farther"], m["overshoot_cm"]["nearer"]) if a is not None or b is not None]
+            zip(d, plain(over.farther), plain(over.nearer)) if a is not None or b is not None]
     x, v = min(flip, key=lambda t: t[1]) if flip else (None, None)
     f["min_margin"] = "none" if v is None else f"{v:.3f}"
     f["min_margin_d"] = "-" if x is None else f"{x:g}"
-    f["rule_pct"] = f"{m['rule_percent']:g}"
+    f["rule_pct"] = f"{m.rule_percent:g}"
 
     t = per_distance_table(res, "exp2_walking_blocked")
-    t.insert(1, "Exp. 1 mean (%)", np.round(res["exp1"]["reach_percent"]["mean"], 2))
-    t["single run (%)"] = res["exp2_walking_blocked"]["single_run_percent"]
+    t.insert(1, "Exp. 1 mean (%)", np.round(res.exp1.reach_percent.mean, 2))
+    t["single run (%)"] = plain(res.exp2_walking_blocked.single_run_percent)
     page.table("blocked", t, "Exp. 2, walking blocked, per distance: reach attempts (%, mean and 95 % interval over "
                              "seeds × trials) beside Exp. 1")
     page.table("enabled", pd.DataFrame({
         "distance (cm)": d,
-        "steps needed (ball on the line)": [int(x) for x in w["steps_needed"]],
-        "steps chosen (mean)": np.round(w["steps_chosen"]["mean"], 2),
-        "steps correct (%)": np.round(w["steps_correct_percent"]["mean"], 1),
-        f"success < {tol:g} cm (%)": np.round(w["success_percent"]["mean"], 1),
-        f"success <= {tol:g} cm (%)": np.round(w["success_le_tolerance_percent"]["mean"], 1),
-        "reach error, mean (cm)": np.round(w["reach_error_cm"]["mean"], 3),
-        "median (cm)": np.round(w["reach_error_median_cm"], 3),
-        "90th percentile (cm)": np.round(w["reach_error_p90_cm"], 3),
-        "resolution bound (cm)": np.round(w["resolution_bound_cm"], 2)}),
+        "steps needed (ball on the line)": [int(x) for x in w.steps_needed],
+        "steps chosen (mean)": np.round(w.steps_chosen.mean, 2),
+        "steps correct (%)": np.round(w.steps_correct_percent.mean, 1),
+        f"success < {tol:g} cm (%)": np.round(w.success_percent.mean, 1),
+        f"success <= {tol:g} cm (%)": np.round(w.success_le_tolerance_percent.mean, 1),
+        "reach error, mean (cm)": np.round(w.reach_error_cm.mean, 3),
+        "median (cm)": np.round(w.reach_error_median_cm, 3),
+        "90th percentile (cm)": np.round(w.reach_error_p90_cm, 3),
+        "resolution bound (cm)": np.round(w.resolution_bound_cm, 2)}),
         "Walking enabled, per distance: steps needed and chosen, success (%) at both tolerances, reach error (cm) "
         "and the resolution bound (cm)")
     page.table("margins", pd.DataFrame({
         "distance (cm)": d,
-        "overshoot that flips it (cm)": m["overshoot_cm"]["farther"],
-        "undershoot that flips it (cm)": m["overshoot_cm"]["nearer"],
-        "estimates too far by (%)": m["estimate_bias_percent"]["over"],
-        "estimates too near by (%)": m["estimate_bias_percent"]["under"]}).round(3),
+        "overshoot that flips it (cm)": plain(over.farther),
+        "undershoot that flips it (cm)": plain(over.nearer),
+        "estimates too far by (%)": plain(bias.over),
+        "estimates too near by (%)": plain(bias.under)}).round(3),
         "Margins per distance: the smallest palm shift (cm) or estimate bias (%) that flips the distance's status "
         "under the rule (blank: none in range)")
 

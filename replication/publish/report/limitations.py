@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from . import multiverse_tables as mvtables
+from ...study.views import plain
 from .page import Page
 from .common import design_facts
 
@@ -16,7 +17,7 @@ def page(ctx) -> Page:
     page = Page()
     f = page.facts
     f.update(design_facts(ctx.cfg))
-    res = ctx.results
+    res = ctx.results_view
     rows = ctx.scorecard_rows
     robot_rows = [r for r in rows if r["id"] in CLAIMS]
     counts = collections.Counter(r["verdict"] for r in robot_rows)
@@ -26,16 +27,15 @@ def page(ctx) -> Page:
     f["n_robot_replicated"] = counts.get("replicated", 0)
     f["mv_sentence"] = mvtables.multiverse_sentence(ctx.multiverse)
     f["n_untestable"] = sum(1 for r in rows if r["verdict"] == "untestable" and r["id"] not in CLAIMS)
-    w = res["exp2_walking_enabled"]
-    f["res_bound_min"] = round(min(w["resolution_bound_cm"]), 2)
-    f["res_bound_max"] = round(max(w["resolution_bound_cm"]), 2)
+    bound = plain(res.exp2_walking_enabled.resolution_bound_cm)
+    f["res_bound_min"] = round(min(bound), 2)
+    f["res_bound_max"] = round(max(bound), 2)
     holds = walking_enabled_claim(res)["value"]["distances where it holds"]
-    ok = [f"{x:g} cm" for x, b in zip(res["distances_cm"], w["resolution_bound_cm"])
-          if b >= res["success_tolerance_cm"] and x in holds]
+    ok = [f"{x:g} cm" for x, b in zip(res.distances_cm, bound) if b >= res.success_tolerance_cm and x in holds]
     f["bound_not_success"] = (f"success is at least {ALL_CASES_PERCENT:g} % at {', '.join(ok)}, "
                               "although their bounds exceed the tolerance" if ok else
                               "on this run no distance whose bound exceeds the tolerance happens to succeed in all cases")
-    f["n_seeds"] = len(res["meta"]["seeds"])
+    f["n_seeds"] = res.n_seeds
     c = ctx.cfg.coding
     f["n_units"] = c.n_units
     f["unit_cm"] = round((c.high_cm - c.low_cm) / c.n_units, 2)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...study.views import as_results, plain
 from .page import Page
 from .common import design_facts
 
@@ -29,24 +30,24 @@ def page(ctx) -> Page:
     page = Page(figures=("fig-reward", "fig-learning", "fig-qmap"))
     f = page.facts
     f.update(design_facts(ctx.cfg))
-    res, cfg = ctx.results, ctx.cfg
-    b, bt = res["exp1"]["border_estimate_cm"], res["exp1"]["border_true_cm"]
+    res, cfg = ctx.results_view, ctx.cfg
+    b, bt = res.exp1.border_estimate_cm, res.exp1.border_true_cm
     def cm(x):  # a quick run may learn no border at all (None): said so, not a crash
         return "none learned" if x is None else round(x, 2)
 
-    f["border_mean"] = cm(b["mean"])
-    f["border_lo"] = cm(b["ci95_low"])
-    f["border_hi"] = cm(b["ci95_high"])
-    f["border_true"] = cm(bt["mean"])
-    f["border_true_lo"] = cm(bt["ci95_low"])
-    f["border_true_hi"] = cm(bt["ci95_high"])
-    f["est_pct"] = round(100 * (res["estimate_scale"] - 1), 2)
-    f["n_seeds"] = len(res["meta"]["seeds"])
+    f["border_mean"] = cm(plain(b.mean))
+    f["border_lo"] = cm(plain(b.ci95_low))
+    f["border_hi"] = cm(plain(b.ci95_high))
+    f["border_true"] = cm(plain(bt.mean))
+    f["border_true_lo"] = cm(plain(bt.ci95_low))
+    f["border_true_hi"] = cm(plain(bt.ci95_high))
+    f["est_pct"] = round(100 * (res.estimate_scale - 1), 2)
+    f["n_seeds"] = res.n_seeds
     f["unit_width"] = round(cfg.coding.unit_width_cm, 3)
     f["n_units"] = cfg.coding.n_units
     f["span_cm"] = f"{cfg.coding.high_cm - cfg.coding.low_cm:g}"
     f["coding_low"] = f"{cfg.coding.low_cm:g}"
-    f["threshold"] = res["reach_threshold"]
+    f["threshold"] = res.reach_threshold
     f["n_hidden"] = cfg.reach.hidden_units
     f["tau_floor"] = (f"{cfg.reach.temperature_floor:g} for reaching, "
                       f"{100 * cfg.reach.temperature_floor_fraction:g} % of its reward scale {cfg.reach.reward_scale:g}; "
@@ -96,8 +97,8 @@ def _walk_learns(page: Page, ctx) -> None:
         for nu in (printed_nu, constant_nu):
             ov = {"walk.reward_reading": reading, "walk.learning_rate_decay_steps": nu}
             is_default = reading == cfg.walk.reward_reading and nu == cfg.walk.learning_rate_decay_steps
-            r = ctx.results if is_default else ctx.variant(execute_reach_for_ball=False, **ov)
-            hit = r["training"]["exp2_walk_hit"]["mean"][-1]
+            r = ctx.results_view if is_default else as_results(ctx.variant(execute_reach_for_ball=False, **ov))
+            hit = plain(r.training.exp2_walk_hit.mean)[-1]
             rows.append({"reading": reading, "nu": nu, "hit": hit, "learns": sensitivity.walk_net_learns(r)})
     walk = pd.DataFrame(rows)
     exact = walk["reading"] == "exact_hit"

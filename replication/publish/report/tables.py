@@ -4,15 +4,18 @@ from __future__ import annotations
 import numpy as np
 
 from ...core.formatting import value_text
+from ...study.views import as_results, plain
 
 
-def per_distance_table(results: dict, condition: str, key: str = "reach_percent"):
-    """Per test distance: the condition's mean and 95 % interval (``results[condition][key]``)."""
+def per_distance_table(results, condition: str, key: str = "reach_percent"):
+    """Per test distance: the condition's mean and 95 % interval (``results.<condition>.<key>``;
+    ``results`` a view or a results dictionary or fragment, read through the view)."""
     import pandas as pd
 
-    c = results[condition][key]
-    return pd.DataFrame({"distance (cm)": results["distances_cm"], "mean": c["mean"],
-                         "95 % CI low": c["ci95_low"], "95 % CI high": c["ci95_high"]}).round(2)
+    res = as_results(results)
+    c = getattr(getattr(res, condition), key)
+    return pd.DataFrame({"distance (cm)": list(res.distances_cm), "mean": plain(c.mean),
+                         "95 % CI low": plain(c.ci95_low), "95 % CI high": plain(c.ci95_high)}).round(2)
 
 
 def fit_table(fit):
@@ -167,8 +170,6 @@ NO_BORDER = "none learned"
 
 def _learned(mean) -> float | None:
     """A mean learned border (cm), or None when the seeds learned none (null in the results file)."""
-    from ...study.views import plain
-
     v = plain(mean)
     return None if v is None or not np.isfinite(float(v)) else float(v)
 
@@ -189,7 +190,6 @@ def border_rows(results, robot_data: dict, margins_row: dict, paper_border_cm: f
     ``exp1_resolution``, ``exp2_blocked``, ``infants``.
     """
     from ...study.scorecard import modal_border_unit
-    from ...study.views import as_results
 
     res = as_results(results)
     e1, e2 = res.exp1, res.exp2_walking_blocked
@@ -256,5 +256,5 @@ def borders(ctx) -> dict[str, dict]:
     from ...core.roles import PAPER_BORDER_CM
     from ...infants.reconstruct import ReconstructionParams
 
-    return border_rows(ctx.results, ctx.robot_data, ball_height_margins(ctx), PAPER_BORDER_CM,
+    return border_rows(ctx.results_view, ctx.robot_data, ball_height_margins(ctx), PAPER_BORDER_CM,
                        ReconstructionParams().boundary_cm)
