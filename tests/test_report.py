@@ -9,8 +9,9 @@ import pytest
 
 from replication.publish import report
 from replication.core.config import ReplicationConfig, override
-from replication.publish.report import choices as deviations, common, format as fmt, networks as model, tables
+from replication.publish.report import common, deviations, format as fmt, model, tables
 from replication.publish.report.page import Page
+from replication.study.views import Results, ViewError
 
 
 def test_every_config_field_the_paper_leaves_open_has_a_deviations_row():
@@ -44,6 +45,7 @@ class _Ctx:
         self.cfg = cfg
         self.spec = RunSpec()
         self.results = {"distances_cm": list(distances)}
+        self.results_view = Results.from_dict(self.results, partial=True)  # a fragment, read through the view
         self.robot_data = {"trials": {"true_cm": [20.0, 40.0], "estimate_cm": [20.2, 40.4]}}
 
 
@@ -112,8 +114,7 @@ def test_per_distance_table_rounds_the_summary():
     assert list(t.columns) == ["distance (cm)", "mean", "95 % CI low", "95 % CI high"] and t["mean"][0] == 90.12
 
 
-CHAPTER_REPORTS = ("robot", "experiment1", "experiment2", "model", "statistics", "deviations", "scorecard", "limitations",
-                   "intro", "infants", "glossary")
+CHAPTER_REPORTS = report.CHAPTERS
 
 
 @pytest.mark.slow
@@ -137,7 +138,7 @@ def test_every_report_function_runs_on_a_small_run(robot_cache, monkeypatch):
     monkeypatch.setenv("REPLICATION_CACHE", str(robot_cache))
     ctx = Context(n_seeds=2, cache_dir=robot_cache)
     for name in CHAPTER_REPORTS:
-        page = getattr(report, name)(ctx)
+        page = getattr(report, name).page(ctx)
         assert page.facts or (name == "deviations" and page.tables), name  # deviations: tables only
         assert all(isinstance(v, (str, int, float)) for v in page.facts.values()), name
         assert all(getattr(t, "caption", "x").strip() for t in page.tables.values()), name
@@ -153,10 +154,10 @@ def test_every_report_function_runs_on_a_small_run(robot_cache, monkeypatch):
 
 
 def test_the_robot_chapters_shared_choices_come_from_the_deviations_registry():
-    from replication.publish.report import nao
+    from replication.publish.report import robot
 
     ctx = _Ctx(ReplicationConfig())
-    rows = nao.modelling_choices(ctx)
+    rows = robot.modelling_choices(ctx)
     shared = [c for c in deviations.CHOICES if c.status]
     assert {"Ball height", "Step length", "Reaching controller", "Walking"} <= {c.choice for c in shared}
     for c in shared:
@@ -176,12 +177,12 @@ def _claim_rows(evidence: bool):
 def test_the_statistics_claims_table_gives_verdicts_only_on_a_labs_data(evidence):
     """Reconstructed data: the column, its cells, the caption and the note say pipeline check, never
     a bare verdict; a lab's file: the rule's verdict, and no pipeline-check wording."""
-    from replication.publish.report import infant_tests
+    from replication.publish.report import statistics
 
     rows = _claim_rows(evidence)
-    frame, caption = infant_tests.claims_table(rows, {"s1_12m_more": ("12-month-olds reach more", "P 3")},
+    frame, caption = statistics.claims_table(rows, {"s1_12m_more": ("12-month-olds reach more", "P 3")},
                                                "User-supplied data: lab.csv")
-    note = infant_tests.verdict_note(rows)
+    note = statistics.verdict_note(rows)
     shown = " ".join([caption, note, *map(str, frame.columns), *map(str, frame.iloc[0])])
     if evidence:
         assert "verdict" in frame.columns and frame["verdict"].iloc[0] == "replicated"
@@ -277,3 +278,98 @@ def test_a_variant_tolerance_is_the_one_every_report_table_names():
     headers = " | ".join(table.columns)
     assert "enabled success < 0.75 cm" in headers and "enabled success <= 0.75 cm" in headers
     assert not re.search(r"(?<![\d.])1 cm", headers)
+
+
+def test_every_chapter_calls_the_report_module_named_after_it():
+    """Each chapter's first cell calls ``report.<chapter>.page``, a module of that name with ``page(ctx)``."""
+    import re
+    from pathlib import Path
+
+    book = Path(__file__).resolve().parent.parent / "book"
+    called = {m.group(1): md.stem for md in book.glob("*.md")
+              for m in re.finditer(r"report\.(\w+)\.page\(book\.context\(\)\)", md.read_text(encoding="utf-8"))}
+    assert called == {c: c for c in report.CHAPTERS}
+    assert all(callable(getattr(report, c).page) for c in report.CHAPTERS)
+
+
+def test_the_border_table_lists_every_border_with_its_source():
+    from replication.publish.report.tables import border_rows
+
+    res = {"exp1": {"border_true_cm": {"mean": 22.7},
+                    "border_at_resolution": {"low_true_cm": [21.3, 21.3, None], "high_true_cm": [23.4, 23.4, None],
+                                             "unit_index": [4, 4, -1]}},
+           "exp2_walking_blocked": {"border_true_cm": {"mean": 140.0}},
+           "meta": {"config": {"coding": {"high_cm": 142.0}}, "body": {"success_border_cm": 22.84}},
+           "success_tolerance_cm": 1.0}
+    res["exp1"]["border_at_resolution"]["low_true_cm"][2] = float("nan")
+    res["exp1"]["border_at_resolution"]["high_true_cm"][2] = float("nan")
+    rows = list(border_rows(res, {"reach_border_cm": 21.9}, {"success_border_cm": 22.69}, 21.0, 42.0).values())
+    values = [r["value (cm)"] for r in rows]
+    assert values == ["≈ 21", 21.9, 22.69, 22.84, 22.7, "21.30–23.40", 140.0, "42"]
+    assert "everything is reachable" in rows[6]["what it measures"]
+    assert "claim, not a result" in rows[0]["source"] and "OPEN" in rows[7]["source"]
+
+
+def test_each_page_reads_its_border_by_name_and_the_two_success_borders_are_told_apart():
+    import re
+
+    from replication.publish.report.tables import border_rows as borders
+
+    res = {"exp1": {"border_true_cm": {"mean": 22.7},
+                    "border_at_resolution": {"low_true_cm": [21.3], "high_true_cm": [23.4], "unit_index": [4]}},
+           "exp2_walking_blocked": {"border_true_cm": {"mean": 30.0}},
+           "meta": {"config": {"coding": {"high_cm": 142.0}}, "body": {"success_border_cm": 22.84}},
+           "success_tolerance_cm": 1.0}
+    b = borders(res, {"reach_border_cm": 21.9}, {"success_border_cm": 22.69}, 21.0, 42.0)
+    assert b["arm_success"]["value (cm)"] == 22.69 and b["training_success"]["value (cm)"] == 22.84
+    assert "kinematic" in b["arm_success"]["what it measures"]
+    assert "measured reach commands" in b["training_success"]["what it measures"]
+    assert b["arm_success"]["border"] != b["training_success"]["border"]
+    # The success borders are named with the run's tolerance (a variant's 0.75 cm, not the paper's 1 cm).
+    assert "(1 cm rule)" in b["arm_success"]["border"] and "within 1 cm" in b["training_success"]["what it measures"]
+    b = borders({**res, "success_tolerance_cm": 0.75}, {"reach_border_cm": 21.9}, {"success_border_cm": 22.69}, 21.0, 42.0)
+    assert [r for r in b.values() if re.search(r"(?<![\d.])1 cm", str(r))] == []
+    assert "(0.75 cm rule)" in b["arm_success"]["border"] and "within 0.75 cm" in b["training_success"]["what it measures"]
+    with pytest.raises(ValueError, match="success_tolerance_cm"):
+        borders({k: v for k, v in res.items() if k != "success_tolerance_cm"}, {"reach_border_cm": 21.9},
+                {"success_border_cm": 22.69}, 21.0, 42.0)
+
+
+def test_a_border_no_seed_learned_is_shown_as_none_learned_not_a_crash():
+    """Short or quick training may learn no border (null in the results file): the border figures
+    say so instead of raising (the chapters failed in quick mode)."""
+    from replication.publish.report.tables import NO_BORDER, border_rows as borders
+
+    res = {"exp1": {"border_true_cm": {"mean": None},
+                    "border_at_resolution": {"low_true_cm": [None], "high_true_cm": [None], "unit_index": [-1]}},
+           "exp2_walking_blocked": {"border_true_cm": {"mean": None}},
+           "meta": {"config": {"coding": {"high_cm": 142.0}}, "body": {"success_border_cm": 22.84}},
+           "success_tolerance_cm": 1.0}
+    b = borders(res, {"reach_border_cm": 21.9}, {"success_border_cm": 22.69}, 21.0, 42.0)
+    assert b["exp1_true"]["value (cm)"] == NO_BORDER and b["exp2_blocked"]["value (cm)"] == NO_BORDER
+    assert "everything is reachable" not in b["exp2_blocked"]["what it measures"]
+
+
+def test_the_reports_read_a_results_fragment_through_the_view():
+    """A report's table and sentence build from a fragment (absent keys None) read through the view,
+    the same from the dictionary and from its view; a block the fragment lacks is no silent None."""
+    from replication.publish import summary
+
+    frag = {"distances_cm": [13.0, 26.0],
+            "exp1": {"reach_percent": {"mean": [90.123, 10.0], "ci95_low": [80.0, 5.0], "ci95_high": [95.0, 20.0]}},
+            "presentations": {"hand_error_cm_reaching_for_ball": [[0.2, 0.4], [3.0, 5.0]],
+                              "success_reaching_for_ball_percent": [100.0, 0.0]},
+            "exp2_walking_enabled": {"reach_target_cm": {"mean": [14.0, 26.0]}, "reach_error_cm": {"mean": [0.7, 0.1]},
+                                     "steps_chosen": {"mean": [0.0, 1.0]}},
+            "meta": {"config": ReplicationConfig().to_dict()}}  # 62 units over 13-142 cm, reach commands 1 cm apart
+    view = Results.from_dict(frag, partial=True)
+    t = tables.per_distance_table(view, "exp1")
+    assert t.equals(tables.per_distance_table(frag, "exp1")) and list(t["mean"]) == [90.12, 10.0]
+    text = summary.hand_error_sources_sentence(view)
+    assert text == summary.hand_error_sources_sentence(frag)
+    assert "At 13 cm, where the robot does not walk" in text and "2.08 cm wide" in text
+    with pytest.raises(AttributeError):
+        tables.per_distance_table(view, "exp1_walking")  # a mistyped block
+    with pytest.raises(ViewError):
+        Results.from_dict({**frag, "exp1": {"reach_percents": {}}}, partial=True)  # a mistyped key
+

@@ -7,15 +7,16 @@ import numpy as np
 from ...core.roles import PAPER_DISTANCES_CM
 from .page import Page
 from .common import design_facts
+from . import tables
 from .format import at_most
 
 
 def modelling_choices(ctx) -> list[tuple[str, str, str]]:
     """Every modelling choice of the simulated robot: (choice, basis, status) -- the body model's
     own, then those it shares with the deviations table, drawn from that table's registry
-    (:func:`replication.publish.report.choices.robot_rows`) so that each is written once."""
+    (:func:`replication.publish.report.deviations.robot_rows`) so that each is written once."""
     from ...robot.body import MASS_SOURCE, ROBOT_VERSION
-    from .choices import robot_rows
+    from .deviations import robot_rows
 
     return [
         ("Link lengths, masses, arm/head limits, cameras", "Aldebaran documentation", "published"),
@@ -38,12 +39,10 @@ def _verdict(row, d):
     return "reached" if d < row["success_border_cm"] else "missed"
 
 
-def robot(ctx) -> Page:
+def page(ctx) -> Page:
     """Facts and tables of the robot chapter, all measured in the simulator as the page is built."""
     import pandas as pd
 
-    from ...study import scorecard
-    from ...infants.reconstruct import ReconstructionParams
     from ...robot import actuators, body, crosscheck, margins, perception, reach, sim
 
     page = Page(figures=("fig-robot-views", "fig-depth", "fig-envelope", "fig-walk"))
@@ -84,8 +83,8 @@ def robot(ctx) -> Page:
     f["actuators"] = body.actuator_summary().replace(" N m", " N·m").replace("-", "–")
     f["command_speed"] = body.COMMAND_SPEED_RAD_S
     f["reach_s"] = reach.REACH_SECONDS
-    here = next(r for r in margin_rows if r["ball_below_shoulder_cm"] == 100 * sim.BALL_BELOW_SHOULDER)
-    borders = scorecard.borders(ctx.results, rd, here, scorecard.PAPER_BORDER_CM, ReconstructionParams().boundary_cm)
+    here = tables.ball_height_margins(ctx)
+    borders = tables.borders(ctx)
     f["success_border"] = borders["arm_success"]["value (cm)"]
     f["training_border"] = borders["training_success"]["value (cm)"]
     f["err23_robot"] = round(here["robot_error_cm"], 2)
