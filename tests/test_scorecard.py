@@ -322,3 +322,13 @@ def test_the_sensitivity_summary_sentence_is_worded_by_value():
     assert border_range_sentence(table(ok, ok)) == "the Exp. 1 border (true distance) is 22.0 cm under every choice"
     assert border_range_sentence(table(ok, ok, ok, borders=[22.04, 21.96, 23.1])) == (
         "the Exp. 1 border (true distance) ranges from 22.0 to 23.1 cm over the choices (defaults: 22.0 cm)")
+    # a run whose network found no border (a quick run's short training) is counted, never read as 0
+    assert border_range_sentence(table(ok, ok, ok, borders=[22.04, None, 23.1])) == (
+        "the Exp. 1 border (true distance) ranges from 22.0 to 23.1 cm over the choices (defaults: 22.0 cm) "
+        "(no border in 1 of 3 runs)")
+    assert border_range_sentence(table(ok, ok, borders=[None, 22.04])) == (
+        "the Exp. 1 border (true distance) is 22.0 cm wherever found (no border in 1 of 2 runs)")
+    assert border_range_sentence(table(ok, ok, ok, borders=[None, 23.1, 22.0])).endswith(
+        "(defaults: none found) (no border in 1 of 3 runs)")
+    assert border_range_sentence(table(ok, ok, borders=[None, None])) == (
+        "the Exp. 1 border (true distance) is found in none of the 2 runs")

@@ -209,9 +209,18 @@ def summary_sentence(table: SensitivityTable | dict, claims=None) -> str:
 
 def border_range_sentence(table: SensitivityTable | dict) -> str:
     """The Exp. 1 border (true distance, rounded to 0.1 cm as in the full sensitivity table) over the
-    sensitivity runs: its range and the defaults' value, as one sentence."""
-    b = [round(float(r.exp1_border_true_cm), 1) for r in as_table(table).rows]
-    if min(b) == max(b):
+    sensitivity runs: its range and the defaults' value, as one sentence; runs whose network found
+    no border (a short or failed training) are counted, not read as a distance."""
+    rows = as_table(table).rows
+    b = [None if r.exp1_border_true_cm is None else round(float(r.exp1_border_true_cm), 1) for r in rows]
+    found = [x for x in b if x is not None]
+    none = "" if len(found) == len(b) else f" (no border in {len(b) - len(found)} of {len(b)} runs)"
+    if not found:
+        return f"the Exp. 1 border (true distance) is found in none of the {len(b)} runs"
+    defaults = "none found" if b[0] is None else f"{b[0]:.1f} cm"
+    if min(found) == max(found):
+        if none:
+            return f"the Exp. 1 border (true distance) is {found[0]:.1f} cm wherever found{none}"
         return f"the Exp. 1 border (true distance) is {b[0]:.1f} cm under every choice"
-    return (f"the Exp. 1 border (true distance) ranges from {min(b):.1f} to {max(b):.1f} cm over the "
-            f"choices (defaults: {b[0]:.1f} cm)")
+    return (f"the Exp. 1 border (true distance) ranges from {min(found):.1f} to {max(found):.1f} cm over the "
+            f"choices (defaults: {defaults}){none}")
