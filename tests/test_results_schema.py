@@ -53,14 +53,54 @@ def test_every_module_imports_alone(name):
     assert r.returncode == 0, r.stderr
 
 
-def test_no_module_is_much_over_300_lines_without_a_reason():
+# Modules allowed to run past LONG_LINES, each with its reason.  A listed module that is no longer
+# long fails (the list cannot rot); one that no longer exists (moved or split by parallel work)
+# is fine, as is an entry for a module that may or may not be long (``None``: either way).
+LONG_LINES = 330
+LONG_MODULES = {
+    "replication.core.config": "one table of about 55 documented fields with their checks",
+    "replication.infants.claims_analysis": "one function per pre-declared claim, with the size guard",
+    "replication.infants.inference": "each test keeps its exact, Monte-Carlo and by-pattern paths",
+    "replication.model.bodies": "both bodies answer the same questions, with the measured table's "
+                                "validation and the per-step lookups",
+    "replication.model.kernel": "one compiled unit: the helpers are inlined into run_rows's loop",
+    "replication.publish.figures": None,  # one short function per figure (may be split)
+    "replication.publish.summary": "the reader's names of every open choice beside the summary",
+    "replication.robot.body": "the published NAO tables beside the body built from them",
+    "replication.study.presentations": "the walking-enabled test's two margins recompute its commands",
+    "replication.study.scorecard": "each of the seven rules keeps its reason and role lookup",
+    "replication.study.views.results": None,  # one function per schema block (may be split)
+}
+MAX_DOC_LINES = 15
+# Module docstrings longer than MAX_DOC_LINES in files this change may not edit (their owners
+# shorten them, then drop them from here; a listed module that is short again fails).
+LONG_DOCSTRINGS = {"replication.robot.command_outcomes", "replication.robot.training_data",
+                   "replication.study.views"}
+
+
+def _lines(name):
     import inspect
 
-    for name in _modules():
-        mod = importlib.import_module(name)
-        src = inspect.getsource(mod)
-        if src.count("\n") > 330:
-            assert "over 300 lines" in (mod.__doc__ or ""), f"{name}: {src.count(chr(10))} lines"
+    return inspect.getsource(importlib.import_module(name)).count("\n")
+
+
+def test_a_module_over_330_lines_is_listed_with_its_reason_and_a_listed_one_is_long():
+    names = set(_modules())
+    long = {n for n in names if _lines(n) > LONG_LINES}
+    assert not long - set(LONG_MODULES), f"long and not listed: {sorted(long - set(LONG_MODULES))}"
+    stale = {n for n, why in LONG_MODULES.items() if why is not None and n in names and n not in long}
+    assert not stale, f"listed but no longer over {LONG_LINES} lines: {sorted(stale)}"
+
+
+def _doc_lines(name):
+    return len((importlib.import_module(name).__doc__ or "").strip().splitlines())
+
+
+def test_every_module_docstring_is_at_most_15_lines():
+    names = set(_modules())
+    long = {n for n in names if _doc_lines(n) > MAX_DOC_LINES}
+    assert not long - LONG_DOCSTRINGS, f"docstrings over {MAX_DOC_LINES} lines: {sorted(long - LONG_DOCSTRINGS)}"
+    assert not (LONG_DOCSTRINGS & names) - long, f"short again, unlist: {sorted((LONG_DOCSTRINGS & names) - long)}"
 
 
 def test_figures_text_is_at_least_9_pt_at_the_displayed_size(res):

@@ -8,9 +8,7 @@ Each field's comment says where its default comes from:
 * ``OPEN`` -- not published; the value is this replication's choice, justified in the book's
   chapter "Deviations and open choices" and swept in the sensitivity chapter.
 
-Configs are frozen; derive variants with :func:`override`, which re-validates.  The module is
-over 300 lines because it is one table of about 55 documented fields with their checks; split,
-the provenance of a field and its validation would live apart.
+Configs are frozen; derive variants with :func:`override`, which re-validates.
 """
 from __future__ import annotations
 

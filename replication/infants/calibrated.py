@@ -7,22 +7,23 @@ The tests here are calibrated on the model the claims' null family declares
 (``data/infants/claims.json``, ``null_family``):
 
     infant i reaches on each trial with probability  p_i = expit(mu + u_i),  u_i ~ N(0, sigma^2),
-    trials independent given p_i,  sigma in [0, SIGMA_MAX] (SD of the log-odds between infants),
-
-with the *population mean* E[p_i] at the null value (for a change: the first and later
-presentations share u_i and differ by a log-odds shift; for two groups each has its own SD).
-The statistic is studentized ((mean - reference) / SE on the rate scale, or Welch's), and its
-null distribution is simulated on a grid of nuisance values (the base rate 1-99 %, the infant
-SD 0-SIGMA_MAX).  :func:`calibrated_p` reads the p-value off the grid: a parametric bootstrap at
-the constrained maximum-likelihood base rate, maximised over infant SDs at or above their ML
-value.  Whether that holds the level is a measured fact, not a theorem: the benchmark
-``benchmarks/bench_infant_test_size.py`` checks it at every null the claims declare, on and off
-the grid.  All grid points share common random numbers (smooth in the nuisance).
+    trials independent given p_i,  sigma in [0, SIGMA_MAX] (SD of the log-odds between infants).
 
 A zero spread (every infant the same rate) gives an infinite statistic and the p-value is the
 probability of so extreme a sample under the worst null, never 0; :func:`smallest_p` reports the
 smallest p a design can reach.  Every draw comes from a ``numpy.random.Generator`` passed in.
 """
+
+# Notes (moved from the module docstring):
+# The model holds the *population mean* E[p_i] at the null value (for a change: the first and later
+# presentations share u_i and differ by a log-odds shift; for two groups each has its own SD).
+# The statistic is studentized ((mean - reference) / SE on the rate scale, or Welch's), and its
+# null distribution is simulated on a grid of nuisance values (the base rate 1-99 %, the infant
+# SD 0-SIGMA_MAX).  :func:`calibrated_p` reads the p-value off the grid: a parametric bootstrap at
+# the constrained maximum-likelihood base rate, maximised over infant SDs at or above their ML
+# value.  Whether that holds the level is a measured fact, not a theorem: the benchmark
+# ``benchmarks/bench_infant_test_size.py`` checks it at every null the claims declare, on and off
+# the grid.  All grid points share common random numbers (smooth in the nuisance).
 from __future__ import annotations
 
 import functools

@@ -1,22 +1,17 @@
 """The pre-declared test of every infant effect claim, turned into a verdict by its stated rule.
 
-The estimand, primary test(s), smallest effect of interest, rule and null family of each claim
-are declared in ``data/infants/claims.json`` (``preregistration``, ``null_family``) and
-implemented here, one function per claim.  Every test works on per-infant counts (the infant is
-the unit of analysis): group differences by a studentized permutation test combined with a test
-calibrated on the bounded rate scale (:mod:`.calibrated`), rates against a fixed value and
-changes (including equivalence, TOST) by calibrated tests, "most infants" by an exact binomial
-test on the share of infants.  Each claim's core works on D simulated data sets at once, so the
-size benchmark and the verdict operating characteristics (:mod:`.operating`) run the very code
-a lab's file runs.  Verdicts are ``replicated``, ``not replicated``, ``inconclusive``, or
-``untestable`` (with a reason).  Only a lab's own file gets verdicts: on reconstructed data
-(:func:`.data.is_reconstructed` of the study's provenance) every row's ``verdict`` is
-:data:`PIPELINE_CHECK` and what the rule gave is kept apart as ``rule_outcome`` -- the data were
-generated to follow the claims, so the rule's answer shows that the pipeline runs, not anything
-about infants (:func:`label_verdict`).
-
-The module runs over 300 lines because it holds one function per pre-declared claim, beside the
-study's size guard (infants and outcome patterns) those functions share.
+The estimand, primary test(s), smallest effect of interest, rule and null family of each claim are
+declared in ``data/infants/claims.json`` (``preregistration``, ``null_family``) and implemented
+here, one function per claim, on per-infant counts (the infant is the unit of analysis): group
+differences by a studentized permutation test combined with a test calibrated on the bounded rate
+scale (:mod:`.calibrated`), rates and changes (including TOST equivalence) by calibrated tests,
+"most infants" by an exact binomial test on the share of infants.  Each claim's core works on D
+simulated data sets at once, so the size benchmark and :mod:`.operating` run the very code a lab's
+file runs.  Verdicts are ``replicated``, ``not replicated``, ``inconclusive`` or ``untestable``
+(with a reason).  On reconstructed data (:func:`.data.is_reconstructed`) every row's ``verdict``
+is :data:`PIPELINE_CHECK` and the rule's answer is kept as ``rule_outcome``: the data were
+generated to follow the claims, so it shows that the pipeline runs, not anything about infants
+(:func:`label_verdict`).
 """
 from __future__ import annotations
 

@@ -1,8 +1,5 @@
 """Small-sample inference on per-infant summaries (the infant is the unit of analysis).
 
-(This module runs over 300 lines: each test keeps its exact, Monte-Carlo and by-pattern paths side by side, so that
-the three can be read against each other.)
-
 With 8-24 infants, large-sample tests mislead (robust-SE GEE rejected 8.7 % at nominal 5 % in
 simulation).  Used by the claims (:mod:`.claims_analysis`):
 
@@ -15,15 +12,16 @@ simulation).  Used by the claims (:mod:`.claims_analysis`):
 * :func:`gee_small_sample`, :func:`gee_contrast` -- secondary: GEE with the bias-reduced
   (Mancl-DeRouen type) covariance, separation detected first, and a t reference on clusters -
   parameters degrees of freedom.
-
-Kept as tools, no longer any claim's primary test (their level fails for bounded rates or
-unequal spreads, see ``benchmarks/bench_infant_test_size.py`` and the CHANGELOG, 0.3.0):
-:func:`permutation_test` (raw difference of means), :func:`sign_flip_test` (assumes symmetry),
-:func:`tost` (t-based equivalence), :func:`bootstrap_ci` (percentile; covered 84-94 %).  The
-calibrated tests on the bounded rate scale are in :mod:`.calibrated`.
-
-Every random draw comes from a ``numpy.random.Generator`` the caller passes.
 """
+
+# Notes (moved from the module docstring):
+# Kept as tools, no longer any claim's primary test (their level fails for bounded rates or
+# unequal spreads, see ``benchmarks/bench_infant_test_size.py`` and the CHANGELOG, 0.3.0):
+# :func:`permutation_test` (raw difference of means), :func:`sign_flip_test` (assumes symmetry),
+# :func:`tost` (t-based equivalence), :func:`bootstrap_ci` (percentile; covered 84-94 %).  The
+# calibrated tests on the bounded rate scale are in :mod:`.calibrated`.
+#
+# Every random draw comes from a ``numpy.random.Generator`` the caller passes.
 from __future__ import annotations
 
 import functools

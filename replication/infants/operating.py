@@ -9,14 +9,15 @@ declares in ``data/infants/claims.json``:
 * :func:`operating_characteristics` -- for every claim, the probability of each verdict when the
   claim is true at its smallest effect of interest, null, and reversed, at the real design and
   at 16 and 32 infants a group.
-
-The design of a simulated infant: 2 reachable distances x 3 presentations (``near``), 3
-unreachable distances x 3 presentations, the first of each being the ``first`` presentation
-(3 trials) and the others ``later`` (6 trials) -- the reconstruction's design (trials per
-distance are unpublished).  Infant i's log-odds are ``mu_kind + u_i`` with ``u_i ~ N(0, sigma^2)``
-shared by its kinds; each ``mu_kind`` puts the kind's *population mean* rate at its stated value.
-Every draw comes from the Generator passed in.
 """
+
+# Notes (moved from the module docstring):
+# The design of a simulated infant: 2 reachable distances x 3 presentations (``near``), 3
+# unreachable distances x 3 presentations, the first of each being the ``first`` presentation
+# (3 trials) and the others ``later`` (6 trials) -- the reconstruction's design (trials per
+# distance are unpublished).  Infant i's log-odds are ``mu_kind + u_i`` with ``u_i ~ N(0, sigma^2)``
+# shared by its kinds; each ``mu_kind`` puts the kind's *population mean* rate at its stated value.
+# Every draw comes from the Generator passed in.
 from __future__ import annotations
 
 import numpy as np

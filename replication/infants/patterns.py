@@ -4,32 +4,32 @@ Above :data:`PATTERN_ABOVE` infants a test's relabellings and null simulations a
 *pattern* instead of infant by infant; at or below it the infant-by-infant code of
 :mod:`.inference` and :mod:`.calibrated` runs unchanged, so the project's own designs (the
 reconstruction's 24 infants, the operating characteristics' at most 32 a group) give the same
-numbers to the byte.  (Studies of 201-2,000 infants, analysed infant by infant before, now get
-other Monte-Carlo draws; above 2,000 they were refused.)  The relabellings have exactly the
-distribution of the infant-by-infant path; the null simulations have it up to the accuracy of the
-80-point quadrature below (the infant-by-infant path draws an exact normal Z per infant), which
-``tests/test_infant_patterns.py`` checks by comparing the two paths' tables and p-values:
-
-* **Relabellings** (:func:`permutation_p`): Welch's statistic depends on a relabelling only
-  through how many infants of each distinct per-infant value land in group b.  For a uniformly
-  random relabelling those counts are multivariate hypergeometric (the values' multiplicities,
-  group b's size), so each relabelling is one such draw (``Generator.multivariate_hypergeometric``)
-  instead of a shuffle of every infant's label: work per relabelling grows with the number of
-  distinct values, not of infants.
-* **Null simulations** (:class:`PatternSims`): under the null family of :mod:`.calibrated` the
-  infants are independent and infants with the same trial numbers (the same *design*) are
-  exchangeable; an infant's outcome pattern (its reaches per presentation kind) has the
-  logit-normal-binomial distribution ``P(k) = E_Z[prod_kind Binom(k_kind; m_kind,
-  expit(mu_kind + sigma Z))]`` (the 80-point Gauss-Hermite rule that defines
-  :func:`.calibrated.location`), so the numbers of infants of a design with each pattern are one
-  multinomial draw.  The studentized statistics are computed from those counts.  Every grid point
-  of a table uses the same seed (common random numbers, as the infant-by-infant path does).
-
-Memory: the counts are made in chunks of at most :data:`CHUNK_CELLS` numbers (200 MB); time per
-simulation grows with the number of patterns, bounded by :data:`MAX_PATTERNS` (checked before any
-test runs, :func:`.claims_analysis.check_design_size`).  Every draw comes from a
-``numpy.random.Generator`` passed in (the chunks' Generators are seeded from one draw of it).
+numbers to the byte.  The relabellings have exactly the distribution of the infant-by-infant
+path; the null simulations have it up to the accuracy of the 80-point quadrature (the
+infant-by-infant path draws an exact normal Z per infant), which ``tests/test_infant_patterns.py``
+checks by comparing the two paths' tables and p-values.  The notes below give both methods.
 """
+
+# Notes (moved from the module docstring):
+# * **Relabellings** (:func:`permutation_p`): Welch's statistic depends on a relabelling only
+#   through how many infants of each distinct per-infant value land in group b.  For a uniformly
+#   random relabelling those counts are multivariate hypergeometric (the values' multiplicities,
+#   group b's size), so each relabelling is one such draw (``Generator.multivariate_hypergeometric``)
+#   instead of a shuffle of every infant's label: work per relabelling grows with the number of
+#   distinct values, not of infants.
+# * **Null simulations** (:class:`PatternSims`): under the null family of :mod:`.calibrated` the
+#   infants are independent and infants with the same trial numbers (the same *design*) are
+#   exchangeable; an infant's outcome pattern (its reaches per presentation kind) has the
+#   logit-normal-binomial distribution ``P(k) = E_Z[prod_kind Binom(k_kind; m_kind,
+#   expit(mu_kind + sigma Z))]`` (the 80-point Gauss-Hermite rule that defines
+#   :func:`.calibrated.location`), so the numbers of infants of a design with each pattern are one
+#   multinomial draw.  The studentized statistics are computed from those counts.  Every grid point
+#   of a table uses the same seed (common random numbers, as the infant-by-infant path does).
+#
+# Memory: the counts are made in chunks of at most :data:`CHUNK_CELLS` numbers (200 MB); time per
+# simulation grows with the number of patterns, bounded by :data:`MAX_PATTERNS` (checked before any
+# test runs, :func:`.claims_analysis.check_design_size`).  Every draw comes from a
+# ``numpy.random.Generator`` passed in (the chunks' Generators are seeded from one draw of it).
 from __future__ import annotations
 
 import numpy as np

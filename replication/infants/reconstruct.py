@@ -10,12 +10,13 @@ Model (per trial)::
 
     logit P(reach) = a_g + b_g * (distance - boundary) / 10 cm + c_g * [trial_index > 0] + u_i,
     u_i ~ N(0, sigma^2)   (infant-level random effect)
-
-with ``g`` the age group (Study 1) or walking group (Study 2), ``boundary`` the distance beyond
-which a seated infant cannot touch the ball even leaning (OPEN: 42 cm, between the design's 37 and
-47 cm).  Contact = reached and distance <= boundary; leaning = reached and distance > 30 cm with
-probability ``p_lean``.
 """
+
+# Notes (moved from the module docstring):
+# with ``g`` the age group (Study 1) or walking group (Study 2), ``boundary`` the distance beyond
+# which a seated infant cannot touch the ball even leaning (OPEN: 42 cm, between the design's 37 and
+# 47 cm).  Contact = reached and distance <= boundary; leaning = reached and distance > 30 cm with
+# probability ``p_lean``.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field

@@ -1,28 +1,26 @@
 """Bodies: what the robot contributes to a training episode or a test trial.
 
-The model never sees the body directly.  A body answers, vectorised over any shape, the questions
-a training step asks of it, each from uniforms the caller drew from its own seeded Generator (so
-a body holds no random state):
-
-* ``estimate(d, u)``: the familiar-size depth estimate (cm) of a ball at true distance ``d``;
-* ``reach_error(target, d, u, n_steps=0, lateral_cm=0)``: the hand error (cm, palm point to ball
-  centre) when the robot has walked ``n_steps`` towards a ball ``d`` cm ahead of its starting
-  shoulder and ``lateral_cm`` to the side, and the reaching skill is then commanded to ``target``
-  cm ahead at the ball's lateral offset -- including targets far past the arm's border, which the
-  arm executes as it executes them;
-* ``walk(n_steps)``: how far (cm) ``n_steps`` of walking carry the robot;
-* ``best_error(d, n_steps, lateral_cm=0)``: the smallest hand error any reach command achieves;
-  a ball needs the fewest steps after which it is below the success tolerance (:func:`steps_needed`).
-
 :class:`AnalyticBody` is the fast, documented stand-in (a reach limit, a step length, Gaussian
 noise).  :class:`MeasuredBody` answers from measurements of the simulated NAO
 (:mod:`replication.robot.command_outcomes`): the palm for every reach command the network can
 issue and the advance for every step count, so that training rewards what the simulated robot
 would get ("one body").
-
-The module is over 300 lines because both bodies answer the same questions here, with the
-validation of a measured table and the per-step lookups (best error, steps needed) kept beside it.
 """
+
+# Notes (moved from the module docstring):
+# The model never sees the body directly.  A body answers, vectorised over any shape, the questions
+# a training step asks of it, each from uniforms the caller drew from its own seeded Generator (so
+# a body holds no random state):
+#
+# * ``estimate(d, u)``: the familiar-size depth estimate (cm) of a ball at true distance ``d``;
+# * ``reach_error(target, d, u, n_steps=0, lateral_cm=0)``: the hand error (cm, palm point to ball
+#   centre) when the robot has walked ``n_steps`` towards a ball ``d`` cm ahead of its starting
+#   shoulder and ``lateral_cm`` to the side, and the reaching skill is then commanded to ``target``
+#   cm ahead at the ball's lateral offset -- including targets far past the arm's border, which the
+#   arm executes as it executes them;
+# * ``walk(n_steps)``: how far (cm) ``n_steps`` of walking carry the robot;
+# * ``best_error(d, n_steps, lateral_cm=0)``: the smallest hand error any reach command achieves;
+#   a ball needs the fewest steps after which it is below the success tolerance (:func:`steps_needed`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field

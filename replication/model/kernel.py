@@ -3,45 +3,44 @@
 One *row* is one seed of one reading (a :class:`~replication.model.training.TrainingJob`).  The
 kernel (:func:`run_rows`) runs a segment of a block of steps for the rows it claims (the driver
 calls it in parallel threads sharing one counter); each row runs its steps in order, exactly as
-:func:`replication.model.training.train`'s numpy loop does for that seed:
-
-1. (Exp. 2) the walking network's hidden layer (Eq. 1), Q-values, softmax choice (Eq. 2) of the
-   steps ``n``; the reach input is the pre-walk estimate's unit or the post-walk one;
-2. the reach network's hidden layer, Q-values and choice ``k`` at the reach schedule's time;
-3. the hand error of the body (analytic: ``|min(target, arm) + noise - (d - walk(n))|``;
-   measured: the palm point looked up by command index, interpolated in the ball's lateral offset
-   across the body's lateral grid), in bins, rounded if ``binned``;
-4. Eq. (3) in the row's reading, Eqs. (4)-(5) for the chosen reach output;
-5. (Exp. 2) the walking reward (steps needed, or the shared reach reward) and its update.
-
-The driver (:mod:`.rows`) does everything that can be done for a whole chunk at once (the
-uniforms, distances, first estimates and their units, the ball's lateral offsets and their grid
-weights, steps needed, the analytic body's normals, post-walk units for every walk action) in
-numpy, with the same functions the numpy engine uses, so the kernel consumes the same numbers.
-Per-row parameters (schedules, rewards, error mode, reach input, walk reward, body) come from
-per-job tables indexed by the row's job.
-
-Identity with the numpy engine: the rewards, errors and updates are the same IEEE operations in
-the numpy engine's order, without fast-math.  Four operations differ in their last bits: the
-hidden layer's ``exp`` (scipy's ``expit`` calls the C library's; here :func:`_exp`, within about
-an ulp, straight-line arithmetic with fused multiply-adds that LLVM vectorises: twenty scalar
-library calls per network and step cost more than the rest of the hidden layer), so the hidden
-activities y; the Q-values (numpy's matmul calls BLAS, which blocks and fuses the 20-term sums;
-here they are summed in order: the two differ by a few ulp of the sum of |w y|, more relative to
-z where the terms cancel); the softmax's arguments (z * (1 / tau) here, z / tau there, an ulp or
-two apart: an absolute difference of ~|z / tau| 1e-16, up to ~1e-14 near the temperature
-floor); and the softmax's ``exp`` (numpy's: on a machine without AVX-512 the C library's, with
-it numpy's own SIMD exp; :func:`_exp` here).  Why that is safe: a sampled action changes only if
-its uniform falls within ~1e-14 of a cumulative-probability edge (no action differs in any of
-``tests/test_kernel.py``'s runs), and the updates (Eqs. 4-5) then differ in their last bits, so
-the weights agree to ~1e-15 of their scale (see ``tests/test_kernel.py``).  The project's
-outputs (``results --quick``: results.json, scorecard.json) came out byte-identical when the
-hidden layer moved off the C library's exp.
-
-The module is over 300 lines because it is one compiled unit: the per-step helpers (and the exp
-with its constants) are inlined into the loop of :func:`run_rows`, which is what lets LLVM
-vectorise them; split across modules they would be read more easily but not compiled better.
+:func:`replication.model.training.train`'s numpy loop does for that seed (the five stages of a
+step are listed in the notes below).  It performs the numpy engine's IEEE operations in the numpy engine's order, without fast-math,
+except four that differ in their last bits (the hidden layer's and the softmax's ``exp``, the
+Q-values' sums, the softmax's arguments); the notes below say which and why that is safe, and
+``tests/test_kernel.py`` checks it.
 """
+
+# Notes (moved from the module docstring):
+# 1. (Exp. 2) the walking network's hidden layer (Eq. 1), Q-values, softmax choice (Eq. 2) of the
+#    steps ``n``; the reach input is the pre-walk estimate's unit or the post-walk one;
+# 2. the reach network's hidden layer, Q-values and choice ``k`` at the reach schedule's time;
+# 3. the hand error of the body (analytic: ``|min(target, arm) + noise - (d - walk(n))|``;
+#    measured: the palm point looked up by command index, interpolated in the ball's lateral offset
+#    across the body's lateral grid), in bins, rounded if ``binned``;
+# 4. Eq. (3) in the row's reading, Eqs. (4)-(5) for the chosen reach output;
+# 5. (Exp. 2) the walking reward (steps needed, or the shared reach reward) and its update.
+#
+# The driver (:mod:`.rows`) does everything that can be done for a whole chunk at once (the
+# uniforms, distances, first estimates and their units, the ball's lateral offsets and their grid
+# weights, steps needed, the analytic body's normals, post-walk units for every walk action) in
+# numpy, with the same functions the numpy engine uses, so the kernel consumes the same numbers.
+# Per-row parameters (schedules, rewards, error mode, reach input, walk reward, body) come from
+# per-job tables indexed by the row's job.
+#
+# Identity with the numpy engine: the rewards, errors and updates are the same IEEE operations in
+# the numpy engine's order, without fast-math.  Four operations differ in their last bits: the
+# hidden layer's ``exp`` (scipy's ``expit`` calls the C library's; here :func:`_exp`, within about
+# an ulp, straight-line arithmetic with fused multiply-adds that LLVM vectorises: twenty scalar
+# library calls per network and step cost more than the rest of the hidden layer), so the hidden
+# activities y; the Q-values (numpy's matmul calls BLAS, which blocks and fuses the 20-term sums;
+# here they are summed in order: the two differ by a few ulp of the sum of |w y|, more relative to
+# z where the terms cancel); the softmax's arguments (z * (1 / tau) here, z / tau there, an ulp or
+# two apart: an absolute difference of ~|z / tau| 1e-16, up to ~1e-14 near the temperature
+# floor); and the softmax's ``exp`` (numpy's: on a machine without AVX-512 the C library's, with
+# it numpy's own SIMD exp; :func:`_exp` here).  Why that is safe: a sampled action changes only if
+# its uniform falls within ~1e-14 of a cumulative-probability edge (no action differs in any of
+# ``tests/test_kernel.py``'s runs), and the updates (Eqs. 4-5) then differ in their last bits, so
+# the weights agree to ~1e-15 of their scale (see ``tests/test_kernel.py``).
 from __future__ import annotations
 
 import math

@@ -6,17 +6,18 @@ uniforms from its own Generator, distances, first estimates and their units, lat
 steps needed, the analytic body's hand noise, post-walk units for every walk action), runs
 :func:`.kernel.run_rows` between the steps at which some job records, writes the weights back
 into each job's networks and calls its hooks, and collects each job's learning curves.
-
-The chunk's work is done in blocks of :func:`block_steps` steps (a few MB of buffers for all
-rows, two sets reused), the first ones short.  While the kernel trains a block, the calling
-thread prepares the next one and then joins the training: each of the threads
-(``numba.get_num_threads()`` of them: this one and a pool's) claims the rows one at a time in
-the kernel as it comes free (an atomic counter), so a thread slowed by the preparation or by
-other processes trains fewer rows, and no thread spins, or waits for the GIL, while there is
-work.  A seed's uniforms for consecutive blocks are the numbers its Generator gives for the
-whole chunk, and rows are independent, so neither the blocks nor which thread trains a row
-change a result (the learning curves are still per chunk).
 """
+
+# Notes (moved from the module docstring):
+# The chunk's work is done in blocks of :func:`block_steps` steps (a few MB of buffers for all
+# rows, two sets reused), the first ones short.  While the kernel trains a block, the calling
+# thread prepares the next one and then joins the training: each of the threads
+# (``numba.get_num_threads()`` of them: this one and a pool's) claims the rows one at a time in
+# the kernel as it comes free (an atomic counter), so a thread slowed by the preparation or by
+# other processes trains fewer rows, and no thread spins, or waits for the GIL, while there is
+# work.  A seed's uniforms for consecutive blocks are the numbers its Generator gives for the
+# whole chunk, and rows are independent, so neither the blocks nor which thread trains a row
+# change a result (the learning curves are still per chunk).
 from __future__ import annotations
 
 import threading

@@ -8,22 +8,23 @@ One training step (paper §3-4):
 3. each network picks an action by softmax (Eq. 2) over its Q-values (Eq. 1 and the output layer);
 4. the body executes it; Eq. (3) rewards the outcome; Eqs. (4)-(5) update the chosen output.
 
-Experiment 2 ("the networks estimate the necessary number of steps for walking and the remaining
-distance for reaching"): the walking network picks n steps, the robot walks them, then the reach
-network picks the reach distance and is rewarded by the hand error at the ball's new distance.
-The reach network's input is the estimate taken before walking (``exp2_reach_input =
-"pre_walk"``, paper: "estimate the distance of an object before it gets close enough to reach")
-or after it (``"post_walk"``).  The walking network is rewarded for the steps actually needed
-(``walk_reward = "steps_needed"``) or by the reach reward it led to.
-
-Randomness: every seed has its own Generator, from which each chunk of ``chunk_steps`` steps
-draws all its uniforms at once.  A seed's draws therefore do not depend on which other seeds are
-trained beside it, and batched training reproduces single-seed training bit for bit.
-
 Engines: :func:`_train_numpy` is the reference loop, vectorised over seeds; the compiled kernel
 (:mod:`.kernel`) runs the same steps per row, for the seeds of many readings at once
 (:func:`train_batch`).  :func:`train` picks the kernel where it supports the job.
 """
+
+# Notes (moved from the module docstring):
+# Experiment 2 ("the networks estimate the necessary number of steps for walking and the remaining
+# distance for reaching"): the walking network picks n steps, the robot walks them, then the reach
+# network picks the reach distance and is rewarded by the hand error at the ball's new distance.
+# The reach network's input is the estimate taken before walking (``exp2_reach_input =
+# "pre_walk"``, paper: "estimate the distance of an object before it gets close enough to reach")
+# or after it (``"post_walk"``).  The walking network is rewarded for the steps actually needed
+# (``walk_reward = "steps_needed"``) or by the reach reward it led to.
+#
+# Randomness: every seed has its own Generator, from which each chunk of ``chunk_steps`` steps
+# draws all its uniforms at once.  A seed's draws therefore do not depend on which other seeds are
+# trained beside it, and batched training reproduces single-seed training bit for bit.
 from __future__ import annotations
 
 from dataclasses import dataclass

@@ -1,22 +1,28 @@
 """A layout check for the book's figures: defects a reader sees, found by code.
 
-:func:`layout_problems` draws a matplotlib figure and reports, in words,
-
-- text that runs outside the canvas (it would be clipped in the PNG),
-- two pieces of text whose boxes overlap (titles, axis and tick labels, legend entries, notes),
-- a line series hidden under another one: every vertex of it coincides on screen with a line
-  drawn above it that is at least as wide and solid,
-- tick labels of one axis that touch (closer than :data:`MIN_TICK_GAP_EM` of their font size:
-  "22.84 24.84" reads as one label),
-- a legend drawn over data inside its axes (a line, band, span, bar or point under its entries),
-- and, with ``phone_px`` (:func:`phone_problems`; ``glue_figure`` passes it), text smaller than
-  :data:`MIN_PHONE_TEXT_PX` CSS pixels when the figure is shown ``phone_px`` wide (a page on a
-  390 px phone shows it :data:`PHONE_FIGURE_PX` wide).
+:func:`layout_problems` draws a matplotlib figure and reports, in words, text outside the canvas,
+overlapping text, a line series hidden under another, touching tick labels, a legend over data and
+(with ``phone_px``, :func:`phone_problems`) text too small on a phone; the notes below list the
+exact rules.
 
 :func:`check_layout` raises :class:`FigureLayoutError` listing them.  ``book.glue_figure`` runs it
 on every figure the book shows, and the tests run it on every registered figure, so a defect fails
 the build instead of reaching the page.
 """
+
+# Notes (moved from the module docstring):
+# :func:`layout_problems` draws a matplotlib figure and reports, in words,
+#
+# - text that runs outside the canvas (it would be clipped in the PNG),
+# - two pieces of text whose boxes overlap (titles, axis and tick labels, legend entries, notes),
+# - a line series hidden under another one: every vertex of it coincides on screen with a line
+#   drawn above it that is at least as wide and solid,
+# - tick labels of one axis that touch (closer than :data:`MIN_TICK_GAP_EM` of their font size:
+#   "22.84 24.84" reads as one label),
+# - a legend drawn over data inside its axes (a line, band, span, bar or point under its entries),
+# - and, with ``phone_px`` (:func:`phone_problems`; ``glue_figure`` passes it), text smaller than
+#   :data:`MIN_PHONE_TEXT_PX` CSS pixels when the figure is shown ``phone_px`` wide (a page on a
+#   390 px phone shows it :data:`PHONE_FIGURE_PX` wide).
 from __future__ import annotations
 
 import numpy as np

@@ -8,21 +8,22 @@ every ``<id>.png`` from the same Figure object.
 
 Columns are named after the axes' labels, which carry the units ("ball distance (cm)",
 "% reach attempts"); an interval drawn around a line (a band or error bars) adds the columns
-"<y label>: interval low/high" to that line's rows.  What is read:
-
-- lines in data coordinates (one row per vertex); horizontal/vertical reference lines (the value
-  only); error bars (the point and its interval); bars (the category and the height);
-- bands (``fill_between``): merged into the line they surround (same colour and x values),
-  else their own series with low and high;
-- rectangles and spans: their extent ("from"/"to" columns);
-- scatter points; images of numbers (one row per cell, the value under the colour bar's label,
-  or the text written in the cell); rendered pictures (one row per panel: the panel's title,
-  which holds the numbers it shows).
+"<y label>: interval low/high" to that line's rows.  The notes below list what is read.
 
 A series is named by its legend label, else by the artist's ``gid`` (figures set one for series
 without a legend entry), else by the labelled artist of the same kind and colour before it.  An
 artist whose ``gid`` starts with ``_`` is layout, not data (e.g. a separator line), and is left out.
 """
+
+# Notes (moved from the module docstring):
+# - lines in data coordinates (one row per vertex); horizontal/vertical reference lines (the value
+#   only); error bars (the point and its interval); bars (the category and the height);
+# - bands (``fill_between``): merged into the line they surround (same colour and x values),
+#   else their own series with low and high;
+# - rectangles and spans: their extent ("from"/"to" columns);
+# - scatter points; images of numbers (one row per cell, the value under the colour bar's label,
+#   or the text written in the cell); rendered pictures (one row per panel: the panel's title,
+#   which holds the numbers it shows).
 from __future__ import annotations
 
 import io

@@ -1,23 +1,30 @@
 """The book's Sphinx extension (listed in ``_config.yml``): what the reader downloads and reads
 besides the pages.
 
-- At the start of a build, every chapter of ``_toc.yml`` that is a MyST notebook is written as a
-  Jupyter notebook, ``book/_generated/notebooks/<chapter>.ipynb`` (converted by MyST-NB's own
-  reader, so no other converter is needed), and the BibTeX of ``CITATION.cff`` as
-  ``book/_generated/citation.bib``; the pages link them with the ``{download}`` role.
-- At the end of a build, each chapter's download is replaced by the notebook as MyST-NB executed
-  it (``_build/jupyter_execute``), with every glued figure shown as an image output where its
-  ``{glue:figure}`` stands (a code cell holding the figure, its caption below it) and every
-  ``{glue:text}`` written out: plain Jupyter, which knows no glue, shows the chapter with its
-  figures, tables and numbers (:func:`readable_notebook`).
-- Every figure image gets the alt text :func:`replication.publish.book.glue_figure` recorded for its PNG
-  (the figure registry's description), instead of the file path Sphinx would use.
-- Every captioned table is numbered like the figures, through the whole book in the toc's order
-  ("Table 7" before its caption): the chapters' tables are HTML written by their code cells, which
-  Sphinx's own ``numfig`` does not see, so their ``<caption>`` elements and Sphinx's titled tables
-  are counted together once every page is read, and the HTML ones numbered when a page is written
-  (:func:`number_tables`).
+At the start of a build it writes every MyST-notebook chapter as a Jupyter notebook and
+``CITATION.cff`` as BibTeX; at the end it replaces each chapter's download by the executed
+notebook with its glued figures and text written out (:func:`readable_notebook`), gives every
+figure image its registry description as alt text, and numbers every captioned table through the
+book (:func:`number_tables`).  The notes below give the details.
 """
+
+# Notes (moved from the module docstring):
+# - At the start of a build, every chapter of ``_toc.yml`` that is a MyST notebook is written as a
+#   Jupyter notebook, ``book/_generated/notebooks/<chapter>.ipynb`` (converted by MyST-NB's own
+#   reader, so no other converter is needed), and the BibTeX of ``CITATION.cff`` as
+#   ``book/_generated/citation.bib``; the pages link them with the ``{download}`` role.
+# - At the end of a build, each chapter's download is replaced by the notebook as MyST-NB executed
+#   it (``_build/jupyter_execute``), with every glued figure shown as an image output where its
+#   ``{glue:figure}`` stands (a code cell holding the figure, its caption below it) and every
+#   ``{glue:text}`` written out: plain Jupyter, which knows no glue, shows the chapter with its
+#   figures, tables and numbers (:func:`readable_notebook`).
+# - Every figure image gets the alt text :func:`replication.publish.book.glue_figure` recorded for its PNG
+#   (the figure registry's description), instead of the file path Sphinx would use.
+# - Every captioned table is numbered like the figures, through the whole book in the toc's order
+#   ("Table 7" before its caption): the chapters' tables are HTML written by their code cells, which
+#   Sphinx's own ``numfig`` does not see, so their ``<caption>`` elements and Sphinx's titled tables
+#   are counted together once every page is read, and the HTML ones numbered when a page is written
+#   (:func:`number_tables`).
 from __future__ import annotations
 
 import re

@@ -1,9 +1,6 @@
 """Test trials: the shared test presentations (analytic or simulated), and Exp. 2 with walking
 enabled: the networks' greedy commands for each presentation and their outcome, a cell of the
-walk-then-reach table measured in PyBullet (the training body).
-
-The module runs over 300 lines because the walking-enabled test's two margins (the palm shift
-and the estimate bias that flip a distance's status) sit beside it: they recompute its commands."""
+walk-then-reach table measured in PyBullet (the training body)."""
 from __future__ import annotations
 
 import dataclasses
