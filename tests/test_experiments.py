@@ -16,14 +16,9 @@ FAST = override(ReplicationConfig(), **{"training.reach_steps": 3000, "training.
                                         "walk.temperature_decay_steps": 1000})
 
 
-@pytest.fixture(scope="module")
-def analytic_results(tmp_path_factory):
-    return run(FAST, RunSpec(seeds=(0, 1, 2, 3), body="analytic"),
-               cache_dir=tmp_path_factory.mktemp("cache"))
-
-
-def test_results_file_has_every_documented_field(analytic_results):
-    r = analytic_results
+def test_results_file_has_every_documented_field(tiny_run):
+    r = tiny_run  # the session's short real run (conftest: 2 seeds, analytic body), read only
+    n = len(r["meta"]["seeds"])
     # The border anchor: the paper's offsets from its 21 cm border, at this body's success border.
     border = r["distance_anchor"]["success_border_cm"]
     assert r["distance_anchor"]["anchor"] == "border"
@@ -31,11 +26,11 @@ def test_results_file_has_every_documented_field(analytic_results):
     assert r["distance_roles"] == ["near", "near", "border", "far", "far"]
     for cond in ("exp1", "exp2_walking_blocked"):
         rp = r[cond]["reach_percent"]
-        assert np.array(rp["per_seed"]).shape == (4, 5)
+        assert np.array(rp["per_seed"]).shape == (n, 5)
         assert len(rp["mean"]) == len(rp["ci95_low"]) == 5
-        assert len(r[cond]["border_estimate_cm"]["per_seed"]) == 4
-        assert len(r[cond]["border_at_resolution"]["unit_index"]) == 4
-        assert len(r[cond]["border_true_cm"]["per_seed"]) == 4
+        assert len(r[cond]["border_estimate_cm"]["per_seed"]) == n
+        assert len(r[cond]["border_at_resolution"]["unit_index"]) == n
+        assert len(r[cond]["border_true_cm"]["per_seed"]) == n
         assert len(r[cond]["single_run_percent"]) == 5
     w = r["exp2_walking_enabled"]
     assert len(w["success_percent"]["mean"]) == 5 and "max_reach_error_cm" in w
@@ -43,7 +38,7 @@ def test_results_file_has_every_documented_field(analytic_results):
         assert set(w[k]) == {"per_seed", "mean", "ci95_low", "ci95_high"}
     assert len(w["resolution_bound_cm"]) == 5
     assert r["trajectory"]["exp2_steps"][0] == 0
-    assert r["meta"]["seeds"] == [0, 1, 2, 3] and "numpy" in r["meta"]["versions"]
+    assert r["meta"]["seeds"] == [0, 1] and "numpy" in r["meta"]["versions"]
     assert r["meta"]["config"]["protocol"]["noise_fraction"] == 0.2
     json.dumps(r, allow_nan=False)  # strict JSON: no NaN
 

@@ -126,7 +126,8 @@ def test_the_outside_views_projection_lands_on_the_rendered_ball():
         assert abs((seen[1][0] - seen[0][0]) - (seen[1][1] - seen[0][1])) < 4, seen
 
 
-@pytest.mark.parametrize("kw", [{}, {"n_steps": 1}, {"frames": 6}])
+@pytest.mark.parametrize("kw", [pytest.param({}, marks=pytest.mark.slow),  # two steps: 5 s of physics
+                                {"n_steps": 1}, {"n_steps": 1, "frames": 4}])
 def test_the_walking_strip_marks_the_torso_advancing(kw):
     fig = figures.fig_walking_strip(**kw)
     titles = [ax.get_title() for ax in fig.axes]
