@@ -65,8 +65,15 @@ def test_reconstruction_is_deterministic_and_reproduces_the_shipped_files(tmp_pa
     assert (tmp_path / "datapackage.json").read_text() == (data.DATA_DIR / "datapackage.json").read_text()
 
 
-def test_reconstruction_satisfies_the_claims_directions():
-    s1 = stats.study1(data.load_study(1))
+@pytest.fixture(scope="module")
+def study1_summary():
+    """Study 1's summary of the shipped reconstruction (its two model fits take ~4 s), computed
+    once for the tests that only read it."""
+    return stats.study1(data.load_study(1))
+
+
+def test_reconstruction_satisfies_the_claims_directions(study1_summary):
+    s1 = study1_summary
     assert s1["far_rate_by_age"]["difference"] > 0
     assert s1["alignment_percent_contact"]["9m"] > s1["alignment_percent_contact"]["12m"]
     s2 = stats.study2(data.load_study(2))
@@ -99,11 +106,11 @@ def test_user_supplied_data_replace_the_reconstruction_everywhere(tmp_path, monk
     assert "User-supplied" in fig.axes[0].get_title()
 
 
-def test_models_report_their_fit_status():
+def test_models_report_their_fit_status(study1_summary):
     """A model's ``converged`` is its fit's: True with a table on the reconstruction (whose fits
     converge), False with no table and a note when the ages separate the responses (every
     12-month-old far reach attempted, no 9-month-old one), where the log-odds diverge."""
-    s1 = stats.study1(data.load_study(1))
+    s1 = study1_summary
     for fit in (s1["gee"], s1["mixed"]):
         assert fit.converged is True and fit.table is not None
         assert set(fit.table.columns) == {"term", "estimate", "ci_low", "ci_high", "p"}

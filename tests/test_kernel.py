@@ -107,9 +107,21 @@ def assert_nets_equal(a, b):
         assert x.v.tobytes() == y.v.tobytes() and x.w.tobytes() == y.w.tobytes()
 
 
-@pytest.mark.parametrize("variant", list(VARIANTS))
-@pytest.mark.parametrize("body", list(BODIES))
-@pytest.mark.parametrize("walk", [False, True], ids=["exp1", "exp2"])
+def _engine_cases():
+    """Every experiment x body x variant; the fast loop runs the 8 that cover every pair of the
+    three factors (exp1 alternates the bodies over the variants, exp2 the other way round), the
+    other 8 are marked slow (the full suite runs all 16)."""
+    cases = []
+    for walk, exp in ((False, "exp1"), (True, "exp2")):
+        for i, variant in enumerate(VARIANTS):
+            for j, body in enumerate(BODIES):
+                fast = (i + j + walk) % 2 == 0
+                cases.append(pytest.param(walk, body, variant, id=f"{exp}-{body}-{variant}",
+                                          marks=() if fast else pytest.mark.slow))
+    return cases
+
+
+@pytest.mark.parametrize("walk, body, variant", _engine_cases())
 def test_fast_engine_agrees_with_the_numpy_reference(walk, body, variant):
     cfg = override(BASE, **VARIANTS[variant])
     src = BODIES[body]
