@@ -55,7 +55,8 @@ def test_every_module_imports_alone(name):
 
 # Modules allowed to run past LONG_LINES, each with its reason.  A listed module that is no longer
 # long fails (the list cannot rot); one that no longer exists (moved or split by parallel work)
-# is fine, as is an entry for a module that may or may not be long (``None``: either way).
+# is fine.  An entry ``None`` may be long or not, and covers its submodules if it becomes a
+# package (figures and the results view are being split elsewhere).
 LONG_LINES = 330
 LONG_MODULES = {
     "replication.core.config": "one table of about 55 documented fields with their checks",
@@ -87,7 +88,9 @@ def _lines(name):
 def test_a_module_over_330_lines_is_listed_with_its_reason_and_a_listed_one_is_long():
     names = set(_modules())
     long = {n for n in names if _lines(n) > LONG_LINES}
-    assert not long - set(LONG_MODULES), f"long and not listed: {sorted(long - set(LONG_MODULES))}"
+    split = tuple(n + "." for n, why in LONG_MODULES.items() if why is None)
+    unlisted = {n for n in long - set(LONG_MODULES) if not n.startswith(split)}
+    assert not unlisted, f"long and not listed: {sorted(unlisted)}"
     stale = {n for n, why in LONG_MODULES.items() if why is not None and n in names and n not in long}
     assert not stale, f"listed but no longer over {LONG_LINES} lines: {sorted(stale)}"
 
