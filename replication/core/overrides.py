@@ -3,6 +3,7 @@ each field's type and validated by the config (a wrong name or value is a ``Conf
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import typing
 from pathlib import Path
@@ -14,13 +15,18 @@ MAX_CONFIG_BYTES = 1_000_000
 MAX_SWEEP_COMBINATIONS = 10_000  # refused even with --yes: the grid alone would not fit a day
 
 
-def _field_type(section: str, name: str):
+@functools.lru_cache(maxsize=None)  # only known sections get in (an unknown one raises)
+def _section_hints(section: str) -> dict:
+    """The field types of config section ``section`` (a sweep parses each value of each field)."""
     cfg = ReplicationConfig()
     if not hasattr(cfg, section):
         raise ConfigError(f"unknown config section {section!r}: use one of "
                           f"{', '.join(f.name for f in dataclasses.fields(cfg))}")
-    sub = getattr(cfg, section)
-    hints = typing.get_type_hints(type(sub))
+    return typing.get_type_hints(type(getattr(cfg, section)))
+
+
+def _field_type(section: str, name: str):
+    hints = _section_hints(section)
     if name not in hints or name == "name":
         raise ConfigError(f"unknown field {section}.{name}: use one of "
                           f"{', '.join(sorted(n for n in hints if n != 'name'))}")
