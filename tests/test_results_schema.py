@@ -70,13 +70,12 @@ LONG_MODULES = {
     "replication.robot.body": "the published NAO tables beside the body built from them",
     "replication.study.presentations": "the walking-enabled test's two margins recompute its commands",
     "replication.study.scorecard": "each of the seven rules keeps its reason and role lookup",
-    "replication.study.views.results": None,  # one function per schema block (may be split)
+    "replication.study.views.results": "one frozen dataclass per block of the schema, each field documented",
 }
 MAX_DOC_LINES = 15
 # Module docstrings longer than MAX_DOC_LINES in files this change may not edit (their owners
 # shorten them, then drop them from here; a listed module that is short again fails).
-LONG_DOCSTRINGS = {"replication.robot.command_outcomes", "replication.robot.training_data",
-                   "replication.study.views"}
+LONG_DOCSTRINGS = {"replication.robot.command_outcomes", "replication.robot.training_data"}
 
 
 def _lines(name):

@@ -4,9 +4,8 @@
 Pure functions over scorecard rows (:mod:`replication.study.scorecard`): every number in the sentences
 is read from the row's ``value``, and the wording is chosen from the numbers (no "at most 0.0").
 
-The module runs over 300 lines because it also holds the reader's names of every open choice and
-coded value (:data:`CHOICE_LABELS`, :data:`VALUE_LABELS`, :func:`choice_text`, :func:`value_text`),
-which the sentences and every table of choices share.
+It also holds the reader's names of every open choice and coded value (:data:`CHOICE_LABELS`,
+:data:`VALUE_LABELS`, :func:`choice_text`, :func:`value_text`), which every table of choices shares.
 """
 from __future__ import annotations
 

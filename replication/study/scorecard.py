@@ -10,9 +10,6 @@ recorded there the same way.  The rules find their test distances by role (near 
 rule needs makes that rule *untestable under this protocol*.  Tolerances are the run's own input
 unit.  Sensitivity sweeps live in :mod:`replication.study.sensitivity`.  The rules read the results
 through their typed view (:mod:`replication.study.views`); each accepts the view or a results dictionary.
-
-The module is over 300 lines because each of the seven rules keeps its reason, its role lookup and
-the sentence that states it together, so that a rule is read in one place.
 """
 from __future__ import annotations
 

@@ -11,9 +11,8 @@ key raises :class:`ViewError`::
     res.exp2_walking_blocked.border_true_cm.per_seed
     res.distances_cm, res.reach_threshold, res.roles
 
-``_read`` holds how a field is read (and the summaries), ``results`` the record's blocks,
-``sensitivity`` the sensitivity table.  The view only reads: :mod:`replication.study.results`
-builds and serialises the file.
+``_read`` holds how a field is read, ``results`` the record's blocks, ``sensitivity`` its table.
+The view only reads: :mod:`replication.study.results` builds and writes the file.
 """
 from ._read import Summary, ViewError, key_paths, plain
 from .results import (AtDistance, Body, BorderAtResolution, Condition, DistanceAnchor, EstimateBias, Margin, Meta,

@@ -1,6 +1,5 @@
 """The results file typed: one frozen dataclass per block of ``results.schema.json``, each field
 with its docstring (the record is read in one place), and :class:`Results`, the whole record.
-It is over 300 lines because the schema has that many blocks.
 """
 from __future__ import annotations
 
