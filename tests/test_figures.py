@@ -51,7 +51,7 @@ def test_a_series_hidden_under_another_is_reported_and_a_visible_one_is_not():
 def test_check_layout_raises_naming_the_figure_and_the_fix():
     fig, ax = plt.subplots(figsize=(2, 1.5))
     ax.set_title("far too long a title for a two-inch figure")
-    with pytest.raises(figcheck.FigureLayoutError, match=r"planted: .*outside the canvas.*figures\.py"):
+    with pytest.raises(figcheck.FigureLayoutError, match=r"planted: .*outside the canvas.*publish/figures/"):
         figcheck.check_layout(fig, "planted")
     _close(fig)
 
@@ -230,7 +230,7 @@ def test_every_registered_figure_is_laid_out_for_phones_but_an_explicit_few():
     unflagged = {fid for fid, f in FIGURES.items() if not f.phone}
     assert unflagged == set(NOT_FOR_PHONES), (
         f"not laid out for phones: {sorted(unflagged - set(NOT_FOR_PHONES))} (lay them out in "
-        f"replication/publish/figures.py and flag them, or name them in NOT_FOR_PHONES with the reason); "
+        f"replication/publish/figures/ and flag them, or name them in NOT_FOR_PHONES with the reason); "
         f"flagged though listed: {sorted(set(NOT_FOR_PHONES) - unflagged)}")
     assert all(reason.strip() for reason in NOT_FOR_PHONES.values())
 
@@ -306,3 +306,37 @@ def test_fig1_with_its_long_title_passes_the_layout_check():
 
     fig = fig1_far_reach_by_walking_group(analyses.study_summary(2))
     check_layout(fig, "fig1")
+
+
+def test_importing_the_figures_changes_no_global_matplotlib_state():
+    """``import replication.publish.figures`` (and the modules that import it) selects no backend
+    and leaves ``matplotlib.rcParams`` as it was: the style is applied where a figure is drawn.  In
+    a fresh interpreter (this one has drawn figures), without ``MPLBACKEND``; the rcParams are read
+    from a copy (reading the global ``backend`` entry would itself select one)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("import matplotlib\n"
+            "before = dict(matplotlib.rcParams.copy())\n"
+            "import replication.publish.figures, replication.publish.explorer, replication.publish.reproduce\n"
+            "assert dict(matplotlib.rcParams.copy()) == before, "
+            "sorted(k for k, v in matplotlib.rcParams.copy().items() if before[k] != v)\n"
+            "assert matplotlib.rcParams._get_backend_or_none() is None, matplotlib.rcParams._get_backend_or_none()\n")
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    done = subprocess.run([sys.executable, "-c", code], cwd=Path(__file__).resolve().parent.parent, env=env,
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+
+
+def test_a_figure_is_drawn_in_the_style_and_the_callers_settings_are_restored():
+    import matplotlib
+
+    with matplotlib.rc_context({"font.size": 7, "axes.spines.top": True}):
+        fig = figures.fig_reward_readings()
+        assert matplotlib.rcParams["font.size"] == 7 and matplotlib.rcParams["axes.spines.top"]
+    ax = fig.axes[0]
+    assert ax.xaxis.label.get_fontsize() == figures.RC["axes.labelsize"]
+    assert not ax.spines["top"].get_visible()
+    _close(fig)

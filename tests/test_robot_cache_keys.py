@@ -30,7 +30,7 @@ def test_robot_code_version_follows_the_robot_code_and_nothing_else(tmp_path):
     v0 = cache.robot_code_version(root)
     assert v0 == cache.robot_code_version(PKG)
     # Not run by a measurement: a figure, the trainer, the io module's other functions.
-    _append(root / "publish" / "figures.py", "\n# an edit\n")
+    _append(root / "publish" / "figures" / "experiments.py", "\n# an edit\n")
     _append(root / "model" / "training.py", "\nX_EDIT = 1\n")
     io_py = root / "core" / "io.py"
     io_py.write_text(io_py.read_text().replace('"""A stable hash of JSON-serialisable parts',

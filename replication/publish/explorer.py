@@ -21,6 +21,7 @@ def _key(choice: str, value: str) -> str:
     return "defaults" if choice == "defaults" else f"{choice} = {value}"
 
 
+@figures.styled
 def panels(row: SensitivityRow | dict, base: SensitivityRow | dict):
     """Paper Fig. 4a and 4b (reproduced) for one sensitivity row, the defaults in grey beside it
     (rows of :class:`replication.study.views.SensitivityTable`, or their dictionaries; ``row is base``:

@@ -261,5 +261,5 @@ def check_layout(fig, name: str = "figure", phone_px: float | None = None):
     problems = layout_problems(fig, phone_px)
     if problems:
         raise FigureLayoutError(f"{name}: " + "; ".join(problems)
-                                + " (fix the figure's layout in replication/publish/figures.py)")
+                                + " (fix the figure's layout in replication/publish/figures/)")
     return fig

@@ -24,11 +24,15 @@ MANIFEST_NAME = "manifest.json"
 
 def render_png(fig) -> bytes:
     """A matplotlib figure as PNG bytes, without the software tag (the same figure, the same
-    bytes), and closed."""
+    bytes), and closed; saved in the figures' style (:func:`replication.publish.figures.style`:
+    its dpi is read as the file is written)."""
     import matplotlib.pyplot as plt
 
+    from .figures import style
+
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", metadata={"Software": None})
+    with style():
+        fig.savefig(buf, format="png", metadata={"Software": None})
     plt.close(fig)
     return buf.getvalue()
 
