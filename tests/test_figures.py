@@ -340,3 +340,41 @@ def test_a_figure_is_drawn_in_the_style_and_the_callers_settings_are_restored():
     assert ax.xaxis.label.get_fontsize() == figures.RC["axes.labelsize"]
     assert not ax.spines["top"].get_visible()
     _close(fig)
+
+
+def _paper_numbers() -> set[float]:
+    """The paper's distances, ranges and counts as :mod:`replication.core.paper` holds them (the
+    config's defaults read them there)."""
+    from replication.core import paper
+
+    held = [paper.INPUT_RANGE_CM, paper.TEST_DISTANCES_CM, (paper.BORDER_CM, paper.INPUT_UNITS,
+                                                            paper.TRIALS_PER_DISTANCE)]
+    return {float(v) for group in held for v in group}
+
+
+#: A number typed before a unit, a trial count or a range's dash: "13 cm", "10-trial", "13-".
+TYPED_NUMBER = r"(?<![\w.])(\d+(?:\.\d+)?)(?=\s?(?:cm\b|-?trials?\b|units?\b|-|–))"
+
+
+def typed_paper_numbers(strings) -> list[str]:
+    import re
+
+    numbers = _paper_numbers()
+    return [s for s in strings for m in re.finditer(TYPED_NUMBER, s) if float(m.group(1)) in numbers]
+
+
+def test_the_figures_type_none_of_the_papers_numbers():
+    """The figures' labels and titles (every string literal of ``replication/publish/figures/``
+    but the docstrings, f-strings' literal parts included) name the paper's input range, test
+    distances, border, unit and trial counts from where they are kept (``replication.core.paper``,
+    the run's config or results), never typed."""
+    from pathlib import Path
+
+    from test_report import _strings
+
+    folder = Path(figures.__file__).resolve().parent
+    typed = {f.name: hits for f in sorted(folder.glob("*.py")) if (hits := typed_paper_numbers(_strings(f)))}
+    assert typed == {}
+    assert typed_paper_numbers(["robot, one 10-trial run", "Exp. 1 (trained 13-", "ball at 21 cm",
+                                "80 % power", "seed 13", "rho = 4"]) == [
+        "robot, one 10-trial run", "Exp. 1 (trained 13-", "ball at 21 cm"]

@@ -32,7 +32,7 @@ def fig4a(results: Results | dict, infant_x=None, infant_y=None, infant_label: s
     _rule_bands(ax, d, res.roles, HIGH_RATE, LOW_RATE, width=1.2)
     _band(ax, d, e1.reach_percent, ROBOT_C, f"robot, {res.n_seeds} seeds (mean, 95 % CI)")
     ax.plot(d, e1.single_run_percent, "s--", color=SINGLE_C, ms=4,
-            label=f"robot, one 10-trial run (seed {e1.single_run_seed})")
+            label=f"robot, one {res.trials_per_distance}-trial run (seed {e1.single_run_seed})")
     if infant_x is not None:
         ax.plot(infant_x, infant_y, "^-", color=INFANT_C, label=infant_label.replace(" (", "\n("))
     _reach_axes(fig, ax, d, infant_x)
@@ -51,7 +51,7 @@ def fig4b(results: Results | dict):
     _band(ax, d, res.exp1.reach_percent, ROBOT_C, "Exp. 1: before walking")
     _band(ax, d, res.exp2_walking_blocked.reach_percent, EXP2_C, "Exp. 2: after walking, walking blocked")
     ax.plot(d, res.exp2_walking_blocked.single_run_percent, "s--", color=EXP2_C, ms=4,
-            alpha=0.6, label="Exp. 2, one 10-trial run")
+            alpha=0.6, label=f"Exp. 2, one {res.trials_per_distance}-trial run")
     _reach_axes(fig, ax, d)
     return fig
 

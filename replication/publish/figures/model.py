@@ -116,7 +116,7 @@ def fig_far_input_drift(results: Results | dict):
     x = unit_centres(cfg.coding) / res.estimate_scale
     lo, hi = cfg.training.exp2_distance_low_cm, cfg.training.exp2_distance_high_cm
     fig, ax = plt.subplots(figsize=(PHONE_WIDTH_IN, 4.8))
-    for cond, color, label in ((res.exp1, ROBOT_C, f"Exp. 1 (trained 13-{cfg.training.distance_high_cm:g} cm)"),
+    for cond, color, label in ((res.exp1, ROBOT_C, f"Exp. 1 (trained {cfg.training.distance_low_cm:g}-{cfg.training.distance_high_cm:g} cm)"),
                                (res.exp2_walking_blocked, EXP2_C, f"Exp. 2 (trained {lo:g}-{hi:g} cm)")):
         mq = np.asarray(cond.max_q_per_seed, float)
         ax.plot(x, mq.mean(axis=0), color=color, label=label + ", mean of seeds")

@@ -28,13 +28,15 @@ def external_pixel(world, point, target, distance, yaw, pitch, width, height) ->
 
 
 @styled
-def fig_robot_views(distances_cm=(13, 15, 21, 23, 26)):
+def fig_robot_views(distances_cm=None):
     """The robot and the ball at each test distance, from the side (one fixed camera, so the ball
     moves away across the panels, with the shoulder marked and the distance drawn from it) and from
-    its own camera."""
+    its own camera (``distances_cm``: the run's test distances; default: the config's)."""
     from ...robot import perception
     from ...robot.sim import World
 
+    if distances_cm is None:
+        distances_cm = ReplicationConfig().protocol.distances_cm
     n = len(distances_cm)
     # one row per distance (outside view | own camera): readable on a phone; the axes are made
     # in the order of the former 2 x n grid (all outside views, then all camera views)
@@ -79,7 +81,10 @@ def fig_depth_error(robot_data: dict):
     e = np.asarray(t["estimate_cm"])
     fig, axes = plt.subplots(2, 1, figsize=(PHONE_WIDTH_IN, 6.4))  # stacked: readable on a phone
     axes[0].plot(d, e, ".", ms=4, gid="one trial")
-    axes[0].plot([13, 142], [13, 142], "k--", lw=0.8, gid="estimate = true distance")
+    from ...robot.training_data import RobotDataConfig
+
+    span = [RobotDataConfig.distance_low_cm, RobotDataConfig.distance_high_cm]  # the trials' range
+    axes[0].plot(span, span, "k--", lw=0.8, gid="estimate = true distance")
     axes[0].set_xlabel("true distance (cm)")
     axes[0].set_ylabel("familiar-size estimate (cm)")
     axes[1].plot(d, 100 * (e / d - 1), ".", ms=4, gid="one trial")
@@ -109,7 +114,10 @@ def fig_reach_envelope(robot_data: dict):
     axes[0].set_ylabel("palm-to-ball error (cm)")
     axes[0].legend(frameon=False)
     axes[1].plot(d, ahead, "o", ms=3, gid="one reach")
-    axes[1].plot([13, 34], [13, 34], "k--", lw=0.8, gid="palm at the ball")
+    from ...robot.training_data import RobotDataConfig
+
+    span = [RobotDataConfig.distance_low_cm, RobotDataConfig.reach_up_to_cm]  # the reaches' range
+    axes[1].plot(span, span, "k--", lw=0.8, gid="palm at the ball")
     axes[1].axhline(robot_data["reach_border_cm"], color="orange", lw=1,
                     label=f"reach border {robot_data['reach_border_cm']:.1f} cm")
     axes[1].set_xlabel("ball distance (cm)")
