@@ -51,7 +51,7 @@ def test_a_series_hidden_under_another_is_reported_and_a_visible_one_is_not():
 def test_check_layout_raises_naming_the_figure_and_the_fix():
     fig, ax = plt.subplots(figsize=(2, 1.5))
     ax.set_title("far too long a title for a two-inch figure")
-    with pytest.raises(figcheck.FigureLayoutError, match=r"planted: .*outside the canvas.*figures\.py"):
+    with pytest.raises(figcheck.FigureLayoutError, match=r"planted: .*outside the canvas.*publish/figures/"):
         figcheck.check_layout(fig, "planted")
     _close(fig)
 
@@ -231,7 +231,7 @@ def test_every_registered_figure_is_laid_out_for_phones_but_an_explicit_few():
     unflagged = {fid for fid, f in FIGURES.items() if not f.phone}
     assert unflagged == set(NOT_FOR_PHONES), (
         f"not laid out for phones: {sorted(unflagged - set(NOT_FOR_PHONES))} (lay them out in "
-        f"replication/publish/figures.py and flag them, or name them in NOT_FOR_PHONES with the reason); "
+        f"replication/publish/figures/ and flag them, or name them in NOT_FOR_PHONES with the reason); "
         f"flagged though listed: {sorted(set(NOT_FOR_PHONES) - unflagged)}")
     assert all(reason.strip() for reason in NOT_FOR_PHONES.values())
 
@@ -307,3 +307,75 @@ def test_fig1_with_its_long_title_passes_the_layout_check():
 
     fig = fig1_far_reach_by_walking_group(analyses.study_summary(2))
     check_layout(fig, "fig1")
+
+
+def test_importing_the_figures_changes_no_global_matplotlib_state():
+    """``import replication.publish.figures`` (and the modules that import it) selects no backend
+    and leaves ``matplotlib.rcParams`` as it was: the style is applied where a figure is drawn.  In
+    a fresh interpreter (this one has drawn figures), without ``MPLBACKEND``; the rcParams are read
+    from a copy (reading the global ``backend`` entry would itself select one)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("import matplotlib\n"
+            "before = dict(matplotlib.rcParams.copy())\n"
+            "import replication.publish.figures, replication.publish.explorer, replication.publish.reproduce\n"
+            "assert dict(matplotlib.rcParams.copy()) == before, "
+            "sorted(k for k, v in matplotlib.rcParams.copy().items() if before[k] != v)\n"
+            "assert matplotlib.rcParams._get_backend_or_none() is None, matplotlib.rcParams._get_backend_or_none()\n")
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    done = subprocess.run([sys.executable, "-c", code], cwd=Path(__file__).resolve().parent.parent, env=env,
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+
+
+def test_a_figure_is_drawn_in_the_style_and_the_callers_settings_are_restored():
+    import matplotlib
+
+    with matplotlib.rc_context({"font.size": 7, "axes.spines.top": True}):
+        fig = figures.fig_reward_readings()
+        assert matplotlib.rcParams["font.size"] == 7 and matplotlib.rcParams["axes.spines.top"]
+    ax = fig.axes[0]
+    assert ax.xaxis.label.get_fontsize() == figures.RC["axes.labelsize"]
+    assert not ax.spines["top"].get_visible()
+    _close(fig)
+
+
+def _paper_numbers() -> set[float]:
+    """The paper's distances, ranges and counts as :mod:`replication.core.paper` holds them (the
+    config's defaults read them there)."""
+    from replication.core import paper
+
+    held = [paper.INPUT_RANGE_CM, paper.TEST_DISTANCES_CM, (paper.BORDER_CM, paper.INPUT_UNITS,
+                                                            paper.TRIALS_PER_DISTANCE)]
+    return {float(v) for group in held for v in group}
+
+
+#: A number typed before a unit, a trial count or a range's dash: "13 cm", "10-trial", "13-".
+TYPED_NUMBER = r"(?<![\w.])(\d+(?:\.\d+)?)(?=\s?(?:cm\b|-?trials?\b|units?\b|-|–))"
+
+
+def typed_paper_numbers(strings) -> list[str]:
+    import re
+
+    numbers = _paper_numbers()
+    return [s for s in strings for m in re.finditer(TYPED_NUMBER, s) if float(m.group(1)) in numbers]
+
+
+def test_the_figures_type_none_of_the_papers_numbers():
+    """The figures' labels and titles (every string literal of ``replication/publish/figures/``
+    but the docstrings, f-strings' literal parts included) name the paper's input range, test
+    distances, border, unit and trial counts from where they are kept (``replication.core.paper``,
+    the run's config or results), never typed."""
+    from pathlib import Path
+
+    from test_report import _strings
+
+    folder = Path(figures.__file__).resolve().parent
+    typed = {f.name: hits for f in sorted(folder.glob("*.py")) if (hits := typed_paper_numbers(_strings(f)))}
+    assert typed == {}
+    assert typed_paper_numbers(["robot, one 10-trial run", "Exp. 1 (trained 13-", "ball at 21 cm",
+                                "80 % power", "seed 13", "rho = 4"]) == [
+        "robot, one 10-trial run", "Exp. 1 (trained 13-", "ball at 21 cm"]
