@@ -54,9 +54,7 @@ def test_every_module_imports_alone(name):
 
 
 # Modules allowed to run past LONG_LINES, each with its reason.  A listed module that is no longer
-# long fails (the list cannot rot); one that no longer exists (moved or split by parallel work)
-# is fine.  An entry ``None`` may be long or not, and covers its submodules if it becomes a
-# package (figures and the results view are being split elsewhere).
+# long, or no longer exists, fails (the list cannot rot).
 LONG_LINES = 330
 LONG_MODULES = {
     "replication.core.config": "one table of about 55 documented fields with their checks",
@@ -65,7 +63,6 @@ LONG_MODULES = {
     "replication.model.bodies": "both bodies answer the same questions, with the measured table's "
                                 "validation and the per-step lookups",
     "replication.model.kernel": "one compiled unit: the helpers are inlined into run_rows's loop",
-    "replication.publish.figures": None,  # one short function per figure (may be split)
     "replication.publish.summary": "the reader's names of every open choice beside the summary",
     "replication.robot.body": "the published NAO tables beside the body built from them",
     "replication.study.presentations": "the walking-enabled test's two margins recompute its commands",
@@ -87,11 +84,10 @@ def _lines(name):
 def test_a_module_over_330_lines_is_listed_with_its_reason_and_a_listed_one_is_long():
     names = set(_modules())
     long = {n for n in names if _lines(n) > LONG_LINES}
-    split = tuple(n + "." for n, why in LONG_MODULES.items() if why is None)
-    unlisted = {n for n in long - set(LONG_MODULES) if not n.startswith(split)}
+    unlisted = long - set(LONG_MODULES)
     assert not unlisted, f"long and not listed: {sorted(unlisted)}"
-    stale = {n for n, why in LONG_MODULES.items() if why is not None and n in names and n not in long}
-    assert not stale, f"listed but no longer over {LONG_LINES} lines: {sorted(stale)}"
+    stale = set(LONG_MODULES) - long
+    assert not stale, f"listed but no longer over {LONG_LINES} lines (or gone): {sorted(stale)}"
 
 
 def _doc_lines(name):
