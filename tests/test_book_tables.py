@@ -7,7 +7,7 @@ import pandas as pd
 
 from replication.publish import book, explorer
 from replication.study.sensitivity import CLAIM_LABELS
-from replication.publish.summary import value_label
+from replication.publish.sentences import value_label
 
 
 def test_cell_yes_no_blank_and_numbers_untouched():
@@ -111,7 +111,7 @@ def test_default_text_of_two_fields_names_both_even_when_equal():
 
     cfg = ReplicationConfig()
     text = explorer.default_text(["coding.high_cm", "training.distance_high_cm"], cfg)
-    from replication.publish.summary import choice_text
+    from replication.publish.sentences import choice_text
 
     assert text == (f"{choice_text('coding.high_cm')} = {value_label(cfg.coding.high_cm)}, "
                     f"{choice_text('training.distance_high_cm')} = {value_label(cfg.training.distance_high_cm)}")

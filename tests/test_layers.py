@@ -31,7 +31,7 @@ LAYERS = (
                                          "replication.study.sensitivity", "replication.study.multiverse")),
     ("publish: outputs", ("replication.publish", "replication.publish.figures", "replication.publish.figcheck",
                           "replication.publish.figdata", "replication.publish.labelcheck",
-                          "replication.publish.summary", "replication.publish.context",
+                          "replication.publish.sentences", "replication.publish.context",
                           "replication.publish.reproduce", "replication.publish.outputs",
                           "replication.publish.citation", "replication.publish.explorer",
                           "replication.publish.pdf")),

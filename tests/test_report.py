@@ -247,7 +247,7 @@ def test_no_report_types_the_success_tolerance_or_the_papers_border():
     from pathlib import Path
 
     pkg = Path(report.__file__).resolve().parent.parent
-    files = sorted((pkg / "report").glob("*.py")) + [pkg.parent / "study" / "sensitivity.py", pkg.parent / "study" / "scorecard.py", pkg / "summary.py"]
+    files = sorted((pkg / "report").glob("*.py")) + [pkg.parent / "study" / "sensitivity.py", pkg.parent / "study" / "scorecard.py", pkg / "sentences.py"]
     typed = [(f.name, s) for f in files for s in _strings(f)
              if re.search(TYPED_TOLERANCE, s) or re.search(r"(~|≈ ?|paper's )21 cm|near 21 cm", s)]
     assert typed == []
@@ -353,7 +353,7 @@ def test_a_border_no_seed_learned_is_shown_as_none_learned_not_a_crash():
 def test_the_reports_read_a_results_fragment_through_the_view():
     """A report's table and sentence build from a fragment (absent keys None) read through the view,
     the same from the dictionary and from its view; a block the fragment lacks is no silent None."""
-    from replication.publish import summary
+    from replication.publish import sentences
 
     frag = {"distances_cm": [13.0, 26.0],
             "exp1": {"reach_percent": {"mean": [90.123, 10.0], "ci95_low": [80.0, 5.0], "ci95_high": [95.0, 20.0]}},
@@ -365,8 +365,8 @@ def test_the_reports_read_a_results_fragment_through_the_view():
     view = Results.from_dict(frag, partial=True)
     t = tables.per_distance_table(view, "exp1")
     assert t.equals(tables.per_distance_table(frag, "exp1")) and list(t["mean"]) == [90.12, 10.0]
-    text = summary.hand_error_sources_sentence(view)
-    assert text == summary.hand_error_sources_sentence(frag)
+    text = sentences.hand_error_sources_sentence(view)
+    assert text == sentences.hand_error_sources_sentence(frag)
     assert "At 13 cm, where the robot does not walk" in text and "2.08 cm wide" in text
     with pytest.raises(AttributeError):
         tables.per_distance_table(view, "exp1_walking")  # a mistyped block

@@ -63,7 +63,7 @@ LONG_MODULES = {
     "replication.model.bodies": "both bodies answer the same questions, with the measured table's "
                                 "validation and the per-step lookups",
     "replication.model.kernel": "one compiled unit: the helpers are inlined into run_rows's loop",
-    "replication.publish.summary": "the reader's names of every open choice beside the summary",
+    "replication.publish.sentences": "the reader's names of every open choice beside the summary",
     "replication.robot.body": "the published NAO tables beside the body built from them",
     "replication.study.presentations": "the walking-enabled test's two margins recompute its commands",
     "replication.study.scorecard": "each of the seven rules keeps its reason and role lookup",

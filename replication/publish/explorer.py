@@ -55,7 +55,7 @@ def _png_data_uri(fig) -> str:
 
 
 def _choices_and_views(t: SensitivityTable) -> tuple[dict, dict]:
-    from .summary import choice_label, value_label
+    from .sentences import choice_label, value_label
 
     base = t.defaults
     choices: dict[str, list[str]] = {}
@@ -155,7 +155,7 @@ def default_text(keys: list[str], cfg=None) -> str:
     with one default (both networks' layer size), else "name = value" for each (the key's reader's
     name); empty without keys."""
     from ..core.config import ReplicationConfig
-    from .summary import choice_text, value_label
+    from .sentences import choice_text, value_label
 
     cfg = cfg or ReplicationConfig()
 
@@ -174,7 +174,7 @@ def default_text(keys: list[str], cfg=None) -> str:
 def choice_heading(table: SensitivityTable | dict, choice: str, defaults: dict) -> tuple[str, str]:
     """A select box's label (HTML: the choice's name, its config key in parentheses, or nothing
     for a sweep of several keys, whose name says it) and its first option ("default: value")."""
-    from .summary import choice_label, value_label
+    from .sentences import choice_label, value_label
 
     keys = choice_keys(table, choice)
     where = f" (<code>{html.escape(keys[0])}</code>)" if len(keys) == 1 else ""
@@ -185,7 +185,7 @@ def choice_heading(table: SensitivityTable | dict, choice: str, defaults: dict) 
 def explorer_html(table: SensitivityTable | dict) -> str:
     """The explorer as one self-contained HTML fragment (data, style and script inline)."""
     from ..core.config import open_choices
-    from .summary import value_text
+    from .sentences import reading_text
 
     table = as_table(table)
     choices, views = _choices_and_views(table)
@@ -194,7 +194,7 @@ def explorer_html(table: SensitivityTable | dict) -> str:
     for i, (choice, values) in enumerate(choices.items()):
         label, default = choice_heading(table, choice, defaults)
         opts = [f'<option value="defaults">{html.escape(default)}</option>'] + [
-            f'<option value="{html.escape(v)}">{html.escape(value_text(v))}</option>' for v in values]
+            f'<option value="{html.escape(v)}">{html.escape(reading_text(v))}</option>' for v in values]
         controls.append(f'<label for="explorer-choice-{i}">{label}</label>'
                         f'<select id="explorer-choice-{i}" data-choice="{html.escape(choice)}">{"".join(opts)}</select>')
     payload = script_json({"choices": choices, "views": views})
@@ -261,7 +261,7 @@ _MV_STYLE = """
 def multiverse_data(mv: dict, claim_labels: dict) -> dict:
     """The multiverse's readings compactly: each reading's value index per sampled choice and its
     verdict index per claim, with the labels the explorer shows."""
-    from .summary import value_label
+    from .sentences import value_label
 
     fields = mv["sampled_fields"]
     decl = {c["field"]: c for c in mv["declaration"]["choices"]}
@@ -280,7 +280,7 @@ def multiverse_explorer_html(mv: dict, claim_labels: dict | None = None) -> str:
     """A select box per sampled choice ("any value" or one of its values): the table gives each
     claim's verdict shares over the readings that match every box, beside the shares over all."""
     from ..study.sensitivity import CLAIM_LABELS
-    from .summary import choice_label
+    from .sentences import choice_label
 
     data = multiverse_data(mv, CLAIM_LABELS if claim_labels is None else claim_labels)
     controls = []

@@ -25,7 +25,7 @@ SENSITIVITY_LABEL_CHARS = 32
 def fig_sensitivity(table: SensitivityTable | dict):
     """Verdicts (rows: open choices and their values, in words; columns: claims, short labels,
     horizontal) as a coloured grid with the verdict written in each cell."""
-    from ..summary import choice_label, value_label
+    from ..sentences import choice_label, value_label
 
     def row_label(r):
         if r.value in ("-", None) or r.choice in ("defaults", "default"):
@@ -141,7 +141,7 @@ def fig_spec_curve(mv: dict, claim: str, value_key: str, value_label: str):
     """A specification curve (Simonsohn, Simmons & Nelson 2020): the readings sorted by one key
     value (top, coloured by ``claim``'s verdict), and beneath, a mark for each reading's value of
     the choices that move the claim most (:func:`spec_curve_choices`)."""
-    from ..summary import choice_label, value_label as vlabel
+    from ..sentences import choice_label, value_label as vlabel
 
     table = [r for r in mv["table"] if r["values"].get(value_key) is not None]
     table.sort(key=lambda r: r["values"][value_key])

@@ -47,7 +47,7 @@ class Choice:
 def _key(field: str) -> Callable[..., str]:
     """``"as described in the text (`reach.reward_reading`)"``: the field's value in the context's
     config, in words, and the field as code."""
-    from ..summary import value_label
+    from ..sentences import value_label
 
     section, name = field.split(".")
     return lambda ctx: f"{value_label(getattr(getattr(ctx.cfg, section), name))} (`{field}`)"
@@ -66,7 +66,7 @@ def _units(ctx) -> str:
 
 
 def _anchor(ctx) -> str:
-    from ..summary import value_label
+    from ..sentences import value_label
 
     return (f"{value_label(ctx.cfg.protocol.distance_anchor)} (`protocol.distance_anchor`): "
             f"{', '.join(f'{d:g}' for d in ctx.results_view.distances_cm)} cm")
@@ -260,9 +260,9 @@ def moves_per_choice(sens: dict) -> list[dict]:
 
 def _readable(rows: list[dict]) -> list[dict]:
     """Rows whose ``choice`` and ``value`` are shown in the reader's words (config keys and codes named)."""
-    from ..summary import choice_text, value_text
+    from ..sentences import choice_text, reading_text
 
-    return [{**r, "choice": choice_text(str(r["choice"])), "value": value_text(str(r["value"]))} for r in rows]
+    return [{**r, "choice": choice_text(str(r["choice"])), "value": reading_text(str(r["value"]))} for r in rows]
 
 
 def page(ctx):
@@ -271,7 +271,7 @@ def page(ctx):
     import pandas as pd
 
     from ...study import sensitivity
-    from .. import summary
+    from .. import sentences
     from .page import Page
 
     page = Page(figures=("fig-sensitivity",))
@@ -293,7 +293,7 @@ def page(ctx):
                "The sensitivity runs, one row per open choice and value: each claim's verdict and the Exp. 1 border (cm)",
                scroll=True)
     page.table("readings", sensitivity.readings_table(
-        sens, tolerance_cm=ctx.cfg.protocol.success_tolerance_cm, label=lambda c, v: f"{summary.choice_text(c)}: {summary.value_text(v)}"),
+        sens, tolerance_cm=ctx.cfg.protocol.success_tolerance_cm, label=lambda c, v: f"{sentences.choice_text(c)}: {sentences.reading_text(v)}"),
                "Every reading of the open choices: Exp. 1 border (cm), Exp. 2 reach rates (%) and walking-enabled outcomes",
                scroll=True)
     page.table("moves", pd.DataFrame(_readable(moves_per_choice(sens))),
@@ -303,7 +303,7 @@ def page(ctx):
     page.table("depends", pd.DataFrame([{"claim": sens["claim_labels"][c], "default verdict": base[c],
                                          "same under every choice swept": "yes" if not moved[c] else "no",
                                          "choices that change it": "; ".join(
-                                             f"{summary.choice_text(str(ch))} = {summary.value_text(str(v))} ({verdict})"
+                                             f"{sentences.choice_text(str(ch))} = {sentences.reading_text(str(v))} ({verdict})"
                                              for ch, v, verdict in moved[c]) or "-"}
                                         for c in sens["claims"]]),
                "Per claim: its default verdict, whether every swept choice keeps it, and the choices that change it",
@@ -317,7 +317,7 @@ def _open_choices_table():
     import pandas as pd
 
     from ...core.config import open_choices
-    from ..summary import choice_label, value_label
+    from ..sentences import choice_label, value_label
     from .tables import code_raw
 
     return pd.DataFrame([{"choice": choice_label(c["field"]), "config key": f"`{c['field']}`",

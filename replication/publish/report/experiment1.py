@@ -23,7 +23,7 @@ def page(ctx) -> Page:
     import pandas as pd
 
     from ...study import protocol, scorecard
-    from .. import summary
+    from .. import sentences
     from ...infants.reconstruct import ReconstructionParams
 
     page = Page(figures=("fig-reach-setup", "fig4a"))
@@ -35,7 +35,7 @@ def page(ctx) -> Page:
     f["threshold"] = res.reach_threshold
     f["noise"] = int(100 * cfg.protocol.noise_fraction)
     f["single_seed"] = e1.single_run_seed
-    f["hand_error_sources"] = summary.hand_error_sources_sentence(res)
+    f["hand_error_sources"] = sentences.hand_error_sources_sentence(res)
     pattern, border = scorecard.exp1_pattern_claim(res), scorecard.border_claim(res)
     f["v_pattern"] = pattern["verdict"]
     f["high_rate"] = scorecard.HIGH_RATE

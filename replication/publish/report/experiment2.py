@@ -17,7 +17,7 @@ def page(ctx) -> Page:
     """Facts and tables of the Experiment 2 chapter.  Which distances meet the paper's criterion
     is the scorecard's finding (its "distances where it holds"), never re-decided here."""
     from ...study import scorecard
-    from .. import summary
+    from .. import sentences
     from ...study.presentations import BIAS_SEARCH_PERCENT
 
     page = Page(figures=("fig-walk-reach-setup", "fig4b", "fig-qmap-exp2", "fig-walking-enabled", "fig-trajectory",
@@ -47,8 +47,8 @@ def page(ctx) -> Page:
     f["bound_over"] = ", ".join(f"{x:g} cm ({b:.2f} cm)" for x, b in zip(d, bound) if b >= tol) or "none"
     f["all_cases"] = f"{scorecard.ALL_CASES_PERCENT:g}"
     f["bound_over_ok"] = ", ".join(f"{x:g} cm" for x, b in zip(d, bound) if b >= tol and x in holds) or "none of them"
-    f["steps_sentence"] = summary.steps_sentence(d, np.array(plain(w.steps_correct_percent.mean)))
-    f["hand_error_sources"] = summary.hand_error_sources_sentence(res)
+    f["steps_sentence"] = sentences.steps_sentence(d, np.array(plain(w.steps_correct_percent.mean)))
+    f["hand_error_sources"] = sentences.hand_error_sources_sentence(res)
 
     body = res.meta.body
     borders = tables.borders(ctx)
@@ -74,11 +74,11 @@ def page(ctx) -> Page:
 def _readings(f: dict, sens: dict) -> None:
     """The readings of Exp. 2's open choices that move its verdicts, and their summary."""
     from ...study import sensitivity
-    from .. import summary
+    from .. import sentences
 
     moved = sensitivity.moved_verdicts(sens)
     for cid in EXP2_CLAIMS:
-        m = [f"{summary.choice_text(c)} = {summary.value_text(str(v))} ({verdict})"
+        m = [f"{sentences.choice_text(c)} = {sentences.reading_text(str(v))} ({verdict})"
              for c, v, verdict in moved[cid] if c in sensitivity.EXP2_READINGS]
         f["moves_" + cid] = "; ".join(m) if m else "none of the readings below"
     exp2_sens = {**sens, "rows": [r for r in sens["rows"] if r["choice"] in sensitivity.EXP2_READINGS]}
@@ -89,7 +89,7 @@ def _enabled(f: dict, page: Page, res) -> None:
     """Walking enabled: the chosen commands, the margins and the per-distance tables."""
     import pandas as pd
 
-    from .. import summary
+    from .. import sentences
     from .tables import per_distance_table
 
     w, d = res.exp2_walking_enabled, res.distances_cm
@@ -97,7 +97,7 @@ def _enabled(f: dict, page: Page, res) -> None:
     grid = plain(w.training_body_lateral_cm)
     f["n_exec"] = w.distinct_commands
     f["lat_grid"] = g_list(grid) if grid else "none: no simulator"
-    f["placement_sentence"] = summary.placement_sentence(d, res.roles, plain(w.best_hand_error_cm),
+    f["placement_sentence"] = sentences.placement_sentence(d, res.roles, plain(w.best_hand_error_cm),
                                                          grid or [], tol)
     m = w.margin
     over, bias = m.overshoot_cm, m.estimate_bias_percent

@@ -25,7 +25,7 @@ def page(ctx) -> Page:
 
     from ...study import sensitivity
     from ...model import reward
-    from ..summary import value_label
+    from ..sentences import value_label
 
     page = Page(figures=("fig-reward", "fig-learning", "fig-qmap"))
     f = page.facts
@@ -87,7 +87,7 @@ def _walk_learns(page: Page, ctx) -> None:
 
     from ...study import sensitivity
     from ...core.config import ReplicationConfig
-    from ..summary import value_label
+    from ..sentences import value_label
 
     cfg, f = ctx.cfg, page.facts
     printed_nu = ReplicationConfig().walk.learning_rate_decay_steps

@@ -4,7 +4,7 @@ labels, shares in %)."""
 from __future__ import annotations
 
 from ...study.multiverse.stats import DECIDES_ALPHA, MIN_WORLD_READINGS
-from ..summary import _and, choice_label, verdict_counts
+from ..sentences import _and, choice_label, verdict_counts
 
 
 def _pct(x) -> str:
@@ -36,7 +36,7 @@ def decided_table(mv: dict, claim_labels: dict):
     """Per claim and deciding choice: the likelihood-ratio test and each value's replicated share."""
     import pandas as pd
 
-    from ..summary import choice_label, value_label
+    from ..sentences import choice_label, value_label
 
     rows = []
     for cid, c in mv["claims"].items():
@@ -66,7 +66,7 @@ def world_table(mv: dict):
     """The values most over-represented among the readings that replicate every claim."""
     import pandas as pd
 
-    from ..summary import choice_label, value_label
+    from ..sentences import choice_label, value_label
 
     pw = mv["paper_world"]
     if pw["readings"] < MIN_WORLD_READINGS:
@@ -84,7 +84,7 @@ def errata_table(mv: dict, claim_labels: dict):
     """The primary reading, and the primary reading with each not-equivalent value, with their verdicts."""
     import pandas as pd
 
-    from ..summary import choice_label, value_label
+    from ..sentences import choice_label, value_label
 
     rows = [{"reading": "the primary reading (defaults)", "why it is not sampled": "—",
              **{claim_labels.get(c, c): v for c, v in mv["defaults_reading"]["verdicts"].items()}}]
@@ -99,7 +99,7 @@ def declaration_table(mv_or_decl: dict):
     """The declaration: every open choice's values with their class and reason."""
     import pandas as pd
 
-    from ..summary import choice_label, value_label
+    from ..sentences import choice_label, value_label
 
     decl = mv_or_decl.get("declaration", mv_or_decl)
     rows = []

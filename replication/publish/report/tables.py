@@ -36,7 +36,7 @@ def scorecard_frame(rows):
     its 95 % interval where the rule has one, the verdict and the rule."""
     import pandas as pd
 
-    from ..summary import finding
+    from ..sentences import finding
 
     df = pd.DataFrame([{"claim": r["claim"], "paper": r["source"],
                         "reproduced": "—" if r["verdict"] == "untestable" else finding(r),
@@ -66,7 +66,7 @@ def multiverse_text(entry: dict | None) -> str:
 
 def decided_text(entry: dict | None) -> str:
     """One cell: the choices that move the replicated share most, each value's replicated share."""
-    from ..summary import choice_label, value_label
+    from ..sentences import choice_label, value_label
 
     if entry is None:
         return "—"
@@ -87,7 +87,7 @@ def landing_verdicts(ctx):
 
     from ...core.paper import CLAIMS
     from ...study.scorecard import robot_rows
-    from ..summary import finding
+    from ..sentences import finding
 
     anchor = ctx.cfg.protocol.distance_anchor
     other = "printed" if anchor == "border" else "border"
@@ -119,7 +119,7 @@ def opening(ctx) -> str:
 def printed_anchor_counts(ctx) -> dict:
     """The primary reading's verdict counts with the distances at the paper's printed numbers."""
     from ...study.scorecard import robot_rows
-    from ..summary import verdict_counts
+    from ..sentences import verdict_counts
 
     anchor = ctx.cfg.protocol.distance_anchor
     other = "printed" if anchor == "border" else "border"

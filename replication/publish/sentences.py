@@ -5,7 +5,7 @@ Pure functions over scorecard rows (:mod:`replication.study.scorecard`): every n
 is read from the row's ``value``, and the wording is chosen from the numbers (no "at most 0.0").
 
 It also holds the reader's names of every open choice and coded value (:data:`CHOICE_LABELS`,
-:data:`VALUE_LABELS`, :func:`choice_text`, :func:`value_text`), which every table of choices shares.
+:data:`VALUE_LABELS`, :func:`choice_text`, :func:`reading_text`), which every table of choices shares.
 """
 from __future__ import annotations
 
@@ -198,7 +198,7 @@ def choice_text(choice: str) -> str:
     return choice_label(choice) if "." in choice and " " not in choice else choice
 
 
-def value_text(value: str) -> str:
+def reading_text(value: str) -> str:
     """A swept value as a reader reads it: each ``key=value`` part of a joint reading in words
     (``reach.hidden_units=5`` -> "hidden units H: 5"), a single value by :func:`value_label`."""
     parts = [p.strip() for p in str(value).split(", ")]
