@@ -87,3 +87,27 @@ def test_derived_values_follow_the_infant_data_and_the_libraries(tmp_path, monke
     nan = ctx._derived("nan-test", lambda: calls.append(1) or {"x": float("nan")})
     assert nan["x"] != nan["x"] and ctx._derived("nan-test", lambda: calls.append(1) or {"x": 1.0}) == {"x": 1.0}
     assert len(calls) == 2  # not cached: computed each time
+
+
+def test_a_cached_run_is_checked_by_the_check_its_owner_registered(cache_dir, monkeypatch):
+    """``results`` entries are validated by :func:`replication.study.results.validate`, registered
+    from the study layer (core names no module above it); a bad entry is recomputed, and reading a
+    validated kind with no check registered is an error, never an unchecked read."""
+    import warnings
+
+    from replication.core import cache
+    from replication.study import results
+
+    assert cache.VALIDATORS["results"] is results.validate
+    cache.cached_json("results", ["planted"], lambda: {"schema": "not a results file"}, cache_dir)
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        again = cache.cached_json("results", ["planted"], lambda: {"recomputed": True}, cache_dir)
+    assert again == {"recomputed": True}
+    assert any("recomputing" in str(x.message) and "cache entry (results)" in str(x.message) for x in w)
+    monkeypatch.setattr(cache, "VALIDATORS", {})
+    monkeypatch.setattr(cache, "_VALIDATED", set())
+    with pytest.raises(RuntimeError, match="before its check is registered"):
+        cache.cached_json("results", ["planted"], lambda: {}, cache_dir)
+    with pytest.raises(ValueError, match="VALIDATED_KINDS"):
+        cache.register_validator("probe", lambda v, where: v)

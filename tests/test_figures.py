@@ -374,7 +374,9 @@ def test_the_figures_type_none_of_the_papers_numbers():
     from test_report import _strings
 
     folder = Path(figures.__file__).resolve().parent
-    typed = {f.name: hits for f in sorted(folder.glob("*.py")) if (hits := typed_paper_numbers(_strings(f)))}
+    files = sorted(folder.glob("*.py"))
+    assert len(files) >= 6, files  # the package's modules, not an empty glob
+    typed = {f.name: hits for f in files if (hits := typed_paper_numbers(_strings(f)))}
     assert typed == {}
     assert typed_paper_numbers(["robot, one 10-trial run", "Exp. 1 (trained 13-", "ball at 21 cm",
                                 "80 % power", "seed 13", "rho = 4"]) == [

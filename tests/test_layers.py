@@ -257,3 +257,47 @@ def test_the_architecture_map_names_every_layer_and_module_as_the_layer_test_doe
     top = {module_name(p, PACKAGE) for p in PACKAGE.glob("*.py")} | {
         "replication." + p.name for p in PACKAGE.iterdir() if (p / "__init__.py").exists()}
     assert top <= named, sorted(top - named)
+
+
+#: String references to a higher layer that import nothing: ``core.errors`` looks its user-error
+#: types up in ``sys.modules`` only (an error of a type can exist only if its module was imported).
+STRING_REFERENCES_UP = {("replication.core.errors", "replication.infants.checks"),
+                        ("replication.core.errors", "replication.study.results")}
+
+
+def string_references(root: Path = PACKAGE) -> list[tuple[str, str, int]]:
+    """Every string constant of the package naming one of its modules (``replication.x.y`` or
+    ``replication.x.y:function``, as lazy imports, registries and ``importlib`` take them):
+    ``(module, named module, line)``; a name ``module.attribute`` is its module."""
+    import re
+
+    files = {module_name(p, root): p for p in sorted(root.rglob("*.py"))}
+    out = []
+    for mod, path in files.items():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Constant) and isinstance(node.value, str) \
+                    and re.fullmatch(r"replication(\.\w+)+(:\w+)?", node.value):
+                name = node.value.split(":")[0]
+                while name not in files and "." in name:
+                    name = name.rpartition(".")[0]
+                out.append((mod, name, node.lineno))
+    return out
+
+
+def test_no_string_reference_points_up_a_layer():
+    """A module named in a string (a LazyModule, a registry) is a dependency the import graph does
+    not see: it too points down, unless it imports nothing (:data:`STRING_REFERENCES_UP`)."""
+    refs = string_references()
+    assert refs, "no string reference found: the scan is broken"
+    up = sorted(f"{m}:{line} -> {n}" for m, n, line in refs
+                if layer_of(n) > layer_of(m) and (m, n) not in STRING_REFERENCES_UP)
+    assert up == []
+    assert STRING_REFERENCES_UP <= {(m, n) for m, n, _ in refs}  # the exemptions are still needed
+
+
+def test_a_planted_string_reference_up_a_layer_fails(tmp_path):
+    root = _plant(tmp_path, {"core/__init__.py": "", "core/cache.py": 'V = {"r": "replication.study.results:validate"}\n',
+                             "study/__init__.py": "", "study/results.py": ""})
+    refs = string_references(root)
+    assert refs == [("replication.core.cache", "replication.study.results", 1)]
+    assert layer_of("replication.study.results") > layer_of("replication.core.cache")

@@ -4,6 +4,7 @@ function runs on a small run (``slow``)."""
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import pytest
 
@@ -286,9 +287,10 @@ def test_every_chapter_calls_the_report_module_named_after_it():
     from pathlib import Path
 
     book = Path(__file__).resolve().parent.parent / "book"
-    called = {m.group(1): md.stem for md in book.glob("*.md")
-              for m in re.finditer(r"report\.(\w+)\.page\(book\.context\(\)\)", md.read_text(encoding="utf-8"))}
-    assert called == {c: c for c in report.CHAPTERS}
+    calls = [(m.group(1), md.stem) for md in book.glob("*.md")
+             for m in re.finditer(r"report\.(\w+)\.page\(book\.context\(\)\)", md.read_text(encoding="utf-8"))]
+    assert len(calls) == len({c for c, _ in calls}), calls  # no module called by two pages
+    assert dict(calls) == {c: c for c in report.CHAPTERS}
     assert all(callable(getattr(report, c).page) for c in report.CHAPTERS)
 
 
@@ -373,3 +375,44 @@ def test_the_reports_read_a_results_fragment_through_the_view():
     with pytest.raises(ViewError):
         Results.from_dict({**frag, "exp1": {"reach_percents": {}}}, partial=True)  # a mistyped key
 
+
+
+#: Where a "1 cm" on a page is not the success tolerance: the paper's own words, the sideways
+#: jitter of the ball, input units as wide as the reach outputs, an axis or bin width in words.
+ONE_CM_ALLOWED = re.compile(r"what the paper says|sideways|jitter|lateral|input unit|bin", re.I)
+
+
+@pytest.mark.slow
+def test_every_chapters_tables_name_a_variant_tolerance(robot_cache, monkeypatch):
+    """On a quick run of ``protocol.success_tolerance_cm = 0.75`` every chapter's tables, captions
+    and facts name 0.75 cm where they name the tolerance: a "1 cm" is left only where it is not
+    the tolerance (:data:`ONE_CM_ALLOWED`, the cell's row or column saying what it is)."""
+    from replication.publish.context import Context
+
+    monkeypatch.setenv("REPLICATION_CACHE", str(robot_cache))
+    cfg = override(ReplicationConfig(), **{"protocol.success_tolerance_cm": 0.75})
+    ctx = Context(quick=True, n_seeds=2, cache_dir=robot_cache, cfg=cfg)
+    one_cm = re.compile(r"(?<![\d.])1(?:\.0)? cm")
+    found, named = [], 0
+    for name in CHAPTER_REPORTS:
+        page = getattr(report, name).page(ctx)
+        for key, t in page.tables.items():
+            texts = [("caption", getattr(t, "caption", "") or "")]
+            if hasattr(t, "frame"):
+                frame = t.frame.reset_index()
+                texts += [(f"column {c}", str(c)) for c in frame.columns]
+                texts += [(f"{row.iloc[0]} / {c}", f"{row.iloc[0]} {c}: {v}") for _, row in frame.iterrows()
+                          for c, v in row.items()]
+            else:
+                texts.append(("text", t.markdown))
+            for where, s in texts:
+                named += "0.75 cm" in s
+                if one_cm.search(s) and not ONE_CM_ALLOWED.search(s):
+                    found.append(f"{name}.{key} {where}: {s[:120]}")
+        for key, v in page.facts.items():
+            if isinstance(v, str):
+                named += "0.75 cm" in v
+                if one_cm.search(v) and not ONE_CM_ALLOWED.search(v):
+                    found.append(f"{name} fact {key}: {v[:120]}")
+    assert named > 0, "no table or fact names the variant's 0.75 cm tolerance"
+    assert found == []

@@ -121,22 +121,32 @@ def _entry_path(kind: str, key_parts, cache_dir):
     return cache_path(cache_dir or default_cache_dir(), kind, content_hash(kind, parts)), parts
 
 
-#: Checks of a kind's cached value beyond its checksum (a checksum can be recomputed by whoever
-#: edits the entry): ``kind -> "module:function"``, the function raising ``ValueError``.
-VALIDATORS = {"results": "replication.study.results:validate"}
-
+#: Kinds whose cached value is checked beyond its checksum (a checksum can be recomputed by
+#: whoever edits the entry).  The check is the kind's owner's, registered from its own layer
+#: (:func:`register_validator`; ``results``: :func:`replication.study.results.validate`), so
+#: this layer names no module above it; reading such a kind with no check registered is an error.
+VALIDATED_KINDS = frozenset({"results"})
+VALIDATORS: dict[str, Callable[[Any, str], Any]] = {}
 
 _VALIDATED: set = set()  # (kind, checksum) of values already validated in this process
 
 
-def _validate(kind: str, value, checksum: str) -> None:
-    import importlib
+def register_validator(kind: str, check: Callable[[Any, str], Any]) -> None:
+    """``check(value, where)`` (raising ``ValueError``) validates every cached ``kind`` value read back."""
+    if kind not in VALIDATED_KINDS:
+        raise ValueError(f"kind {kind!r} is not in cache.VALIDATED_KINDS: add it there to validate it")
+    VALIDATORS[kind] = check
 
-    spec = VALIDATORS.get(kind)
-    if spec and (kind, checksum) not in _VALIDATED:
-        mod, fn = spec.split(":")
-        getattr(importlib.import_module(mod), fn)(value, f"cache entry ({kind})")
-        _VALIDATED.add((kind, checksum))
+
+def _validate(kind: str, value, checksum: str) -> None:
+    if kind not in VALIDATED_KINDS or (kind, checksum) in _VALIDATED:
+        return
+    check = VALIDATORS.get(kind)
+    if check is None:
+        raise RuntimeError(f"a cached {kind!r} entry is read before its check is registered "
+                           "(cache.register_validator): import the module that owns the kind first")
+    check(value, f"cache entry ({kind})")
+    _VALIDATED.add((kind, checksum))
 
 
 def _lookup(path: Path, kind: str, parts):
@@ -144,7 +154,7 @@ def _lookup(path: Path, kind: str, parts):
 
     Nothing read back is trusted: an entry that is not a regular file (a folder, a FIFO that
     would hang) is recomputed; the JSON is parsed strictly (no duplicate keys, no NaN, bounded
-    nesting), and a kind with a validator (:data:`VALIDATORS`) has its value checked."""
+    nesting), and a kind of :data:`VALIDATED_KINDS` has its value checked by its registered check."""
     if not (path.exists() or path.is_symlink()):
         return _MISSING
     problem = None

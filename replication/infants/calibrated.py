@@ -14,7 +14,7 @@ probability of so extreme a sample under the worst null, never 0; :func:`smalles
 smallest p a design can reach.  Every draw comes from a ``numpy.random.Generator`` passed in.
 """
 
-# Notes (moved from the module docstring):
+# Notes:
 # The model holds the *population mean* E[p_i] at the null value (for a change: the first and later
 # presentations share u_i and differ by a log-odds shift; for two groups each has its own SD).
 # The statistic is studentized ((mean - reference) / SE on the rate scale, or Welch's), and its

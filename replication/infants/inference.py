@@ -14,7 +14,7 @@ simulation).  Used by the claims (:mod:`.claims_analysis`):
   parameters degrees of freedom.
 """
 
-# Notes (moved from the module docstring):
+# Notes:
 # Kept as tools, no longer any claim's primary test (their level fails for bounded rates or
 # unequal spreads, see ``benchmarks/bench_infant_test_size.py`` and the CHANGELOG, 0.3.0):
 # :func:`permutation_test` (raw difference of means), :func:`sign_flip_test` (assumes symmetry),

@@ -11,7 +11,7 @@ declares in ``data/infants/claims.json``:
   at 16 and 32 infants a group.
 """
 
-# Notes (moved from the module docstring):
+# Notes:
 # The design of a simulated infant: 2 reachable distances x 3 presentations (``near``), 3
 # unreachable distances x 3 presentations, the first of each being the ``first`` presentation
 # (3 trials) and the others ``later`` (6 trials) -- the reconstruction's design (trials per

@@ -10,7 +10,7 @@ infant-by-infant path draws an exact normal Z per infant), which ``tests/test_in
 checks by comparing the two paths' tables and p-values.  The notes below give both methods.
 """
 
-# Notes (moved from the module docstring):
+# Notes:
 # * **Relabellings** (:func:`permutation_p`): Welch's statistic depends on a relabelling only
 #   through how many infants of each distinct per-infant value land in group b.  For a uniformly
 #   random relabelling those counts are multivariate hypergeometric (the values' multiplicities,

@@ -12,7 +12,7 @@ Model (per trial)::
     u_i ~ N(0, sigma^2)   (infant-level random effect)
 """
 
-# Notes (moved from the module docstring):
+# Notes:
 # with ``g`` the age group (Study 1) or walking group (Study 2), ``boundary`` the distance beyond
 # which a seated infant cannot touch the ball even leaning (OPEN: 42 cm, between the design's 37 and
 # 47 cm).  Contact = reached and distance <= boundary; leaning = reached and distance > 30 cm with

@@ -7,7 +7,7 @@ issue and the advance for every step count, so that training rewards what the si
 would get ("one body").
 """
 
-# Notes (moved from the module docstring):
+# Notes:
 # The model never sees the body directly.  A body answers, vectorised over any shape, the questions
 # a training step asks of it, each from uniforms the caller drew from its own seeded Generator (so
 # a body holds no random state):

@@ -10,7 +10,7 @@ Q-values' sums, the softmax's arguments); the notes below say which and why that
 ``tests/test_kernel.py`` checks it.
 """
 
-# Notes (moved from the module docstring):
+# Notes:
 # 1. (Exp. 2) the walking network's hidden layer (Eq. 1), Q-values, softmax choice (Eq. 2) of the
 #    steps ``n``; the reach input is the pre-walk estimate's unit or the post-walk one;
 # 2. the reach network's hidden layer, Q-values and choice ``k`` at the reach schedule's time;

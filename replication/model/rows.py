@@ -8,7 +8,7 @@ steps needed, the analytic body's hand noise, post-walk units for every walk act
 into each job's networks and calls its hooks, and collects each job's learning curves.
 """
 
-# Notes (moved from the module docstring):
+# Notes:
 # The chunk's work is done in blocks of :func:`block_steps` steps (a few MB of buffers for all
 # rows, two sets reused), the first ones short.  While the kernel trains a block, the calling
 # thread prepares the next one and then joins the training: each of the threads

@@ -13,7 +13,7 @@ Engines: :func:`_train_numpy` is the reference loop, vectorised over seeds; the 
 (:func:`train_batch`).  :func:`train` picks the kernel where it supports the job.
 """
 
-# Notes (moved from the module docstring):
+# Notes:
 # Experiment 2 ("the networks estimate the necessary number of steps for walking and the remaining
 # distance for reaching"): the walking network picks n steps, the robot walks them, then the reach
 # network picks the reach distance and is rewarded by the hand error at the ball's new distance.

@@ -10,7 +10,7 @@ on every figure the book shows, and the tests run it on every registered figure,
 the build instead of reaching the page.
 """
 
-# Notes (moved from the module docstring):
+# Notes:
 # :func:`layout_problems` draws a matplotlib figure and reports, in words,
 #
 # - text that runs outside the canvas (it would be clipped in the PNG),

@@ -15,7 +15,7 @@ without a legend entry), else by the labelled artist of the same kind and colour
 artist whose ``gid`` starts with ``_`` is layout, not data (e.g. a separator line), and is left out.
 """
 
-# Notes (moved from the module docstring):
+# Notes:
 # - lines in data coordinates (one row per vertex); horizontal/vertical reference lines (the value
 #   only); error bars (the point and its interval); bars (the category and the height);
 # - bands (``fill_between``): merged into the line they surround (same colour and x values),

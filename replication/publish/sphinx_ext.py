@@ -8,7 +8,7 @@ figure image its registry description as alt text, and numbers every captioned t
 book (:func:`number_tables`).  The notes below give the details.
 """
 
-# Notes (moved from the module docstring):
+# Notes:
 # - At the start of a build, every chapter of ``_toc.yml`` that is a MyST notebook is written as a
 #   Jupyter notebook, ``book/_generated/notebooks/<chapter>.ipynb`` (converted by MyST-NB's own
 #   reader, so no other converter is needed), and the BibTeX of ``CITATION.cff`` as

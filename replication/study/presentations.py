@@ -182,8 +182,8 @@ def execute_presentations(cfg: ReplicationConfig, steps, target_cm, lateral_cm, 
     fell = [cmds[i] for i, v in enumerate(found) if v["fell"]]
     if fell:
         raise ValueError(f"the simulated robot fell executing {len(fell)} presentation command(s), first "
-                         f"[steps, target cm, lateral cm] = {fell[0]}: its palm is no reach; check the body "
-                         "and step length (body.step_length_cm)")
+                         f"[steps, target cm, lateral cm] = {fell[0]}: its palm is no reach; check the "
+                         "robot's body (replication.robot.body) and reach (replication.robot.reach)")
     palms = np.array([v["palm_rel_initial_shoulder_cm"] for v in found], float)
     palms = palms[np.asarray(inv).ravel()].reshape(*shape, 3)
     below = {float(v["ball_below_shoulder_cm"]) for v in found}

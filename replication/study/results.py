@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from ..core.cache import register_validator
 from ..core.declaration import record as declaration_record
 from ..core.io import json_array as _json
 from ..core.roles import design_distance_roles
@@ -48,6 +49,9 @@ def validate(results: dict, where: str = "results") -> dict:
         key = "/".join(map(str, e.absolute_path)) or "(top level)"
         raise ResultsError(f"{where}: key {key}: {e.message} ({len(errors)} problem(s); schema {SCHEMA_ID})")
     return results
+
+
+register_validator("results", validate)  # every cached run read back is checked against the schema
 
 
 @functools.lru_cache(maxsize=2)

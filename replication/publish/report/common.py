@@ -11,7 +11,7 @@ def _minus(x: float) -> str:
 
 
 def design_facts(cfg) -> dict:
-    """``paper_d`` ("13, 15, 21, 23 and 26"), ``paper_near`` / ``paper_far`` ("23 and 26", by the roles of
+    """``paper_d`` ("13, 15, 21, 23 and 26"), ``paper_near`` / ``paper_far`` ("13 and 15" / "23 and 26", by the roles of
     :func:`replication.core.roles.distance_roles`, as a run's distances get theirs),
     ``paper_border``, ``paper_offsets`` ("−8/−6/0/+2/+5", from the border), ``tol`` (the success
     tolerance, cm), ``noise`` (%), ``trials_per_distance``, ``reach_steps`` (Exp. 1's length)

@@ -1,4 +1,5 @@
-"""Table builders several chapters' report functions share."""
+"""Table builders several chapters' report functions share, and the one source of every border
+the book shows (:func:`border_rows`, :func:`borders`, :func:`ball_height_margins`)."""
 from __future__ import annotations
 
 import numpy as np
@@ -175,7 +176,7 @@ def _learned(mean) -> float | None:
 
 
 def border_rows(results, robot_data: dict, margins_row: dict, paper_border_cm: float,
-            infant_boundary_cm: float) -> dict[str, dict]:
+                infant_boundary_cm: float) -> dict[str, dict]:
     """Every border figure the book shows, keyed by name, each with what it measures and where it
     comes from -- the one source every page reads a border from, so that 21.7, 21.9, 22.7, 22.8
     and 137.6 cm are not mistaken for one number.

@@ -2,9 +2,8 @@
 
 :func:`replication.study.results.load_results` reads and validates ``results.json`` against
 ``replication/study/schemas/results.schema.json``; :meth:`Results.from_dict` turns it into frozen
-dataclasses whose attributes carry the schema's key names, each with a docstring.  Every reader
-above the study (scorecard, sensitivity, figures, reports) uses the attributes, so a mistyped
-key raises :class:`ViewError`::
+dataclasses whose attributes carry the schema's key names, each with a docstring.  The readers in
+``study/`` and ``publish/`` (scorecard, sensitivity, figures, reports) use the attributes::
 
     res = views.load("results.json")
     res.exp1.reach_percent.at(22.84).mean       # Exp. 1 % reach attempts at 22.84 cm (pooled)
