@@ -377,9 +377,11 @@ def test_the_reports_read_a_results_fragment_through_the_view():
 
 
 
-#: Where a "1 cm" on a page is not the success tolerance: the paper's own words, the sideways
-#: jitter of the ball, input units as wide as the reach outputs, an axis or bin width in words.
-ONE_CM_ALLOWED = re.compile(r"what the paper says|sideways|jitter|lateral|input unit|bin", re.I)
+#: Where a "1 cm" on a page is not this run's success tolerance: the paper's own words (its claim,
+#: a quoted sentence, "the paper's < 1 cm"), the sideways jitter of the ball, input units as wide
+#: as the reach outputs, a bin width.
+ONE_CM_ALLOWED = re.compile(r"what the paper says|paper's|claim|'the error of|sideways|jitter|lateral|"
+                            r"input unit|cm units|bin", re.I)
 
 
 @pytest.mark.slow
@@ -415,4 +417,4 @@ def test_every_chapters_tables_name_a_variant_tolerance(robot_cache, monkeypatch
                 if one_cm.search(v) and not ONE_CM_ALLOWED.search(v):
                     found.append(f"{name} fact {key}: {v[:120]}")
     assert named > 0, "no table or fact names the variant's 0.75 cm tolerance"
-    assert found == []
+    assert found == [], "\n".join(found)
