@@ -387,7 +387,7 @@ ONE_CM_ALLOWED = re.compile(r"what the paper says|paper's|claim|'the error of|si
 @pytest.mark.slow
 def test_every_chapters_tables_name_a_variant_tolerance(robot_cache, monkeypatch):
     """On a quick run of ``protocol.success_tolerance_cm = 0.75`` every chapter's tables, captions
-    and facts name 0.75 cm where they name the tolerance: a "1 cm" is left only where it is not
+    and facts (but the two infant chapters') name 0.75 cm where they name the tolerance: a "1 cm" is left only where it is not
     the tolerance (:data:`ONE_CM_ALLOWED`, the cell's row or column saying what it is)."""
     from replication.publish.context import Context
 
@@ -396,7 +396,8 @@ def test_every_chapters_tables_name_a_variant_tolerance(robot_cache, monkeypatch
     ctx = Context(quick=True, n_seeds=2, cache_dir=robot_cache, cfg=cfg)
     one_cm = re.compile(r"(?<![\d.])1(?:\.0)? cm")
     found, named = [], 0
-    for name in CHAPTER_REPORTS:
+    # The infant chapters' tables come from the infant data alone (and cost a minute to compute).
+    for name in [c for c in CHAPTER_REPORTS if c not in ("statistics", "infants")]:
         page = getattr(report, name).page(ctx)
         for key, t in page.tables.items():
             texts = [("caption", getattr(t, "caption", "") or "")]
