@@ -97,6 +97,22 @@ def test_the_view_is_read_only(path):
         res.exp1.reach_percent.mean[0] = 0.0
 
 
+def test_a_mistyped_name_is_an_error_naming_the_views_fields(path):
+    """A reader that mistypes a key fails with :class:`views.NoSuchField` (a ``ViewError``) listing
+    the fields, at every level of the view; ``getattr`` with a default and ``hasattr`` still work."""
+    res = views.load(path)
+    with pytest.raises(views.ViewError, match=r"Results has no field 'exp1_reach'.*exp1, exp2_walking_blocked"):
+        res.exp1_reach
+    with pytest.raises(views.NoSuchField, match=r"Condition has no field 'border'.*border_true_cm"):
+        res.exp1.border
+    with pytest.raises(views.NoSuchField, match=r"Summary has no field 'mean_'"):
+        res.exp1.reach_percent.mean_
+    with pytest.raises(views.NoSuchField, match=r"AtDistance has no field"):
+        res.at(float(res.distances_cm[0])).reach
+    assert getattr(res, "nope", "default") == "default" and not hasattr(res.exp1, "nope")
+    assert hasattr(res, "exp1") and res.exp1 is res.exp1
+
+
 def test_the_sensitivity_rows_view_reads_every_headline_number(path):
     from replication.study.sensitivity import headline
 

@@ -13,13 +13,13 @@ dataclasses whose attributes carry the schema's key names, each with a docstring
 ``_read`` holds how a field is read, ``results`` the record's blocks, ``sensitivity`` its table.
 The view only reads: :mod:`replication.study.results` builds and writes the file.
 """
-from ._read import Summary, ViewError, key_paths, plain
+from ._read import NoSuchField, Summary, ViewError, key_paths, plain
 from .results import (AtDistance, Body, BorderAtResolution, Condition, DistanceAnchor, EstimateBias, Margin, Meta,
                       Overshoot, Presentations, Results, Training, Trajectory, WalkingEnabled, as_block, as_condition,
                       as_results, config_from_dict, load)
 from .sensitivity import SensitivityRow, SensitivityTable, as_row, as_table
 
 __all__ = ["AtDistance", "Body", "BorderAtResolution", "Condition", "DistanceAnchor", "EstimateBias", "Margin", "Meta",
-           "Overshoot", "Presentations", "Results", "SensitivityRow", "SensitivityTable", "Summary", "Training",
+           "NoSuchField", "Overshoot", "Presentations", "Results", "SensitivityRow", "SensitivityTable", "Summary", "Training",
            "Trajectory", "ViewError", "WalkingEnabled", "as_block", "as_condition", "as_results", "as_row", "as_table",
            "config_from_dict", "key_paths", "load", "plain"]

@@ -17,6 +17,23 @@ class ViewError(ValueError):
     """A results dictionary the view cannot read (the message names the key and the fix)."""
 
 
+class NoSuchField(ViewError, AttributeError):
+    """A name a view does not have: a mistyped key (the message lists the view's fields)."""
+
+
+class _Fields:
+    """Base of every view: a name it does not have raises :class:`NoSuchField`, naming its fields
+    (an ``AttributeError`` too, so ``getattr(view, name, default)`` still works)."""
+
+    __slots__ = ()
+
+    def __getattr__(self, name):
+        if name.startswith("__"):
+            raise AttributeError(name)
+        fields = ", ".join(f.name for f in dataclasses.fields(self))
+        raise NoSuchField(f"{type(self).__name__} has no field {name!r} (a mistyped key?): its fields are {fields}")
+
+
 # --- how a field is read -----------------------------------------------------------------------
 def _numbers(optional: bool = False, nullable: bool = False):
     """A number or a (nested) list of numbers: a read-only numpy array (null -> NaN; ints stay
@@ -144,7 +161,7 @@ def key_paths(cls, prefix: str = "") -> dict[str, bool]:
 
 # --- the summaries ------------------------------------------------------------------------------
 @dataclass(frozen=True)
-class Summary:
+class Summary(_Fields):
     """Per-seed values with their mean and 95 % interval (the schema's ``summary`` and
     ``percent_summary``).  Over distances, the last axis follows ``distances_cm``; :meth:`at`
     takes one distance."""

@@ -11,12 +11,12 @@ from typing import Mapping
 import numpy as np
 
 from ...core.roles import DISTANCE_ROLES, distance_roles
-from ._read import Summary, ViewError, _block, _build, _dump, _index, _numbers, _raw, _summary, _value
+from ._read import Summary, ViewError, _Fields, _block, _build, _dump, _index, _numbers, _raw, _summary, _value
 
 
 # --- the blocks ---------------------------------------------------------------------------------
 @dataclass(frozen=True)
-class DistanceAnchor:
+class DistanceAnchor(_Fields):
     """How the test distances were placed (``protocol.distance_anchor``)."""
 
     anchor: str = _value()
@@ -28,7 +28,7 @@ class DistanceAnchor:
 
 
 @dataclass(frozen=True)
-class BorderAtResolution:
+class BorderAtResolution(_Fields):
     """The border at the model's resolution: per seed, the farthest input unit above threshold."""
 
     unit_index: np.ndarray = _numbers()
@@ -48,7 +48,7 @@ class BorderAtResolution:
 
 
 @dataclass(frozen=True)
-class Condition:
+class Condition(_Fields):
     """One test condition (paper §4.3-4.4): Exp. 1 (Fig. 4a) or Exp. 2 with walking blocked (Fig. 4b)."""
 
     reach_percent: Summary = _summary(over_distance=True)
@@ -74,7 +74,7 @@ class Condition:
 
 
 @dataclass(frozen=True)
-class Overshoot:
+class Overshoot(_Fields):
     """The smallest shift of every palm along the ball line (cm) that flips a distance's status."""
 
     farther: np.ndarray = _numbers()
@@ -84,7 +84,7 @@ class Overshoot:
 
 
 @dataclass(frozen=True)
-class EstimateBias:
+class EstimateBias(_Fields):
     """The smallest relative bias of every test estimate (%) that flips the predicted status."""
 
     over: np.ndarray = _numbers()
@@ -94,7 +94,7 @@ class EstimateBias:
 
 
 @dataclass(frozen=True)
-class Margin:
+class Margin(_Fields):
     """Per distance, how much would flip its status under the walking-enabled rule."""
 
     rule_percent: float = _value()
@@ -106,7 +106,7 @@ class Margin:
 
 
 @dataclass(frozen=True)
-class WalkingEnabled:
+class WalkingEnabled(_Fields):
     """Exp. 2 with walking enabled (paper §4.4): walk the chosen steps, then reach; each command's
     outcome is its cell of the walk-then-reach table (measured in PyBullet)."""
 
@@ -153,7 +153,7 @@ class WalkingEnabled:
 
 
 @dataclass(frozen=True)
-class Trajectory:
+class Trajectory(_Fields):
     """Beyond the paper: the developmental trajectory along walking experience."""
 
     exp2_steps: np.ndarray = _numbers()
@@ -167,7 +167,7 @@ class Trajectory:
 
 
 @dataclass(frozen=True)
-class Presentations:
+class Presentations(_Fields):
     """The test presentations both experiments share (paper §4.2)."""
 
     source: str = _value()
@@ -183,7 +183,7 @@ class Presentations:
 
 
 @dataclass(frozen=True)
-class Training:
+class Training(_Fields):
     """The learning curves (per training chunk, across seeds)."""
 
     exp1_steps: np.ndarray = _numbers()
@@ -207,7 +207,7 @@ class Training:
 
 
 @dataclass(frozen=True)
-class Body:
+class Body(_Fields):
     """The training body, one shape for the simulated NAO and the analytic stand-in."""
 
     source: str = _value()
@@ -233,7 +233,7 @@ class Body:
 
 
 @dataclass(frozen=True)
-class Meta:
+class Meta(_Fields):
     """Provenance of the run."""
 
     package_version: str = _value()
@@ -255,7 +255,7 @@ class Meta:
 
 
 @dataclass(frozen=True)
-class Results:
+class Results(_Fields):
     """One run's results file (schema ``reachable-by-walking-results/3``), typed.
 
     Build it with :meth:`from_dict` (a validated dictionary), :func:`load` (a file) or
@@ -357,7 +357,7 @@ class Results:
 
 
 @dataclass(frozen=True)
-class AtDistance:
+class AtDistance(_Fields):
     """The measurements at one test distance (paper §4.2: each distance is a test condition)."""
 
     results: Results = field(repr=False)

@@ -6,12 +6,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
-from ._read import _build, _raw, _value
+from ._read import _Fields, _build, _raw, _value
 
 
 # --- the sensitivity table ------------------------------------------------------------------------
 @dataclass(frozen=True)
-class SensitivityRow:
+class SensitivityRow(_Fields):
     """One rerun of the pipeline with one open choice changed (:func:`replication.study.sensitivity.sensitivity`)."""
 
     choice: str = _value()
@@ -49,7 +49,7 @@ class SensitivityRow:
 
 
 @dataclass(frozen=True)
-class SensitivityTable:
+class SensitivityTable(_Fields):
     """The sensitivity runs: the defaults' row first, then one row per changed choice."""
 
     claims: tuple = _value()
