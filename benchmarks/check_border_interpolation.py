@@ -38,7 +38,7 @@ def main():
     row = command_outcomes.measure_walk_then_reach_rows([0], cfg.body.step_length_cm, targets, ys.tolist(),
                                                         workers=1)[0]
     P = np.array(row["palms"])  # (K, Y, 3)
-    below = 100 * command_outcomes.BALL_BELOW_SHOULDER
+    below = cfg.robot.ball_below_shoulder_cm
     centre = len(ys) // 2
     grid = np.arange(0.0, 40.0, 0.01)
 

@@ -11,10 +11,11 @@ from replication.study.presentations import robot_presentations
 
 
 def test_changing_the_tolerance_gives_a_fresh_answer_from_the_same_raw_measurements(cache_dir):
-    cfg = override(ReplicationConfig(), **{"protocol.distances_cm": (22.5,), "protocol.trials_per_distance": 1})
+    cfg = override(ReplicationConfig(), **{"protocol.distances_cm": (22.5,), "protocol.trials_per_distance": 1,
+                                           "robot.lateral_jitter_cm": 0.0})
     strict = override(cfg, **{"protocol.success_tolerance_cm": 0.1})
-    a = robot_presentations(cfg, np.random.default_rng(1), 0.0, cache_dir)
-    b = robot_presentations(strict, np.random.default_rng(1), 0.0, cache_dir)
+    a = robot_presentations(cfg, np.random.default_rng(1), cache_dir)
+    b = robot_presentations(strict, np.random.default_rng(1), cache_dir)
     assert len(list((cache_dir / "presentations").glob("*.json"))) == 1  # raw measurement shared
     assert a["hand_error_cm"][0, 0] == b["hand_error_cm"][0, 0]
     err = a["hand_error_cm"][0, 0]

@@ -22,15 +22,15 @@ from replication.robot import command_outcomes
 pytestmark = pytest.mark.slow  # the robot trials run in PyBullet
 
 
-def _fake_job(n, step_length_cm, commands):
+def _fake_job(n, step_length_cm, commands, ball_below_cm):
     """The free robot walks ``n`` steps (90 % of each commanded) and its palm ends at the command,
     at most 22.3 cm ahead of the walked shoulder, at the ball's offset and height."""
     advance = 0.9 * n * step_length_cm
     return {"advance_cm": advance, "drift_cm": 0.0, "fell": False,
-            "palms": [[advance + min(float(t), 22.3), float(y), -3.0] for t, y in commands]}
+            "palms": [[advance + min(float(t), 22.3), float(y), -ball_below_cm] for t, y in commands]}
 
 
-def _fake_presentations(d, lat, progress=False):
+def _fake_presentations(d, lat, progress=False, ball_below_cm=None):
     return {"estimate_cm": [[x * 1.002] * len(lat[0]) for x in d], "hand_error_cm": [[0.0] * len(lat[0]) for _ in d],
             "palm_ahead_cm": [[x] * len(lat[0]) for x in d]}
 
@@ -39,9 +39,9 @@ def test_a_robot_measurement_is_made_once_and_a_prediction_reading_reaches_for_n
     reached = []  # (what, step count, command) of every PyBullet reach the runs asked for
     real_run_jobs = command_outcomes._run_jobs
 
-    def run_jobs(jobs, step_length_cm, workers, progress, desc):
+    def run_jobs(jobs, step_length_cm, workers, progress, desc, ball_below_cm):
         reached.extend((desc, n, tuple(c)) for _key, n, cmds in jobs for c in cmds)
-        return real_run_jobs(jobs, step_length_cm, 1, progress, desc)  # one process: the fakes' calls stay here
+        return real_run_jobs(jobs, step_length_cm, 1, progress, desc, ball_below_cm)  # one process: the fakes' calls stay here
 
     monkeypatch.setattr(command_outcomes, "_walk_then_reach_job", _fake_job)
     monkeypatch.setattr(command_outcomes, "_run_jobs", run_jobs)
@@ -49,8 +49,8 @@ def test_a_robot_measurement_is_made_once_and_a_prediction_reading_reaches_for_n
     monkeypatch.setattr(cache, "ROBOT_MEASURED", type(cache.ROBOT_MEASURED)())
     executed = []  # the step count of every command executed at test, whatever it is labelled
     real_palms = presentations.command_palms
-    monkeypatch.setattr(presentations, "command_palms", lambda step, cmds, progress=False: (
-        executed.extend(int(n) for n, _t, _y in cmds) or real_palms(step, cmds, progress)))
+    monkeypatch.setattr(presentations, "command_palms", lambda step, cmds, progress=False, **kw: (
+        executed.extend(int(n) for n, _t, _y in cmds) or real_palms(step, cmds, progress, **kw)))
     cfg, spec = ReplicationConfig(), run_spec(n_seeds=2, quick=True)
     predicted = dataclasses.replace(spec, execute_reach_for_ball=False)
 
@@ -96,12 +96,12 @@ def test_the_training_bodys_reach_for_the_ball_is_its_standing_row(cache_dir, mo
             return np.stack([t - 0.5, np.broadcast_to(lateral_cm, t.shape), np.full(t.shape, -3.0)], axis=-1)
 
     cfg = override(ReplicationConfig(), **{"protocol.distances_cm": (14.84, 22.84), "protocol.trials_per_distance": 4})
-    pres = presentations.robot_presentations(cfg, np.random.default_rng(0), 1.0, cache_dir, source=Body(),
+    pres = presentations.robot_presentations(cfg, np.random.default_rng(0), cache_dir, source=Body(),
                                              execute=False)
     np.testing.assert_allclose(pres["hand_error_cm"], 0.5, atol=1e-12)
     assert pres["success"].all() and pres["source"] == presentations.PRESENTATIONS_SOURCE_PREDICTED
     with pytest.raises(ValueError, match="training body"):
-        presentations.robot_presentations(cfg, np.random.default_rng(0), 1.0, cache_dir, execute=False)
+        presentations.robot_presentations(cfg, np.random.default_rng(0), cache_dir, execute=False)
 
 
 def test_readings_split_over_processes_measure_everything_first_in_the_parent(cache_dir, monkeypatch):

@@ -29,11 +29,11 @@ def test_the_reach_for_the_ball_is_the_standing_robots_command_not_the_fixed_bas
     presentation measurement; success is derived from the free robot's error."""
     calls = []
 
-    def fake_measure(d, lat, progress=False):
+    def fake_measure(d, lat, progress=False, ball_below_cm=None):
         return {"estimate_cm": [[x + 0.5] * len(lat[0]) for x in d], "hand_error_cm": [[0.0] * len(lat[0]) for _ in d],
                 "palm_ahead_cm": [[x] * len(lat[0]) for x in d]}
 
-    def fake_palms(step_cm, cmds, progress=False):
+    def fake_palms(step_cm, cmds, progress=False, ball_below_cm=None):
         calls.extend(cmds)
         # the standing robot stops 0.9 or 1.1 cm short of the ball (by its offset's sign)
         return [{"palm_rel_initial_shoulder_cm": [t - (0.9 if y >= 0 else 1.1), y, -3.0], "advance_cm": 0.0,
@@ -41,7 +41,7 @@ def test_the_reach_for_the_ball_is_the_standing_robots_command_not_the_fixed_bas
 
     monkeypatch.setattr(presentations, "measure_presentations", fake_measure)
     monkeypatch.setattr(presentations, "command_palms", fake_palms)
-    pres = presentations.robot_presentations(_cfg((14.84, 22.84), 6), np.random.default_rng(0), 1.0, cache_dir)
+    pres = presentations.robot_presentations(_cfg((14.84, 22.84), 6), np.random.default_rng(0), cache_dir)
     lat = pres["lateral_cm"]
     assert {n for n, _t, _y in calls} == {0}  # standing: no step
     assert sorted({(t, y) for _n, t, y in calls}) == sorted({(d, y) for d, row in zip((14.84, 22.84), lat) for y in row})
@@ -67,7 +67,7 @@ def test_the_training_body_predicts_the_reach_for_the_ball(cache_dir):
     source = trials.measured_body(data, {**table, "lateral_jitter_cm": 1.0}, TOL)
     border = source.success_border_cm
     assert 22.0 < border < 23.0
-    pres = presentations.robot_presentations(_cfg((14.84, border), 6), np.random.default_rng(0), 1.0, cache_dir)
+    pres = presentations.robot_presentations(_cfg((14.84, border), 6), np.random.default_rng(0), cache_dir)
     lat = pres["lateral_cm"]
     assert len(set(lat[1].tolist())) > 1  # the border's balls stand at more than one offset
     predicted = source.reach_error(pres["true_cm"], pres["true_cm"], None, 0, lat)
@@ -115,7 +115,8 @@ def test_a_presentation_whose_robot_fell_is_an_error_not_a_reach(tmp_path):
     step_cm = float(cfg.body.step_length_cm)
     for fell, lateral in ((False, 0.0), (True, 1.0)):
         value = {"palm_rel_initial_shoulder_cm": [20.0, lateral, -5.0], "ball_below_shoulder_cm": 5.0, "fell": fell}
-        cached_json("walk-reach-command", [step_cm, [0, 20.0, lateral]], lambda v=value: v, tmp_path)
+        cached_json("walk-reach-command", [step_cm, [0, 20.0, lateral], cfg.robot.ball_below_shoulder_cm],
+                    lambda v=value: v, tmp_path)
     ok = presentations.execute_presentations(cfg, np.zeros(1, np.int64), np.full(1, 20.0), np.zeros(1), tmp_path)
     assert ok["palm_cm"].tolist() == [[20.0, 0.0, -5.0]] and ok["below_cm"] == 5.0
     with pytest.raises(ValueError, match=r"fell executing 1 presentation command.*\[0, 20.0, 1.0\]"):

@@ -63,9 +63,7 @@ def test_the_deviations_table_reads_its_defaults_from_the_config():
     ctx = _Ctx(ReplicationConfig())
     assert deviations.deviations_table(ctx).set_index("choice").loc["Ball's sideways position", "default here"] \
         .startswith("one of -1, 0, 1 cm, each equally likely")
-    import dataclasses
-
-    ctx.spec = dataclasses.replace(ctx.spec, presentation_jitter_cm=2.0)  # the row follows the run's jitter
+    ctx.cfg = override(ctx.cfg, **{"robot.lateral_jitter_cm": 2.0})  # the row follows the run's jitter
     assert deviations.deviations_table(ctx).set_index("choice").loc["Ball's sideways position", "default here"] \
         .startswith("one of -2, 0, 2 cm")
 

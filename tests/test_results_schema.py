@@ -70,9 +70,8 @@ LONG_MODULES = {
     "replication.study.views.results": "one frozen dataclass per block of the schema, each field documented",
 }
 MAX_DOC_LINES = 15
-# Module docstrings longer than MAX_DOC_LINES in files this change may not edit (their owners
-# shorten them, then drop them from here; a listed module that is short again fails).
-LONG_DOCSTRINGS = {"replication.robot.command_outcomes", "replication.robot.training_data"}
+# Module docstrings allowed over MAX_DOC_LINES (none; a listed module that is short again fails).
+LONG_DOCSTRINGS: set[str] = set()
 
 
 def _lines(name):

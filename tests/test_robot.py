@@ -137,10 +137,10 @@ def test_cached_robot_data_store_errors_and_success_follows_the_tolerance(cache_
 def test_training_body_predicts_what_pybullet_executes_past_the_border(cache_dir):
     """One body: a reach command 10 cm past the arm's border, after 0 and 1 steps, gives the same
     palm in the training body (built from the measured table) and in a fresh simulation."""
-    from replication.robot.sim import BALL_BELOW_SHOULDER
+    from replication.robot.sim import DEFAULT_BALL_BELOW_CM
 
     targets = (20.0, 32.0)
-    table = trials.walk_then_reach(4.0, 1, targets, cache_dir, lateral_jitter_cm=0.0)
+    table = trials.walk_then_reach(4.0, 1, targets, cache_dir, lateral_jitter_cm=0.0, ball_below_cm=DEFAULT_BALL_BELOW_CM)
     assert table["lateral_cm"] == [0.0]
     data = trials.load_or_collect(trials.RobotDataConfig(n_trials=8, border_probe_cm=(21.0,),
                                                          walk_probe_steps=1), 3, cache_dir,
@@ -154,7 +154,7 @@ def test_training_body_predicts_what_pybullet_executes_past_the_border(cache_dir
             r = reach.reach(w, command_outcomes.reach_target(w, 32.0, 0.0, sh0))
             fresh = 100 * (r.palm - sh0)
         for ball in (21.0, 25.0):
-            e_fresh = command_outcomes.hand_error_cm(fresh, ball, 100 * BALL_BELOW_SHOULDER)
+            e_fresh = command_outcomes.hand_error_cm(fresh, ball, DEFAULT_BALL_BELOW_CM)
             e_body = bodym.reach_error(32.0, ball, None, n)
             assert abs(e_fresh - e_body) < 0.3
     assert bodym.walk(1) == pytest.approx(table["advance_cm"][1])

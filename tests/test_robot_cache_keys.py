@@ -78,17 +78,18 @@ def test_the_settings_a_measurement_reads_are_its_key_parts(cache_dir, monkeypat
 
     runs = []
 
-    def fake_rows(counts, step_length_cm, targets, grid, progress=False):
+    def fake_rows(counts, step_length_cm, targets, grid, progress=False, ball_below_cm=None):
         counts = list(counts)
         runs.append([(step_length_cm, n, tuple(targets), tuple(grid)) for n in counts])
         return [{"n_steps": n, "advance_cm": 0.0, "drift_cm": 0.0, "fell": False, "palms": []} for n in counts]
 
     monkeypatch.setattr(command_outcomes, "measure_walk_then_reach_rows", fake_rows)
-    base = dict(step_length_cm=4.0, n_steps_max=2, targets_cm=[20.0, 21.0], lateral_jitter_cm=1.0)
+    base = dict(step_length_cm=4.0, n_steps_max=2, targets_cm=[20.0, 21.0], lateral_jitter_cm=1.0, ball_below_cm=3.0)
     variants = [({}, [0, 1, 2]),
                 ({"step_length_cm": 3.0}, [1, 2]),  # the standing row takes no step: shared
                 ({"n_steps_max": 3}, [3]),  # the rows of 0-2 steps are the base table's
-                ({"targets_cm": [20.0, 22.0]}, [0, 1, 2]), ({"lateral_jitter_cm": 0.5}, [0, 1, 2])]
+                ({"targets_cm": [20.0, 22.0]}, [0, 1, 2]), ({"lateral_jitter_cm": 0.5}, [0, 1, 2]),
+                ({"ball_below_cm": 4.5}, [0, 1, 2])]
     for v, rows in variants:
         runs.clear()
         table = training_data.walk_then_reach(cache_dir=cache_dir, **{**base, **v})
@@ -102,16 +103,16 @@ def test_the_settings_a_measurement_reads_are_its_key_parts(cache_dir, monkeypat
                         lambda cfg, rng, progress=False: collected.append(cfg) or {"trials": {
                             "reached": [True], "hand_error_cm": [0.5]}, "border_probes": []})
     cfgs = [training_data.RobotDataConfig(), training_data.RobotDataConfig(n_trials=40),
-            training_data.RobotDataConfig(step_length_cm=3.0)]
+            training_data.RobotDataConfig(step_length_cm=3.0), training_data.RobotDataConfig(ball_below_shoulder_cm=4.5)]
     for c in cfgs + cfgs:
         training_data.load_or_collect(c, 1, cache_dir, success_tolerance_cm=1.0)
     training_data.load_or_collect(cfgs[0], 2, cache_dir, success_tolerance_cm=1.0)
     training_data.load_or_collect(cfgs[0], 1, cache_dir, success_tolerance_cm=0.5)  # derived after
-    assert len(collected) == 4
+    assert len(collected) == 5
 
     measured = []
 
-    def fake_presentations(d, lat, progress=False):
+    def fake_presentations(d, lat, progress=False, ball_below_cm=None):
         measured.append((tuple(d), tuple(map(tuple, lat))))
         return {k: [[1.0] * len(lat[0])] * len(d) for k in ("estimate_cm", "hand_error_cm", "palm_ahead_cm")}
 
@@ -119,15 +120,16 @@ def test_the_settings_a_measurement_reads_are_its_key_parts(cache_dir, monkeypat
 
     monkeypatch.setattr(presentations, "measure_presentations", fake_presentations)
     # the reach for the ball (the standing robot's command, cached per command on its own)
-    monkeypatch.setattr(presentations, "command_palms", lambda step, cmds, progress=False: [
+    monkeypatch.setattr(presentations, "command_palms", lambda step, cmds, progress=False, ball_below_cm=None: [
         {"palm_rel_initial_shoulder_cm": [t, y, -3.0], "advance_cm": 0.0, "fell": False,
          "ball_below_shoulder_cm": 3.0} for _n, t, y in cmds])
     cfg = override(ReplicationConfig(), **{"protocol.distances_cm": (22.5, 30.0), "protocol.trials_per_distance": 2})
     trained_only = override(cfg, **{"protocol.success_tolerance_cm": 0.5})  # not read by the measurement
-    for c, jitter in ((cfg, 1.0), (trained_only, 1.0), (cfg, 0.5),
-                      (override(cfg, **{"protocol.distances_cm": (22.5, 31.0)}), 1.0)):
-        robot_presentations(c, np.random.default_rng(7), jitter, cache_dir)
-    assert len(measured) == 3
+    for c in (cfg, trained_only, override(cfg, **{"robot.lateral_jitter_cm": 0.5}),
+              override(cfg, **{"protocol.distances_cm": (22.5, 31.0)}),
+              override(cfg, **{"robot.ball_below_shoulder_cm": 4.5})):
+        robot_presentations(c, np.random.default_rng(7), cache_dir)
+    assert len(measured) == 4
 
 
 def _trace_package_calls_under_robot(fn):

@@ -9,14 +9,14 @@ import pytest
 
 from replication.core.config import ReplicationConfig
 from replication.robot import arm, body, reach
-from replication.robot.sim import BALL_BELOW_SHOULDER, World
+from replication.robot.sim import DEFAULT_BALL_BELOW_CM, World
 
 TOL = ReplicationConfig().protocol.success_tolerance_cm
 
 #: The acceptance grid: 13 distances (in reach, at the border, beyond) x 3 ball heights (level with
 #: the shoulder, Experiment 1's, lower).
 GRID_DISTANCES_CM = (13.0, 15.0, 17.0, 19.0, 20.0, 21.0, 21.5, 22.0, 22.5, 23.0, 24.0, 26.0, 30.0)
-GRID_BELOW_CM = (0.0, 100 * BALL_BELOW_SHOULDER, 6.0)
+GRID_BELOW_CM = (0.0, DEFAULT_BALL_BELOW_CM, 6.0)
 
 
 # --- an independent search: generic URDF chain kinematics, dense grid, compass refinement ------

@@ -23,10 +23,9 @@ export REPLICATION_REPORTS_RUN_BY_BOOK=1
 echo "== 0/3 the free robot's walk-then-reach tables, one per declared step length (read by pytest and the book)"
 REPLICATION_CACHE="$cache" .venv/bin/python -c '
 from replication.core.config import ReplicationConfig, override, plausible_values
-from replication.study.experiments import RunSpec, walk_table
+from replication.study.experiments import walk_table
 for step in plausible_values("body", "step_length_cm"):  # the sensitivity rows and the multiverse need each
-    walk_table(override(ReplicationConfig(), **{"body.step_length_cm": step}),
-               lateral_jitter_cm=RunSpec().presentation_jitter_cm)'
+    walk_table(override(ReplicationConfig(), **{"body.step_length_cm": step}))'
 echo "   (done $(( $(date +%s) - start )) s after the start)"
 export REPLICATION_ROBOT_CACHE_FROM="$cache"
 

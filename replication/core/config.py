@@ -61,8 +61,7 @@ def _src(default, source: str, plausible=None, why: str = "", *, equivalence=UNC
 
 def plausible_values(section: str, name: str, net: str | None = None) -> tuple:
     """The declared plausible values of an OPEN field (empty if none are declared)."""
-    cls = {"coding": InputCoding, "reach": NetworkConfig, "walk": NetworkConfig, "body": BodyStandIn,
-           "training": TrainingConfig, "protocol": ProtocolConfig}[section]
+    cls = _SECTIONS[section]
     f = next(f for f in dataclasses.fields(cls) if f.name == name)
     vals = f.metadata.get("plausible", ())
     if isinstance(vals, dict):
@@ -72,8 +71,7 @@ def plausible_values(section: str, name: str, net: str | None = None) -> tuple:
 
 def value_classes(section: str, name: str, net: str | None = None) -> tuple[str, dict]:
     """The class of an OPEN field's retained plausible values and ``{excluded value: reason}``."""
-    cls = {"coding": InputCoding, "reach": NetworkConfig, "walk": NetworkConfig, "body": BodyStandIn,
-           "training": TrainingConfig, "protocol": ProtocolConfig}[section]
+    cls = _SECTIONS[section]
     f = next(f for f in dataclasses.fields(cls) if f.name == name)
     eq, ex = f.metadata.get("equivalence", UNCERTAIN), f.metadata.get("excluded", {})
     if isinstance(eq, dict):
@@ -472,6 +470,35 @@ class ProtocolConfig:
 
 
 @dataclass(frozen=True)
+class RobotSetup:
+    """The simulated NAO's scene and sampling (:mod:`replication.robot`): where the ball stands and
+    how often the robot looks at it while its body is measured.  The paper shows a ball on a stand
+    and gives no count, height or placement tolerance; the analytic stand-in reads none of these."""
+
+    training_trials: int = _src(160, "OPEN", (160,),
+                                "the paper's count is unknown: enough camera trials to cover the "
+                                "input range about one per input unit twice over; unswept")
+    # One body: the same sideways jitter for the camera trials, the walk-then-reach table's lateral
+    # grid and the test presentations (training meets what the test presents).
+    lateral_jitter_cm: float = _src(1.0, "OPEN", (1.0,),
+                                    "a hand-placed ball stands within about a centimetre of the line; "
+                                    "the same jitter in training and at test; unswept")
+    ball_below_shoulder_cm: float = _src(3.0, "OPEN", (3.0,),
+                                         "a ball on a stand at about chest height (the paper's photo); "
+                                         "the robot chapter measures the border at 0-6 cm; unswept")
+
+    def __post_init__(self) -> None:
+        _check_types(self, "robot")
+        _check(self.training_trials >= 8, "robot.training_trials", self.training_trials,
+               "give at least 8 trials (the camera's estimate needs several per part of the range)")
+        _at_most("robot.training_trials", self.training_trials, MAX_TRIALS, "trials")
+        _check(0 <= self.lateral_jitter_cm <= 10, "robot.lateral_jitter_cm", self.lateral_jitter_cm,
+               "give 0-10 cm (a ball further off the line is no longer straight ahead)")
+        _check(0 <= self.ball_below_shoulder_cm <= 10, "robot.ball_below_shoulder_cm", self.ball_below_shoulder_cm,
+               "give 0-10 cm below the shoulder (the robot chapter measures the border at 0-6 cm)")
+
+
+@dataclass(frozen=True)
 class ReplicationConfig:
     coding: InputCoding = field(default_factory=InputCoding)
     reach: NetworkConfig = field(default_factory=default_reach_net)
@@ -479,6 +506,7 @@ class ReplicationConfig:
     body: BodyStandIn = field(default_factory=BodyStandIn)
     training: TrainingConfig = field(default_factory=TrainingConfig)
     protocol: ProtocolConfig = field(default_factory=ProtocolConfig)
+    robot: RobotSetup = field(default_factory=RobotSetup)
 
     def __post_init__(self) -> None:
         reach_top = self.reach.action_values()[-1]
@@ -510,6 +538,10 @@ class ReplicationConfig:
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), sort_keys=True)
 
+
+#: Each section's class by name (the two network sections share one).
+_SECTIONS = {"coding": InputCoding, "reach": NetworkConfig, "walk": NetworkConfig, "body": BodyStandIn,
+             "training": TrainingConfig, "protocol": ProtocolConfig, "robot": RobotSetup}
 
 def override(cfg: ReplicationConfig, **changes: Any) -> ReplicationConfig:
     """Return ``cfg`` with dotted fields replaced, e.g. ``override(cfg, **{"reach.hidden_units": 5})``.

@@ -12,7 +12,8 @@ from pathlib import Path
 MIN_SEEDS, MAX_SEEDS = 2, 1000
 #: Independently trained seeds of a run: the default run's, and quick mode's (the smoke run).
 DEFAULT_SEEDS, QUICK_SEEDS = 20, 5
-#: The quick run's simulated robot trials (the default run's: ``RunSpec.robot_trials``).
+#: The quick run's simulated robot trials (:func:`replication.study.experiments.quick_config`; the
+#: default run's: ``robot.training_trials``).
 QUICK_ROBOT_TRIALS = 60
 # Memory per seed, roughly: 3 networks + 15 training snapshots of ~(62 x 20 + 20 x 62) floats,
 # plus per-chunk random draws (2,000 steps x 6 uniforms): about 1 MB.

@@ -114,10 +114,9 @@ class Context:
 
     @cached_property
     def robot_data(self) -> dict:
-        from ..study.experiments import robot_data
+        from ..study.experiments import robot_data, run_config
 
-        return robot_data(self.spec, self.cache_dir, self.progress,
-                          success_tolerance_cm=self.cfg.protocol.success_tolerance_cm)
+        return robot_data(run_config(self.cfg, self.spec), self.spec, self.cache_dir, self.progress)
 
     @cached_property
     def study1(self) -> dict:

@@ -58,7 +58,8 @@ def _fig_key(ctx):
 def _fig_walk_reach_setup(ctx):
     distances = ctx.setup_distances((2, 3, 4))
     return figures.fig_reach_snapshots(distances, walk_steps=ctx.steps_needed_at(distances),
-                                       step_length_cm=ctx.cfg.body.step_length_cm)
+                                       step_length_cm=ctx.cfg.body.step_length_cm,
+                                       ball_below_cm=ctx.cfg.robot.ball_below_shoulder_cm)
 
 
 #: Every figure, by id, in the order ``reproduce`` writes them and ``list`` shows them.
@@ -79,7 +80,8 @@ FIGURES: dict[str, Figure] = {
                             lambda c: figures.fig_q_map(c.cfg, c.results_view.exp2_walking_blocked,
                                                         c.results_view.reach_threshold), phone=True),
     "fig-robot-views": Figure("The simulated NAO and the ball at the five test distances, the distance from the "
-                              "shoulder drawn", lambda c: figures.fig_robot_views(tuple(c.results_view.distances_cm)),
+                              "shoulder drawn", lambda c: figures.fig_robot_views(tuple(c.results_view.distances_cm),
+                                                                c.cfg.robot.ball_below_shoulder_cm),
                               phone=True),
     "fig-depth": Figure("Familiar-size depth estimate against true distance",
                         lambda c: figures.fig_depth_error(c.robot_data), phone=True),
@@ -90,7 +92,8 @@ FIGURES: dict[str, Figure] = {
                        lambda c: figures.fig_walking_strip(step_length_cm=c.cfg.body.step_length_cm), phone=True),
     "fig-reach-setup": Figure("Exp. 1 set-up: reaching for balls at the second, third and fifth test distances",
                               # the free robot standing (0 steps): the body Exp. 1 trains and tests on
-                              lambda c: figures.fig_reach_snapshots(c.setup_distances((1, 2, 4)), walk_steps=(0, 0, 0)),
+                              lambda c: figures.fig_reach_snapshots(c.setup_distances((1, 2, 4)), walk_steps=(0, 0, 0),
+                                                                    ball_below_cm=c.cfg.robot.ball_below_shoulder_cm),
                               phone=True),
     "fig-walk-reach-setup": Figure("Exp. 2 set-up (scripted: the steps each distance needs), walking, then "
                                    "reaching, at the border and the two far test distances", _fig_walk_reach_setup,

@@ -8,10 +8,6 @@ primitives -- SoftBank's meshes are licensed and are not used.
 
 Frames follow Aldebaran's convention: x forward, y left, z up, the torso frame at the robot's
 trunk origin; all joint angles zero is the "arms straight forward" zero pose of the documentation.
-
-The module runs over 300 lines because it holds the published tables (lengths, masses, centres
-of mass, actuators, limits) beside the generator that turns them into the URDF: one place to read
-and cite every physical number of the robot.
 """
 from __future__ import annotations
 

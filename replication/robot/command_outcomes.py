@@ -1,32 +1,22 @@
-"""What the simulated NAO does for every command the networks can issue ("one body").
+"""What the simulated NAO does for every command the networks can issue ("one body"): a reach
+to a target ``t`` cm ahead of the shoulder (every reach action, far past the border too) after a
+walk of ``n`` steps (every walk action), aimed at the ball's own sideways offset.
 
-The networks issue two kinds of command: a reach to a target ``t`` cm ahead of the shoulder along
-the ball line (one per reach action, including targets far past the arm's border), and a walk of
-``n`` steps (one per walk action).  The ball of a trial stands ``d`` cm ahead of the shoulder and
-``y`` cm sideways of it (the presentations are jittered sideways); the reaching skill aims the
-commanded distance at the ball's own sideways position, which the camera sees.  Everything the
-model is trained on and tested against comes from measuring those commands in PyBullet, never from
-an idealised outcome:
-
-:func:`measure_walk_then_reach` puts the free robot on its feet and, for each step count (0 =
-standing), walks, measures the advance, and then, from the walked pose, executes every reach
-command at every sideways offset of a lateral grid and records the palm point in the frame of the
-shoulder *before* walking (where the ball was placed).  The hand error for a ball at any (distance,
-offset) is then geometry (palm to ball centre).  Training and test balls stand at the grid's
-offsets (:func:`replication.model.bodies.offsets_on_grid`), so no palm is ever interpolated
-between them.  That table is the training body (:class:`replication.model.bodies.MeasuredBody`).
-
-:func:`execute_commands` executes given (steps, target, offset) commands afresh in PyBullet
-(the test presentations' standing reach for the ball at the ball's own distance, which no table
-cell holds; a table cell's command reproduces the cell).  Both are pure measurements (no random draws),
-cached by content hash by their callers.
+:func:`measure_walk_then_reach` settles the free robot, walks each step count, measures the
+advance and, from the walked pose, executes every reach command at every offset of a lateral
+grid, recording the palm relative to the shoulder *before* walking (where the ball was placed):
+the hand error for any ball is then geometry, and training and test balls stand at the grid's
+offsets, so no palm is interpolated.  That table is the training body
+(:class:`replication.model.bodies.MeasuredBody`).  :func:`execute_commands` executes given
+commands afresh (the presentations' reach for the ball at its own distance, which no cell
+holds).  Both are pure measurements, cached by content hash by their callers.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ..model.bodies import palm_to_ball_cm
-from .sim import BALL_BELOW_SHOULDER, World
+from .sim import DEFAULT_BALL_BELOW_CM, World
 
 
 #: Points of the walk-then-reach table's lateral grid (a numerical choice, not the paper's): the
@@ -75,12 +65,13 @@ def _palm_after_reach(w: World, target_cm: float, lateral_cm: float, shoulder_re
     return (100 * (r.palm - shoulder_ref)).tolist()
 
 
-def _walk_then_reach_job(n: int, step_length_cm: float, commands: list) -> dict:
+def _walk_then_reach_job(n: int, step_length_cm: float, commands: list, ball_below_cm: float) -> dict:
     """One job: a fresh free robot settles, walks ``n`` steps, then executes each (target,
-    lateral) reach command (restoring the walked state before each reach)."""
+    lateral) reach command (restoring the walked state before each reach), the ball centre
+    ``ball_below_cm`` below the shoulder."""
     from . import walk as walk_mod
 
-    with World(fixed_base=False) as w:
+    with World(fixed_base=False, ball_below_cm=ball_below_cm) as w:
         walk_mod.settle_standing(w)
         sh0 = w.shoulder_position("L")
         wr = walk_mod.walk(w, n, step_length_cm / 100)
@@ -149,10 +140,11 @@ def run_in_processes(fn, calls: list, workers: int | None = None, progress: bool
     return done
 
 
-def _run_jobs(jobs: list, step_length_cm: float, workers: int | None, progress: bool, desc: str) -> dict:
+def _run_jobs(jobs: list, step_length_cm: float, workers: int | None, progress: bool, desc: str,
+              ball_below_cm: float) -> dict:
     """Run ``(key, n, commands)`` jobs in up to ``workers`` processes (default: the machine's cores,
     at most 2); each job starts from a freshly settled robot, so results do not depend on the split."""
-    out = run_in_processes(_walk_then_reach_job, [(n, step_length_cm, cmds) for _key, n, cmds in jobs],
+    out = run_in_processes(_walk_then_reach_job, [(n, step_length_cm, cmds, ball_below_cm) for _key, n, cmds in jobs],
                            workers, progress, desc)
     return {key: value for (key, _n, _c), value in zip(jobs, out)}
 
@@ -162,8 +154,15 @@ def _halves(items: list) -> list[list]:
     return [p for p in (items[:half], items[half:]) if p]
 
 
+def _below(ball_below_cm: float | None) -> float:
+    """The ball height (cm below the shoulder) a measurement uses: the caller's (the run's
+    ``robot.ball_below_shoulder_cm``), or the default."""
+    return DEFAULT_BALL_BELOW_CM if ball_below_cm is None else float(ball_below_cm)
+
+
 def measure_walk_then_reach(n_steps_max: int, step_length_cm: float, targets_cm, lateral_cm=(0.0,),
-                            progress: bool = False, workers: int | None = None) -> dict:
+                            progress: bool = False, workers: int | None = None,
+                            ball_below_cm: float | None = None) -> dict:
     """For n = 0..n_steps_max: walk n steps, then reach each target at each lateral offset.
 
     Palms are reported relative to the shoulder position before walking, as
@@ -178,8 +177,8 @@ def measure_walk_then_reach(n_steps_max: int, step_length_cm: float, targets_cm,
     if n_steps_max < 0:
         raise ValueError(f"n_steps_max = {n_steps_max}: give a step count >= 0")
     rows = measure_walk_then_reach_rows(range(n_steps_max + 1), step_length_cm, targets_cm, lateral_cm,
-                                        progress, workers)
-    return walk_then_reach_table(rows, step_length_cm, targets_cm, lateral_cm)
+                                        progress, workers, ball_below_cm)
+    return walk_then_reach_table(rows, step_length_cm, targets_cm, lateral_cm, ball_below_cm)
 
 
 def _check_grid(targets_cm, lateral_cm):
@@ -191,7 +190,8 @@ def _check_grid(targets_cm, lateral_cm):
 
 
 def measure_walk_then_reach_rows(step_counts, step_length_cm: float, targets_cm, lateral_cm=(0.0,),
-                                 progress: bool = False, workers: int | None = None) -> list[dict]:
+                                 progress: bool = False, workers: int | None = None,
+                                 ball_below_cm: float | None = None) -> list[dict]:
     """One row of the walk-then-reach table per step count in ``step_counts``: the advance,
     sideways drift and fall of the walk, and the palms ``[k][l]`` (target ``k``, offset ``l``).
 
@@ -204,7 +204,7 @@ def measure_walk_then_reach_rows(step_counts, step_length_cm: float, targets_cm,
     targets, laterals = _check_grid(targets_cm, lateral_cm)
     pairs = [(t, y) for t in targets for y in laterals]  # target-major: index k * L + l
     jobs = [((n, i), n, part) for n in counts for i, part in enumerate(_halves(pairs))]
-    done = _run_jobs(jobs, step_length_cm, workers, progress, "walk then reach")
+    done = _run_jobs(jobs, step_length_cm, workers, progress, "walk then reach", _below(ball_below_cm))
     L = len(laterals)
     rows = []
     for n in counts:
@@ -215,7 +215,8 @@ def measure_walk_then_reach_rows(step_counts, step_length_cm: float, targets_cm,
     return rows
 
 
-def walk_then_reach_table(rows: list[dict], step_length_cm: float, targets_cm, lateral_cm=(0.0,)) -> dict:
+def walk_then_reach_table(rows: list[dict], step_length_cm: float, targets_cm, lateral_cm=(0.0,),
+                          ball_below_cm: float | None = None) -> dict:
     """The walk-then-reach table (see :func:`measure_walk_then_reach`) of its rows for 0, 1, ...
     steps, in order."""
     targets, laterals = _check_grid(targets_cm, lateral_cm)
@@ -225,11 +226,11 @@ def walk_then_reach_table(rows: list[dict], step_length_cm: float, targets_cm, l
             "commanded_step_cm": float(step_length_cm), "advance_cm": [r["advance_cm"] for r in rows],
             "drift_cm": [r["drift_cm"] for r in rows], "fell": [r["fell"] for r in rows],
             "palm_rel_initial_shoulder_cm": [r["palms"] for r in rows],
-            "ball_below_shoulder_cm": 100 * BALL_BELOW_SHOULDER}
+            "ball_below_shoulder_cm": _below(ball_below_cm)}
 
 
 def execute_commands(step_length_cm: float, commands, progress: bool = False,
-                     workers: int | None = None) -> dict:
+                     workers: int | None = None, ball_below_cm: float | None = None) -> dict:
     """Execute each ``(n_steps, target_cm, lateral_cm)`` command in PyBullet: a freshly settled free
     robot walks ``n_steps``, then reaches ``target_cm`` ahead aimed at the offset ``lateral_cm``.
 
@@ -248,7 +249,7 @@ def execute_commands(step_length_cm: float, commands, progress: bool = False,
     for n, items in sorted(by_n.items()):
         for j, part in enumerate(_halves(items)):
             jobs.append(((n, j), n, [(t, y) for _i, t, y in part]))
-    done = _run_jobs(jobs, step_length_cm, workers, progress, "executed commands")
+    done = _run_jobs(jobs, step_length_cm, workers, progress, "executed commands", _below(ball_below_cm))
     palms: list = [None] * len(cmds)
     for n, items in by_n.items():
         flat_idx = [i for part in _halves(items) for i, _t, _y in part]
@@ -258,13 +259,14 @@ def execute_commands(step_length_cm: float, commands, progress: bool = False,
     return {"commands": [list(c) for c in cmds], "palm_rel_initial_shoulder_cm": palms,
             "advance_cm": {str(n): done[(n, 0)]["advance_cm"] for n in by_n},
             "fell": {str(n): done[(n, 0)]["fell"] for n in by_n},
-            "ball_below_shoulder_cm": 100 * BALL_BELOW_SHOULDER}
+            "ball_below_shoulder_cm": _below(ball_below_cm)}
 
 
-def command_palms(step_length_cm: float, commands, progress: bool = False) -> list[dict]:
+def command_palms(step_length_cm: float, commands, progress: bool = False,
+                  ball_below_cm: float | None = None) -> list[dict]:
     """:func:`execute_commands`, one entry per command (the value the walking-enabled test caches
     per command): its palm, its step count's advance and fall, and the ball height."""
-    ran = execute_commands(step_length_cm, commands, progress)
+    ran = execute_commands(step_length_cm, commands, progress, ball_below_cm=ball_below_cm)
     return [{"palm_rel_initial_shoulder_cm": palm, "advance_cm": ran["advance_cm"][str(n)],
              "fell": ran["fell"][str(n)], "ball_below_shoulder_cm": ran["ball_below_shoulder_cm"]}
             for (n, _t, _y), palm in zip(ran["commands"], ran["palm_rel_initial_shoulder_cm"])]

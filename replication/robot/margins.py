@@ -97,14 +97,16 @@ def reach_margins(below_cm=BALL_HEIGHTS_CM, at_cm: float = 23.0, *, tolerance_cm
     return rows
 
 
-def cached_reach_margins(cache_dir=None, *, tolerance_cm: float) -> list[dict]:
-    """:func:`reach_margins` at :data:`BALL_HEIGHTS_CM` and the run's ``tolerance_cm``, computed
+def cached_reach_margins(cache_dir=None, *, tolerance_cm: float, ball_below_cm: float) -> list[dict]:
+    """:func:`reach_margins` at :data:`BALL_HEIGHTS_CM` and the run's own ball height
+    ``ball_below_cm`` (``robot.ball_below_shoulder_cm``), at the run's ``tolerance_cm``, computed
     once and cached on disk (the robot and Experiment 1 chapters share it)."""
     from ..core.cache import cached_json
 
     tol = float(tolerance_cm)
-    return cached_json("reach-margins", [list(BALL_HEIGHTS_CM), tol],
-                       lambda: reach_margins(tolerance_cm=tol), cache_dir)
+    heights = sorted({*map(float, BALL_HEIGHTS_CM), float(ball_below_cm)})
+    return cached_json("reach-margins", [heights, tol],
+                       lambda: reach_margins(heights, tolerance_cm=tol), cache_dir)
 
 
 def cached_reach_paths(cache_dir=None, *, tolerance_cm: float) -> list[dict]:

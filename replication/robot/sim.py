@@ -14,12 +14,15 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.config import RobotSetup
 from . import body, stance
 from .mesh import BALL_MESH_SUBDIVISIONS, icosphere_obj  # noqa: F401 (the ball's mesh)
 
 TIME_STEP = 1.0 / 240.0
 BALL_RADIUS = 0.03  # m; the paper's photographed ball is a few cm across (OPEN)
-BALL_BELOW_SHOULDER = 0.03  # m; the ball centre sits this far below the shoulder joint (OPEN)
+#: The ball centre's height below the shoulder joint (cm) when a caller gives none: the run's
+#: ``robot.ball_below_shoulder_cm`` default (the pipeline passes the run's own value).
+DEFAULT_BALL_BELOW_CM = RobotSetup().ball_below_shoulder_cm
 BALL_RGBA = (0.85, 0.08, 0.08, 1.0)
 DOWEL_RGBA = (0.55, 0.42, 0.28, 1.0)
 
@@ -102,9 +105,10 @@ class World:
     """
 
     def __init__(self, fixed_base: bool = True, urdf_dir: str | Path | None = None,
-                 effort_scale: float = 1.0):
+                 effort_scale: float = 1.0, ball_below_cm: float | None = None):
         if not effort_scale > 0:
             raise ValueError(f"effort_scale = {effort_scale}: give a positive multiple of the torque caps")
+        self.ball_below_m = (DEFAULT_BALL_BELOW_CM if ball_below_cm is None else float(ball_below_cm)) / 100
         self.effort_scale = float(effort_scale)
         p, pd = import_pybullet()
         self.p = p
@@ -263,19 +267,15 @@ class World:
                    shoulder=None) -> np.ndarray:
         """The one place a ball (or a reach target) point is defined: ``distance_cm`` straight
         ahead of the shoulder (the current one, or ``shoulder`` given), ``lateral_cm`` sideways,
-        ``BALL_BELOW_SHOULDER`` below it (world coordinates, m)."""
+        the world's ball height (``ball_below_m``) below it (world coordinates, m)."""
         sh = self.shoulder_position(side) if shoulder is None else np.asarray(shoulder, float)
         return np.array([sh[0] + distance_cm / 100, sh[1] + lateral_cm / 100, sh[2] - self.ball_below_m])
-
-    #: How far (m) below the shoulder joint the ball centre sits: ``BALL_BELOW_SHOULDER`` unless a
-    #: caller (the ball-height sweep of :mod:`.margins`) sets another height on its world.
-    ball_below_m = BALL_BELOW_SHOULDER
 
     def place_ball(self, distance_m: float, side: str = "L", lateral_m: float = 0.0) -> Ball:
         """Put the ball on its dowel ``distance_m`` straight ahead (horizontally) of the shoulder.
 
-        The reference point is the reaching shoulder's joint centre; the ball centre is
-        ``BALL_BELOW_SHOULDER`` below it.  Ball and dowel do not collide with the robot: success
+        The reference point is the reaching shoulder's joint centre; the ball centre is the world's
+        ball height (``ball_below_m``) below it.  Ball and dowel do not collide with the robot: success
         is judged geometrically (palm point to ball centre), and a knocked ball would hide it.
         """
         p = self.p

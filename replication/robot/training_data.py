@@ -1,19 +1,13 @@
-"""The robot's training data: the simulated NAO run over many ball distances.
+"""The robot's training data: the simulated NAO run over many ball distances (the paper's "real
+data collected with the use of our robot").
 
-The paper trains the networks offline "with the real data collected with the use of our robot".
-:func:`collect` does that in simulation and records, per trial: the true distance, the
-familiar-size depth estimate and the outcome of reaching for the true ball centre (hand error,
-how far ahead of the shoulder the palm ended), and probes the reach border along the ball line.
-:func:`walk_then_reach` measures, on the free robot, every (walk, reach) command pair the
-networks can issue at every sideways offset of the presentations' lateral grid
-(:mod:`.command_outcomes`); :func:`measured_body` joins the two into the body the networks are
-trained on.
-
-Results are cached (:func:`replication.core.cache.cached_json`) under a content hash of everything
-that determines them (the data config, the seed, the robot's code:
-:func:`replication.core.cache.robot_code_version`).  The cache holds errors only; success depends on
-the run's ``protocol.success_tolerance_cm`` and is derived after loading (:func:`with_success`),
-so a tolerance variant never reads another tolerance's successes.
+:func:`collect` records per trial the true distance, the familiar-size estimate and the reach for
+the ball centre (hand error, palm ahead of the shoulder), and probes the reach border;
+:func:`walk_then_reach` measures every (walk, reach) command on the free robot
+(:mod:`.command_outcomes`); :func:`measured_body` joins the two into the training body.  Both are
+cached by a content hash of what determines them (the data config, the seed, the robot's code:
+:func:`replication.core.cache.robot_code_version`), errors only: success is derived after loading
+at the run's ``protocol.success_tolerance_cm`` (:func:`with_success`).
 """
 from __future__ import annotations
 
@@ -22,22 +16,33 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core import paper
+from ..core.config import BodyStandIn, ReplicationConfig, RobotSetup
 from ..model.bodies import MeasuredBody
 from . import command_outcomes, perception, reach as reach_mod, walk as walk_mod
 from .sim import World
 
 
 
+_SETUP = RobotSetup()
+
+
 @dataclass(frozen=True)
 class RobotDataConfig:
-    n_trials: int = 160  # trials over the whole input range (OPEN: the paper's count is unknown)
-    distance_low_cm: float = 13.0
-    distance_high_cm: float = 142.0
-    lateral_jitter_cm: float = 1.0  # ball placed up to this far left/right of the line (seeded)
+    """What the robot trials measure.  Trials, jitter and ball height are the run's (:meth:`for_run`:
+    ``robot.*``; the defaults are the configuration's).  The trials cover the paper's input range
+    (the camera-tested 13-142 cm) whatever input coding a variant gives the networks: they measure
+    the body, not the model."""
+
+    n_trials: int = _SETUP.training_trials  # trials over the whole input range
+    distance_low_cm: float = paper.INPUT_RANGE_CM[0]
+    distance_high_cm: float = paper.INPUT_RANGE_CM[1]
+    lateral_jitter_cm: float = _SETUP.lateral_jitter_cm  # ball placed up to this far left/right of the line (seeded)
+    ball_below_shoulder_cm: float = _SETUP.ball_below_shoulder_cm
     reach_up_to_cm: float = 34.0  # reaches are executed for balls up to here (beyond: the arm
     # ends at its border whatever the target, as the probes below show)
     border_probe_cm: tuple = (20.0, 21.0, 22.0, 23.0, 24.0, 26.0, 30.0)
-    step_length_cm: float = 4.0  # NAO doc: MaxStepX default
+    step_length_cm: float = BodyStandIn().step_length_cm  # the walking probe's: NAO doc's MaxStepX default
     walk_probe_steps: int = 3
     # These fixed-base trials evaluate each reach kinematically (IK solution set, palm by forward
     # kinematics): identical to the dynamic reach within 0.05 cm (test); True runs the dynamics.
@@ -46,9 +51,16 @@ class RobotDataConfig:
     def __post_init__(self):
         if self.n_trials < 8:
             raise ValueError(f"n_trials = {self.n_trials}: need at least 8 trials")
-        if not (13.0 <= self.distance_low_cm < self.distance_high_cm <= 142.0):
+        lo, hi = paper.INPUT_RANGE_CM
+        if not (lo <= self.distance_low_cm < self.distance_high_cm <= hi):
             raise ValueError(f"distance range {self.distance_low_cm}-{self.distance_high_cm} cm must "
-                             "lie within the camera-tested 13-142 cm")
+                             f"lie within the camera-tested {lo:g}-{hi:g} cm")
+
+    @classmethod
+    def for_run(cls, cfg: ReplicationConfig) -> "RobotDataConfig":
+        """The trials a run's body is measured with: its ``robot.*`` set-up."""
+        return cls(n_trials=cfg.robot.training_trials, lateral_jitter_cm=cfg.robot.lateral_jitter_cm,
+                   ball_below_shoulder_cm=cfg.robot.ball_below_shoulder_cm)
 
 
 def present_ball(w: World, distance_cm: float, lateral_cm: float = 0.0, reach: bool = True,
@@ -67,15 +79,15 @@ def present_ball(w: World, distance_cm: float, lateral_cm: float = 0.0, reach: b
     return out
 
 
-def _present_chunk(items: list, dynamics: bool) -> list[dict]:
+def _present_chunk(items: list, dynamics: bool, ball_below_cm: float | None) -> list[dict]:
     """:func:`present_ball` for each ``(distance_cm, lateral_cm, reach)`` in one freshly built
     fixed-base world, in order."""
-    with World(fixed_base=True) as w:
+    with World(fixed_base=True, ball_below_cm=ball_below_cm) as w:
         return [present_ball(w, d, y, reach=r, dynamics=dynamics) for d, y, r in items]
 
 
 def present_many(items, dynamics: bool = False, workers: int | None = None, progress: bool = False,
-                 desc: str = "robot trials") -> list[dict]:
+                 desc: str = "robot trials", ball_below_cm: float | None = None) -> list[dict]:
     """:func:`present_ball` for each ``(distance_cm, lateral_cm, reach)`` on the fixed base, the
     items split over up to ``workers`` processes (:func:`.command_outcomes.default_workers`), each
     part in its own freshly built world.  Every trial sets the arms and places the ball anew, and
@@ -87,11 +99,13 @@ def present_many(items, dynamics: bool = False, workers: int | None = None, prog
     n = 1 if dynamics else command_outcomes.default_workers(workers)
     parts = [items[i * len(items) // n:(i + 1) * len(items) // n] for i in range(n)] if items else []
     parts = [p for p in parts if p]
-    done = command_outcomes.run_in_processes(_present_chunk, [(p, dynamics) for p in parts], n, progress, desc)
+    done = command_outcomes.run_in_processes(_present_chunk, [(p, dynamics, ball_below_cm) for p in parts], n,
+                                             progress, desc)
     return [t for part in done for t in part]
 
 
-def measure_presentations(distances_cm, lateral_cm, progress: bool = False, workers: int | None = None) -> dict:
+def measure_presentations(distances_cm, lateral_cm, progress: bool = False, workers: int | None = None,
+                          ball_below_cm: float | None = None) -> dict:
     """The test presentations as measured (fixed base): for distance ``distances_cm[i]`` and
     sideways offset ``lateral_cm[i][j]``, the camera estimate, the reach's hand error and how far
     ahead of the shoulder the palm ended, as lists ``[i][j]`` (split over the machine's cores,
@@ -102,7 +116,7 @@ def measure_presentations(distances_cm, lateral_cm, progress: bool = False, work
     est, err, ahead = (np.zeros((len(d), T)) for _ in range(3))
     cells = [(i, j) for i in range(len(d)) for j in range(T)]
     done = present_many([(d[i], lat[i][j], True) for i, j in cells], workers=workers, progress=progress,
-                        desc="test presentations")
+                        desc="test presentations", ball_below_cm=ball_below_cm)
     for (i, j), t in zip(cells, done):
         est[i, j], err[i, j], ahead[i, j] = t["estimate_cm"], t["hand_error_cm"], t["palm_ahead_cm"]
     return {"estimate_cm": est.tolist(), "hand_error_cm": err.tolist(), "palm_ahead_cm": ahead.tolist()}
@@ -123,7 +137,8 @@ def collect(cfg: RobotDataConfig, rng: np.random.Generator, progress: bool = Fal
     reached_all = [bool(true_cm[i] <= cfg.reach_up_to_cm) for i in range(cfg.n_trials)]
     items = [(float(true_cm[i]), float(lateral_cm[i]), reached_all[i]) for i in range(cfg.n_trials)]
     items += [(float(d), 0.0, True) for d in cfg.border_probe_cm]
-    done = present_many(items, dynamics=cfg.reach_dynamics, workers=workers, progress=progress)
+    done = present_many(items, dynamics=cfg.reach_dynamics, workers=workers, progress=progress,
+                        ball_below_cm=cfg.ball_below_shoulder_cm)
     for i in range(cfg.n_trials):
         reached, t = reached_all[i], done[i]
         rec["true_cm"].append(float(true_cm[i]))
@@ -141,7 +156,7 @@ def collect(cfg: RobotDataConfig, rng: np.random.Generator, progress: bool = Fal
                 rec[k].append(v)
     probes = [{"target_cm": d, "palm_ahead_cm": t["palm_ahead_cm"], "hand_error_cm": t["hand_error_cm"]}
               for d, t in zip(cfg.border_probe_cm, done[cfg.n_trials:])]
-    with World(fixed_base=False) as w:
+    with World(fixed_base=False, ball_below_cm=cfg.ball_below_shoulder_cm) as w:
         walk_mod.settle_standing(w)
         wr = walk_mod.walk(w, cfg.walk_probe_steps, cfg.step_length_cm / 100)
     border = max(pr["palm_ahead_cm"] for pr in probes)
@@ -186,11 +201,12 @@ def load_or_collect(cfg: RobotDataConfig, seed: int, cache_dir: Path | None = No
 
 
 def walk_then_reach(step_length_cm: float, n_steps_max: int, targets_cm, cache_dir=None,
-                    progress: bool = False, *, lateral_jitter_cm: float,
+                    progress: bool = False, *, lateral_jitter_cm: float, ball_below_cm: float,
                     lateral_points: int = command_outcomes.LATERAL_GRID_POINTS) -> dict:
     """The free robot's walk-then-reach table (:func:`.command_outcomes.measure_walk_then_reach`)
     on the lateral grid spanning the presentations' sideways jitter (``lateral_jitter_cm``, the
-    run's ``presentation_jitter_cm``: one body for training and test).
+    run's ``robot.lateral_jitter_cm``: one body for training and test), the ball centre
+    ``ball_below_cm`` below the shoulder (``robot.ball_below_shoulder_cm``).
 
     Cached row by row (one entry per step count, :func:`walk_then_reach_row_key`), the rows not
     cached measured together: tables that differ only in the step length share their standing row,
@@ -205,20 +221,21 @@ def walk_then_reach(step_length_cm: float, n_steps_max: int, targets_cm, cache_d
 
     def compute(missing):
         return command_outcomes.measure_walk_then_reach_rows([counts[i] for i in missing], step_length_cm,
-                                                             targets, grid, progress)
+                                                             targets, grid, progress, ball_below_cm=ball_below_cm)
 
     rows = cached_json_many("walk-then-reach-row",
-                            [walk_then_reach_row_key(step_length_cm, n, targets, grid) for n in counts],
+                            [walk_then_reach_row_key(step_length_cm, n, targets, grid, ball_below_cm) for n in counts],
                             compute, cache_dir)
-    table = command_outcomes.walk_then_reach_table(rows, step_length_cm, targets, grid)
+    table = command_outcomes.walk_then_reach_table(rows, step_length_cm, targets, grid, ball_below_cm)
     return {**table, "lateral_jitter_cm": float(lateral_jitter_cm)}
 
 
-def walk_then_reach_row_key(step_length_cm: float, n_steps: int, targets_cm, grid) -> list:
+def walk_then_reach_row_key(step_length_cm: float, n_steps: int, targets_cm, grid, ball_below_cm: float) -> list:
     """The key parts of one row of the walk-then-reach table: the step length (``None`` for the
-    standing row, which takes no step), the step count, the reach targets and the lateral grid."""
+    standing row, which takes no step), the step count, the reach targets, the lateral grid and
+    the ball height."""
     step = float(step_length_cm) if n_steps > 0 else None
-    return [step, int(n_steps), [float(t) for t in targets_cm], [float(y) for y in grid]]
+    return [step, int(n_steps), [float(t) for t in targets_cm], [float(y) for y in grid], float(ball_below_cm)]
 
 
 def _body_has_lateral_axis() -> bool:

@@ -39,9 +39,7 @@ class RunSpec:
     seeds: tuple = tuple(range(DEFAULT_SEEDS))
     body: str = "robot"  # "robot" (simulated NAO) or "analytic" (the fast stand-in)
     robot_data_seed: int = 2012
-    robot_trials: int = 160
-    presentation_jitter_cm: float = 1.0  # lateral placement jitter of the test ball (seeded)
-    fast_training: bool = False  # quick mode: 10x fewer training steps (labelled in outputs)
+    fast_training: bool = False  # quick mode: :func:`quick_config` (labelled in outputs)
     # The presentations' reach for the ball (Exp. 1's "reach succeeds", at the ball's own distance,
     # which no table cell holds): executed fresh on the standing free robot in PyBullet (True), or
     # read from the training body's standing row, interpolated between its targets (False: the
@@ -64,8 +62,7 @@ def run_spec(n_seeds: int | None = None, quick: bool = False) -> RunSpec:
     or :data:`~replication.core.settings.QUICK_SEEDS` in quick mode); the quick run (the smoke run) has
     fewer robot trials and 10x shorter training."""
     if quick:
-        return RunSpec(seeds=tuple(range(n_seeds or QUICK_SEEDS)), robot_trials=QUICK_ROBOT_TRIALS,
-                       fast_training=True)
+        return RunSpec(seeds=tuple(range(n_seeds or QUICK_SEEDS)), fast_training=True)
     return RunSpec(seeds=tuple(range(n_seeds or DEFAULT_SEEDS)))
 
 
@@ -176,16 +173,17 @@ def train_both_batch(items, progress: bool = False, engine: str = "auto") -> lis
 
 # ---------------------------------------------------------------------------------------
 # the whole pipeline
-def robot_data(spec: RunSpec, cache_dir=None, progress=False, *, success_tolerance_cm: float) -> dict:
-    """The simulated robot's training data for ``spec`` (cached by content hash, errors only),
-    with success derived at the run's ``success_tolerance_cm``."""
+def robot_data(cfg: ReplicationConfig, spec: RunSpec, cache_dir=None, progress=False) -> dict:
+    """The simulated robot's training data for the run ``(cfg, spec)`` (``cfg`` as run:
+    :func:`run_config`; cached by content hash, errors only), with success derived at its
+    ``protocol.success_tolerance_cm``."""
     from ..robot.training_data import RobotDataConfig, load_or_collect
 
-    return load_or_collect(RobotDataConfig(n_trials=spec.robot_trials), spec.robot_data_seed,
-                           cache_dir, progress=progress, success_tolerance_cm=success_tolerance_cm)
+    return load_or_collect(RobotDataConfig.for_run(cfg), spec.robot_data_seed, cache_dir, progress=progress,
+                           success_tolerance_cm=cfg.protocol.success_tolerance_cm)
 
 
-def walk_table(cfg: ReplicationConfig, cache_dir=None, progress=False, *, lateral_jitter_cm: float) -> dict:
+def walk_table(cfg: ReplicationConfig, cache_dir=None, progress=False) -> dict:
     """The free robot's walk-then-reach measurements for every walk and reach command, on the
     lateral grid spanning the test presentations' sideways jitter (one body)."""
     from ..robot.training_data import walk_then_reach
@@ -194,7 +192,8 @@ def walk_table(cfg: ReplicationConfig, cache_dir=None, progress=False, *, latera
     if np.any(steps != np.rint(steps)) or steps.min() < 0:
         raise ValueError(f"walk actions {steps.tolist()} must be whole, non-negative step counts")
     return walk_then_reach(cfg.body.step_length_cm, int(steps.max()), cfg.reach.action_values(),
-                           cache_dir, progress, lateral_jitter_cm=lateral_jitter_cm)
+                           cache_dir, progress, lateral_jitter_cm=cfg.robot.lateral_jitter_cm,
+                           ball_below_cm=cfg.robot.ball_below_shoulder_cm)
 
 
 def build_source(cfg: ReplicationConfig, spec: RunSpec, cache_dir=None, progress=False):
@@ -205,21 +204,27 @@ def build_source(cfg: ReplicationConfig, spec: RunSpec, cache_dir=None, progress
         return AnalyticBody(cfg.body, tol, n_max), None, None
     from ..robot.training_data import measured_body
 
-    data = robot_data(spec, cache_dir, progress, success_tolerance_cm=tol)
-    table = walk_table(cfg, cache_dir, progress, lateral_jitter_cm=spec.presentation_jitter_cm)
+    data = robot_data(cfg, spec, cache_dir, progress)
+    table = walk_table(cfg, cache_dir, progress)
     return measured_body(data, table, tol, cfg.body.estimate_calibration), data, table
 
 
 def quick_config(cfg: ReplicationConfig) -> ReplicationConfig:
-    """Quick mode: 10x fewer training steps and 10x faster temperature schedules (labelled)."""
+    """Quick mode: 10x fewer training steps, 10x faster temperature schedules and
+    :data:`~replication.core.settings.QUICK_ROBOT_TRIALS` robot trials (labelled)."""
     import dataclasses
 
     tr = cfg.training
     return dataclasses.replace(
-        cfg, training=dataclasses.replace(tr, reach_steps=max(1, tr.reach_steps // 10),
+        cfg, robot=dataclasses.replace(cfg.robot, training_trials=QUICK_ROBOT_TRIALS), training=dataclasses.replace(tr, reach_steps=max(1, tr.reach_steps // 10),
                                           exp2_steps=max(1, tr.exp2_steps // 10)),
         reach=dataclasses.replace(cfg.reach, temperature_decay_steps=max(1, cfg.reach.temperature_decay_steps // 10)),
         walk=dataclasses.replace(cfg.walk, temperature_decay_steps=max(1, cfg.walk.temperature_decay_steps // 10)))
+
+
+def run_config(cfg: ReplicationConfig, spec: RunSpec) -> ReplicationConfig:
+    """``cfg`` as the run ``spec`` uses it (:func:`quick_config` in quick mode)."""
+    return quick_config(cfg) if spec.fast_training else cfg
 
 
 def trajectory(cfg: ReplicationConfig, trained: Trained, estimates_cm: np.ndarray, scale: float) -> dict:
@@ -258,8 +263,7 @@ def run(cfg: ReplicationConfig | None = None, spec: RunSpec | None = None, *, ca
     """Train, test, and return the results dictionary (the content of the results file)."""
     cfg = cfg or ReplicationConfig()
     spec = spec or RunSpec()
-    if spec.fast_training:
-        cfg = quick_config(cfg)
+    cfg = run_config(cfg, spec)
     seeds = list(spec.seeds)
     source, robot_data, wtable = build_source(cfg, spec, cache_dir, progress)
     trained = train_both(cfg, source, seeds, progress=progress)
@@ -273,7 +277,7 @@ def test_presentations(cfg: ReplicationConfig, spec: RunSpec, source, cache_dir=
     cfg = at_test_distances(cfg, source)
     pres_rng = np.random.default_rng([spec.robot_data_seed, STREAMS["presentations"]])
     if spec.body == "robot":
-        return cfg, robot_presentations(cfg, pres_rng, spec.presentation_jitter_cm, cache_dir, progress,
+        return cfg, robot_presentations(cfg, pres_rng, cache_dir, progress,
                                         source=source, execute=spec.execute_reach_for_ball)
     return cfg, analytic_presentations(cfg, source, pres_rng)
 

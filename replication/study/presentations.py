@@ -43,11 +43,12 @@ def presentation_offsets(jitter_cm: float, u) -> np.ndarray:
     return offsets_on_grid(lateral_grid(jitter_cm), u)
 
 
-def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir: Path | None = None,
+def robot_presentations(cfg: ReplicationConfig, rng, cache_dir: Path | None = None,
                         progress: bool = False, *, source=None, execute: bool = True) -> dict:
     """Simulate each test presentation once: ball placed, camera estimate, reach for the ball.
 
-    The ball stands sideways at :func:`presentation_offsets` (one uniform per presentation).  The
+    The ball stands sideways at :func:`presentation_offsets` (one uniform per presentation, within
+    ``robot.lateral_jitter_cm``), ``robot.ball_below_shoulder_cm`` below the shoulder.  The
     camera estimate is :func:`~replication.robot.training_data.measure_presentations`' (the camera
     of the robot trials the training estimates come from: one body for the estimates).  The reach
     for the ball -- Experiment 1's "reach succeeds" -- is the reaching skill aimed at the ball's own
@@ -66,12 +67,13 @@ def robot_presentations(cfg: ReplicationConfig, rng, jitter_cm: float, cache_dir
     """
     d = np.asarray(cfg.protocol.distances_cm, float)
     T = cfg.protocol.trials_per_distance
-    lateral = presentation_offsets(jitter_cm, rng.random((len(d), T)))
+    lateral = presentation_offsets(cfg.robot.lateral_jitter_cm, rng.random((len(d), T)))
+    below = float(cfg.robot.ball_below_shoulder_cm)
 
     def compute():
-        return measure_presentations(d.tolist(), lateral.tolist(), progress)
+        return measure_presentations(d.tolist(), lateral.tolist(), progress, ball_below_cm=below)
 
-    raw = cached_json("presentations", [d.tolist(), lateral.tolist()], compute, cache_dir)
+    raw = cached_json("presentations", [d.tolist(), lateral.tolist(), below], compute, cache_dir)
     dd = np.broadcast_to(d[:, None], (len(d), T)).copy()
     standing = np.zeros((len(d), T), np.int64)
     if execute:
@@ -165,20 +167,21 @@ def execute_presentations(cfg: ReplicationConfig, steps, target_cm, lateral_cm, 
     uniq, inv = np.unique(keys, axis=0, return_inverse=True)
     cmds = [[int(n), float(t), float(y)] for n, t, y in uniq]
     step_cm = float(cfg.body.step_length_cm)
+    below = float(cfg.robot.ball_below_shoulder_cm)
     kind = "walk-reach-command"
 
     def lookup(c):
         try:
-            return cached_json(kind, [step_cm, c], _not_cached, cache_dir)
+            return cached_json(kind, [step_cm, c, below], _not_cached, cache_dir)
         except _NotCached:
             return None
 
     found = [lookup(c) for c in cmds]
     missing = [i for i, v in enumerate(found) if v is None]
     if missing:
-        ran = command_palms(step_cm, [cmds[i] for i in missing], progress)
+        ran = command_palms(step_cm, [cmds[i] for i in missing], progress, ball_below_cm=below)
         for i, value in zip(missing, ran):
-            found[i] = cached_json(kind, [step_cm, cmds[i]], lambda v=value: v, cache_dir)
+            found[i] = cached_json(kind, [step_cm, cmds[i], below], lambda v=value: v, cache_dir)
     fell = [cmds[i] for i, v in enumerate(found) if v["fell"]]
     if fell:
         raise ValueError(f"the simulated robot fell executing {len(fell)} presentation command(s), first "

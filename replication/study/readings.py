@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import asdict
 
 from ..core.config import ReplicationConfig
-from .experiments import RunSpec, build_source, evaluate, quick_config, train_both_batch, training_key
+from .experiments import RunSpec, build_source, evaluate, run_config, train_both_batch, training_key
 
 
 def training_group(cfg: ReplicationConfig) -> tuple:
@@ -39,7 +39,7 @@ def train_both_many(readings, seeds, progress: bool = False) -> list:
 
 def _run_batch(cfgs, spec: RunSpec, cache_dir=None, progress: bool = False) -> list[dict]:
     """Results for each config, computed in this process with one batched training."""
-    cfgs = [quick_config(c) if spec.fast_training else c for c in cfgs]
+    cfgs = [run_config(c, spec) for c in cfgs]
     built = [build_source(c, spec, cache_dir, progress) for c in cfgs]
     trained = train_both_many([(c, b[0]) for c, b in zip(cfgs, built)], list(spec.seeds), progress)
     return [evaluate(c, spec, src, data, table, tr, cache_dir=cache_dir, progress=progress)
@@ -51,8 +51,8 @@ def _work_units(cfgs, spec: RunSpec, n_units: int) -> list[list[int]]:
     every part still trains as a batch) and with readings of one body together."""
     groups: dict = {}
     for i, c in enumerate(cfgs):
-        c = quick_config(c) if spec.fast_training else c
-        groups.setdefault((training_group(c), c.body.step_length_cm), []).append(i)
+        c = run_config(c, spec)
+        groups.setdefault((training_group(c), c.body.step_length_cm, repr(c.robot)), []).append(i)
     per = max(1, -(-len(cfgs) // max(1, n_units)))
     return [g[j:j + per] for g in groups.values() for j in range(0, len(g), per)]
 
@@ -90,9 +90,9 @@ def _warm_sources(cfgs, spec: RunSpec, cache_dir, progress: bool) -> None:
         return
     seen = set()
     for c in cfgs:
-        c = quick_config(c) if spec.fast_training else c
+        c = run_config(c, spec)
         # what the body and the presentations depend on (a config's sections are frozen dataclasses)
-        key = (repr(c.body), repr(c.protocol), tuple(c.walk.action_values().tolist()),
+        key = (repr(c.body), repr(c.robot), repr(c.protocol), tuple(c.walk.action_values().tolist()),
                tuple(c.reach.action_values().tolist()))
         if key not in seen:
             seen.add(key)

@@ -28,10 +28,11 @@ def external_pixel(world, point, target, distance, yaw, pitch, width, height) ->
 
 
 @styled
-def fig_robot_views(distances_cm=None):
+def fig_robot_views(distances_cm=None, ball_below_cm: float | None = None):
     """The robot and the ball at each test distance, from the side (one fixed camera, so the ball
     moves away across the panels, with the shoulder marked and the distance drawn from it) and from
-    its own camera (``distances_cm``: the run's test distances; default: the config's)."""
+    its own camera (``distances_cm``: the run's test distances; default: the config's;
+    ``ball_below_cm``: the run's ``robot.ball_below_shoulder_cm``; default: the config's)."""
     from ...robot import perception
     from ...robot.sim import World
 
@@ -44,7 +45,7 @@ def fig_robot_views(distances_cm=None):
     grid = fig.add_gridspec(n, 2)
     axes = np.array([[fig.add_subplot(grid[i, col]) for i in range(n)] for col in range(2)])
     size = 320
-    with World(fixed_base=True) as w:
+    with World(fixed_base=True, ball_below_cm=ball_below_cm) as w:
         sh = w.shoulder_position("L")
         view = dict(target=sh + np.array([0.13, 0, -0.07]), distance=0.5, yaw=0, pitch=-5, width=size, height=size)
         for i, d in enumerate(distances_cm):
@@ -83,7 +84,8 @@ def fig_depth_error(robot_data: dict):
     axes[0].plot(d, e, ".", ms=4, gid="one trial")
     from ...robot.training_data import RobotDataConfig
 
-    span = [RobotDataConfig.distance_low_cm, RobotDataConfig.distance_high_cm]  # the trials' range
+    measured = RobotDataConfig(**robot_data["config"])
+    span = [measured.distance_low_cm, measured.distance_high_cm]  # the trials' range
     axes[0].plot(span, span, "k--", lw=0.8, gid="estimate = true distance")
     axes[0].set_xlabel("true distance (cm)")
     axes[0].set_ylabel("familiar-size estimate (cm)")
@@ -116,7 +118,8 @@ def fig_reach_envelope(robot_data: dict):
     axes[1].plot(d, ahead, "o", ms=3, gid="one reach")
     from ...robot.training_data import RobotDataConfig
 
-    span = [RobotDataConfig.distance_low_cm, RobotDataConfig.reach_up_to_cm]  # the reaches' range
+    measured = RobotDataConfig(**robot_data["config"])
+    span = [measured.distance_low_cm, measured.reach_up_to_cm]  # the reaches' range
     axes[1].plot(span, span, "k--", lw=0.8, gid="palm at the ball")
     axes[1].axhline(robot_data["reach_border_cm"], color="orange", lw=1,
                     label=f"reach border {robot_data['reach_border_cm']:.1f} cm")
@@ -183,13 +186,15 @@ def fig_walking_strip(n_steps: int = 2, frames: int | None = None, step_length_c
 
 
 @styled
-def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None, step_length_cm: float | None = None):
+def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None, step_length_cm: float | None = None,
+                        ball_below_cm: float | None = None):
     """The robot at the end of a reach for the ball, from the side.
 
     ``walk_steps``: if given (one per distance), the free-standing robot first walks that many
     steps of ``step_length_cm`` (the run's ``body.step_length_cm``; default: the config's default)
     (Exp. 2, walking enabled; 0 for Exp. 1, which stands), then reaches for the ball where it was
-    presented; if not given, the robot is bolted in place (fixed base).
+    presented; if not given, the robot is bolted in place (fixed base).  ``ball_below_cm``: the
+    run's ``robot.ball_below_shoulder_cm`` (default: the config's).
     """
     from ...robot import reach as reach_mod, walk as walk_mod
     from ...robot.sim import World
@@ -198,7 +203,7 @@ def fig_reach_snapshots(distances_cm=(15, 21, 26), walk_steps=None, step_length_
     fig, axes = plt.subplots(1, n, figsize=(PHONE_WIDTH_IN, 2.6))
     axes = np.atleast_1d(axes)
     for i, d in enumerate(distances_cm):
-        with World(fixed_base=walk_steps is None) as w:
+        with World(fixed_base=walk_steps is None, ball_below_cm=ball_below_cm) as w:
             if walk_steps is not None:
                 walk_mod.settle_standing(w)
             sh0 = w.shoulder_position("L")

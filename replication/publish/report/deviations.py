@@ -5,8 +5,7 @@ Each row of :data:`CHOICES` names the configuration fields it covers (``fields``
 here" is read from the configuration (a function of the context), never typed, wherever the
 choice is a config field.  Rows without fields are the **registry of non-config choices**
 (:func:`non_config_choices`: the simulator's substitutes, the infant data's reconstruction, the
-statistics).  ``tests/test_report.py`` checks that every config field whose source the config's
-metadata marks OPEN (:func:`open_fields`) is covered by a row, and every covered field exists.
+statistics); every config field the metadata marks OPEN (:func:`open_fields`) has a row (test).
 """
 from __future__ import annotations
 
@@ -78,16 +77,16 @@ def _calibration(ctx) -> str:
     return f"the simulated camera as it is (bias {bias:+.2f} %, measured)"
 
 
-def _ball_height(ctx) -> str:
-    from ...robot import sim
-
-    return f"{100 * sim.BALL_BELOW_SHOULDER:g} cm below the shoulder"
-
-
 def _ball_heights_swept(ctx) -> str:
     from ...robot import margins
 
     return f"{min(margins.BALL_HEIGHTS_CM):g}-{max(margins.BALL_HEIGHTS_CM):g} cm swept for the reach border's margins"
+
+
+def _robot_trials(ctx) -> str:
+    from ...study.experiments import run_config  # quick mode measures fewer
+    cfg = run_config(ctx.cfg, ctx.spec)
+    return f"{cfg.robot.training_trials} camera trials over {cfg.coding.low_cm:g}-{cfg.coding.high_cm:g} cm"
 
 
 def _lateral(ctx) -> str:
@@ -95,7 +94,7 @@ def _lateral(ctx) -> str:
     (:func:`replication.model.bodies.offsets_on_grid`), in training and at test."""
     from ...robot.command_outcomes import lateral_grid
 
-    grid = lateral_grid(ctx.spec.presentation_jitter_cm)
+    grid = lateral_grid(ctx.cfg.robot.lateral_jitter_cm)
     return ("one of " + ", ".join(f"{y:g}" for y in grid) + " cm, each equally likely, in training "
             "and at test (the run's seeded jitter)")
 
@@ -124,7 +123,10 @@ CHOICES: tuple[Choice, ...] = (
            ("reach.temperature_floor_fraction", "walk.temperature_floor_fraction")),
     Choice("Ball's sideways position", "not said (the ball is placed ahead of the robot)", _lateral,
            "one body: the palm table is measured at these offsets, so no palm is interpolated between "
-           "them (interpolation missed the executed error at the border)", "robot, Exp. 2"),
+           "them (interpolation missed the executed error at the border)", "robot, Exp. 2",
+           ("robot.lateral_jitter_cm",)),
+    Choice("Robot trials", "'real data collected with the use of our robot' (no count)", _robot_trials,
+           "stratified to cover the range evenly; unswept", "robot", ("robot.training_trials",)),
     Choice("Training body", "'real data collected with the use of our robot'",
            "every reach command (13-74 cm) executed after 0-3 steps in the simulator; palm measured",
            "train on what the test body does (one body)", "robot, Exp. 2"),
@@ -181,8 +183,9 @@ CHOICES: tuple[Choice, ...] = (
                         f"{100 * ctx.cfg.body.estimate_rel_sd:g} %, hand error SD {ctx.cfg.body.hand_error_sd_cm:g} cm"), "used only when the simulator is off; the simulated "
            "NAO measures its own", "model",
            ("body.estimate_rel_bias", "body.estimate_rel_sd", "body.hand_error_sd_cm")),
-    Choice("Ball height", "a ball on a stand (photo); height not said", _ball_height, _ball_heights_swept, "robot",
-           status="OPEN (height swept above)"),
+    Choice("Ball height", "a ball on a stand (photo); height not said",
+           lambda ctx: f"{ctx.cfg.robot.ball_below_shoulder_cm:g} cm below the shoulder", _ball_heights_swept, "robot",
+           ("robot.ball_below_shoulder_cm",), status="OPEN (height swept above)"),
     Choice("Reaching controller", "RBF module", "best pose (global search) + position control",
            "same role; failures are physical", "robot",
            status="substitute"),

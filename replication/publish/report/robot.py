@@ -54,7 +54,7 @@ def page(ctx) -> Page:
     f["mass"] = round(body.total_mass(), 3)
     f["arm_mm"] = round(1000 * body.ARM_LENGTH_X, 2)
     f["ball_r_cm"] = 100 * sim.BALL_RADIUS
-    f["ball_below_cm"] = 100 * sim.BALL_BELOW_SHOULDER
+    f["ball_below_cm"] = ctx.cfg.robot.ball_below_shoulder_cm
     f["n_trials"] = len(true)
     f["bias_pct"] = round(100 * rel.mean(), 2)
     f["sd_pct"] = round(100 * rel.std(ddof=1), 2)
@@ -71,7 +71,8 @@ def page(ctx) -> Page:
     f["walk_fell"] = "fell" if w["fell"] else "did not fall"
 
     tol = ctx.cfg.protocol.success_tolerance_cm
-    margin_rows = margins.cached_reach_margins(ctx.cache_dir, tolerance_cm=tol)
+    margin_rows = margins.cached_reach_margins(ctx.cache_dir, tolerance_cm=tol,
+                                               ball_below_cm=ctx.cfg.robot.ball_below_shoulder_cm)
     paths = margins.cached_reach_paths(ctx.cache_dir, tolerance_cm=tol)
     f["n_path_targets"] = len(paths)
     f["path_d_lo"] = min(r["distance_cm"] for r in paths)

@@ -245,10 +245,12 @@ def border_rows(results, robot_data: dict, margins_row: dict, paper_border_cm: f
 def ball_height_margins(ctx) -> dict:
     """The reach margins' row at Exp. 1's ball height (:func:`replication.robot.margins.cached_reach_margins`
     at the run's success tolerance): the arm's success border there and the best pose's error."""
-    from ...robot import margins, sim
+    from ...robot import margins
 
-    return next(r for r in margins.cached_reach_margins(ctx.cache_dir, tolerance_cm=ctx.cfg.protocol.success_tolerance_cm)
-                if r["ball_below_shoulder_cm"] == 100 * sim.BALL_BELOW_SHOULDER)
+    below = ctx.cfg.robot.ball_below_shoulder_cm
+    return next(r for r in margins.cached_reach_margins(ctx.cache_dir, tolerance_cm=ctx.cfg.protocol.success_tolerance_cm,
+                                                        ball_below_cm=below)
+                if r["ball_below_shoulder_cm"] == below)
 
 
 def borders(ctx) -> dict[str, dict]:

@@ -241,7 +241,7 @@ class Meta(_Fields):
     seeds: tuple = _value()
     """the independently trained seeds"""
     run_spec: Mapping = _raw()
-    """the RunSpec (seeds, body, robot data seed and trials, quick mode)"""
+    """the RunSpec (seeds, body, robot data seed, quick mode)"""
     config: Mapping = _raw()
     """the full ReplicationConfig as given (``ReplicationConfig.to_dict()``; typed: :attr:`Results.config`)"""
     body: Body = _block(Body)
