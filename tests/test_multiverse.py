@@ -125,6 +125,14 @@ def _table(n=300, seed=0, rule=None):
     return out
 
 
+def _record(summary: dict, table: list[dict]) -> dict:
+    """``summary`` with the rest of what ``multiverse.run`` writes (the readers take the whole record)."""
+    primary = {c: "replicated" for c in mv.CLAIMS}
+    return {**summary, "sampler_seed": 1, "readings_requested": len(table), "dropped": [], "seeds": [0],
+            "seeds_per_reading": 1, "fast_training": True, "defaults_reading": {"verdicts": primary, "values": {}},
+            "errata": [], "table": table}
+
+
 def _by_a(ch, rng):  # a.x decides "border" (85 % vs 15 %); b.y nothing
     p = 0.85 if ch["a.x"] == 1 else 0.15
     v = {c: "not replicated" for c in mv.CLAIMS}
@@ -221,7 +229,7 @@ def test_the_opening_leads_with_the_multiverse_then_the_primary_reading_under_bo
     for r in table:  # choices of the real declaration, so that the labels are the book's
         r["choices"] = {"protocol.threshold_fraction": 0.25 if r["choices"]["a.x"] == 1 else 0.75}
     d = {"choices": [c for c in decl["choices"] if c["field"] == "protocol.threshold_fraction"], "drop_rule": ""}
-    s = mv.summarise(d, table)
+    s = _record(mv.summarise(d, table), table)
     robot = [{"verdict": v} for v in ("replicated", "replicated", "partially", "not replicated", "untestable")]
     text = opening(robot, [{"verdict": "untestable"}] * 3, s,
                    {"anchor": "printed", "counts": {"replicated": 1, "partially": 3}})

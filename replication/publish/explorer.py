@@ -258,25 +258,27 @@ _MV_STYLE = """
 """
 
 
-def multiverse_data(mv: dict, claim_labels: dict) -> dict:
+def multiverse_data(mv, claim_labels: dict) -> dict:
     """The multiverse's readings compactly: each reading's value index per sampled choice and its
     verdict index per claim, with the labels the explorer shows."""
+    from ..study.views.multiverse import as_multiverse
     from .sentences import value_label
 
-    fields = mv["sampled_fields"]
-    decl = {c["field"]: c for c in mv["declaration"]["choices"]}
-    claims = list(mv["claims"])
+    mv = as_multiverse(mv)
+    fields = list(mv.sampled_fields)
+    retained = {c["field"]: c["retained"] for c in mv.declaration["choices"]}
+    claims = list(mv.claims)
     outcomes = [o for o in ("replicated", "partially", "not replicated", "untestable")
-                if any(r["verdicts"][c] == o for r in mv["table"] for c in claims)]
-    readings = [{"c": [decl[f]["retained"].index(r["choices"][f]) for f in fields],
-                 "v": [outcomes.index(r["verdicts"][c]) for c in claims]} for r in mv["table"]]
-    return {"fields": [{"field": f, "values": [value_label(v) for v in decl[f]["retained"]]} for f in fields],
+                if any(r.verdicts[c] == o for r in mv.table for c in claims)]
+    readings = [{"c": [retained[f].index(r.choices[f]) for f in fields],
+                 "v": [outcomes.index(r.verdicts[c]) for c in claims]} for r in mv.table]
+    return {"fields": [{"field": f, "values": [value_label(v) for v in retained[f]]} for f in fields],
             "outcomes": outcomes, "readings": readings,
             "claims": [{"id": c, "label": claim_labels.get(c, c),
-                        "all": [sum(r["verdicts"][c] == o for r in mv["table"]) for o in outcomes]} for c in claims]}
+                        "all": [sum(r.verdicts[c] == o for r in mv.table) for o in outcomes]} for c in claims]}
 
 
-def multiverse_explorer_html(mv: dict, claim_labels: dict | None = None) -> str:
+def multiverse_explorer_html(mv, claim_labels: dict | None = None) -> str:
     """A select box per sampled choice ("any value" or one of its values): the table gives each
     claim's verdict shares over the readings that match every box, beside the shares over all."""
     from ..study.sensitivity import CLAIM_LABELS

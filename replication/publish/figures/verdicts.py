@@ -8,6 +8,7 @@ import matplotlib
 import matplotlib.pyplot as plt
 
 from ...study.views import SensitivityTable, as_table
+from ...study.views.multiverse import as_multiverse
 from ._style import OKABE_ITO, PHONE_FONT_PT, PHONE_WIDTH_IN, _legend_below, _title_lines, styled
 
 
@@ -76,16 +77,18 @@ VERDICT_COLOURS = {"replicated": OKABE_ITO[2], "partially": OKABE_ITO[6], "not r
 
 
 @styled
-def fig_multiverse_shares(mv: dict):
+def fig_multiverse_shares(mv):
     """Per claim, the share of the multiverse's readings giving each verdict (stacked bars, with the
     replicated share's 95 % interval), and the primary reading's verdict marked beside each bar."""
-    claims = list(mv["claims"])
+    mv = as_multiverse(mv)
+    claims = list(mv.claims)
     shares = []  # (text, left, width) of each share written in its segment
     fig, ax = plt.subplots(figsize=(PHONE_WIDTH_IN, 0.62 * len(claims) + 1.9))
     y = np.arange(len(claims))[::-1]
     left = np.zeros(len(claims))
     for o in ("replicated", "partially", "not replicated", "untestable"):
-        w = np.array([100 * mv["claims"][c]["shares"]["by_verdict"].get(o, {"share": 0.0})["share"] for c in claims])
+        by = [mv.claims[c].shares.by_verdict for c in claims]
+        w = np.array([100 * b[o].share if o in b else 0.0 for b in by])
         if not w.any():
             continue
         ax.barh(y, w, left=left, color=VERDICT_COLOURS[o], edgecolor="white", label=o, height=0.62)
@@ -95,9 +98,9 @@ def fig_multiverse_shares(mv: dict):
                                        fontsize=PHONE_FONT_PT), li, wi))
         left = left + w
     for yi, c in zip(y, claims):
-        lo, hi = mv["claims"][c]["shares"]["by_verdict"]["replicated"]["ci95"]
+        lo, hi = mv.claims[c].shares.by_verdict["replicated"].ci95
         ax.plot([100 * lo, 100 * hi], [yi + 0.38, yi + 0.38], color="black", lw=1.5)
-        prim = mv["claims"][c].get("primary_verdict")
+        prim = mv.claims[c].primary_verdict
         if prim:
             ax.text(102, yi, f"primary:\n{prim}", va="center", fontsize=PHONE_FONT_PT)
     ax.set_yticks(y, [CLAIM_SHORT.get(c, c) for c in claims], fontsize=PHONE_FONT_PT)
@@ -121,49 +124,51 @@ def fig_multiverse_shares(mv: dict):
 SPEC_CURVE_CHOICES = 8
 
 
-def spec_curve_choices(mv: dict, claim: str, n: int = SPEC_CURVE_CHOICES) -> list[str]:
+def spec_curve_choices(mv, claim: str, n: int = SPEC_CURVE_CHOICES) -> list[str]:
     """The sampled choices that move ``claim`` most: ranked by the logistic model's likelihood-ratio
     statistic, or (model not estimable) by the spread of their values' replicated shares."""
-    model = mv["claims"][claim]["logistic"]
-    if model["choices"]:
-        return [c["choice"] for c in model["choices"]][:n]
+    mv = as_multiverse(mv)
+    c = mv.claims[claim]
+    if c.logistic.choices:
+        return [m.choice for m in c.logistic.choices][:n]
     spread: dict = {}
-    for r in mv["claims"][claim]["per_value"]:
-        if r["replicated_share"] is not None:
-            lo, hi = spread.get(r["choice"], (1.0, 0.0))
-            spread[r["choice"]] = (min(lo, r["replicated_share"]), max(hi, r["replicated_share"]))
-    ranked = sorted(mv["sampled_fields"], key=lambda f: -(spread.get(f, (0, 0))[1] - spread.get(f, (0, 0))[0]))
+    for r in c.per_value:
+        if r.replicated_share is not None:
+            lo, hi = spread.get(r.choice, (1.0, 0.0))
+            spread[r.choice] = (min(lo, r.replicated_share), max(hi, r.replicated_share))
+    ranked = sorted(mv.sampled_fields, key=lambda f: -(spread.get(f, (0, 0))[1] - spread.get(f, (0, 0))[0]))
     return ranked[:n]
 
 
 @styled
-def fig_spec_curve(mv: dict, claim: str, value_key: str, value_label: str):
+def fig_spec_curve(mv, claim: str, value_key: str, value_label: str):
     """A specification curve (Simonsohn, Simmons & Nelson 2020): the readings sorted by one key
     value (top, coloured by ``claim``'s verdict), and beneath, a mark for each reading's value of
     the choices that move the claim most (:func:`spec_curve_choices`)."""
     from ..sentences import choice_label, value_label as vlabel
 
-    table = [r for r in mv["table"] if r["values"].get(value_key) is not None]
-    table.sort(key=lambda r: r["values"][value_key])
+    mv = as_multiverse(mv)
+    table = [r for r in mv.table if r.values.get(value_key) is not None]
+    table.sort(key=lambda r: r.values[value_key])
     fields = spec_curve_choices(mv, claim)
-    decl = {c["field"]: c for c in mv["declaration"]["choices"]}
+    decl = {c["field"]: c for c in mv.declaration["choices"]}
     rows = [(f, v) for f in fields for v in decl[f]["retained"]]
     # each choice's row labelled on two lines (the choice, then its value): readable on a phone
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(PHONE_WIDTH_IN, 3.4 + 0.5 * len(rows)), sharex=True,
                                       gridspec_kw={"height_ratios": [2.4, 0.5 * len(rows)]})
     x = np.arange(len(table))
-    col = [VERDICT_COLOURS[r["verdicts"][claim]] for r in table]
-    top.scatter(x, [r["values"][value_key] for r in table], c=col, s=8)
+    col = [VERDICT_COLOURS[r.verdicts[claim]] for r in table]
+    top.scatter(x, [r.values[value_key] for r in table], c=col, s=8)
     top.set_ylabel(value_label, fontsize=PHONE_FONT_PT)
     top.tick_params(labelsize=PHONE_FONT_PT)
     from matplotlib.lines import Line2D
 
     handles = [Line2D([], [], marker="o", ls="", color=cl, label=o) for o, cl in VERDICT_COLOURS.items()
-               if any(r["verdicts"][claim] == o for r in table)]
+               if any(r.verdicts[claim] == o for r in table)]
     top.legend(handles=handles, fontsize=PHONE_FONT_PT, loc="lower left", bbox_to_anchor=(0.0, 1.02), frameon=False,
                ncol=2, borderaxespad=0)
     for i, (f, v) in enumerate(rows):
-        xs = [j for j, r in enumerate(table) if r["choices"][f] == v]
+        xs = [j for j, r in enumerate(table) if r.choices[f] == v]
         bottom.scatter(xs, [i] * len(xs), s=1.5, color="#333333", marker="s")
     bottom.set_yticks(range(len(rows)), [f"{choice_label(f)[:30]}:\n{vlabel(v)[:16]}" for f, v in rows],
                       fontsize=PHONE_FONT_PT)

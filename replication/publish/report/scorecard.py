@@ -2,6 +2,7 @@
 multiverse summaries."""
 from __future__ import annotations
 
+from ...study.views.multiverse import as_multiverse
 from . import multiverse_tables as mvtables
 from . import tables
 from .page import Page
@@ -26,7 +27,7 @@ def page(ctx) -> Page:
     f["n_claims"] = len(rows)
     sens = ctx.sensitivity
     f["sens_summary"] = sensitivity.summary_sentence(sens)
-    mv = ctx.multiverse
+    mv = as_multiverse(ctx.multiverse)  # read once, for every table below
     f.update(multiverse_facts(mv))
     f["n_seeds"] = ctx.results_view.n_seeds
     page.table("scorecard", tables.scorecard_frame(rows), "Every claim: the paper's source, the reproduced value, its "
@@ -48,34 +49,36 @@ def page(ctx) -> Page:
     return page
 
 
-def multiverse_facts(mv: dict) -> dict:
+def multiverse_facts(mv) -> dict:
     """The multiverse's numbers for the pages' prose."""
     from ...study import multiverse
-    from ..figures import SPEC_CURVE_CHOICES
     from ...study.multiverse.stats import DECIDES_ALPHA, MIN_WORLD_READINGS
+    from ...study.views.multiverse import as_multiverse
+    from ..figures import SPEC_CURVE_CHOICES
     from .multiverse_tables import multiverse_sentence
 
-    st = mv["stability"]
-    counts = multiverse.equivalence_counts(mv["declaration"])
-    worst = max(st["shares"].values(), key=lambda v: abs(v["difference"]) / max(v["mc_se"], 1e-12))
-    return {"mv_readings": len(mv["table"]), "mv_choices": len(mv["sampled_fields"]),
-            "mv_seeds": mv["seeds_per_reading"], "mv_dropped": len(mv["dropped"]),
-            "mv_sampler_seed": mv["sampler_seed"], "mv_hash": mv["declaration_hash"][:12],
+    mv = as_multiverse(mv)
+    st = mv.stability
+    counts = multiverse.equivalence_counts(mv.declaration)
+    worst = max(st.shares.values(), key=lambda v: abs(v.difference) / max(v.mc_se, 1e-12))
+    min_p = min(u.p for u in mv.uniformity.values())
+    level = 0.05 / len(mv.uniformity)
+    bonferroni = f"(5 %, Bonferroni over the {len(st.shares)} shares)"
+    return {"mv_readings": len(mv.table), "mv_choices": len(mv.sampled_fields),
+            "mv_seeds": mv.seeds_per_reading, "mv_dropped": len(mv.dropped),
+            "mv_sampler_seed": mv.sampler_seed, "mv_hash": mv.declaration_hash[:12],
             "mv_n_equivalent": counts["equivalent"], "mv_n_uncertain": counts["uncertain"],
             "mv_n_excluded": counts["not equivalent"], "mv_sentence": multiverse_sentence(mv),
-            "mv_half": st["half_readings"],
-            "mv_stability": (f"every share over the first half of the readings lies within {st['z']:.2f} Monte-Carlo "
-                             f"standard errors (5 %, Bonferroni over the {len(st['shares'])} shares) of the share "
-                             "over all of them" if st["all_within"] else
-                             f"not every share over the first half lies within {st['z']:.2f} Monte-Carlo standard errors "
-                             f"(5 %, Bonferroni over the {len(st['shares'])} shares) of the share over all readings"),
-            "mv_worst_diff": f"{100 * abs(worst['difference']):.1f}",
-            "mv_worst_se": f"{100 * worst['mc_se']:.1f}",
-            "mv_max_se": f"{100 * max(v['mc_se'] for v in st['shares'].values()):.1f}",
-            "mv_uniform_p": f"{min(u['p'] for u in mv['uniformity'].values()):.2g}",
-            "mv_uniform_level": f"{0.05 / len(mv['uniformity']):.2g}",
-            "mv_uniform_ok": ("so none departs from uniform" if min(u["p"] for u in mv["uniformity"].values())
-                              > 0.05 / len(mv["uniformity"]) else "so at least one choice departs from uniform"),
-            "mv_world_n": mv["paper_world"]["readings"],
+            "mv_half": st.half_readings,
+            "mv_stability": (f"every share over the first half of the readings lies within {st.z:.2f} Monte-Carlo "
+                             f"standard errors {bonferroni} of the share over all of them" if st.all_within else
+                             f"not every share over the first half lies within {st.z:.2f} Monte-Carlo standard errors "
+                             f"{bonferroni} of the share over all readings"),
+            "mv_worst_diff": f"{100 * abs(worst.difference):.1f}",
+            "mv_worst_se": f"{100 * worst.mc_se:.1f}",
+            "mv_max_se": f"{100 * max(v.mc_se for v in st.shares.values()):.1f}",
+            "mv_uniform_p": f"{min_p:.2g}", "mv_uniform_level": f"{level:.2g}",
+            "mv_uniform_ok": "so none departs from uniform" if min_p > level else "so at least one choice departs from uniform",
+            "mv_world_n": mv.paper_world.readings,
             "mv_curve_choices": SPEC_CURVE_CHOICES, "mv_world_min": MIN_WORLD_READINGS,
             "mv_alpha_pct": f"{100 * DECIDES_ALPHA:g}"}

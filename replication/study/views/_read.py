@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Mapping
 
 import numpy as np
@@ -57,6 +58,16 @@ def _summary(over_distance: bool = False):
 
 def _block(cls):
     return field(metadata={"kind": "block", "cls": cls})
+
+
+def _blocks(cls, optional: bool = False):
+    """A list of objects, each read as ``cls`` (a tuple of views)."""
+    return field(metadata={"kind": "blocks", "cls": cls, "optional": optional})
+
+
+def _block_map(cls):
+    """An object whose values are objects read as ``cls``, its keys kept (claim ids, verdicts)."""
+    return field(metadata={"kind": "block_map", "cls": cls})
 
 
 def _array(v) -> np.ndarray:
@@ -118,6 +129,15 @@ def _build(cls, d, where: str, partial: bool, distances):
             kw[f.name] = v
         elif kind == "summary":
             kw[f.name] = Summary.from_dict(v, path, partial, distances if f.metadata["over_distance"] else None)
+        elif kind == "blocks":
+            if not isinstance(v, list):
+                raise ViewError(f"key {path}: expected a list, got {type(v).__name__}")
+            kw[f.name] = tuple(_build(f.metadata["cls"], x, f"{path}[{i}]", partial, distances) for i, x in enumerate(v))
+        elif kind == "block_map":
+            if not isinstance(v, Mapping):
+                raise ViewError(f"key {path}: expected an object, got {type(v).__name__}")
+            kw[f.name] = MappingProxyType({k: _build(f.metadata["cls"], x, f"{path}.{k}", partial, distances)
+                                           for k, x in v.items()})
         else:
             kw[f.name] = _build(f.metadata["cls"], v, path, partial, distances)
     return cls(**kw)
@@ -138,6 +158,10 @@ def _dump(obj) -> dict:
             out[f.name] = list(v) if isinstance(v, tuple) else v
         elif kind == "raw":
             out[f.name] = v
+        elif kind == "blocks":
+            out[f.name] = [_dump(x) for x in v]
+        elif kind == "block_map":
+            out[f.name] = {k: _dump(x) for k, x in v.items()}
         else:
             out[f.name] = None if v is None else _dump(v)
     return out
@@ -156,6 +180,8 @@ def key_paths(cls, prefix: str = "") -> dict[str, bool]:
             out.update({f"{path}.{k}": True for k in Summary.KEYS})
         elif f.metadata["kind"] == "block":
             out.update(key_paths(f.metadata["cls"], path + "."))
+        elif f.metadata["kind"] in ("blocks", "block_map"):
+            out.update(key_paths(f.metadata["cls"], path + ("[]." if f.metadata["kind"] == "blocks" else ".*.")))
     return out
 
 
