@@ -45,8 +45,8 @@ class _Ctx:
 
         self.cfg = cfg
         self.spec = RunSpec()
-        self.results = {"distances_cm": list(distances)}
-        self.results_view = Results.from_dict(self.results, partial=True)  # a fragment, read through the view
+        self.results_record = {"distances_cm": list(distances)}
+        self.results = Results.from_dict(self.results_record, partial=True)  # a fragment, read through the view
         self.robot_data = {"trials": {"true_cm": [20.0, 40.0], "estimate_cm": [20.2, 40.4]}}
 
 

@@ -100,17 +100,18 @@ class Context:
             return uncached.value
 
     @cached_property
-    def results(self) -> dict:
+    def results_record(self) -> dict:
+        """The results file's dictionary as written (``results.json``; :attr:`results` reads it typed)."""
         from ..study.experiments import load_or_run
 
         return load_or_run(self.cfg, self.spec, cache_dir=self.cache_dir, progress=self.progress)
 
     @cached_property
-    def results_view(self):
-        """The results typed (:class:`replication.study.views.Results`), built once from :attr:`results`."""
+    def results(self):
+        """The results typed (:class:`replication.study.views.Results`), built once from :attr:`results_record`."""
         from ..study.views import Results
 
-        return Results.from_dict(self.results)
+        return Results.from_dict(self.results_record)
 
     @cached_property
     def robot_data(self) -> dict:
@@ -184,14 +185,14 @@ class Context:
         """Every claim's row (:func:`replication.study.scorecard_rows.scorecard_rows`)."""
         from ..study.scorecard_rows import scorecard_rows
 
-        return scorecard_rows(self.results, self.infant_analysis, self.study2, self.multiverse)
+        return scorecard_rows(self.results_record, self.infant_analysis, self.study2, self.multiverse)
 
     def test_distance(self, i: int) -> float:
         """The ``i``-th test distance of the headline run (cm; the protocol's order)."""
-        return float(self.results["distances_cm"][i])
+        return float(self.results_record["distances_cm"][i])
 
     def steps_needed_at(self, distances_cm) -> tuple:
-        r = self.results
+        r = self.results_record
         return tuple(int(r["exp2_walking_enabled"]["steps_needed"][r["distances_cm"].index(float(d))])
                      for d in distances_cm)
 
@@ -220,7 +221,7 @@ class Context:
         infants' (Fig. 4a), and its legend."""
         from ..infants.data import unreachable_beyond_cm
 
-        body = self.results["meta"]["body"]
+        body = self.results_record["meta"]["body"]
         border = body["reach_border_cm"] if "reach_border_cm" in body else body["arm_reach_cm"]
         x, y = figures.infant_curve_on_robot_scale(self.study2, border, unreachable_beyond_cm())
         return x, y, analyses.non_walker_label(self.study2)

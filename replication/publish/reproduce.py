@@ -47,12 +47,12 @@ class Figure:
 
 def _fig4a(ctx):
     x, y, label = ctx.infant_curve_on_robot_scale()
-    return figures.fig4a(ctx.results, x, y, label)
+    return figures.fig4a(ctx.results_record, x, y, label)
 
 
 def _fig_key(ctx):
     x, y, label = ctx.infant_curve_on_robot_scale()
-    return figures.fig_key(ctx.results, x, y, label)
+    return figures.fig_key(ctx.results_record, x, y, label)
 
 
 def _fig_walk_reach_setup(ctx):
@@ -72,15 +72,15 @@ FIGURES: dict[str, Figure] = {
     "fig-power": Figure("Power of the infant designs", lambda c: figures.fig_power(c.power), phone=True),
     "fig-reward": Figure("Eq. 3 under each reading", lambda c: figures.fig_reward_readings(), phone=True),
     "fig-learning": Figure("Exp. 1 learning curves across seeds",
-                           lambda c: figures.fig_learning_curves(c.results), phone=True),
+                           lambda c: figures.fig_learning_curves(c.results_record), phone=True),
     "fig-qmap": Figure("Q-value map and border of reachable space (Exp. 1)",
-                       lambda c: figures.fig_q_map(c.cfg, c.results_view.exp1,
-                                                   c.results_view.reach_threshold), phone=True),
+                       lambda c: figures.fig_q_map(c.cfg, c.results.exp1,
+                                                   c.results.reach_threshold), phone=True),
     "fig-qmap-exp2": Figure("Q-value map after walking (Exp. 2)",
-                            lambda c: figures.fig_q_map(c.cfg, c.results_view.exp2_walking_blocked,
-                                                        c.results_view.reach_threshold), phone=True),
+                            lambda c: figures.fig_q_map(c.cfg, c.results.exp2_walking_blocked,
+                                                        c.results.reach_threshold), phone=True),
     "fig-robot-views": Figure("The simulated NAO and the ball at the five test distances, the distance from the "
-                              "shoulder drawn", lambda c: figures.fig_robot_views(tuple(c.results_view.distances_cm),
+                              "shoulder drawn", lambda c: figures.fig_robot_views(tuple(c.results.distances_cm),
                                                                 c.cfg.robot.ball_below_shoulder_cm),
                               phone=True),
     "fig-depth": Figure("Familiar-size depth estimate against true distance",
@@ -102,13 +102,13 @@ FIGURES: dict[str, Figure] = {
     "fig-key": Figure("Key result: Exp. 1 reach attempts per distance beside the infants' (paper Fig. 4a), and "
                       "Exp. 2 with walking blocked beside Exp. 1 (paper Fig. 4b)", _fig_key, phone=True),
     "fig4b": Figure("Paper Fig. 4b (reproduced): Exp. 2 (walking blocked) beside Exp. 1",
-                    lambda c: figures.fig4b(c.results), phone=True),
+                    lambda c: figures.fig4b(c.results_record), phone=True),
     "fig-walking-enabled": Figure("Exp. 2 with walking enabled: success and reach error",
-                                  lambda c: figures.fig_walking_enabled(c.results), phone=True),
+                                  lambda c: figures.fig_walking_enabled(c.results_record), phone=True),
     "fig-sensitivity": Figure("Verdicts under each open choice",
                               lambda c: figures.fig_sensitivity(c.sensitivity), phone=True),
     "fig-far-drift": Figure("Exp. 2 reach net's max-Q over the whole input range (the far-input drift)",
-                            lambda c: figures.fig_far_input_drift(c.results), phone=True),
+                            lambda c: figures.fig_far_input_drift(c.results_record), phone=True),
     "fig-multiverse": Figure("The multiverse: share of readings giving each verdict, per claim",
                              lambda c: figures.fig_multiverse_shares(c.multiverse), phone=True),
     "fig-spec-curve": Figure("Specification curve: the multiverse's readings sorted by the far reach rate after "
@@ -121,7 +121,7 @@ FIGURES: dict[str, Figure] = {
                                     lambda c: figures.fig_spec_curve(c.multiverse, "border", "border_offset_cm",
                                                                      "learned − body border (cm)"), phone=True),
     "fig-trajectory": Figure("Beyond the paper: reach rates and border along walking experience",
-                             lambda c: figures.fig_trajectory(c.results, c.study2), phone=True),
+                             lambda c: figures.fig_trajectory(c.results_record, c.study2), phone=True),
 }
 
 
@@ -212,7 +212,7 @@ def reproduce(out_dir: Path, ctx: Context, only=None, with_results: bool = True)
         manifest = Manifest(out_dir, ctx.key(), {"seeds": list(ctx.spec.seeds), "quick": ctx.quick})
         if with_results:
             res_hash = content_hash("results", code_version_hash(), ctx.key())
-            manifest.keep_or_write("results.json", res_hash, lambda p: atomic_write_json(p, ctx.results))
+            manifest.keep_or_write("results.json", res_hash, lambda p: atomic_write_json(p, ctx.results_record))
             manifest.keep_or_write("scorecard.json", content_hash("scorecard", res_hash, data_checksums()),
                                    lambda p: atomic_write_json(p, {"schema": "reachable-by-walking-scorecard/1",
                                                                    "rows": ctx.scorecard_rows}))

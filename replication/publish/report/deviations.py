@@ -68,7 +68,7 @@ def _anchor(ctx) -> str:
     from ..sentences import value_label
 
     return (f"{value_label(ctx.cfg.protocol.distance_anchor)} (`protocol.distance_anchor`): "
-            f"{', '.join(f'{d:g}' for d in ctx.results_view.distances_cm)} cm")
+            f"{', '.join(f'{d:g}' for d in ctx.results.distances_cm)} cm")
 
 
 def _calibration(ctx) -> str:

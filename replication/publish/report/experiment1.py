@@ -29,7 +29,7 @@ def page(ctx) -> Page:
     page = Page(figures=("fig-reach-setup", "fig4a"))
     f = page.facts
     f.update(design_facts(ctx.cfg))
-    res, cfg = ctx.results_view, ctx.cfg
+    res, cfg = ctx.results, ctx.cfg
     e1 = res.exp1
     f["n_seeds"] = res.n_seeds
     f["threshold"] = res.reach_threshold
@@ -56,7 +56,7 @@ def page(ctx) -> Page:
     f["v_border_printed"] = pb["verdict"]
     f["border_printed"] = _unit(pb)
     other = "printed" if cfg.protocol.distance_anchor == "border" else "border"
-    anchor_runs = {cfg.protocol.distance_anchor: ctx.results, other: ctx.variant(**{"protocol.distance_anchor": other})}
+    anchor_runs = {cfg.protocol.distance_anchor: ctx.results_record, other: ctx.variant(**{"protocol.distance_anchor": other})}
     d = res.distances_cm
     f["near_d"] = g_list(res.distances_with_role("near"), " and ")
     f["far_d"] = g_list(res.distances_with_role("far"), " and ")

@@ -23,7 +23,7 @@ def page(ctx) -> Page:
     page = Page(figures=("fig-walk-reach-setup", "fig4b", "fig-qmap-exp2", "fig-walking-enabled", "fig-trajectory",
                          "fig-far-drift"))
     f = page.facts
-    res, cfg = ctx.results_view, ctx.cfg
+    res, cfg = ctx.results, ctx.cfg
     rows = {r["id"]: r for r in scorecard.robot_rows(res)}
     from .multiverse_tables import claim_share_text
 
@@ -67,7 +67,7 @@ def page(ctx) -> Page:
     f["unit_width"] = f"{cfg.coding.unit_width_cm:.1f}"
     _readings(f, ctx.sensitivity)
     _enabled(f, page, res)
-    _drift(f, ctx.results, cfg)
+    _drift(f, ctx.results_record, cfg)
     return page
 
 

@@ -19,11 +19,11 @@ def page(ctx) -> Page:
     f.update(design_facts(ctx.cfg))
     mv = ctx.multiverse
     f["anchor"] = ctx.cfg.protocol.distance_anchor
-    f["n_seeds"] = ctx.results_view.n_seeds
+    f["n_seeds"] = ctx.results.n_seeds
     f["mv_readings"] = len(mv["table"])
     f["mv_choices"] = len(mv["sampled_fields"])
     f["mv_seeds"] = mv["seeds_per_reading"]
-    f["distances"] = g_list(ctx.results_view.distances_cm)
+    f["distances"] = g_list(ctx.results.distances_cm)
     page.text("opening", tables.opening(ctx))
     page.table("verdicts", tables.landing_verdicts(ctx), "The paper's robot and model claims: the share of the "
                "multiverse's readings giving each verdict and the choices that decide it, then the primary reading's "

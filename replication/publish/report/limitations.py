@@ -17,7 +17,7 @@ def page(ctx) -> Page:
     page = Page()
     f = page.facts
     f.update(design_facts(ctx.cfg))
-    res = ctx.results_view
+    res = ctx.results
     rows = ctx.scorecard_rows
     robot_rows = [r for r in rows if r["id"] in CLAIMS]
     counts = collections.Counter(r["verdict"] for r in robot_rows)

@@ -30,7 +30,7 @@ def page(ctx) -> Page:
     page = Page(figures=("fig-reward", "fig-learning", "fig-qmap"))
     f = page.facts
     f.update(design_facts(ctx.cfg))
-    res, cfg = ctx.results_view, ctx.cfg
+    res, cfg = ctx.results, ctx.cfg
     b, bt = res.exp1.border_estimate_cm, res.exp1.border_true_cm
     def cm(x):  # a quick run may learn no border at all (None): said so, not a crash
         return "none learned" if x is None else round(x, 2)
@@ -97,7 +97,7 @@ def _walk_learns(page: Page, ctx) -> None:
         for nu in (printed_nu, constant_nu):
             ov = {"walk.reward_reading": reading, "walk.learning_rate_decay_steps": nu}
             is_default = reading == cfg.walk.reward_reading and nu == cfg.walk.learning_rate_decay_steps
-            r = ctx.results_view if is_default else as_results(ctx.variant(execute_reach_for_ball=False, **ov))
+            r = ctx.results if is_default else as_results(ctx.variant(execute_reach_for_ball=False, **ov))
             hit = plain(r.training.exp2_walk_hit.mean)[-1]
             rows.append({"reading": reading, "nu": nu, "hit": hit, "learns": sensitivity.walk_net_learns(r)})
     walk = pd.DataFrame(rows)

@@ -29,7 +29,7 @@ def page(ctx) -> Page:
     f["sens_summary"] = sensitivity.summary_sentence(sens)
     mv = as_multiverse(ctx.multiverse)  # read once, for every table below
     f.update(multiverse_facts(mv))
-    f["n_seeds"] = ctx.results_view.n_seeds
+    f["n_seeds"] = ctx.results.n_seeds
     page.table("scorecard", tables.scorecard_frame(rows), "Every claim: the paper's source, the reproduced value, its "
                "95 % interval, the verdict and the rule that decides it", scroll=True)
     labels = sensitivity.claim_labels(ctx.cfg.protocol.success_tolerance_cm)

@@ -259,5 +259,5 @@ def borders(ctx) -> dict[str, dict]:
     from ...core.roles import PAPER_BORDER_CM
     from ...infants.reconstruct import ReconstructionParams
 
-    return border_rows(ctx.results_view, ctx.robot_data, ball_height_margins(ctx), PAPER_BORDER_CM,
+    return border_rows(ctx.results, ctx.robot_data, ball_height_margins(ctx), PAPER_BORDER_CM,
                        ReconstructionParams().boundary_cm)
