@@ -31,14 +31,15 @@ def main():
     cfg = ReplicationConfig()
     tol = cfg.protocol.success_tolerance_cm
     ys = np.array(command_outcomes.lateral_grid(a.jitter, a.points))
-    probe = command_outcomes.measure_walk_then_reach_rows([0], cfg.body.step_length_cm, [30.0], [0.0], workers=1)
+    below = cfg.robot.ball_below_shoulder_cm
+    probe = command_outcomes.measure_walk_then_reach_rows([0], cfg.body.step_length_cm, [30.0], [0.0], workers=1,
+                                                          ball_below_cm=below)
     border_palm = probe[0]["palms"][0][0][0]
     first = float(np.floor(border_palm))
     targets = [first + i for i in range(6)]
     row = command_outcomes.measure_walk_then_reach_rows([0], cfg.body.step_length_cm, targets, ys.tolist(),
-                                                        workers=1)[0]
+                                                        workers=1, ball_below_cm=below)[0]
     P = np.array(row["palms"])  # (K, Y, 3)
-    below = cfg.robot.ball_below_shoulder_cm
     centre = len(ys) // 2
     grid = np.arange(0.0, 40.0, 0.01)
 

@@ -6,6 +6,8 @@ from __future__ import annotations
 import functools
 import json
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -16,6 +18,7 @@ from replication.study.views._read import _dump
 from replication.study.views.multiverse import Multiverse, as_multiverse
 
 VERDICTS = ("replicated", "partially", "not replicated")
+pytestmark = pytest.mark.slow  # the synthetic record fits 120 logistic models (a few seconds)
 
 
 @functools.lru_cache(maxsize=1)
@@ -75,20 +78,34 @@ def test_a_mistyped_name_a_missing_key_and_a_stale_key_are_errors():
         as_multiverse(d)
 
 
-def test_the_readers_give_the_same_on_the_view_and_on_the_dictionary():
+GOLDEN = Path(__file__).resolve().parent / "data" / "multiverse_golden"
+
+
+def _outputs(mv) -> dict:
+    """What the multiverse's readers make of a record (the same calls as the golden file's)."""
+    from replication.publish.explorer import multiverse_data
     from replication.publish.report import multiverse_tables as mt
     from replication.publish.report.scorecard import multiverse_facts
-    from replication.publish.explorer import multiverse_data
 
-    d = _record()
-    mv = as_multiverse(d)
     labels = {c: c for c in CLAIMS}
-    for table in (mt.shares_table, mt.decided_table, mt.errata_table):
-        assert table(d, labels).equals(table(mv, labels))
-    assert mt.world_table(d).equals(mt.world_table(mv))
-    assert mt.multiverse_sentence(d) == mt.multiverse_sentence(mv) and "160 readings" in mt.multiverse_sentence(mv)
-    assert multiverse_facts(d) == multiverse_facts(mv)
-    assert multiverse_data(d, labels) == multiverse_data(mv, labels)
-    # and what they say is the record's: the border's replicated share, in the shares table
-    share = d["claims"]["border"]["shares"]["by_verdict"]["replicated"]["share"]
-    assert mt.shares_table(mv, labels).iloc[0, 1].startswith(f"{100 * share:.1f} ")
+    robot = [{"verdict": "replicated"}, {"verdict": "partially"}, {"verdict": "untestable"}]
+    out = {"shares": mt.shares_table(mv, labels).to_csv(), "decided": mt.decided_table(mv, labels).to_csv(),
+           "world": mt.world_table(mv).to_csv(), "errata": mt.errata_table(mv, labels).to_csv(),
+           "deciding": mt.deciding_choices(mv), "sentence": mt.multiverse_sentence(mv),
+           "opening": mt.opening(robot, [{"verdict": "untestable"}], mv,
+                                 {"anchor": "printed", "counts": {"replicated": 2, "partially": 1}}),
+           "share_text": {c: mt.claim_share_text(mv, c) for c in CLAIMS},
+           "facts": multiverse_facts(mv), "explorer": multiverse_data(mv, labels)}
+    return json.loads(json.dumps(out))
+
+
+@pytest.mark.parametrize("record", ["quick", "synthetic"])
+def test_the_readers_give_what_the_dictionary_code_gave_before_the_view(record):
+    """Every multiverse reader, given the view, makes what the dictionary-reading code of commit
+    74041f1 made of the same record (``tests/data/multiverse_golden``: a quick run's record, whose
+    logistic models are not estimable, and the synthetic one above, whose are).  This can fail: a
+    field read from the wrong key, a lost ``None`` or a reordered list changes an output."""
+    golden = json.loads((GOLDEN / "golden.json").read_text())[record]
+    d = json.loads((GOLDEN / "multiverse.json").read_text()) if record == "quick" else _record()
+    assert _outputs(as_multiverse(d)) == golden
+    assert _outputs(d) == golden  # the book's callers may pass the dictionary

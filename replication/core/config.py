@@ -478,8 +478,8 @@ class RobotSetup:
     training_trials: int = _src(160, "OPEN", (160,),
                                 "the paper's count is unknown: enough camera trials to cover the "
                                 "input range about one per input unit twice over; unswept")
-    # One body: the same sideways jitter for the camera trials, the walk-then-reach table's lateral
-    # grid and the test presentations (training meets what the test presents).
+    # One body: one bound for the sideways jitter of the camera trials (anywhere within it), the
+    # walk-then-reach table's lateral grid and the test presentations (at the grid's offsets).
     lateral_jitter_cm: float = _src(1.0, "OPEN", (1.0,),
                                     "a hand-placed ball stands within about a centimetre of the line; "
                                     "the same jitter in training and at test; unswept")
@@ -494,8 +494,8 @@ class RobotSetup:
         _at_most("robot.training_trials", self.training_trials, MAX_TRIALS, "trials")
         _check(0 <= self.lateral_jitter_cm <= 10, "robot.lateral_jitter_cm", self.lateral_jitter_cm,
                "give 0-10 cm (a ball further off the line is no longer straight ahead)")
-        _check(0 <= self.ball_below_shoulder_cm <= 10, "robot.ball_below_shoulder_cm", self.ball_below_shoulder_cm,
-               "give 0-10 cm below the shoulder (the robot chapter measures the border at 0-6 cm)")
+        _check(0 <= self.ball_below_shoulder_cm <= 6, "robot.ball_below_shoulder_cm", self.ball_below_shoulder_cm,
+               "give 0-6 cm below the shoulder (the heights the robot chapter's border search is measured on)")
 
 
 @dataclass(frozen=True)

@@ -24,14 +24,15 @@ SETTLED_CM = 0.01
 RAISED_CAPS = 10.0
 
 
-def reach_under_caps(distance_cm: float, effort_scale: float = 1.0, side: str = "L") -> dict:
+def reach_under_caps(distance_cm: float, effort_scale: float = 1.0, side: str = "L",
+                     ball_below_cm: float | None = None) -> dict:
     """One dynamic reach on the fixed base for a ball ``distance_cm`` ahead of the shoulder, the
     motors' torque caps ``effort_scale`` times the published ones.  Returns, per arm joint, the
     seconds at its cap and the largest applied torque (N m); the palm's settling time (s); the
     final hand error (cm)."""
     names = [f"{side}{j}" for j in body.ARM_JOINTS]
     n_steps = int(round(REACH_SECONDS / TIME_STEP))
-    with World(fixed_base=True, effort_scale=effort_scale) as w:
+    with World(fixed_base=True, effort_scale=effort_scale, ball_below_cm=ball_below_cm) as w:
         w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
         w.place_ball(distance_cm / 100)
         w.set_joints(solve_ik(w, w.ball.position, side), reset=False)
@@ -55,14 +56,14 @@ def reach_under_caps(distance_cm: float, effort_scale: float = 1.0, side: str = 
             "hand_error_cm": 100 * float(np.linalg.norm(palm[-1] - ball))}
 
 
-def cap_effects(distances_cm=CAP_CHECK_DISTANCES_CM) -> list[dict]:
+def cap_effects(distances_cm=CAP_CHECK_DISTANCES_CM, ball_below_cm: float | None = None) -> list[dict]:
     """One row per ball: which arm joints sit at their torque cap and for how long (published
     caps), the palm's settling time and final error with the published caps and with the caps
     raised :data:`RAISED_CAPS` times."""
     rows = []
     for d in distances_cm:
-        real = reach_under_caps(d)
-        raised = reach_under_caps(d, RAISED_CAPS)
+        real = reach_under_caps(d, ball_below_cm=ball_below_cm)
+        raised = reach_under_caps(d, RAISED_CAPS, ball_below_cm=ball_below_cm)
         binding = [n for n, s in real["seconds_at_cap"].items() if s > 0]
         rows.append({"distance_cm": float(d),
                      "joints_at_cap": ", ".join(f"{n[1:]} {1000 * real['seconds_at_cap'][n]:.0f} ms"
@@ -73,9 +74,10 @@ def cap_effects(distances_cm=CAP_CHECK_DISTANCES_CM) -> list[dict]:
     return rows
 
 
-def cached_cap_effects(cache_dir=None) -> list[dict]:
-    """:func:`cap_effects` at :data:`CAP_CHECK_DISTANCES_CM`, cached on disk."""
+def cached_cap_effects(cache_dir=None, *, ball_below_cm: float) -> list[dict]:
+    """:func:`cap_effects` at :data:`CAP_CHECK_DISTANCES_CM` and the run's ball height, cached on disk."""
     from ..core.cache import cached_json
 
-    return cached_json("actuator-caps", [list(CAP_CHECK_DISTANCES_CM), RAISED_CAPS, SETTLED_CM],
-                       cap_effects, cache_dir)
+    below = float(ball_below_cm)
+    return cached_json("actuator-caps", [list(CAP_CHECK_DISTANCES_CM), RAISED_CAPS, SETTLED_CM, below],
+                       lambda: cap_effects(ball_below_cm=below), cache_dir)

@@ -32,12 +32,13 @@ def kinematic_hand_error_cm(w: World, distance_cm: float) -> float:
     return reach_mod.reach(w, w.ball_point(distance_cm), dynamics=False).hand_error_cm
 
 
-def compare_reach_paths(distances_cm=PATH_CHECK_DISTANCES_CM, lateral_cm=PATH_CHECK_LATERAL_CM) -> list[dict]:
+def compare_reach_paths(distances_cm=PATH_CHECK_DISTANCES_CM, lateral_cm=PATH_CHECK_LATERAL_CM,
+                        ball_below_cm: float | None = None) -> list[dict]:
     """For each ball on the grid, the kinematic and the dynamic reach from the same state on the
     fixed base: the palm difference (cm), both hand errors and whether self-contact agrees
     (whether success agrees depends on the tolerance: :func:`with_same_success`)."""
     rows = []
-    with World(fixed_base=True) as w:
+    with World(fixed_base=True, ball_below_cm=ball_below_cm) as w:
         for lat in lateral_cm:
             for d in distances_cm:
                 _rest(w)
@@ -109,11 +110,12 @@ def cached_reach_margins(cache_dir=None, *, tolerance_cm: float, ball_below_cm: 
                        lambda: reach_margins(heights, tolerance_cm=tol), cache_dir)
 
 
-def cached_reach_paths(cache_dir=None, *, tolerance_cm: float) -> list[dict]:
-    """:func:`compare_reach_paths` on the check grid, cached on disk (errors only), with
-    ``same_success`` derived at the run's ``tolerance_cm`` after loading."""
+def cached_reach_paths(cache_dir=None, *, tolerance_cm: float, ball_below_cm: float) -> list[dict]:
+    """:func:`compare_reach_paths` on the check grid at the run's ball height ``ball_below_cm``,
+    cached on disk (errors only), with ``same_success`` derived at the run's ``tolerance_cm`` after loading."""
     from ..core.cache import cached_json
 
-    rows = cached_json("reach-paths", [list(PATH_CHECK_DISTANCES_CM), list(PATH_CHECK_LATERAL_CM)],
-                       compare_reach_paths, cache_dir)
+    below = float(ball_below_cm)
+    rows = cached_json("reach-paths", [list(PATH_CHECK_DISTANCES_CM), list(PATH_CHECK_LATERAL_CM), below],
+                       lambda: compare_reach_paths(ball_below_cm=below), cache_dir)
     return with_same_success(rows, tolerance_cm)

@@ -128,7 +128,7 @@ def estimate_depth(world: World, side: str = "L", servo_iterations: int = 3) -> 
 GAZE_CHECK_DISTANCES_CM = (13.0, 15.0, 17.0, 19.0, 21.0, 23.0, 26.0, 40.0, 100.0)
 
 
-def gaze_check(distances_cm=GAZE_CHECK_DISTANCES_CM) -> list[dict]:
+def gaze_check(distances_cm=GAZE_CHECK_DISTANCES_CM, ball_below_cm: float | None = None) -> list[dict]:
     """Where the gaze controller leaves the head for balls on the ball line (fixed base, arms at
     rest): camera, head pitch, whether the pitch is at its limit, how far the ball's centroid is
     from the image centre (px at :data:`IMAGE_SIZE`), and the estimate's relative error."""
@@ -136,7 +136,7 @@ def gaze_check(distances_cm=GAZE_CHECK_DISTANCES_CM) -> list[dict]:
 
     lo, hi = body.HEAD_LIMITS_DEG["HeadPitch"]
     rows = []
-    with World(fixed_base=True) as w:
+    with World(fixed_base=True, ball_below_cm=ball_below_cm) as w:
         for d in distances_cm:
             w.set_joints({**body.rest_arm_angles("L"), **body.rest_arm_angles("R")})
             w.place_ball(d / 100)
@@ -150,8 +150,10 @@ def gaze_check(distances_cm=GAZE_CHECK_DISTANCES_CM) -> list[dict]:
     return rows
 
 
-def cached_gaze_check(cache_dir=None) -> list[dict]:
-    """:func:`gaze_check` at :data:`GAZE_CHECK_DISTANCES_CM`, cached on disk."""
+def cached_gaze_check(cache_dir=None, *, ball_below_cm: float) -> list[dict]:
+    """:func:`gaze_check` at :data:`GAZE_CHECK_DISTANCES_CM` and the run's ball height, cached on disk."""
     from ..core.cache import cached_json
 
-    return cached_json("gaze-check", [list(GAZE_CHECK_DISTANCES_CM)], gaze_check, cache_dir)
+    below = float(ball_below_cm)
+    return cached_json("gaze-check", [list(GAZE_CHECK_DISTANCES_CM), below],
+                       lambda: gaze_check(ball_below_cm=below), cache_dir)

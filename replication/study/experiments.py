@@ -210,13 +210,14 @@ def build_source(cfg: ReplicationConfig, spec: RunSpec, cache_dir=None, progress
 
 
 def quick_config(cfg: ReplicationConfig) -> ReplicationConfig:
-    """Quick mode: 10x fewer training steps, 10x faster temperature schedules and
+    """Quick mode: 10x fewer training steps, 10x faster temperature schedules and at most
     :data:`~replication.core.settings.QUICK_ROBOT_TRIALS` robot trials (labelled)."""
     import dataclasses
 
     tr = cfg.training
     return dataclasses.replace(
-        cfg, robot=dataclasses.replace(cfg.robot, training_trials=QUICK_ROBOT_TRIALS), training=dataclasses.replace(tr, reach_steps=max(1, tr.reach_steps // 10),
+        cfg, robot=dataclasses.replace(cfg.robot, training_trials=min(cfg.robot.training_trials,
+                                                                                   QUICK_ROBOT_TRIALS)), training=dataclasses.replace(tr, reach_steps=max(1, tr.reach_steps // 10),
                                           exp2_steps=max(1, tr.exp2_steps // 10)),
         reach=dataclasses.replace(cfg.reach, temperature_decay_steps=max(1, cfg.reach.temperature_decay_steps // 10)),
         walk=dataclasses.replace(cfg.walk, temperature_decay_steps=max(1, cfg.walk.temperature_decay_steps // 10)))

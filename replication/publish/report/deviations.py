@@ -1,5 +1,4 @@
-"""The deviations table: every place this replication had to choose (book chapter
-"Deviations and open choices").
+"""The deviations table: every place this replication had to choose ("Deviations and open choices").
 
 Each row of :data:`CHOICES` names the configuration fields it covers (``fields``); its "default
 here" is read from the configuration (a function of the context), never typed, wherever the
@@ -84,9 +83,10 @@ def _ball_heights_swept(ctx) -> str:
 
 
 def _robot_trials(ctx) -> str:
+    from ...robot.training_data import RobotDataConfig
     from ...study.experiments import run_config  # quick mode measures fewer
-    cfg = run_config(ctx.cfg, ctx.spec)
-    return f"{cfg.robot.training_trials} camera trials over {cfg.coding.low_cm:g}-{cfg.coding.high_cm:g} cm"
+    c = RobotDataConfig.for_run(run_config(ctx.cfg, ctx.spec))
+    return f"{c.n_trials} camera trials over {c.distance_low_cm:g}-{c.distance_high_cm:g} cm"
 
 
 def _lateral(ctx) -> str:

@@ -73,7 +73,8 @@ def page(ctx) -> Page:
     tol = ctx.cfg.protocol.success_tolerance_cm
     margin_rows = margins.cached_reach_margins(ctx.cache_dir, tolerance_cm=tol,
                                                ball_below_cm=ctx.cfg.robot.ball_below_shoulder_cm)
-    paths = margins.cached_reach_paths(ctx.cache_dir, tolerance_cm=tol)
+    below = ctx.cfg.robot.ball_below_shoulder_cm
+    paths = margins.cached_reach_paths(ctx.cache_dir, tolerance_cm=tol, ball_below_cm=below)
     f["n_path_targets"] = len(paths)
     f["path_d_lo"] = min(r["distance_cm"] for r in paths)
     f["path_d_hi"] = max(r["distance_cm"] for r in paths)
@@ -100,8 +101,8 @@ def page(ctx) -> Page:
     _prose(f, ctx, rd["config"])
 
     _crosscheck(f, page, crosscheck.crosscheck(crosscheck.load_reference()), body)
-    cap_rows = _caps(f, actuators.cached_cap_effects(ctx.cache_dir))
-    _gaze(f, perception.cached_gaze_check(ctx.cache_dir), body)
+    cap_rows = _caps(f, actuators.cached_cap_effects(ctx.cache_dir, ball_below_cm=below))
+    _gaze(f, perception.cached_gaze_check(ctx.cache_dir, ball_below_cm=below), body)
 
     page.table("body", pd.DataFrame(body.PARAMETER_TABLE, columns=["quantity", "value", "unit", "source"]),
                "The simulated NAO's body: each quantity, its value and unit, and its source")

@@ -34,8 +34,8 @@ class Shares(_Fields):
 
 
 @dataclass(frozen=True)
-class ValueShare(_Fields):
-    """The replicated share among the readings with one value of one choice."""
+class DecidingValue(_Fields):
+    """The replicated share among the readings with one value of a deciding choice (``decided_by``)."""
 
     choice: str = _value()
     """the config field"""
@@ -45,8 +45,14 @@ class ValueShare(_Fields):
     """the readings with that value"""
     replicated_share: float | None = _value()
     """the fraction of them that replicate the claim"""
-    ci95: tuple | None = _value(optional=True)
-    """its Wilson 95 % interval (``per_value`` only)"""
+
+
+@dataclass(frozen=True)
+class ValueShare(DecidingValue):
+    """The replicated share among the readings with one value of one choice (``per_value``)."""
+
+    ci95: tuple = _value()
+    """its Wilson 95 % interval"""
 
 
 @dataclass(frozen=True)
@@ -99,7 +105,7 @@ class ClaimMultiverse(_Fields):
     """the replicated share per choice and value"""
     logistic: Logistic = _block(Logistic)
     """the logistic model"""
-    decided_by: tuple = _blocks(ValueShare)
+    decided_by: tuple = _blocks(DecidingValue)
     """the choices that decide the claim (Bonferroni), each value's share"""
 
 
@@ -135,23 +141,34 @@ class PaperWorld(_Fields):
 
 @dataclass(frozen=True)
 class Reading(_Fields):
-    """One reading's verdicts and key values: a sampled reading (``table``), the primary reading
-    (``defaults_reading``) or an erratum row (``errata``: with its field, value and reason)."""
+    """One reading's verdicts and the key values they read: the primary reading (``defaults_reading``)."""
 
     verdicts: Mapping = _raw()
     """claim id -> verdict"""
     values: Mapping = _raw()
     """the key values the verdicts read (borders, reach rates)"""
-    reading: int | None = _value(optional=True)
-    """its index in the sample (``table``)"""
-    choices: Mapping | None = _raw(optional=True)
-    """config field -> sampled value (``table``)"""
-    field: str | None = _value(optional=True)
-    """the not-equivalent value's field (``errata``)"""
-    value: Any = _value(optional=True)
-    """that value (``errata``)"""
-    reason: str | None = _value(optional=True)
-    """why the paper rules it out (``errata``)"""
+
+
+@dataclass(frozen=True)
+class SampledReading(Reading):
+    """A sampled reading (``table``): its index and its value of every sampled choice."""
+
+    reading: int = _value()
+    """its index in the sample"""
+    choices: Mapping = _raw()
+    """config field -> sampled value"""
+
+
+@dataclass(frozen=True)
+class ErratumReading(Reading):
+    """The primary reading with one value the paper rules out (``errata``)."""
+
+    field: str = _value()
+    """the not-equivalent value's field"""
+    value: Any = _value()
+    """that value"""
+    reason: str = _value()
+    """why the paper rules it out"""
 
 
 @dataclass(frozen=True)
@@ -226,9 +243,9 @@ class Multiverse(_Fields):
     """quick mode"""
     defaults_reading: Reading = _block(Reading)
     """the primary reading"""
-    errata: tuple = _blocks(Reading)
+    errata: tuple = _blocks(ErratumReading)
     """the primary reading with each not-equivalent value"""
-    table: tuple = _blocks(Reading)
+    table: tuple = _blocks(SampledReading)
     """every sampled reading"""
 
     @property
