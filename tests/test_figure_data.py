@@ -115,6 +115,7 @@ def _tiny_figure(value):
     return fig
 
 
+@pytest.mark.slow  # ~2 s: the fast loop stays within its minute; CI runs it
 def test_reproduce_writes_a_csv_beside_every_png_and_the_manifest_lists_every_figure(tmp_path, monkeypatch):
     from replication.publish import reproduce as rep
 

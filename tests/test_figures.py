@@ -236,6 +236,7 @@ def test_every_registered_figure_is_laid_out_for_phones_but_an_explicit_few():
     assert all(reason.strip() for reason in NOT_FOR_PHONES.values())
 
 
+@pytest.mark.slow  # ~2 s: the fast loop stays within its minute; CI runs it
 def test_a_verdict_grid_as_long_as_the_full_runs_reads_on_a_phone():
     """The sensitivity grid of a full run (dozens of rows, labels up to 60 characters) passes the
     phone check, not only the quick run's few rows; its data file keeps each label's words."""

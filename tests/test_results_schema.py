@@ -121,6 +121,7 @@ def test_figures_text_is_at_least_9_pt_at_the_displayed_size(res):
         assert fig.get_figwidth() <= 8.0
 
 
+@pytest.mark.slow  # ~2 s: the fast loop stays within its minute; CI runs it
 def test_the_explorer_has_a_select_box_per_choice_and_a_view_per_row():
     from replication.publish import explorer
 
