@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.bodies import palm_to_ball_cm
-from .sim import DEFAULT_BALL_BELOW_CM, World
+from .sim import World, resolve_ball_below_cm as _below
 
 
 #: Points of the walk-then-reach table's lateral grid (a numerical choice, not the paper's): the
@@ -152,12 +152,6 @@ def _run_jobs(jobs: list, step_length_cm: float, workers: int | None, progress: 
 def _halves(items: list) -> list[list]:
     half = (len(items) + 1) // 2
     return [p for p in (items[:half], items[half:]) if p]
-
-
-def _below(ball_below_cm: float | None) -> float:
-    """The ball height (cm below the shoulder) a measurement uses: the caller's (the run's
-    ``robot.ball_below_shoulder_cm``), or the default."""
-    return DEFAULT_BALL_BELOW_CM if ball_below_cm is None else float(ball_below_cm)
 
 
 def measure_walk_then_reach(n_steps_max: int, step_length_cm: float, targets_cm, lateral_cm=(0.0,),

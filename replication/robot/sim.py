@@ -23,6 +23,12 @@ BALL_RADIUS = 0.03  # m; the paper's photographed ball is a few cm across (OPEN)
 #: The ball centre's height below the shoulder joint (cm) when a caller gives none: the run's
 #: ``robot.ball_below_shoulder_cm`` default (the pipeline passes the run's own value).
 DEFAULT_BALL_BELOW_CM = RobotSetup().ball_below_shoulder_cm
+
+
+def resolve_ball_below_cm(given: float | None = None) -> float:
+    """The ball height (cm below the shoulder) a measurement uses: the caller's, else the default."""
+    return DEFAULT_BALL_BELOW_CM if given is None else float(given)
+
 BALL_RGBA = (0.85, 0.08, 0.08, 1.0)
 DOWEL_RGBA = (0.55, 0.42, 0.28, 1.0)
 
@@ -108,7 +114,7 @@ class World:
                  effort_scale: float = 1.0, ball_below_cm: float | None = None):
         if not effort_scale > 0:
             raise ValueError(f"effort_scale = {effort_scale}: give a positive multiple of the torque caps")
-        self.ball_below_m = (DEFAULT_BALL_BELOW_CM if ball_below_cm is None else float(ball_below_cm)) / 100
+        self.ball_below_m = resolve_ball_below_cm(ball_below_cm) / 100
         self.effort_scale = float(effort_scale)
         p, pd = import_pybullet()
         self.p = p
